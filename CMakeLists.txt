@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.20)
+project(cdcsynth VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+option(CDCSYNTH_NATIVE "Tune for this machine's CPU (-march=native)" OFF)
+if(CDCSYNTH_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(Boost REQUIRED COMPONENTS program_options)
+
+# The library: every source under src/ except the command-line front end.
+file(GLOB_RECURSE CDCSYNTH_LIB_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/src/model/*.cpp ${CMAKE_SOURCE_DIR}/src/dynamics/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/analysis/*.cpp ${CMAKE_SOURCE_DIR}/src/control/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/sim/*.cpp ${CMAKE_SOURCE_DIR}/src/report/*.cpp)
+add_library(cdcsynth_lib STATIC ${CDCSYNTH_LIB_SOURCES})
+target_include_directories(cdcsynth_lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_include_directories(cdcsynth_lib SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_compile_definitions(cdcsynth_lib PUBLIC CDCSYNTH_VERSION="${PROJECT_VERSION}")
+target_link_libraries(cdcsynth_lib PUBLIC Eigen3::Eigen
+  PRIVATE NLopt::nlopt PkgConfig::IPOPT yaml-cpp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES})
+
+file(GLOB_RECURSE CDCSYNTH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(cdcsynth ${CDCSYNTH_CLI_SOURCES})
+target_link_libraries(cdcsynth PRIVATE cdcsynth_lib Boost::program_options nlohmann_json::nlohmann_json)
+
+enable_testing()
+find_package(GTest)
+if(GTest_FOUND)
+  file(GLOB CDCSYNTH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
+  add_executable(cdcsynth_tests ${CDCSYNTH_TEST_SOURCES})
+  target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(cdcsynth_tests PRIVATE
+    CDCSYNTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}" CDCSYNTH_EXE="$<TARGET_FILE:cdcsynth>")
+  add_dependencies(cdcsynth_tests cdcsynth)
+  include(GoogleTest)
+  gtest_discover_tests(cdcsynth_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+endif()
+
+find_package(benchmark)
+if(benchmark_FOUND)
+  file(GLOB CDCSYNTH_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+  foreach(src ${CDCSYNTH_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE cdcsynth_lib benchmark::benchmark)
+    target_compile_definitions(${name} PRIVATE CDCSYNTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endforeach()
+endif()

@@ -1,0 +1,168 @@
+#pragma once
+// Definitions of the templated rigid-body algorithms (see algorithms.hpp). The notation
+// follows Featherstone / RBDL in 3-vector form: body i's frame has its origin on joint
+// axis i, the joint turns about the body z axis, R[i] maps body-i coordinates to the
+// parent's, p_placement[i] is body i's origin in the parent frame.
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "cdcsynth/dynamics/algorithms.hpp"
+
+namespace cdcsynth {
+namespace detail {
+
+using std::cos;
+using std::sin;
+
+/// R = R_placement * Rz(q), written out column by column (Rz leaves the z column alone).
+template <class S>
+inline void joint_rotation(const Mat3T<S>& Rp, const S& q, Mat3T<S>& R) {
+  const S c = cos(q), s = sin(q);
+  R.col(0) = c * Rp.col(0) + s * Rp.col(1);
+  R.col(1) = c * Rp.col(1) - s * Rp.col(0);
+  R.col(2) = Rp.col(2);
+}
+
+/// [x]_x: the cross-product matrix, [x]_x y = x * y.
+template <class S>
+inline Mat3T<S> skew(const Vec3T<S>& x) {
+  Mat3T<S> m;
+  m << S(0), -x.z(), x.y(), x.z(), S(0), -x.x(), -x.y(), x.x(), S(0);
+  return m;
+}
+
+/// Newton-Euler with optional velocity and gravity terms.
+template <class S>
+void rnea_passes(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q,
+                 const VecNT<S>* v, const VecNT<S>* a, bool gravity) {
+  const int n = model.n;
+  const Vec3T<S> z(S(0), S(0), S(1));
+  // Forward pass: velocities and accelerations from the base out. The base "accelerates"
+  // at -g so that gravity reaches every body without a separate term.
+  for (int i = 0; i < n; ++i) {
+    joint_rotation(model.R_placement[i], q[i], data.R[i]);
+    const Mat3T<S>& R = data.R[i];
+    const Vec3T<S>& p = model.p_placement[i];
+    const S qd = v ? (*v)[i] : S(0);
+    const S qdd = a ? (*a)[i] : S(0);
+    if (i == 0) {
+      data.omega[0] = z * qd;
+      data.domega[0] = z * qdd;
+      data.acc[0] = gravity ? Vec3T<S>(-(R.transpose() * model.gravity)) : Vec3T<S>::Zero();
+    } else {
+      const Vec3T<S>& wp = data.omega[i - 1];
+      const Vec3T<S>& dwp = data.domega[i - 1];
+      const Vec3T<S> w = R.transpose() * wp;
+      data.omega[i] = w + z * qd;
+      // w x (z qd) = qd (w_y, -w_x, 0)
+      data.domega[i] = R.transpose() * dwp + Vec3T<S>(w.y() * qd, -w.x() * qd, qdd);
+      data.acc[i] = R.transpose() * (data.acc[i - 1] + dwp.cross(p) + wp.cross(wp.cross(p)));
+    }
+    const Vec3T<S>& w = data.omega[i];
+    const Vec3T<S>& dw = data.domega[i];
+    const Vec3T<S>& h = model.first_moment[i];
+    const Mat3T<S>& I = model.inertia_origin[i];
+    // Net force and moment about the body origin (Newton-Euler at a point that is not the
+    // centre of mass): F = m a + dw x h + w x (w x h), N = I dw + w x I w + h x a.
+    data.f[i] = model.mass[i] * data.acc[i] + dw.cross(h) + w.cross(w.cross(h));
+    data.n[i] = I * dw + w.cross(I * w) + h.cross(data.acc[i]);
+  }
+  // Backward pass: each joint carries its body's force plus everything outboard.
+  for (int i = n - 1; i >= 0; --i) {
+    if (i + 1 < n) {
+      const Vec3T<S> fc = data.R[i + 1] * data.f[i + 1];
+      data.f[i] += fc;
+      data.n[i] += data.R[i + 1] * data.n[i + 1] + model.p_placement[i + 1].cross(fc);
+    }
+    data.tau[i] = data.n[i].z();
+  }
+}
+
+}  // namespace detail
+
+template <class S>
+const VecNT<S>& rnea(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q,
+                     const VecNT<S>& v, const VecNT<S>& a) {
+  data.tau.resize(model.n);
+  detail::rnea_passes(model, data, q, &v, &a, true);
+  return data.tau;
+}
+
+template <class S>
+const VecNT<S>& bias_torque(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q,
+                            const VecNT<S>& v) {
+  data.tau.resize(model.n);
+  detail::rnea_passes(model, data, q, &v, static_cast<const VecNT<S>*>(nullptr), true);
+  return data.tau;
+}
+
+template <class S>
+const VecNT<S>& gravity_torque(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
+  data.tau.resize(model.n);
+  detail::rnea_passes(model, data, q, static_cast<const VecNT<S>*>(nullptr),
+                      static_cast<const VecNT<S>*>(nullptr), true);
+  return data.tau;
+}
+
+template <class S>
+const MatNT<S>& mass_matrix(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
+  using detail::skew;
+  const int n = model.n;
+  data.D.resize(n, n);
+  for (int i = 0; i < n; ++i) {
+    detail::joint_rotation(model.R_placement[i], q[i], data.R[i]);
+    data.mc[i] = model.mass[i];
+    data.hc[i] = model.first_moment[i];
+    data.Ic[i] = model.inertia_origin[i];
+  }
+  // Composite inertias, tip to base: express body i's composite about the parent origin.
+  //   h' = R h + m p,   I' = R I R^T - [Rh][p] - [p][Rh] - m [p][p]
+  for (int i = n - 1; i > 0; --i) {
+    const Mat3T<S>& R = data.R[i];
+    const Vec3T<S>& p = model.p_placement[i];
+    const Vec3T<S> hr = R * data.hc[i];
+    const Mat3T<S> sp = skew(p), sh = skew(hr);
+    data.mc[i - 1] += data.mc[i];
+    data.hc[i - 1] += hr + data.mc[i] * p;
+    data.Ic[i - 1] += R * data.Ic[i] * R.transpose() - sh * sp - sp * sh - data.mc[i] * sp * sp;
+  }
+  // Column i: the spatial force needed to accelerate composite i about joint i,
+  // f = z x h_c, n = I_c z, carried inwards to each ancestor j: D(j, i) = n_j . z.
+  for (int i = 0; i < n; ++i) {
+    Vec3T<S> f(-data.hc[i].y(), data.hc[i].x(), S(0));
+    Vec3T<S> m = data.Ic[i].col(2);
+    data.D(i, i) = m.z();
+    for (int j = i; j > 0; --j) {
+      f = data.R[j] * f;
+      m = data.R[j] * m + model.p_placement[j].cross(f);
+      data.D(j - 1, i) = m.z();
+      data.D(i, j - 1) = m.z();
+    }
+  }
+  return data.D;
+}
+
+template <class S>
+void forward_kinematics(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
+  for (int i = 0; i < model.n; ++i) {
+    detail::joint_rotation(model.R_placement[i], q[i], data.R[i]);
+    if (i == 0) {
+      data.R_world[0] = data.R[0];
+      data.p_world[0] = model.p_placement[0];
+    } else {
+      data.R_world[i] = data.R_world[i - 1] * data.R[i];
+      data.p_world[i] = data.R_world[i - 1] * model.p_placement[i] + data.p_world[i - 1];
+    }
+  }
+}
+
+template <class S>
+S potential_energy(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
+  forward_kinematics(model, data, q);
+  S v = S(0);
+  for (int i = 0; i < model.n; ++i)
+    v -= model.mass[i] * model.gravity.dot(data.R_world[i] * model.com[i] + data.p_world[i]);
+  return v;
+}
+
+}  // namespace cdcsynth

@@ -1,0 +1,82 @@
+#pragma once
+// Pinocchio-style split: ModelTpl is the constant description the algorithms read,
+// DataTpl holds their scratch buffers. Both are templated on the scalar so that one
+// Newton-Euler runs on double, intervals or autodiff; all storage is inline (std::array,
+// fixed-maximum Eigen types), so no algorithm allocates.
+#include <Eigen/Core>
+#include <array>
+
+#include "cdcsynth/model/robot.hpp"
+
+namespace cdcsynth {
+
+template <class S>
+using Vec3T = Eigen::Matrix<S, 3, 1>;
+template <class S>
+using Mat3T = Eigen::Matrix<S, 3, 3>;
+template <class S>
+using VecNT = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+template <class S>
+using MatNT = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
+
+template <class S>
+struct ModelTpl {
+  int n = 0;
+  // X_parent of each body: x_parent = R_placement (Rz(q) x) + p_placement.
+  std::array<Mat3T<S>, kMaxDof> R_placement;
+  std::array<Vec3T<S>, kMaxDof> p_placement;
+  std::array<S, kMaxDof> mass;
+  std::array<Vec3T<S>, kMaxDof> com;             // body frame
+  std::array<Vec3T<S>, kMaxDof> first_moment;    // mass * com
+  std::array<Mat3T<S>, kMaxDof> inertia_origin;  // about the body origin (on the joint axis)
+  Vec3T<S> gravity;                              // base frame, m/s^2
+  Mat3T<S> R_tool;                               // last body -> tool
+  Vec3T<S> p_tool;
+
+  template <class T>
+  ModelTpl<T> cast() const {
+    ModelTpl<T> m;
+    m.n = n;
+    for (int i = 0; i < n; ++i) {
+      m.R_placement[i] = R_placement[i].template cast<T>();
+      m.p_placement[i] = p_placement[i].template cast<T>();
+      m.mass[i] = T(mass[i]);
+      m.com[i] = com[i].template cast<T>();
+      m.first_moment[i] = first_moment[i].template cast<T>();
+      m.inertia_origin[i] = inertia_origin[i].template cast<T>();
+    }
+    m.gravity = gravity.template cast<T>();
+    m.R_tool = R_tool.template cast<T>();
+    m.p_tool = p_tool.template cast<T>();
+    return m;
+  }
+};
+
+template <class S>
+struct DataTpl {
+  std::array<Mat3T<S>, kMaxDof> R;       // body i -> body i-1 (or base) rotation at q
+  std::array<Vec3T<S>, kMaxDof> omega;   // angular velocity, body frame
+  std::array<Vec3T<S>, kMaxDof> domega;  // angular acceleration, body frame
+  std::array<Vec3T<S>, kMaxDof> acc;     // linear acceleration of the body origin (gravity folded in)
+  std::array<Vec3T<S>, kMaxDof> f;       // force transmitted through joint i, body frame
+  std::array<Vec3T<S>, kMaxDof> n;       // moment about the body origin
+  // Composite rigid bodies (CRBA).
+  std::array<S, kMaxDof> mc;
+  std::array<Vec3T<S>, kMaxDof> hc;
+  std::array<Mat3T<S>, kMaxDof> Ic;
+  // World poses (forward kinematics).
+  std::array<Mat3T<S>, kMaxDof> R_world;
+  std::array<Vec3T<S>, kMaxDof> p_world;
+  VecNT<S> tau;
+  VecNT<S> ddq;
+  MatNT<S> D;
+  explicit DataTpl(int n = kMaxDof) : tau(n), ddq(n), D(n, n) {}
+};
+
+using Model = ModelTpl<double>;
+using Data = DataTpl<double>;
+
+/// The engine's model of a description (no perturbation: see `perturbed`).
+Model build_model(const RobotDescription& robot);
+
+}  // namespace cdcsynth

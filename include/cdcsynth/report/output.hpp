@@ -1,0 +1,20 @@
+#pragma once
+// Writing results: whole or not at all (a temporary file renamed into place), and
+// numbers printed with their units.
+#include <string>
+
+#include "cdcsynth/model/robot.hpp"
+
+namespace cdcsynth {
+
+/// Writes `content` to `path` atomically: a temporary file in the same folder, flushed,
+/// then renamed. Throws InputError (field "output") when the folder is not writable.
+void write_file_atomic(const std::string& path, const std::string& content);
+
+/// "[0.4, -0.1, 0.2]" with `digits` significant digits.
+std::string format_vector(const VecN& v, int digits = 6);
+
+/// A matrix as indented rows, one per line.
+std::string format_matrix(const MatN& m, int digits = 6, const std::string& indent = "  ");
+
+}  // namespace cdcsynth

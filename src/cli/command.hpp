@@ -1,0 +1,37 @@
+#pragma once
+// Subcommands register themselves (one file each: cmd_<name>.cpp), so adding a command
+// touches no other file. main() dispatches and maps exceptions to exit codes:
+// InputError and usage errors -> 2, NumericalError -> 3.
+#include <boost/program_options.hpp>
+#include <string>
+#include <vector>
+
+namespace cdcsynth::cli {
+
+struct Command {
+  std::string name;
+  std::string summary;  // one line for `cdcsynth --help`
+  int (*run)(const std::vector<std::string>& args);  // args after the command name
+  int order;  // position in --help
+};
+
+std::vector<Command>& registry();
+
+struct Registration {
+  explicit Registration(Command c) { registry().push_back(std::move(c)); }
+};
+
+namespace po = boost::program_options;
+
+/// Parses `args` with `options` and one positional SPEC (when `spec` is non-null).
+/// Prints help and returns false when --help was given. Throws InputError on bad usage.
+bool parse_options(const std::string& command, const std::string& usage,
+                   po::options_description& options, const std::vector<std::string>& args,
+                   po::variables_map& vm, std::string* spec);
+
+/// Parses a duration option ("10ms", "0.01s", "0.01"); throws InputError naming the option.
+double duration_option(const std::string& option, const std::string& text);
+/// Parses a comma-separated list of reals of length n (n = 0: any length).
+std::vector<double> list_option(const std::string& option, const std::string& text, size_t n = 0);
+
+}  // namespace cdcsynth::cli

@@ -1,0 +1,22 @@
+#pragma once
+// Shared helpers for the tests: paths into the source tree and running the CLI.
+#include <string>
+
+namespace cdcsynth::test {
+
+inline std::string source_path(const std::string& rel) {
+  return std::string(CDCSYNTH_SOURCE_DIR) + "/" + rel;
+}
+
+struct RunResult {
+  int exit_code;
+  std::string out;  // stdout and stderr together
+};
+
+/// Runs the built cdcsynth with `args` (shell-quoted by the caller).
+RunResult run_cli(const std::string& args);
+
+/// A fresh empty directory under the build tree's temporary folder.
+std::string temp_dir(const std::string& name);
+
+}  // namespace cdcsynth::test
