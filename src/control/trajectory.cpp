@@ -1,0 +1,148 @@
+#include "cdcsynth/control/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/units.hpp"
+
+namespace cdcsynth {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+class PointToPoint : public Trajectory {
+ public:
+  enum class Shape { Cycloidal, Quintic };
+  PointToPoint(Shape shape, const VecN& qi, const VecN& qf, double T)
+      : shape_(shape), qi_(qi), dq_(qf - qi), T_(T) {}
+  TrajectoryPoint at(double t) const override {
+    const double u = std::min(std::max(t / T_, 0.0), 1.0);
+    double s, ds, dds;  // profile and its derivatives with respect to t
+    if (shape_ == Shape::Cycloidal) {
+      s = u - std::sin(2 * kPi * u) / (2 * kPi);
+      ds = (1 - std::cos(2 * kPi * u)) / T_;
+      dds = 2 * kPi * std::sin(2 * kPi * u) / (T_ * T_);
+    } else {
+      s = u * u * u * (10 - 15 * u + 6 * u * u);
+      ds = 30 * u * u * (1 - u) * (1 - u) / T_;
+      dds = 60 * u * (1 - 3 * u + 2 * u * u) / (T_ * T_);
+    }
+    if (t >= T_ || t <= 0) {
+      ds = 0;
+      dds = 0;
+    }
+    return {qi_ + s * dq_, ds * dq_, dds * dq_};
+  }
+  double duration() const override { return T_; }
+  int dof() const override { return static_cast<int>(qi_.size()); }
+
+ private:
+  Shape shape_;
+  VecN qi_, dq_;
+  double T_;
+};
+
+// Natural cubic splines through (t_k, q_k), one per joint.
+class SplineTrajectory : public Trajectory {
+ public:
+  SplineTrajectory(std::vector<double> t, std::vector<VecN> q) : t_(std::move(t)), q_(std::move(q)) {
+    const size_t m = t_.size();
+    const int n = static_cast<int>(q_[0].size());
+    m2_.assign(m, VecN::Zero(n));  // second derivatives at the knots
+    // Tridiagonal solve (Thomas algorithm) with natural end conditions.
+    std::vector<double> c(m, 0.0);
+    std::vector<VecN> d(m, VecN::Zero(n));
+    for (size_t k = 1; k + 1 < m; ++k) {
+      const double h0 = t_[k] - t_[k - 1], h1 = t_[k + 1] - t_[k];
+      const double a = h0 / 6, b = (h0 + h1) / 3, cc = h1 / 6;
+      const VecN r = (q_[k + 1] - q_[k]) / h1 - (q_[k] - q_[k - 1]) / h0;
+      const double denom = b - a * c[k - 1];
+      c[k] = cc / denom;
+      d[k] = (r - a * d[k - 1]) / denom;
+    }
+    for (size_t k = m - 2; k >= 1; --k) {
+      m2_[k] = d[k] - c[k] * m2_[k + 1];
+      if (k == 1) break;
+    }
+  }
+  TrajectoryPoint at(double t) const override {
+    const size_t m = t_.size();
+    if (t <= t_.front()) return {q_.front(), slope(0, 0.0), VecN::Zero(q_[0].size())};
+    if (t >= t_.back()) {
+      const int n = static_cast<int>(q_[0].size());
+      return {q_.back(), VecN::Zero(n), VecN::Zero(n)};
+    }
+    size_t k = std::upper_bound(t_.begin(), t_.end(), t) - t_.begin() - 1;
+    if (k >= m - 1) k = m - 2;
+    const double h = t_[k + 1] - t_[k], A = (t_[k + 1] - t) / h, B = (t - t_[k]) / h;
+    TrajectoryPoint p;
+    p.q = A * q_[k] + B * q_[k + 1] + ((A * A * A - A) * m2_[k] + (B * B * B - B) * m2_[k + 1]) * h * h / 6;
+    p.qd = (q_[k + 1] - q_[k]) / h - (3 * A * A - 1) / 6 * h * m2_[k] + (3 * B * B - 1) / 6 * h * m2_[k + 1];
+    p.qdd = A * m2_[k] + B * m2_[k + 1];
+    return p;
+  }
+  double duration() const override { return t_.back(); }
+  int dof() const override { return static_cast<int>(q_[0].size()); }
+
+ private:
+  VecN slope(size_t k, double) const {
+    const double h = t_[k + 1] - t_[k];
+    return (q_[k + 1] - q_[k]) / h - h / 6 * (2 * m2_[k] + m2_[k + 1]);
+  }
+  std::vector<double> t_;
+  std::vector<VecN> q_;
+  std::vector<VecN> m2_;
+};
+
+std::unique_ptr<Trajectory> load_csv(const std::string& path, int dof) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "trajectory.file", "cannot open the file");
+  std::vector<double> ts;
+  std::vector<VecN> qs;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    auto vals = parse_real_list(line);
+    if (!vals) {
+      if (ts.empty()) continue;  // a header row
+      throw InputError(path, lineno, "trajectory.file", "expected t, q1, ..., q" + std::to_string(dof) + " as numbers");
+    }
+    if (static_cast<int>(vals->size()) != dof + 1)
+      throw InputError(path, lineno, "trajectory.file", "expected " + std::to_string(dof + 1) +
+                                                            " columns (t in s, then q in rad), got " +
+                                                            std::to_string(vals->size()));
+    if (!ts.empty() && !((*vals)[0] > ts.back()))
+      throw InputError(path, lineno, "trajectory.file", "times must increase strictly");
+    ts.push_back((*vals)[0]);
+    VecN q(dof);
+    for (int i = 0; i < dof; ++i) q[i] = (*vals)[i + 1];
+    qs.push_back(q);
+  }
+  if (ts.size() < 3) throw InputError(path, lineno, "trajectory.file", "needs at least 3 rows");
+  if (ts.front() != 0.0) throw InputError(path, 1, "trajectory.file", "the first time must be 0 s");
+  return std::make_unique<SplineTrajectory>(ts, qs);
+}
+
+}  // namespace
+
+std::unique_ptr<Trajectory> cycloidal(const VecN& q_init, const VecN& q_final, double T) {
+  return std::make_unique<PointToPoint>(PointToPoint::Shape::Cycloidal, q_init, q_final, T);
+}
+
+std::unique_ptr<Trajectory> quintic(const VecN& q_init, const VecN& q_final, double T) {
+  return std::make_unique<PointToPoint>(PointToPoint::Shape::Quintic, q_init, q_final, T);
+}
+
+std::unique_ptr<Trajectory> make_trajectory(const TrajectorySpec& spec, int dof) {
+  if (spec.type == "csv") return load_csv(spec.file, dof);
+  if (spec.type == "quintic") return quintic(spec.q_init, spec.q_final, spec.duration);
+  return cycloidal(spec.q_init, spec.q_final, spec.duration);
+}
+
+}  // namespace cdcsynth
