@@ -1,0 +1,77 @@
+#pragma once
+// The constants of Lemmas 1-2 for diagonal gains K_v, K_p: A of (7), ||A|| of (9), the
+// pair (g, kappa) of (8), mu (18), alpha* (corrected, notes.md), T (19) and epsilon (17),
+// plus the two rigorous refinements of notes.md ("tight": one ball of radius
+// epsilon_tight*gamma, "split": separate bounds L_e*gamma on e and L_edot*gamma on e').
+// Derivations: docs/analysis.md.
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "cdcsynth/model/robot.hpp"
+
+namespace cdcsynth {
+
+using MatX = Eigen::MatrixXd;
+
+struct LemmaConstants {  // for K_v, K_p diagonal
+  MatX A;                // (7), 2n x 2n
+  double norm_A = 0;     // (9), spectral norm, 1/s
+  double decay_rate = 0; // -max Re lambda(A), 1/s
+  double kappa = 0;      // (8), 1/s, in (0, decay_rate)
+  double g = 0;          // (8), sup_t ||e^{At}|| e^{kappa t}, dimensionless
+  double mu = 0;         // (18) ||A|| / kappa
+  double alpha_star = 0; // mu / (1 + mu) (corrected; the paper prints ||A||/(1+kappa/||A||))
+  double T = 0;          // (19) -ln(alpha*/g)/kappa, s
+  double log10_epsilon = 0;  // log10 of (17); epsilon itself overflows nothing but is ~1e17
+  bool kappa_chosen = true;  // true: kappa minimises epsilon; false: fixed by the user
+
+  // 2-norm refinements (notes.md): ||x - x_d|| <= epsilon_tight*gamma, ||e|| <= L_e*gamma,
+  // ||e'|| <= L_edot*gamma while ||s|| <= gamma and xi(t0) = 0.
+  double epsilon_tight = 0, L_e = 0, L_edot = 0;
+  // Per-joint infinity-norm forms for Theorem 2 (||s||_inf <= gamma; diagonal gains, so the
+  // joints decouple): |x_i - x_d,i| <= epsilon_tight_inf*gamma, |e_i| <= L_e_inf*gamma,
+  // |e'_i| <= L_edot_inf*gamma (each the maximum over joints).
+  double epsilon_tight_inf = 0, L_e_inf = 0, L_edot_inf = 0;
+
+  VecN kv, kp;  // the gains the constants belong to
+};
+
+/// Computes every constant. `kappa` unset: chosen in (0, decay_rate) to minimise epsilon.
+/// Throws InputError when the gains are not positive (A not Hurwitz) or a given kappa lies
+/// outside (0, decay_rate); the message states the allowed range.
+LemmaConstants compute_lemma(const VecN& kv, const VecN& kp, std::optional<double> kappa = {});
+
+/// A of (7) for diagonal gains.
+MatX state_matrix(const VecN& kv, const VecN& kp);
+/// g(kappa) = sup_{t>=0} ||e^{At}|| e^{kappa t} (8), with a search that covers the tail.
+/// Also returns the t where the supremum is attained when `t_at` is non-null.
+double growth_constant(const MatX& A, double kappa, double* t_at = nullptr);
+/// log10 of epsilon (17) for given ||A||, kappa, g.
+double log10_epsilon(double norm_A, double kappa, double g);
+
+enum class LemmaVariant { Paper, Tight, Split };
+const char* to_string(LemmaVariant v);
+/// "paper" | "tight" | "split"; throws InputError otherwise.
+LemmaVariant parse_variant(const std::string& text);
+
+/// The neighbourhood of x_d each variant certifies for ||s|| <= gamma: the 2-norm form for
+/// Theorem 1 (a ball in R^2n, or the product of an e-ball and an e'-ball for "split"), the
+/// infinity-norm box for Theorem 2 (Z of (59), per joint).
+struct Neighbourhood {
+  LemmaVariant variant = LemmaVariant::Tight;
+  bool infinity_norm = false;
+  bool joint_ball = false;     // true: one radius on [e; e'] together (paper, tight)
+  double radius_state = 0;     // joint_ball: radius on [e; e'], rad and rad/s mixed as in (16)
+  double radius_e = 0;         // split: rad
+  double radius_edot = 0;      // split: rad/s
+  VecN box_e, box_edot;        // infinity_norm: per-joint half-widths, rad and rad/s
+  bool contains(const VecN& e, const VecN& edot) const;
+  /// Largest ||.||/radius over the constraints: <= 1 inside, 1 on the boundary.
+  double ratio(const VecN& e, const VecN& edot) const;
+};
+
+Neighbourhood neighbourhood(const LemmaConstants& lemma, LemmaVariant variant, bool infinity_norm,
+                            double gamma);
+
+}  // namespace cdcsynth
