@@ -1,0 +1,111 @@
+#pragma once
+// The controllers of paper.md as discrete-time systems (Drake-style: the plant is
+// continuous, each controller declares its own periods and is only ever asked for a
+// torque at its feedback instants t_k = k T_alpha; a zero-order hold applies that torque
+// on [t_k, t_{k+1})). Every period is a whole number of feedback ticks, so no event
+// depends on floating-point accumulation of time.
+//
+//   ctm                (28) computed torque, the model computation taking T_gamma
+//   theorem1           (29)-(32)  feedforward at T_beta, feedback (32) at T_alpha
+//   theorem2           (29)-(31), (53)-(55)  per-joint saturation
+//   theorem1-combined  (46)-(47) with the notes.md erratum (q''_d, k_s s)
+//   theorem2-combined  (67)-(68)
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cdcsynth/control/trajectory.hpp"
+#include "cdcsynth/dynamics/model.hpp"
+#include "cdcsynth/model/spec.hpp"
+
+namespace cdcsynth {
+
+/// A period expressed as a whole number of feedback ticks T_alpha.
+struct TickPeriod {
+  long ticks = 1;
+  double seconds = 0.0;
+};
+
+/// T / T_alpha as an integer; throws InputError naming `what` when T is not a positive
+/// integer multiple of T_alpha (to 1e-9 relative).
+TickPeriod tick_period(double period, double talpha, const std::string& what);
+
+/// The periods a controller runs at, explicit in its type (see each controller).
+struct ControllerTiming {
+  double feedback_period = 1e-3;            // T_alpha, s: torque updates at every tick
+  std::optional<TickPeriod> feedforward;    // T_beta: tau_ff and D^_d resampled (29)-(31)
+  std::optional<TickPeriod> computation;    // T_gamma: model computation delay (CTM)
+};
+
+/// What the controller sees at t_k: the sampled joint positions and velocities.
+struct Measurement {
+  VecN q, qd;  // rad, rad/s
+};
+
+class DiscreteController {
+ public:
+  virtual ~DiscreteController() = default;
+  /// Called at every tick k = 0, 1, 2, ... in order, with the measurement at t_k = k T_alpha.
+  /// Returns the torque (N m) the zero-order hold applies on [t_k, t_{k+1}).
+  virtual const VecN& update(long k, const Measurement& y) = 0;
+  /// Back to the state before tick 0 (integral reset, hold buffers cleared).
+  virtual void reset() = 0;
+  virtual const ControllerTiming& timing() const = 0;
+  virtual const std::string& name() const = 0;
+};
+
+/// The sliding vector (4) in the sampled form (74)-(75):
+///   int(0) = 0,  int(k) = int(k-1) + T_alpha K_p e(k)  (k >= 1),
+///   s(k) = e'(k) + K_v e(k) + int(k).
+/// The integral is accumulated at tick k with the error measured at tick k, before s(k)
+/// is formed (a right-endpoint rectangle rule); int(0) = 0 regardless of e(0).
+class SlidingSurface {
+ public:
+  SlidingSurface(const VecN& kv, const VecN& kp, double talpha);
+  void reset();
+  const VecN& update(long k, const VecN& e, const VecN& edot);
+  const VecN& value() const { return s_; }
+
+ private:
+  VecN kv_, kp_tilde_, integral_, s_;
+};
+
+/// (32) uses s / (||s|| + Delta); (54) uses s_i / (|s_i| + Delta) per joint.
+enum class Saturation { VectorNorm, PerJoint };
+/// (29)-(31): model terms at the sampled desired trajectory; (46)/(67): at the measurement.
+enum class ModelPlacement { SampledDesired, Measured };
+enum class CtmTiming { Paper, Delay };
+
+struct ProposedOptions {
+  Saturation saturation = Saturation::VectorNorm;
+  ModelPlacement placement = ModelPlacement::SampledDesired;
+  double talpha = 1e-3;              // s
+  double tbeta = 1e-2;               // s, a multiple of talpha
+  bool interpolate_feedforward = false;  // linear between T_beta samples instead of held
+};
+
+/// Builds the controller named `name` (the spec's controller names) for the spec's model
+/// (`spec.robot`: no parameter error, no payload - the controller never knows either).
+/// `tbeta` is required for the proposed controllers and ignored for CTM.
+/// The trajectory must outlive the controller.
+std::unique_ptr<DiscreteController> make_controller(const std::string& name, const Spec& spec,
+                                                    const Trajectory& trajectory,
+                                                    std::optional<double> tbeta,
+                                                    bool interpolate_feedforward = false);
+
+/// The controller names make_controller accepts, in Table II order.
+const std::vector<std::string>& controller_names();
+bool is_ctm(const std::string& name);
+
+/// Lower-level constructors (tests build controllers on hand-made models with these).
+std::unique_ptr<DiscreteController> make_computed_torque(const Model& model, const CtmSpec& gains,
+                                                         CtmTiming timing, double talpha,
+                                                         const Trajectory& trajectory,
+                                                         const std::string& name = "ctm");
+std::unique_ptr<DiscreteController> make_proposed(const Model& model, const ProposedGains& gains,
+                                                  const ProposedOptions& options,
+                                                  const Trajectory& trajectory,
+                                                  const std::string& name);
+
+}  // namespace cdcsynth

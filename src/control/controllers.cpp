@@ -1,0 +1,74 @@
+// The controller factory, the tick arithmetic and the sampled sliding vector (74)-(75).
+#include "cdcsynth/control/controllers.hpp"
+
+#include <cmath>
+
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/units.hpp"
+
+namespace cdcsynth {
+
+TickPeriod tick_period(double period, double talpha, const std::string& what) {
+  const double ratio = period / talpha;
+  const double whole = std::round(ratio);
+  if (!(period > 0) || whole < 1 || std::fabs(ratio - whole) > 1e-9 * ratio)
+    throw InputError(what, format_duration(period) + " is not a positive integer multiple of "
+                           "T_alpha = " + format_duration(talpha));
+  return {static_cast<long>(whole), period};
+}
+
+SlidingSurface::SlidingSurface(const VecN& kv, const VecN& kp, double talpha)
+    : kv_(kv), kp_tilde_(talpha * kp), integral_(VecN::Zero(kv.size())), s_(VecN::Zero(kv.size())) {}
+
+void SlidingSurface::reset() {
+  integral_.setZero();
+  s_.setZero();
+}
+
+const VecN& SlidingSurface::update(long k, const VecN& e, const VecN& edot) {
+  if (k == 0)
+    integral_.setZero();                              // int(0) = 0
+  else
+    integral_ += kp_tilde_.cwiseProduct(e);           // (74), K~_p = T_alpha K_p
+  s_ = edot + kv_.cwiseProduct(e) + integral_;        // (75)
+  return s_;
+}
+
+const std::vector<std::string>& controller_names() {
+  static const std::vector<std::string> names{"ctm",      "ctm-delay",         "theorem1",
+                                              "theorem2", "theorem1-combined", "theorem2-combined"};
+  return names;
+}
+
+bool is_ctm(const std::string& name) { return name == "ctm" || name == "ctm-delay"; }
+
+std::unique_ptr<DiscreteController> make_controller(const std::string& name, const Spec& spec,
+                                                    const Trajectory& trajectory,
+                                                    std::optional<double> tbeta,
+                                                    bool interpolate_feedforward) {
+  const Model model = build_model(spec.robot);
+  const double talpha = spec.sampling.talpha;
+  if (is_ctm(name)) {
+    const CtmTiming timing =
+        (name == "ctm-delay" || spec.ctm.timing == "delay") ? CtmTiming::Delay : CtmTiming::Paper;
+    return make_computed_torque(model, spec.ctm, timing, talpha, trajectory, name);
+  }
+  ProposedOptions o;
+  if (name == "theorem1" || name == "theorem1-combined")
+    o.saturation = Saturation::VectorNorm;
+  else if (name == "theorem2" || name == "theorem2-combined")
+    o.saturation = Saturation::PerJoint;
+  else
+    throw InputError("--controller", "'" + name + "' is not a controller; use one of ctm, "
+                                     "ctm-delay, theorem1, theorem2, theorem1-combined, "
+                                     "theorem2-combined");
+  o.placement = name.find("combined") != std::string::npos ? ModelPlacement::Measured
+                                                             : ModelPlacement::SampledDesired;
+  if (!tbeta) throw InputError("--tbeta", name + " needs a feedforward period T_beta");
+  o.talpha = talpha;
+  o.tbeta = *tbeta;
+  o.interpolate_feedforward = interpolate_feedforward;
+  return make_proposed(model, spec.gains, o, trajectory, name);
+}
+
+}  // namespace cdcsynth

@@ -1,0 +1,181 @@
+// The simulation loop: tick, measure, control, record, hold, integrate.
+#include "cdcsynth/sim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/units.hpp"
+#include "cdcsynth/sim/plant.hpp"
+
+namespace cdcsynth {
+namespace {
+
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+
+class MetricsAccumulator {
+ public:
+  explicit MetricsAccumulator(int n)
+      : e_max_(VecN::Zero(n)), e_sq_(VecN::Zero(n)), tau_max_(VecN::Zero(n)),
+        tau_sq_(VecN::Zero(n)), tau_prev_(VecN::Zero(n)) {}
+
+  void add(const VecN& e, const VecN& edot, const VecN& s, const VecN& tau) {
+    e_max_ = e_max_.cwiseMax(e.cwiseAbs());
+    e_sq_ += e.cwiseAbs2();
+    tau_max_ = tau_max_.cwiseMax(tau.cwiseAbs());
+    tau_sq_ += tau.cwiseAbs2();
+    if (count_ > 0) m_.tau_variation_Nm += (tau - tau_prev_).cwiseAbs().sum();
+    tau_prev_ = tau;
+    m_.s_max = std::max(m_.s_max, s.norm());
+    m_.s_max_inf = std::max(m_.s_max_inf, s.cwiseAbs().maxCoeff());
+    m_.x_err_max = std::max(m_.x_err_max, std::sqrt(e.squaredNorm() + edot.squaredNorm()));
+    m_.e_max_inf = std::max(m_.e_max_inf, e.cwiseAbs().maxCoeff());
+    m_.edot_max_inf = std::max(m_.edot_max_inf, edot.cwiseAbs().maxCoeff());
+    ++count_;
+  }
+
+  RunMetrics finish() {
+    const double n = static_cast<double>(count_);
+    m_.theta_max_deg = kDeg * e_max_.sum();
+    m_.theta_rms_deg = kDeg * (e_sq_ / n).cwiseSqrt().sum();
+    m_.tau_max_Nm = tau_max_.sum();
+    m_.tau_rms_Nm = (tau_sq_ / n).cwiseSqrt().sum();
+    m_.tau_max_per_joint.assign(tau_max_.data(), tau_max_.data() + tau_max_.size());
+    m_.samples = count_;
+    return m_;
+  }
+
+ private:
+  VecN e_max_, e_sq_, tau_max_, tau_sq_, tau_prev_;
+  long count_ = 0;
+  RunMetrics m_;
+};
+
+std::string describe(const SimulationCase& c) {
+  std::ostringstream o;
+  o << c.controller << " (payload " << c.payload_kg << " kg";
+  if (c.tbeta_s) o << ", T_beta " << format_duration(*c.tbeta_s);
+  o << ")";
+  return o.str();
+}
+
+// NaN, or a joint past its limit, at tick k: stop with the time and the joint.
+void check_state(const RobotDescription& robot, const RigidBodyPlant& plant, double t,
+                 const SimulationCase& c) {
+  for (int i = 0; i < plant.dof(); ++i) {
+    const double q = plant.q()[i], qd = plant.qd()[i];
+    const std::string joint = "joint " + std::to_string(i + 1) + " (" + robot.bodies[i].name + ")";
+    std::ostringstream o;
+    o << "simulate: " << describe(c) << " diverged at t = " << t << " s: ";
+    if (!std::isfinite(q) || !std::isfinite(qd)) {
+      o << joint << " state is not finite (q = " << q << " rad, q' = " << qd << " rad/s)";
+      throw NumericalError(o.str());
+    }
+    const double lo = i < int(robot.q_min.size()) ? robot.q_min[i] : -INFINITY;
+    const double hi = i < int(robot.q_max.size()) ? robot.q_max[i] : INFINITY;
+    if (q < lo || q > hi) {
+      o << joint << " q = " << q << " rad is past its limit [" << lo << ", " << hi << "] rad";
+      throw NumericalError(o.str());
+    }
+  }
+}
+
+}  // namespace
+
+RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* observer) {
+  const int n = spec.dof();
+  const auto trajectory = make_trajectory(spec.trajectory, n);
+  const auto controller = make_controller(c.controller, spec, *trajectory, c.tbeta_s,
+                                          c.interpolate_feedforward);
+  PlantPoint point;
+  point.relative = c.relative;
+  point.payload = c.payload_kg;
+  const RobotDescription truth = perturbed(spec.robot, spec.uncertainty, point);
+  RigidBodyPlant plant(truth);
+
+  const double talpha = spec.sampling.talpha;
+  const long K = tick_period(trajectory->duration(), talpha, "trajectory.duration").ticks;
+  const TrajectoryPoint start = trajectory->at(0.0);
+  plant.set_state(spec.initial_q ? *spec.initial_q : start.q,
+                  spec.initial_qd ? *spec.initial_qd : start.qd);
+
+  SlidingSurface surface(spec.gains.kv, spec.gains.kp, talpha);  // the metric's s, (74)-(75)
+  MetricsAccumulator metrics(n);
+  Measurement y{plant.q(), plant.qd()};
+  for (long k = 0; k <= K; ++k) {
+    const double t = k * talpha;
+    y.q = plant.q();
+    y.qd = plant.qd();
+    const TrajectoryPoint d = trajectory->at(t);
+    const VecN& tau = controller->update(k, y);
+    const VecN e = y.q - d.q, edot = y.qd - d.qd;
+    const VecN& s = surface.update(k, e, edot);
+    metrics.add(e, edot, s, tau);
+    if (observer) observer->on_sample({k, t, y, d, e, edot, s, tau});
+    if (k == K) break;
+    try {
+      plant.advance(tau, talpha, spec.sampling.substeps);
+    } catch (const NumericalError& err) {
+      std::ostringstream o;
+      o << "simulate: " << describe(c) << " diverged between t = " << t << " s and "
+        << t + talpha << " s: " << err.what();
+      throw NumericalError(o.str());
+    }
+    check_state(truth, plant, (k + 1) * talpha, c);
+  }
+  return {c, metrics.finish()};
+}
+
+std::vector<SimulationCase> table_cases(const Spec& spec, const std::vector<std::string>& controllers,
+                                        const std::vector<double>& payloads,
+                                        const std::vector<double>& tbetas) {
+  std::vector<std::string> names = controllers;
+  if (names.empty()) names = spec.controllers;
+  if (names.empty()) names = {"ctm", "theorem1", "theorem2"};
+  const std::vector<double>& masses = payloads.empty() ? spec.payloads : payloads;
+  const std::vector<double>& periods = tbetas.empty() ? spec.sampling.tbeta : tbetas;
+  std::vector<SimulationCase> cases;
+  for (double m : masses)
+    for (const std::string& name : names) {
+      SimulationCase c;
+      c.controller = name;
+      c.payload_kg = m;
+      c.relative = spec.true_plant.relative;
+      if (is_ctm(name)) {
+        cases.push_back(c);
+        continue;
+      }
+      for (double tb : periods) {
+        c.tbeta_s = tb;
+        cases.push_back(c);
+      }
+    }
+  return cases;
+}
+
+SamplingFlag sampling_flag(const Spec& spec) {
+  SamplingFlag f;
+  const ProposedGains& g = spec.gains;
+  const double slope = g.delta > 0 ? g.ks + g.ko / g.delta : INFINITY;
+  f.gain_times_talpha = slope * spec.sampling.talpha;
+  std::ostringstream o;
+  o << "(k_s + k_o/Delta) T_alpha = " << f.gain_times_talpha;
+  if (f.gain_times_talpha < 1) {
+    f.level = "ok";
+    o << " < 1: the sampled boundary layer decays monotonically";
+  } else if (f.gain_times_talpha < 1.5) {
+    f.level = "overshoot";
+    o << " is between 1 and 1.5: inside the boundary layer s changes sign every tick";
+  } else if (f.gain_times_talpha < 2) {
+    f.level = "near 2";
+    o << " is near 2: the sampled loop chatters although the continuous theorem holds";
+  } else {
+    f.level = "above 2";
+    o << " >= 2: the sampled boundary layer is unstable; ||s|| <= gamma cannot hold";
+  }
+  f.message = o.str();
+  return f;
+}
+
+}  // namespace cdcsynth
