@@ -33,6 +33,9 @@ struct LemmaConstants {  // for K_v, K_p diagonal
   // joints decouple): |x_i - x_d,i| <= epsilon_tight_inf*gamma, |e_i| <= L_e_inf*gamma,
   // |e'_i| <= L_edot_inf*gamma (each the maximum over joints).
   double epsilon_tight_inf = 0, L_e_inf = 0, L_edot_inf = 0;
+  VecN epsilon_tight_joint, L_e_joint, L_edot_joint;  // the per-joint values behind the *_inf
+  double g_attained = 0;     // largest ||e^{At}||e^{kappa t} found; g is a certified upper bound
+  double t_g = 0;            // s, where g_attained was found
 
   VecN kv, kp;  // the gains the constants belong to
 };

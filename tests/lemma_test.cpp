@@ -1,0 +1,180 @@
+// Lemma constants against closed forms and computations written independently here:
+// dense-grid suprema of closed-form exponentials, hand-worked epsilon, closed-form L1 norms.
+#include "cdcsynth/analysis/lemma.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <functional>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "cdcsynth/model/errors.hpp"
+
+namespace cdcsynth {
+namespace {
+
+VecN vec(std::initializer_list<double> v) {
+  VecN out(static_cast<int>(v.size()));
+  int i = 0;
+  for (double x : v) out[i++] = x;
+  return out;
+}
+
+double norm2(const Eigen::Matrix2d& m) { return Eigen::JacobiSVD<Eigen::Matrix2d>(m).singularValues()(0); }
+
+// sup over a dense grid on [0, tmax] followed by a golden-section polish around the best.
+double dense_sup(const std::function<double(double)>& f, double tmax, double dt) {
+  double best = f(0), tb = 0;
+  for (double t = dt; t <= tmax; t += dt)
+    if (f(t) > best) best = f(t), tb = t;
+  double lo = std::max(0.0, tb - dt), hi = tb + dt;
+  const double phi = 0.5 * (std::sqrt(5.0) - 1);
+  for (int k = 0; k < 100; ++k) {
+    const double x1 = hi - phi * (hi - lo), x2 = lo + phi * (hi - lo);
+    if (f(x1) > f(x2)) hi = x2; else lo = x1;
+  }
+  return std::max(best, f(0.5 * (lo + hi)));
+}
+
+TEST(Lemma, NormAndEigenvaluesOfOneJointAgainstClosedForm) {
+  for (auto [kv, kp] : {std::pair{3.0, 2.0}, std::pair{20.0, 100.0}, std::pair{2.0, 101.0}}) {
+    const LemmaConstants L = compute_lemma(vec({kv}), vec({kp}));
+    const double F = 1 + kp * kp + kv * kv;
+    EXPECT_NEAR(L.norm_A, std::sqrt(0.5 * (F + std::sqrt(F * F - 4 * kp * kp))), 1e-12 * F);
+    const double disc = kv * kv - 4 * kp;
+    const double decay = disc >= 0 ? 0.5 * (kv - std::sqrt(disc)) : 0.5 * kv;
+    EXPECT_NEAR(L.decay_rate, decay, 1e-12);
+    EXPECT_GT(L.kappa, 0);
+    EXPECT_LT(L.kappa, L.decay_rate);
+  }
+}
+
+TEST(Lemma, GrowthConstantDistinctEigenvalues) {
+  // kv = 3, kp = 2: eigenvalues -1, -2; e^{At} = [[2e1-e2, e1-e2], [-2e1+2e2, -e1+2e2]].
+  Eigen::MatrixXd A(2, 2);
+  A << 0, 1, -2, -3;
+  for (double kappa : {0.3, 0.7, 0.95}) {
+    auto f = [&](double t) {
+      const double e1 = std::exp(-t), e2 = std::exp(-2 * t);
+      Eigen::Matrix2d E;
+      E << 2 * e1 - e2, e1 - e2, -2 * e1 + 2 * e2, -e1 + 2 * e2;
+      return norm2(E) * std::exp(kappa * t);
+    };
+    const double expected = dense_sup(f, 200.0, 1e-3);
+    EXPECT_NEAR(growth_constant(A, kappa), expected, 2e-6 * expected) << "kappa " << kappa;
+  }
+}
+
+TEST(Lemma, GrowthConstantRepeatedEigenvalueDefectiveA) {
+  // kv = 20, kp = 100: a double eigenvalue -10 with one eigenvector (A is defective):
+  // e^{At} = e^{-10t} [[1 + 10t, t], [-100t, 1 - 10t]].
+  Eigen::MatrixXd A(2, 2);
+  A << 0, 1, -100, -20;
+  EXPECT_EQ(Eigen::FullPivLU<Eigen::MatrixXd>(A + 10 * Eigen::MatrixXd::Identity(2, 2)).rank(), 1);
+  for (double kappa : {2.0, 7.3, 9.5}) {
+    auto f = [&](double t) {
+      Eigen::Matrix2d E;
+      E << 1 + 10 * t, t, -100 * t, 1 - 10 * t;
+      return norm2(std::exp(-10 * t) * E) * std::exp(kappa * t);
+    };
+    const double expected = dense_sup(f, 30.0, 1e-4);
+    EXPECT_NEAR(growth_constant(A, kappa), expected, 2e-6 * expected) << "kappa " << kappa;
+    const LemmaConstants L = compute_lemma(vec({20}), vec({100}), kappa);
+    EXPECT_NEAR(L.g, expected, 2e-6 * expected);
+    EXPECT_LE(L.g_attained, L.g);
+  }
+}
+
+TEST(Lemma, GeneralAndBlockGrowthAgreeForThreeJoints) {
+  const VecN kv = vec({20, 3, 2}), kp = vec({100, 2, 101});
+  const LemmaConstants L = compute_lemma(kv, kp, 0.9);
+  EXPECT_NEAR(growth_constant(state_matrix(kv, kp), 0.9), L.g, 2e-6 * L.g);
+}
+
+TEST(Lemma, EpsilonWorkedByHand) {
+  // ||A|| = 2, kappa = 1, g = 3: mu = 2, eps = 2 * 3 * (2 / 9)^-2 = 121.5.
+  EXPECT_NEAR(log10_epsilon(2.0, 1.0, 3.0), std::log10(121.5), 1e-13);
+  // mu = 0.5, g = 2: eps = 2 * 1.5 * (0.5 / 3)^-0.5 = 3 sqrt(6).
+  EXPECT_NEAR(log10_epsilon(1.0, 2.0, 2.0), std::log10(3 * std::sqrt(6.0)), 1e-13);
+}
+
+TEST(Lemma, PaperGainsGiveTheNotesNumbersAndKappaMinimisesEpsilon) {
+  const LemmaConstants L = compute_lemma(vec({20, 20, 20}), vec({100, 100, 100}));
+  EXPECT_NEAR(L.kappa, 7.3, 0.1);
+  EXPECT_NEAR(L.g, 13.7, 0.2);
+  EXPECT_NEAR(L.mu, 14, 0.3);
+  EXPECT_NEAR(L.log10_epsilon, 17.8, 0.05);
+  EXPECT_NEAR(L.alpha_star, L.mu / (1 + L.mu), 1e-15);
+  EXPECT_NEAR(L.T, std::log(L.g / L.alpha_star) / L.kappa, 1e-12);
+  for (double dk : {-0.2, 0.2}) {
+    const LemmaConstants other = compute_lemma(L.kv, L.kp, L.kappa + dk);
+    EXPECT_GT(other.log10_epsilon, L.log10_epsilon);
+  }
+}
+
+TEST(Lemma, ImpulseResponseNormsCriticallyDamped) {
+  // h_e = (1 - 10t) e^{-10t}, h_e' = (100t - 20) e^{-10t}:
+  // int |h_e| = 0.2/e, 1 + int |h_e'| = 2 + 2 e^{-2}.
+  const LemmaConstants L = compute_lemma(vec({20}), vec({100}));
+  EXPECT_NEAR(L.L_e, 0.2 / std::exp(1.0), 1e-6);
+  EXPECT_NEAR(L.L_edot, 2 + 2 * std::exp(-2.0), 1e-6);
+  // epsilon_tight = 1 + int sqrt(h_e^2 + h_e'^2): Simpson on the closed forms.
+  double integral = 0;
+  const int m = 400000;
+  const double T = 8.0, h = T / m;
+  for (int k = 0; k <= m; ++k) {
+    const double t = k * h, w = (k == 0 || k == m) ? 1 : (k % 2 ? 4 : 2);
+    integral += w * std::exp(-10 * t) * std::hypot(1 - 10 * t, 100 * t - 20);
+  }
+  EXPECT_NEAR(L.epsilon_tight, 1 + integral * h / 3, 1e-6);
+  EXPECT_NEAR(L.epsilon_tight, 2.277, 1e-3);
+  // One joint: the infinity-norm forms equal the 2-norm ones for e and e'.
+  EXPECT_NEAR(L.L_e_inf, L.L_e, 1e-12);
+  EXPECT_NEAR(L.L_edot_inf, L.L_edot, 1e-12);
+}
+
+TEST(Lemma, ImpulseResponseNormsOverdamped) {
+  // kv = 3, kp = 2: h_e = 2e^{-2t} - e^{-t}, int |h_e| = 1/2; h_e' = e^{-t} - 4e^{-2t},
+  // int |h_e'| = 5/4.
+  const LemmaConstants L = compute_lemma(vec({3}), vec({2}));
+  EXPECT_NEAR(L.L_e, 0.5, 1e-6);
+  EXPECT_NEAR(L.L_edot, 2.25, 1e-6);
+  // Mixed joints: the per-joint maxima, and the 2-norm integral of the max lies between.
+  const LemmaConstants M = compute_lemma(vec({20, 3}), vec({100, 2}));
+  EXPECT_NEAR(M.L_e_inf, 0.5, 1e-6);
+  EXPECT_NEAR(M.L_e_joint[0], 0.2 / std::exp(1.0), 1e-6);
+  EXPECT_GE(M.L_e, 0.5 - 1e-9);
+  EXPECT_LE(M.L_e, 0.5 + 0.2 / std::exp(1.0) + 1e-6);
+}
+
+TEST(Lemma, NeighbourhoodsOfTheThreeVariants) {
+  const LemmaConstants L = compute_lemma(vec({20, 20}), vec({100, 100}));
+  const double gamma = 0.1;
+  const Neighbourhood split = neighbourhood(L, LemmaVariant::Split, false, gamma);
+  VecN e = vec({L.L_e * gamma, 0}), ed = vec({0, 0});
+  EXPECT_NEAR(split.ratio(e, ed), 1.0, 1e-12);
+  e[0] *= 1.01;
+  EXPECT_FALSE(split.contains(e, ed));
+  const Neighbourhood tight = neighbourhood(L, LemmaVariant::Tight, false, gamma);
+  e = vec({0.6, 0.8}) * (L.epsilon_tight * gamma * 0.5);
+  ed = vec({0.6, 0.8}) * (L.epsilon_tight * gamma * std::sqrt(0.75));
+  EXPECT_NEAR(tight.ratio(e, ed), 1.0, 1e-12);
+  const Neighbourhood box = neighbourhood(L, LemmaVariant::Split, true, gamma);
+  e = vec({L.L_e * gamma, -L.L_e * gamma}), ed = vec({L.L_edot * gamma, -L.L_edot * gamma});
+  EXPECT_NEAR(box.ratio(e, ed), 1.0, 1e-9);  // the box corner is outside the 2-norm sets
+  EXPECT_GT(split.ratio(e, ed), 1.4);
+  const Neighbourhood paper = neighbourhood(L, LemmaVariant::Paper, false, gamma);
+  EXPECT_NEAR(std::log10(paper.radius_state / gamma), L.log10_epsilon, 1e-12);
+}
+
+TEST(Lemma, BadGainsAndKappaAreInputErrors) {
+  EXPECT_THROW(compute_lemma(vec({-1}), vec({100})), InputError);
+  EXPECT_THROW(compute_lemma(vec({20}), vec({0})), InputError);
+  EXPECT_THROW(compute_lemma(vec({20}), vec({100}), 10.0), InputError);  // kappa = decay
+  EXPECT_THROW(compute_lemma(vec({20}), vec({100}), 0.0), InputError);
+  EXPECT_THROW(parse_variant("loose"), InputError);
+}
+
+}  // namespace
+}  // namespace cdcsynth
