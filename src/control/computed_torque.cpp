@@ -22,13 +22,19 @@ class ComputedTorque final : public DiscreteController {
       : model_(model), data_(model.n), kp_(gains.kp), kv_(gains.kv), mode_(timing),
         trajectory_(trajectory), name_(std::move(name)) {
     timing_.feedback_period = talpha;
-    timing_.computation = tick_period(gains.tgamma, talpha, "ctm.tgamma");
+    // T_gamma = 0 (no computation delay, used by tests): the torque of tick k uses tick k.
+    timing_.computation = gains.tgamma == 0 ? TickPeriod{0, 0.0}
+                                            : tick_period(gains.tgamma, talpha, "ctm.tgamma");
     history_.resize(timing_.computation->ticks + 1);
     reset();
   }
 
   const VecN& update(long k, const Measurement& y) override {
     const long g = timing_.computation->ticks;
+    if (g == 0) {
+      tau_ = torque(k, y);
+      return tau_;
+    }
     if (mode_ == CtmTiming::Paper) {
       if (k % g == 0) {
         // Apply what was computed from the data of the previous multiple (or t = 0 at the start).

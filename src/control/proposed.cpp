@@ -62,7 +62,7 @@ class Proposed final : public DiscreteController {
         tau_ = tau_ff + D_d * u_c;
       }
     } else {
-      const VecN qdd_d = (1 - w) * current_.qdd_d + w * next_.qdd_d;
+      const VecN qdd_d = w == 0.0 ? current_.qdd_d : VecN((1 - w) * current_.qdd_d + w * next_.qdd_d);
       tau_ = rnea(model_, data_, y.q, y.qd, VecN(qdd_d + u_c));  // (46) / (67)
     }
     return tau_;

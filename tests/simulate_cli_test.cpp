@@ -1,0 +1,98 @@
+// cdcsynth simulate end to end: JSON keys, the CSV time series, exit codes.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "test_util.hpp"
+
+using namespace cdcsynth;
+
+namespace {
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream b;
+  b << in.rdbuf();
+  return b.str();
+}
+
+const std::string kSpec = test::source_path("specs/paper3dof.yaml");
+
+TEST(SimulateCli, JsonHasEveryRunAndMetric) {
+  const std::string dir = test::temp_dir("simulate_json");
+  const auto r = test::run_cli("simulate " + kSpec + " --json " + dir + "/out.json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("theta_M"), std::string::npos);
+  EXPECT_NE(r.out.find("(k_s + k_o/Delta) T_alpha = 1.1"), std::string::npos);
+  const auto j = nlohmann::json::parse(read(dir + "/out.json"));
+  ASSERT_EQ(j["runs"].size(), 15u);
+  for (const auto& run : j["runs"]) {
+    for (const char* k : {"controller", "payload_kg", "tbeta_s", "metrics"}) EXPECT_TRUE(run.contains(k)) << k;
+    EXPECT_EQ(run["tbeta_s"].is_null(), run["controller"] == "ctm");
+    for (const char* k : {"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm", "s_max",
+                          "x_err_max", "tau_variation_Nm"})
+      EXPECT_TRUE(run["metrics"][k].is_number()) << k;
+  }
+}
+
+TEST(SimulateCli, OneRunWritesTheTimeSeries) {
+  const std::string dir = test::temp_dir("simulate_csv");
+  const auto r = test::run_cli("simulate " + kSpec + " --controller theorem2 --payload 0.3 --tbeta 50ms --csv " +
+                               dir + "/trace.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::istringstream csv(read(dir + "/trace.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("t_s,q1_rad,q2_rad,q3_rad,q_des1_rad", 0), 0u) << header;
+  EXPECT_NE(header.find("tau3_Nm"), std::string::npos);
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 2001);
+}
+
+TEST(SimulateCli, UsageErrorsExitTwo) {
+  EXPECT_EQ(test::run_cli("simulate " + kSpec + " --controller pid").exit_code, 2);
+  EXPECT_EQ(test::run_cli("simulate " + kSpec + " --csv /tmp/x.csv").exit_code, 2);  // 15 runs
+  EXPECT_EQ(test::run_cli("simulate " + kSpec + " --controller theorem1 --tbeta 1.5ms").exit_code, 2);
+  EXPECT_EQ(test::run_cli("simulate").exit_code, 2);
+}
+
+TEST(SimulateCli, DivergenceExitsThree) {
+  const std::string dir = test::temp_dir("simulate_diverge");
+  std::string spec = read(kSpec);
+  const std::string from = "gains: {kv: 20, kp: 100, ks: 100,";
+  ASSERT_NE(spec.find(from), std::string::npos);
+  spec.replace(spec.find(from), from.size(), "gains: {kv: 20, kp: 100, ks: 3000,");
+  std::ofstream(dir + "/unstable.yaml") << spec;
+  const auto r = test::run_cli("simulate " + dir + "/unstable.yaml --controller theorem1 --payload 0 --tbeta 10ms");
+  EXPECT_EQ(r.exit_code, 3) << r.out;
+  EXPECT_NE(r.out.find("diverged at t ="), std::string::npos) << r.out;
+}
+
+// A one-link arm with a 2-parameter uncertainty set keeps --validate fast.
+TEST(SimulateCli, ValidateReportsRatiosAndWhereCertificationComesFrom) {
+  const std::string dir = test::temp_dir("simulate_validate");
+  std::ofstream(dir + "/one.yaml") << R"(name: one_link
+robot:
+  kinematics: dh_standard
+  gravity: [0, -9.81, 0]
+  links:
+    - {name: link, a: 0.5, alpha: 0, d: 0, mass: 1.0, com: [0, 0, 0], inertia: [0, 0, 0, 0, 0, 0], q_limits: [-3, 3]}
+uncertainty: {mass: 0.05, length: 0.01, payload: [0, 0.1]}
+trajectory: {type: cycloidal, q_init: [0.1], q_final: [0.6], duration: 0.5s}
+controllers: [ctm, theorem1, theorem2]
+gains: {kv: 20, kp: 100, ks: 100, ko: 10, gamma: 0.1, delta: 0.01}
+sampling: {talpha: 1ms, tbeta: [10ms], substeps: 4}
+)";
+  const auto r = test::run_cli("simulate " + dir + "/one.yaml --validate --samples 3 --json " + dir + "/v.json");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("cdcsynth check"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("8 corners + 3 random points"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(read(dir + "/v.json"));
+  ASSERT_EQ(j["checks"].size(), 2u);
+  EXPECT_TRUE(j["checks"][0]["variants"].contains("split"));
+}
+
+}  // namespace

@@ -1,0 +1,107 @@
+// The simulation loop on the paper's robot: step-size convergence, the Table II run list,
+// the start on the trajectory, divergence reporting, the sampling flag.
+#include "cdcsynth/sim/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/sim/table.hpp"
+#include "test_util.hpp"
+
+using namespace cdcsynth;
+
+namespace {
+
+const Spec& paper3dof() {
+  static const Spec s = load_spec(test::source_path("specs/paper3dof.yaml"));
+  return s;
+}
+
+SimulationCase paper_case(const std::string& controller, double payload, std::optional<double> tbeta) {
+  return {controller, payload, tbeta, paper3dof().true_plant.relative, false};
+}
+
+// Halving the RK4 step changes every metric by less than 1e-6 relative.
+TEST(Simulation, HalvingTheIntegrationStepChangesEveryMetricBelow1e6) {
+  Spec fine = paper3dof();
+  fine.sampling.substeps *= 2;
+  const std::vector<std::string> keys{"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm",
+                                      "s_max", "x_err_max", "tau_variation_Nm"};
+  for (const SimulationCase& c : {paper_case("ctm", 0.5, std::nullopt), paper_case("theorem1", 0.5, 0.05),
+                                  paper_case("theorem2", 0.3, 0.01)}) {
+    const RunMetrics a = simulate(paper3dof(), c).metrics, b = simulate(fine, c).metrics;
+    for (const std::string& k : keys) {
+      const double x = metric_value(a, k), y = metric_value(b, k);
+      EXPECT_LT(std::fabs(x - y), 1e-6 * std::fabs(y)) << c.controller << " " << k << ": " << x << " vs " << y;
+    }
+  }
+}
+
+TEST(Simulation, TableCasesAreTableTwo) {
+  const auto cases = table_cases(paper3dof(), {}, {}, {});
+  ASSERT_EQ(cases.size(), 15u);  // 3 payloads x (CTM + 2 theorems x 2 T_beta)
+  int ctm = 0;
+  for (const SimulationCase& c : cases) {
+    if (c.controller == "ctm") {
+      ++ctm;
+      EXPECT_FALSE(c.tbeta_s.has_value());
+    } else {
+      ASSERT_TRUE(c.tbeta_s.has_value());
+      EXPECT_TRUE(std::fabs(*c.tbeta_s - 0.01) < 1e-12 || std::fabs(*c.tbeta_s - 0.05) < 1e-12);
+    }
+    EXPECT_EQ(c.relative, paper3dof().true_plant.relative);
+  }
+  EXPECT_EQ(ctm, 3);
+  EXPECT_EQ(table_cases(paper3dof(), {"theorem2"}, {0.3}, {0.05}).size(), 1u);
+}
+
+struct FirstSamples : SampleObserver {
+  std::vector<double> e_norm, t;
+  long last_k = -1;
+  void on_sample(const SampleView& v) override {
+    if (v.k < 3) e_norm.push_back(v.e.norm() + v.edot.norm()), t.push_back(v.t);
+    last_k = v.k;
+  }
+};
+
+// The plant starts on the trajectory; the samples are k = 0..K with both ends.
+TEST(Simulation, StartsOnTheTrajectoryAndSamplesBothEnds) {
+  FirstSamples obs;
+  const RunResult r = simulate(paper3dof(), paper_case("theorem1", 0.3, 0.01), &obs);
+  EXPECT_EQ(obs.e_norm[0], 0.0);
+  EXPECT_GT(obs.e_norm[2], 0.0);
+  EXPECT_DOUBLE_EQ(obs.t[1], 1e-3);
+  EXPECT_EQ(obs.last_k, 2000);
+  EXPECT_EQ(r.metrics.samples, 2001);
+}
+
+// A boundary layer sampled far above (k_s + k_o/Delta) T_alpha = 2 diverges; the error names
+// the time and the joint.
+TEST(Simulation, DivergenceIsANumericalErrorNamingTimeAndJoint) {
+  Spec s = paper3dof();
+  s.gains.ks = 3000;
+  try {
+    simulate(s, paper_case("theorem1", 0.0, 0.01));
+    FAIL() << "expected divergence";
+  } catch (const NumericalError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("diverged"), std::string::npos) << what;
+    EXPECT_NE(what.find("t = "), std::string::npos) << what;
+    EXPECT_NE(what.find("joint "), std::string::npos) << what;
+  }
+  EXPECT_EQ(sampling_flag(s).level, "above 2");
+}
+
+TEST(Simulation, SamplingFlagOfThePaperGains) {
+  const SamplingFlag f = sampling_flag(paper3dof());
+  EXPECT_NEAR(f.gain_times_talpha, (100 + 10 / 0.01) * 1e-3, 1e-12);
+  EXPECT_EQ(f.level, "overshoot");
+}
+
+TEST(Simulation, PeriodsThatAreNotMultiplesOfTalphaAreInputErrors) {
+  EXPECT_THROW(simulate(paper3dof(), paper_case("theorem1", 0.0, 0.0015)), InputError);
+}
+
+}  // namespace
