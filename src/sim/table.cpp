@@ -109,7 +109,9 @@ std::string table2_markdown(const std::vector<RunResult>& runs, const TableRefer
   for (size_t i = 0; i < g.columns.size(); ++i) o << "---|";
   o << "\n";
   auto row = [&](size_t p, const MetricInfo& m, bool with_reference) {
-    o << "| " << g.payloads[p] << " kg | " << m.label << " | " << m.unit << " |";
+    std::string label;  // a '|' inside a cell would end it
+    for (char ch : m.label) label += ch == '|' ? std::string("\\|") : std::string(1, ch);
+    o << "| " << g.payloads[p] << " kg | " << label << " | " << m.unit << " |";
     for (size_t c = 0; c < g.columns.size(); ++c) {
       const RunResult* r = g.cells[p][c];
       if (!r) { o << " |"; continue; }
