@@ -1,0 +1,38 @@
+// Closed-loop simulation cost: one 2 s theorem1 run (T_alpha = 1 ms, RK4 step 0.1 ms:
+// 80 000 forward-dynamics evaluations) on paper3dof and on puma560 (the spec's cycloidal
+// trajectory), and the whole Table II (15 runs) on paper3dof.
+// Targets (issue 4): < 5 ms, < 20 ms, < 0.2 s. Run with --benchmark_repetitions=5
+// --benchmark_report_aggregates_only=true for medians.
+#include <benchmark/benchmark.h>
+
+#include "cdcsynth/sim/simulation.hpp"
+
+using namespace cdcsynth;
+
+namespace {
+
+const Spec& spec(const char* name) {
+  static const Spec paper = load_spec(std::string(CDCSYNTH_SOURCE_DIR) + "/specs/paper3dof.yaml");
+  static const Spec puma = load_spec(std::string(CDCSYNTH_SOURCE_DIR) + "/specs/puma560.yaml");
+  return std::string(name) == "puma560" ? puma : paper;
+}
+
+void theorem1_run(benchmark::State& state, const char* name) {
+  const Spec& s = spec(name);
+  const SimulationCase c{"theorem1", s.payloads.back(), 0.01, s.true_plant.relative, false};
+  for (auto _ : state) benchmark::DoNotOptimize(simulate(s, c).metrics.theta_max_deg);
+}
+
+void table2(benchmark::State& state) {
+  const Spec& s = spec("paper3dof");
+  const auto cases = table_cases(s, {}, {}, {});
+  for (auto _ : state)
+    for (const SimulationCase& c : cases) benchmark::DoNotOptimize(simulate(s, c).metrics.tau_rms_Nm);
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(theorem1_run, paper3dof, "paper3dof")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(theorem1_run, puma560, "puma560")->Unit(benchmark::kMillisecond);
+BENCHMARK(table2)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
