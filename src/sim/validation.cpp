@@ -1,7 +1,9 @@
 #include "cdcsynth/sim/validation.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <random>
+#include <thread>
 
 #include "cdcsynth/model/errors.hpp"
 
@@ -114,22 +116,48 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
         unit.push_back(neighbourhood(report.lemma, v, check.infinity_norm, 1.0));
         check.variants.push_back({v, {}, {}, false});
       }
-      for (const PlantPoint& pt : points) {
-        SimulationCase c{name, pt.payload, tb, pt.relative, false};
-        ClaimObserver obs(at_gamma, unit, report.gamma, check.infinity_norm);
+      // Runs are independent: spread them over the cores, then reduce in point order so
+      // that the report does not depend on the thread count.
+      struct PointResult {
+        bool diverged = false;
+        double s_ratio = 0, s_t = 0;
+        std::vector<double> theorem, lemma, theorem_t, lemma_t;
+      };
+      std::vector<PointResult> results(points.size());
+      auto work = [&](size_t first, size_t stride) {
+        for (size_t i = first; i < points.size(); i += stride) {
+          const PlantPoint& pt = points[i];
+          SimulationCase c{name, pt.payload, tb, pt.relative, false};
+          ClaimObserver obs(at_gamma, unit, report.gamma, check.infinity_norm);
+          PointResult& r = results[i];
+          try {
+            simulate(spec, c, &obs);
+          } catch (const NumericalError&) {
+            r.diverged = true;
+          }
+          r.s_ratio = obs.s_ratio_, r.s_t = obs.s_t_;
+          r.theorem = obs.theorem_, r.lemma = obs.lemma_;
+          r.theorem_t = obs.theorem_t_, r.lemma_t = obs.lemma_t_;
+        }
+      };
+      const size_t threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+      std::vector<std::thread> pool;
+      for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t, threads);
+      work(0, threads);
+      for (std::thread& t : pool) t.join();
+      for (size_t i = 0; i < points.size(); ++i) {
+        const PointResult& r = results[i];
         ++check.runs;
-        try {
-          simulate(spec, c, &obs);
-        } catch (const NumericalError&) {
+        if (r.diverged) {
           ++check.diverged;
           check.s.diverged = true;
-          check.s.offer(INFINITY, obs.s_t_, pt);
+          check.s.offer(INFINITY, r.s_t, points[i]);
           report.theorem_claim_violated = true;
         }
-        check.s.offer(obs.s_ratio_, obs.s_t_, pt);
-        for (size_t i = 0; i < variants.size(); ++i) {
-          check.variants[i].theorem.offer(obs.theorem_[i], obs.theorem_t_[i], pt);
-          check.variants[i].lemma.offer(obs.lemma_[i], obs.lemma_t_[i], pt);
+        check.s.offer(r.s_ratio, r.s_t, points[i]);
+        for (size_t v = 0; v < variants.size(); ++v) {
+          check.variants[v].theorem.offer(r.theorem[v], r.theorem_t[v], points[i]);
+          check.variants[v].lemma.offer(r.lemma[v], r.lemma_t[v], points[i]);
         }
       }
       if (check.s.ratio > 1) report.theorem_claim_violated = true;
