@@ -1,0 +1,62 @@
+#pragma once
+// The disturbance bounds N, M (37)-(38) and N_inf, M_inf (57)-(58) for one lemma variant:
+// maxima over t in the trajectory's span, the variant's neighbourhood of x_d(t), the s-set
+// (||s|| <= gamma, or ||s||_inf <= gamma), the parameter box and the payload range.
+// Quasi-random sampling (scrambled Halton, seeded) then local refinement from the best
+// samples: NLopt BOBYQA on the boxes, Ipopt on the ball-constrained problems. Every value
+// is attained at a feasible point, so each is a LOWER bound of the true maximum.
+#include <string>
+#include <vector>
+
+#include "cdcsynth/analysis/disturbance.hpp"
+#include "cdcsynth/analysis/lemma.hpp"
+
+namespace cdcsynth {
+
+enum class BoundKind { N, M, N_inf, M_inf };
+const char* to_string(BoundKind k);  // "N", "M", "N_inf", "M_inf"
+
+struct BoundArgmax {
+  double t = 0;  // s
+  int sample = 0;  // the held feedforward sample k (t in [k T_beta, (k+1) T_beta))
+  VecN q, qd, e, edot, s;  // rad, rad/s, rad, rad/s, rad/s
+  std::vector<double> relative;  // relative parameter errors, in the uncertainty set's order
+  double payload = 0;            // kg
+};
+
+struct ConvergencePoint {
+  long evaluations;
+  double best;
+};
+
+struct BoundResult {
+  BoundKind kind = BoundKind::N;
+  double value = 0;    // rad/s^2 for N, N_inf; dimensionless for M, M_inf
+  double sampled = 0;  // best quasi-random value before the local refinement
+  BoundArgmax argmax;
+  long evaluations = 0, sample_evaluations = 0;
+  long best_at = 0;  // evaluation count when the final best was first reached
+  std::vector<ConvergencePoint> history;  // best value against evaluations
+  std::vector<double> restarts;           // value each local start reached
+  std::string refinement;                 // "ipopt" | "nlopt-bobyqa"
+  bool vacuous = false;  // the set contains every configuration with astronomically large velocities
+};
+
+struct BoundTask {
+  const DisturbanceProblem* problem = nullptr;
+  Neighbourhood neighbourhood;  // 2-norm form for N, M; infinity-norm box for N_inf, M_inf
+  double gamma = 0.1;           // rad/s
+  BoundKind kind = BoundKind::N;
+  long budget = 20000;          // evaluations: 3/4 sampling, 1/4 local refinement
+  unsigned seed = 1;
+  int max_starts = 16;          // BOBYQA starts at most, from the best samples in distinct cells
+};
+
+/// One bound, single-threaded (Ipopt calls behind the global Ipopt mutex).
+BoundResult compute_bound(const BoundTask& task);
+
+/// Many bounds on `threads` worker threads; the results are in task order and do not
+/// depend on the number of threads.
+std::vector<BoundResult> compute_bounds(const std::vector<BoundTask>& tasks, int threads = 2);
+
+}  // namespace cdcsynth

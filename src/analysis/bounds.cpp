@@ -1,0 +1,159 @@
+#include "cdcsynth/analysis/bounds.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <numeric>
+#include <thread>
+
+#include "local_search.hpp"
+#include "quasi_random.hpp"
+#include "search_space.hpp"
+
+namespace cdcsynth {
+
+const char* to_string(BoundKind k) {
+  switch (k) {
+    case BoundKind::N: return "N";
+    case BoundKind::M: return "M";
+    case BoundKind::N_inf: return "N_inf";
+    case BoundKind::M_inf: return "M_inf";
+  }
+  return "?";
+}
+
+namespace {
+
+BoundArgmax make_argmax(const DisturbanceProblem& pr, const std::vector<double>& x, int sample) {
+  const int n = pr.n;
+  BoundArgmax a;
+  a.t = x[0];
+  a.sample = sample;
+  const TrajectoryPoint d = pr.trajectory->at(a.t);
+  a.e = Eigen::Map<const Eigen::VectorXd>(x.data() + 1, n);
+  a.edot = Eigen::Map<const Eigen::VectorXd>(x.data() + 1 + n, n);
+  a.s = Eigen::Map<const Eigen::VectorXd>(x.data() + 1 + 2 * n, n);
+  a.q = d.q + a.e;
+  a.qd = d.qd + a.edot;
+  a.relative.assign(x.begin() + 1 + 3 * n, x.begin() + 1 + 3 * n + pr.p);
+  a.payload = x[2 + 3 * n + pr.p];
+  return a;
+}
+
+}  // namespace
+
+BoundResult compute_bound(const BoundTask& task) {
+  const DisturbanceProblem& pr = *task.problem;
+  const SearchSpace space(pr, task.neighbourhood, task.gamma, task.kind);
+  DisturbanceEvaluator ev(pr);
+  BoundResult r;
+  r.kind = task.kind;
+  r.vacuous = space.e_torus && space.needs_n;
+  const bool balls = !space.balls.empty();
+  r.refinement = balls ? "nlopt-bobyqa (radial map) + ipopt polish" : "nlopt-bobyqa";
+  const long budget = std::max(task.budget, 8L);
+  const long samples = std::max(1L, budget * 3 / 4);
+  // Refinement: a quarter of what is left for one Ipopt polish on ball-constrained sets,
+  // the rest for BOBYQA starts (at most kStartBudget evaluations each) from the best
+  // samples in distinct held-sample cells, as many as the budget allows.
+  const long refine_budget = budget - samples;
+  const long ipopt_budget = balls ? std::max(1L, refine_budget / 4) : 0;
+  const long bobyqa_budget = refine_budget - ipopt_budget;
+  constexpr long kStartBudget = 400;
+
+  // Quasi-random sampling of the whole set (t over the trajectory's span).
+  const ScrambledHalton halton(space.cube_dimension(),
+                               task.seed * 1000003ull + static_cast<unsigned>(task.kind));
+  std::vector<double> u(space.cube_dimension()), x(pr.dimension()), values(samples);
+  long next_checkpoint = 100;
+  double best = -1;
+  long best_index = 0;
+  for (long j = 0; j < samples; ++j) {
+    halton.point(static_cast<std::uint64_t>(j + 1), u.data());
+    space.from_cube(u.data(), x.data());
+    values[j] = space.value(ev.evaluate(x.data(), -1, space.needs_n));
+    if (values[j] > best) best = values[j], best_index = j;
+    if (j + 1 == next_checkpoint || j + 1 == samples) {
+      r.history.push_back({j + 1, best});
+      next_checkpoint *= 2;
+    }
+  }
+  r.sampled = best;
+  r.sample_evaluations = samples;
+  r.best_at = best_index + 1;
+  auto x_of = [&](long j) {
+    halton.point(static_cast<std::uint64_t>(j + 1), u.data());
+    std::vector<double> xs(pr.dimension());
+    space.from_cube(u.data(), xs.data());
+    return xs;
+  };
+  std::vector<double> best_x = x_of(best_index);
+  int best_sample = pr.sample_index(best_x[0]);
+
+  // Local refinement from the best samples, one per held-sample cell (distinct starts).
+  std::vector<long> order(samples);
+  std::iota(order.begin(), order.end(), 0L);
+  const long keep = std::min<long>(samples, 64L * task.max_starts);
+  std::partial_sort(order.begin(), order.begin() + keep, order.end(), [&](long a, long b) {
+    return values[a] > values[b] || (values[a] == values[b] && a < b);
+  });
+  std::vector<int> cells;
+  long evaluations = samples;
+  for (long i = 0; i < keep && static_cast<int>(cells.size()) < task.max_starts &&
+                   evaluations < samples + bobyqa_budget;
+       ++i) {
+    const std::vector<double> x0 = x_of(order[i]);
+    const int cell = pr.sample_index(x0[0]);
+    if (std::find(cells.begin(), cells.end(), cell) != cells.end()) continue;
+    cells.push_back(cell);
+    const long cap = std::min(kStartBudget, samples + bobyqa_budget - evaluations);
+    const LocalSearchResult local = refine_locally(space, ev, x0, cell, cap, LocalMethod::Bobyqa);
+    r.restarts.push_back(local.value);
+    evaluations += local.evaluations;
+    if (local.value > best) {
+      best = local.value, best_x = local.x, best_sample = cell;
+      r.best_at = evaluations;
+    }
+    r.history.push_back({evaluations, best});
+  }
+  if (balls) {  // Ipopt on the exact ball constraints from the best point (one call: it is serialised)
+    const LocalSearchResult local = refine_locally(space, ev, best_x, best_sample, ipopt_budget, LocalMethod::Ipopt);
+    r.restarts.push_back(local.value);
+    evaluations += local.evaluations;
+    if (local.value > best) {
+      best = local.value, best_x = local.x;
+      r.best_at = evaluations;
+    }
+    r.history.push_back({evaluations, best});
+  }
+  r.value = best;
+  r.evaluations = evaluations;
+  r.argmax = make_argmax(pr, best_x, best_sample);
+  return r;
+}
+
+std::vector<BoundResult> compute_bounds(const std::vector<BoundTask>& tasks, int threads) {
+  std::vector<BoundResult> results(tasks.size());
+  std::atomic<size_t> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&] {
+    for (size_t i; (i = next++) < tasks.size();) {
+      try {
+        results[i] = compute_bound(tasks[i]);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < std::max(1, threads); ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  return results;
+}
+
+}  // namespace cdcsynth

@@ -1,0 +1,127 @@
+#include "cdcsynth/analysis/disturbance.hpp"
+
+#include <cmath>
+
+#include "cdcsynth/dynamics/algorithms.hpp"
+#include "cdcsynth/model/errors.hpp"
+
+namespace cdcsynth {
+
+int DisturbanceProblem::sample_index(double t) const {
+  const int k = static_cast<int>(std::floor(t / tbeta + 1e-9));
+  return std::clamp(k, 0, samples() - 1);
+}
+
+DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGains& gains,
+                                            double tbeta) {
+  if (!(tbeta > 0)) throw InputError("--tbeta", "T_beta must be a positive duration");
+  DisturbanceProblem pr;
+  pr.n = spec.dof();
+  pr.uncertainty = spec.uncertainty;
+  pr.p = pr.uncertainty.size();
+  if (pr.p > kMaxParameters) throw InputError("uncertainty", "too many uncertain parameters");
+  pr.tbeta = tbeta;
+  pr.kv = gains.kv, pr.kp = gains.kp, pr.ks = gains.ks;
+  pr.model = build_model(spec.robot);
+  pr.trajectory = make_trajectory(spec.trajectory, pr.n);
+  pr.duration = pr.trajectory->duration();
+  // (30)-(31): the feedforward terms are computed at q_d(k T_beta) and held.
+  Data data(pr.n);
+  const int K = static_cast<int>(std::floor(pr.duration / tbeta + 1e-9)) + 1;
+  for (int k = 0; k < K; ++k) {
+    const TrajectoryPoint d = pr.trajectory->at(k * tbeta);
+    pr.qbar.push_back(d.q), pr.qdbar.push_back(d.qd), pr.qddbar.push_back(d.qdd);
+    pr.Dhat.push_back(mass_matrix(pr.model, data, d.q));
+    pr.hhat.push_back(bias_torque(pr.model, data, d.q, d.qd));
+  }
+  for (int i = 0; i < pr.n; ++i) {
+    const Body& b = spec.robot.bodies[i];
+    pr.mass[i] = b.mass, pr.com[i] = b.com, pr.inertia_com[i] = b.inertia;
+    pr.placement_p[i] = b.placement.p;
+  }
+  pr.tool_p = spec.robot.tool.p;
+  return pr;
+}
+
+DisturbanceEvaluator::DisturbanceEvaluator(const DisturbanceProblem& problem)
+    : pr_(problem), plant_(problem.model), data_(problem.n) {
+  const int n = pr_.n;
+  D_.resize(n, n), gram_.resize(n, n), h_.resize(n), q_.resize(n), qd_.resize(n), v_.resize(n);
+  out_.n.resize(n), out_.dD.resize(n, n);
+}
+
+// The same perturbation as perturbed() + build_model(), on fixed-size storage.
+void DisturbanceEvaluator::set_plant(const double* relative, double payload) {
+  const int n = pr_.n;
+  std::array<double, kMaxDof> m = pr_.mass;
+  std::array<Vec3, kMaxDof> c = pr_.com, pp = pr_.placement_p;
+  std::array<Mat3, kMaxDof> I = pr_.inertia_com;
+  Vec3 tool = pr_.tool_p;
+  for (int k = 0; k < pr_.p; ++k) {
+    const UncertainParameter& par = pr_.uncertainty.parameters[k];
+    const double f = 1.0 + relative[k];
+    switch (par.kind) {
+      case ParameterKind::Mass: m[par.body] *= f; break;
+      case ParameterKind::Inertia: I[par.body] *= f; break;
+      case ParameterKind::Length:
+        c[par.body] *= f;
+        if (par.body + 1 < n) pp[par.body + 1] *= f; else tool *= f;
+        break;
+    }
+  }
+  if (payload > 0) {  // add_point_mass: a point mass at the tool frame of the last body
+    const int b = n - 1;
+    const double m0 = m[b], mt = m0 + payload;
+    const Vec3 cn = (m0 * c[b] + payload * tool) / mt;
+    auto shift = [](double mm, const Vec3& d) {
+      return Mat3(mm * (d.squaredNorm() * Mat3::Identity() - d * d.transpose()));
+    };
+    I[b] += shift(m0, c[b] - cn) + shift(payload, tool - cn);
+    c[b] = cn, m[b] = mt;
+  }
+  for (int i = 0; i < n; ++i) {
+    plant_.p_placement[i] = pp[i];
+    plant_.mass[i] = m[i];
+    plant_.com[i] = c[i];
+    plant_.first_moment[i] = m[i] * c[i];
+    plant_.inertia_origin[i] = I[i] + m[i] * (c[i].squaredNorm() * Mat3::Identity() - c[i] * c[i].transpose());
+  }
+  plant_.p_tool = tool;
+}
+
+const DisturbanceValue& DisturbanceEvaluator::evaluate(const double* x, int sample, bool need_n) {
+  ++evaluations_;
+  const int n = pr_.n;
+  const double t = x[0];
+  const int k = sample < 0 ? pr_.sample_index(t) : sample;
+  const TrajectoryPoint d = pr_.trajectory->at(t);
+  const Eigen::Map<const Eigen::VectorXd> e(x + 1, n), edot(x + 1 + n, n), s(x + 1 + 2 * n, n);
+  set_plant(x + 1 + 3 * n, x[2 + 3 * n + pr_.p]);
+  q_ = d.q + e;
+  qd_ = d.qd + edot;
+  D_ = mass_matrix(plant_, data_, q_);
+  llt_.compute(D_);
+  if (llt_.info() != Eigen::Success)
+    throw NumericalError("disturbance (34): the true plant's D(q) is not positive definite");
+  out_.dD = llt_.solve(pr_.Dhat[k]);  // (35)
+  out_.dD.diagonal().array() -= 1.0;
+  gram_.noalias() = out_.dD.transpose() * out_.dD;
+  eig_.compute(gram_, Eigen::EigenvaluesOnly);
+  out_.norm_dD = std::sqrt(std::max(0.0, eig_.eigenvalues()(n - 1)));
+  out_.sum_dD = out_.dD.cwiseAbs().sum();
+  if (need_n) {
+    h_ = bias_torque(plant_, data_, q_, qd_);
+    // (34), corrected: dD [q''bar_d - Kv e' - Kp e - ks s] + [q''bar_d - q''_d] + D^-1 [h^_d - h]
+    v_ = pr_.qddbar[k] - pr_.kv.cwiseProduct(edot) - pr_.kp.cwiseProduct(e) - pr_.ks * s;
+    out_.n.noalias() = out_.dD * v_;
+    out_.n += pr_.qddbar[k] - d.qdd;
+    h_ = pr_.hhat[k] - h_;
+    llt_.solveInPlace(h_);
+    out_.n += h_;
+    out_.norm_n = out_.n.norm();
+    out_.sum_n = out_.n.cwiseAbs().sum();
+  }
+  return out_;
+}
+
+}  // namespace cdcsynth
