@@ -6,10 +6,13 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 option(CDCSYNTH_NATIVE "Tune for this machine's CPU (-march=native)" OFF)
 if(CDCSYNTH_NATIVE)
+  # Keep Eigen's alignment at 16 bytes so that our Eigen types stay ABI-compatible with
+  # prebuilt libraries compiled for plain x86-64 (DART in bench/).
   add_compile_options(-march=native)
+  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
 endif()
 add_compile_options(-Wall -Wextra)
 
@@ -60,4 +63,17 @@ if(benchmark_FOUND)
     target_link_libraries(${name} PRIVATE cdcsynth_lib benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE CDCSYNTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endforeach()
+endif()
+
+# Optional baseline for bench/dynamics_bench.cpp: DART 6 (Debian's libdart-dev), not
+# needed to build or test cdcsynth.
+find_package(DART 6 QUIET CONFIG)
+if(DART_FOUND AND TARGET dynamics_bench)
+  # DART's side is compiled for generic x86-64 like the Debian library (see dart_puma.hpp).
+  target_sources(dynamics_bench PRIVATE ${CMAKE_SOURCE_DIR}/bench/baseline/dart_puma.cpp)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/bench/baseline/dart_puma.cpp PROPERTIES
+    COMPILE_OPTIONS "-march=x86-64;-mtune=generic;-UEIGEN_MAX_ALIGN_BYTES")
+  target_link_libraries(dynamics_bench PRIVATE dart)
+  target_compile_definitions(dynamics_bench PRIVATE CDCSYNTH_HAVE_DART)
+  message(STATUS "dynamics_bench: DART ${DART_VERSION} baseline enabled")
 endif()

@@ -1,7 +1,7 @@
 // Instantiates the templated algorithms for double and builds the engine model.
 #include "cdcsynth/dynamics/algorithms.hxx"
 
-#include <Eigen/Cholesky>
+#include <cmath>
 
 #include "cdcsynth/model/errors.hpp"
 
@@ -39,15 +39,51 @@ Model build_model(const RobotDescription& robot) {
   return m;
 }
 
+namespace {
+
+/// Solves D x = b in place by Cholesky, D = L L^T (L in the lower triangle of `L`).
+/// Plain loops: for n <= 8 they beat Eigen's blocked LLT on a dynamic-size matrix.
+bool cholesky_solve_in_place(const MatN& A, MatN& D, VecN& b) {
+  const int n = static_cast<int>(A.rows());
+  D.resize(n, n);
+  for (int j = 0; j < n; ++j) {
+    double d = A(j, j);
+    for (int k = 0; k < j; ++k) d -= D(j, k) * D(j, k);
+    if (!(d > 0.0)) return false;
+    d = std::sqrt(d);
+    D(j, j) = d;
+    const double inv = 1.0 / d;
+    for (int i = j + 1; i < n; ++i) {
+      double x = A(i, j);
+      for (int k = 0; k < j; ++k) x -= D(i, k) * D(j, k);
+      D(i, j) = x * inv;
+    }
+  }
+  for (int i = 0; i < n; ++i) {  // L y = b
+    double x = b[i];
+    for (int k = 0; k < i; ++k) x -= D(i, k) * b[k];
+    b[i] = x / D(i, i);
+  }
+  for (int i = n - 1; i >= 0; --i) {  // L^T x = y
+    double x = b[i];
+    for (int k = i + 1; k < n; ++k) x -= D(k, i) * b[k];
+    b[i] = x / D(i, i);
+  }
+  return true;
+}
+
+}  // namespace
+
 const VecN& forward_dynamics(const Model& model, Data& data, const VecN& q, const VecN& v,
                              const VecN& tau) {
-  mass_matrix(model, data, q);
-  bias_torque(model, data, q, v);
+  // One set of joint rotations serves both the bias (RNEA with a = 0) and D (CRBA).
+  detail::update_rotations(model, data, q);
+  data.tau.resize(model.n);
+  detail::rnea_passes(model, data, &v, static_cast<const VecN*>(nullptr), true);
+  detail::crba_passes(model, data);
   data.ddq = tau - data.tau;
-  Eigen::LLT<MatN> llt(data.D);
-  if (llt.info() != Eigen::Success)
+  if (!cholesky_solve_in_place(data.D, data.L, data.ddq))
     throw NumericalError("forward dynamics: the mass matrix D(q) is not positive definite");
-  llt.solveInPlace(data.ddq);
   return data.ddq;
 }
 

@@ -14,33 +14,38 @@ namespace detail {
 using std::cos;
 using std::sin;
 
+template <class S>
+inline void sin_cos(const S& q, S& s, S& c) {
+  s = sin(q);
+  c = cos(q);
+}
+inline void sin_cos(double q, double& s, double& c) { ::sincos(q, &s, &c); }  // one call, not two
+
 /// R = R_placement * Rz(q), written out column by column (Rz leaves the z column alone).
 template <class S>
 inline void joint_rotation(const Mat3T<S>& Rp, const S& q, Mat3T<S>& R) {
-  const S c = cos(q), s = sin(q);
+  S c, s;
+  sin_cos(q, s, c);
   R.col(0) = c * Rp.col(0) + s * Rp.col(1);
   R.col(1) = c * Rp.col(1) - s * Rp.col(0);
   R.col(2) = Rp.col(2);
 }
 
-/// [x]_x: the cross-product matrix, [x]_x y = x * y.
+/// data.R[i] = R_placement[i] Rz(q_i) for every joint.
 template <class S>
-inline Mat3T<S> skew(const Vec3T<S>& x) {
-  Mat3T<S> m;
-  m << S(0), -x.z(), x.y(), x.z(), S(0), -x.x(), -x.y(), x.x(), S(0);
-  return m;
+inline void update_rotations(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
+  for (int i = 0; i < model.n; ++i) joint_rotation(model.R_placement[i], q[i], data.R[i]);
 }
 
-/// Newton-Euler with optional velocity and gravity terms.
+/// Newton-Euler with optional velocity and gravity terms; data.R must be up to date.
 template <class S>
-void rnea_passes(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q,
-                 const VecNT<S>* v, const VecNT<S>* a, bool gravity) {
+void rnea_passes(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>* v,
+                 const VecNT<S>* a, bool gravity) {
   const int n = model.n;
   const Vec3T<S> z(S(0), S(0), S(1));
   // Forward pass: velocities and accelerations from the base out. The base "accelerates"
   // at -g so that gravity reaches every body without a separate term.
   for (int i = 0; i < n; ++i) {
-    joint_rotation(model.R_placement[i], q[i], data.R[i]);
     const Mat3T<S>& R = data.R[i];
     const Vec3T<S>& p = model.p_placement[i];
     const S qd = v ? (*v)[i] : S(0);
@@ -84,7 +89,8 @@ template <class S>
 const VecNT<S>& rnea(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q,
                      const VecNT<S>& v, const VecNT<S>& a) {
   data.tau.resize(model.n);
-  detail::rnea_passes(model, data, q, &v, &a, true);
+  detail::update_rotations(model, data, q);
+  detail::rnea_passes(model, data, &v, &a, true);
   return data.tau;
 }
 
@@ -92,39 +98,46 @@ template <class S>
 const VecNT<S>& bias_torque(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q,
                             const VecNT<S>& v) {
   data.tau.resize(model.n);
-  detail::rnea_passes(model, data, q, &v, static_cast<const VecNT<S>*>(nullptr), true);
+  detail::update_rotations(model, data, q);
+  detail::rnea_passes(model, data, &v, static_cast<const VecNT<S>*>(nullptr), true);
   return data.tau;
 }
 
 template <class S>
 const VecNT<S>& gravity_torque(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
   data.tau.resize(model.n);
-  detail::rnea_passes(model, data, q, static_cast<const VecNT<S>*>(nullptr),
+  detail::update_rotations(model, data, q);
+  detail::rnea_passes(model, data, static_cast<const VecNT<S>*>(nullptr),
                       static_cast<const VecNT<S>*>(nullptr), true);
   return data.tau;
 }
 
+namespace detail {
+
+/// Composite-rigid-body algorithm on up-to-date data.R.
 template <class S>
-const MatNT<S>& mass_matrix(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
-  using detail::skew;
+void crba_passes(const ModelTpl<S>& model, DataTpl<S>& data) {
   const int n = model.n;
   data.D.resize(n, n);
   for (int i = 0; i < n; ++i) {
-    detail::joint_rotation(model.R_placement[i], q[i], data.R[i]);
     data.mc[i] = model.mass[i];
     data.hc[i] = model.first_moment[i];
     data.Ic[i] = model.inertia_origin[i];
   }
   // Composite inertias, tip to base: express body i's composite about the parent origin.
   //   h' = R h + m p,   I' = R I R^T - [Rh][p] - [p][Rh] - m [p][p]
+  // and since [a][b] = b a^T - (a.b) 1, with u = Rh + m p / 2:
+  //   I' = R I R^T - (p u^T + u p^T) + 2 (p.u) 1   (three outer products instead of three 3x3 products)
   for (int i = n - 1; i > 0; --i) {
     const Mat3T<S>& R = data.R[i];
     const Vec3T<S>& p = model.p_placement[i];
     const Vec3T<S> hr = R * data.hc[i];
-    const Mat3T<S> sp = skew(p), sh = skew(hr);
+    const Vec3T<S> u = hr + S(0.5) * data.mc[i] * p;
+    Mat3T<S> shifted = R * data.Ic[i] * R.transpose() - p * u.transpose() - u * p.transpose();
+    shifted.diagonal().array() += S(2) * p.dot(u);
     data.mc[i - 1] += data.mc[i];
     data.hc[i - 1] += hr + data.mc[i] * p;
-    data.Ic[i - 1] += R * data.Ic[i] * R.transpose() - sh * sp - sp * sh - data.mc[i] * sp * sp;
+    data.Ic[i - 1] += shifted;
   }
   // Column i: the spatial force needed to accelerate composite i about joint i,
   // f = z x h_c, n = I_c z, carried inwards to each ancestor j: D(j, i) = n_j . z.
@@ -139,6 +152,14 @@ const MatNT<S>& mass_matrix(const ModelTpl<S>& model, DataTpl<S>& data, const Ve
       data.D(i, j - 1) = m.z();
     }
   }
+}
+
+}  // namespace detail
+
+template <class S>
+const MatNT<S>& mass_matrix(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
+  detail::update_rotations(model, data, q);
+  detail::crba_passes(model, data);
   return data.D;
 }
 

@@ -70,7 +70,8 @@ struct DataTpl {
   VecNT<S> tau;
   VecNT<S> ddq;
   MatNT<S> D;
-  explicit DataTpl(int n = kMaxDof) : tau(n), ddq(n), D(n, n) {}
+  MatNT<S> L;  // Cholesky factor of D (forward dynamics), lower triangle
+  explicit DataTpl(int n = kMaxDof) : tau(n), ddq(n), D(n, n), L(n, n) {}
 };
 
 using Model = ModelTpl<double>;
