@@ -1,0 +1,67 @@
+#pragma once
+// The whole formal analysis of a spec (`cdcsynth analyze` and `check`): lemma constants,
+// disturbance bounds per T_beta and lemma variant, gain conditions, and the printouts.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cdcsynth/analysis/bounds.hpp"
+#include "cdcsynth/analysis/conditions.hpp"
+#include "cdcsynth/analysis/lemma.hpp"
+#include "cdcsynth/model/spec.hpp"
+
+namespace cdcsynth {
+
+struct AnalysisOptions {
+  std::vector<double> tbeta;           // s; empty: the spec's list
+  std::vector<LemmaVariant> variants{LemmaVariant::Paper, LemmaVariant::Tight, LemmaVariant::Split};
+  std::optional<long> budget;          // evaluations per bound; unset: the spec's
+  std::optional<unsigned> seed;
+  std::optional<double> kappa;         // 1/s; unset: the spec's (or chosen to minimise epsilon)
+  int threads = 2;
+  double paper_budget_fraction = 0.1;  // the paper variant's bounds are vacuous: a tenth
+};
+
+struct VariantAnalysis {
+  LemmaVariant variant;
+  Neighbourhood ball, box;
+  BoundResult N, M, N_inf, M_inf;
+  std::array<GainCondition, 4> conditions;
+};
+
+struct TbetaAnalysis {
+  double tbeta;  // s
+  std::vector<VariantAnalysis> variants;
+};
+
+struct AnalysisResult {
+  std::string spec_path;
+  ProposedGains gains;
+  double talpha = 0, rho = 0;
+  UncertaintySet uncertainty;
+  long budget = 0;
+  unsigned seed = 0;
+  LemmaConstants lemma;
+  InitialState start;
+  std::vector<TbetaAnalysis> runs;
+  double seconds = 0;  // wall time of the bounds
+};
+
+/// Throws InputError for gamma <= 0, Delta < 0, T_beta not a positive multiple of T_alpha,
+/// a payload range outside 0 <= min <= max, a budget below 100, and (from compute_lemma)
+/// A not Hurwitz or kappa outside (0, decay rate).
+AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& options);
+
+/// The human-readable report (units on every number).
+std::string format_analysis(const AnalysisResult& result);
+/// Every number as JSON (keys in docs/analysis.md).
+std::string analysis_json(const AnalysisResult& result);
+
+struct CheckOutcome {
+  bool certified = false;                 // every analysed T_beta has a certifying result
+  std::vector<std::string> certified_by;  // "T_beta = 10 ms: Corollary 1 (48), split"
+  std::string nearest_fix;                // when not certified
+};
+CheckOutcome check_outcome(const AnalysisResult& result);
+
+}  // namespace cdcsynth

@@ -1,0 +1,42 @@
+#pragma once
+// The gain conditions on k_o: Theorem 1 (39), Corollary 1 (48), Theorem 2 (60),
+// Corollary 2 (69), each with its initial-condition requirements, for one lemma variant.
+#include <array>
+#include <optional>
+#include <string>
+
+#include "cdcsynth/analysis/lemma.hpp"
+#include "cdcsynth/model/spec.hpp"
+
+namespace cdcsynth {
+
+/// The start of the motion: e(t0), e'(t0) and s(t0) = e'(t0) + K_v e(t0) (integral reset).
+struct InitialState {
+  VecN e, edot, s;
+};
+InitialState initial_state(const Spec& spec);
+
+struct GainCondition {
+  std::string key;    // theorem1 | corollary1 | theorem2 | corollary2
+  std::string label;  // "Theorem 1 (39)"
+  double lower = 0;              // rad/s^2, k_o must exceed it
+  std::optional<double> upper;   // rad/s^2, k_o must stay below it (none: unbounded)
+  bool feasible = false;         // the interval is non-empty
+  std::string empty_because;     // which side fails when it is empty
+  bool contains_ko = false;
+  bool initial_ok = false;
+  std::string initial_note;      // what the initial-condition requirement needs and got
+  bool vacuous = false;          // rests on a bound over a neighbourhood that covers everything
+  bool certified() const { return feasible && contains_ko && initial_ok; }
+};
+
+/// N, M (2-norm) and N_inf, M_inf for one variant; `ball`, `box` its neighbourhoods.
+std::array<GainCondition, 4> gain_conditions(double N, double M, double N_inf, double M_inf,
+                                             bool N_vacuous, const ProposedGains& gains, double rho,
+                                             LemmaVariant variant, const Neighbourhood& ball,
+                                             const Neighbourhood& box, const InitialState& start);
+
+/// "Corollary 1 (48), tight: certified: k_o = 10 rad/s^2 > 5.1 rad/s^2" and similar.
+std::string verdict(const GainCondition& c, LemmaVariant variant, double ko);
+
+}  // namespace cdcsynth

@@ -1,0 +1,193 @@
+// The printouts of `analyze` and `check`: text with units, and JSON with every number.
+#include <cmath>
+#include <complex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cdcsynth/analysis/analysis.hpp"
+#include "cdcsynth/model/units.hpp"
+#include "cdcsynth/report/output.hpp"
+
+namespace cdcsynth {
+namespace {
+
+std::string num(double v, int digits = 5) {
+  std::ostringstream o;
+  o.precision(digits);
+  o << v;
+  return o.str();
+}
+
+const char* unit_of(BoundKind k) { return (k == BoundKind::N || k == BoundKind::N_inf) ? " rad/s^2" : ""; }
+
+std::string parameters_text(const UncertaintySet& u, const std::vector<double>& rel) {
+  std::ostringstream o;
+  for (int k = 0; k < u.size(); ++k)
+    o << (k ? ", " : "") << u.parameters[k].name() << " " << (rel[k] >= 0 ? "+" : "") << num(100 * rel[k], 3) << " %";
+  return o.str();
+}
+
+std::string eigenvalues_text(const LemmaConstants& L) {
+  std::ostringstream o;
+  for (int i = 0; i < L.kv.size(); ++i) {
+    const double kv = L.kv[i], kp = L.kp[i], disc = kv * kv - 4 * kp;
+    o << (i ? "; " : "") << "joint " << i + 1 << ": ";
+    if (disc > 0) o << num(0.5 * (-kv - std::sqrt(disc))) << ", " << num(0.5 * (-kv + std::sqrt(disc)));
+    else if (disc == 0) o << num(-0.5 * kv) << " (double, A defective)";
+    else o << num(-0.5 * kv) << " +- " << num(0.5 * std::sqrt(-disc)) << "i";
+  }
+  return o.str() + " 1/s";
+}
+
+void bound_detail(std::ostringstream& o, const AnalysisResult& r, LemmaVariant v, const BoundResult& b) {
+  const BoundArgmax& a = b.argmax;
+  o << "  " << to_string(v) << " " << to_string(b.kind) << " = " << num(b.value, 6) << unit_of(b.kind)
+    << (b.vacuous ? " (vacuous)" : "") << ": t = " << num(a.t, 6) << " s (held sample " << a.sample
+    << "), q = " << format_vector(a.q, 4) << " rad, q' = " << format_vector(a.qd, 4) << " rad/s";
+  if (b.kind == BoundKind::N || b.kind == BoundKind::N_inf) o << ", s = " << format_vector(a.s, 4) << " rad/s";
+  o << ", payload " << num(a.payload, 4) << " kg";
+  if (r.uncertainty.size()) o << ", " << parameters_text(r.uncertainty, a.relative);
+  o << "\n      " << b.evaluations << " evaluations (" << b.sample_evaluations << " sampled, best sample "
+    << num(b.sampled, 6) << "; refined by " << b.refinement << "; final best at evaluation " << b.best_at
+    << "); best vs evaluations:";
+  for (const ConvergencePoint& c : b.history) o << " " << c.evaluations << ":" << num(c.best, 6);
+  o << "\n";
+}
+
+nlohmann::json vec_json(const VecN& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+nlohmann::json bound_json(const AnalysisResult& r, const BoundResult& b) {
+  nlohmann::json j;
+  const BoundArgmax& a = b.argmax;
+  nlohmann::json params = nlohmann::json::object();
+  for (int k = 0; k < r.uncertainty.size(); ++k) params[r.uncertainty.parameters[k].name()] = a.relative[k];
+  j["value"] = b.value;
+  j["unit"] = (b.kind == BoundKind::N || b.kind == BoundKind::N_inf) ? "rad/s^2" : "1";
+  j["lower_bound_of_true_maximum"] = true;
+  j["vacuous"] = b.vacuous;
+  j["argmax"] = {{"t", a.t}, {"held_sample", a.sample}, {"q", vec_json(a.q)}, {"qd", vec_json(a.qd)},
+                 {"e", vec_json(a.e)}, {"edot", vec_json(a.edot)}, {"s", vec_json(a.s)},
+                 {"relative_parameters", params}, {"payload", a.payload}};
+  j["evaluations"] = b.evaluations;
+  j["sample_evaluations"] = b.sample_evaluations;
+  j["sampled_value"] = b.sampled;
+  j["best_at_evaluation"] = b.best_at;
+  j["refinement"] = b.refinement;
+  j["restarts"] = b.restarts;
+  nlohmann::json h = nlohmann::json::array();
+  for (const ConvergencePoint& c : b.history) h.push_back({{"evaluations", c.evaluations}, {"best", c.best}});
+  j["history"] = h;
+  return j;
+}
+
+nlohmann::json run_json(const AnalysisResult& r, const TbetaAnalysis& run) {
+  nlohmann::json j;
+  j["tbeta_s"] = run.tbeta;
+  for (const VariantAnalysis& va : run.variants) {
+    const std::string v = to_string(va.variant);
+    j["bounds"][v] = {{"N", bound_json(r, va.N)}, {"M", bound_json(r, va.M)},
+                      {"N_inf", bound_json(r, va.N_inf)}, {"M_inf", bound_json(r, va.M_inf)}};
+    for (const GainCondition& c : va.conditions) {
+      j["conditions"][v][c.key] = {
+          {"lower", std::isfinite(c.lower) ? nlohmann::json(c.lower) : nlohmann::json(nullptr)},
+          {"upper", c.upper ? nlohmann::json(*c.upper) : nlohmann::json(nullptr)},
+          {"feasible", c.feasible}, {"contains_ko", c.contains_ko}, {"initial_ok", c.initial_ok},
+          {"certified", c.certified()}, {"vacuous", c.vacuous}, {"empty_because", c.empty_because},
+          {"initial_note", c.initial_note}, {"verdict", verdict(c, va.variant, r.gains.ko)},
+          {"unit", "rad/s^2"}};
+    }
+  }
+  return j;
+}
+
+}  // namespace
+
+std::string format_analysis(const AnalysisResult& r) {
+  const LemmaConstants& L = r.lemma;
+  const ProposedGains& g = r.gains;
+  std::ostringstream o;
+  o << "cdcsynth analyze " << r.spec_path << "\n"
+    << "gains: K_v = " << format_vector(g.kv, 4) << " 1/s, K_p = " << format_vector(g.kp, 4)
+    << " 1/s^2, k_s = " << num(g.ks) << " 1/s, k_o = " << num(g.ko) << " rad/s^2, gamma = " << num(g.gamma)
+    << " rad/s, Delta = " << num(g.delta) << " rad/s, rho = " << num(r.rho) << " 1/s\n"
+    << "uncertainty: " << r.uncertainty.size() << " relative parameter errors";
+  for (const UncertainParameter& p : r.uncertainty.parameters) o << ", " << p.name() << " +-" << num(100 * p.bound, 3) << " %";
+  o << "; payload " << num(r.uncertainty.payload_min) << " to " << num(r.uncertainty.payload_max)
+    << " kg; T_alpha = " << format_duration(r.talpha) << "; budget " << r.budget << " evaluations per bound, seed "
+    << r.seed << "\n"
+    << "errata applied (notes.md): (34) uses q''bar_d - q''_d; alpha* = mu/(1+mu); (64) uses sum |dD_ij|;\n"
+    << "  feedforward held at q_d(k T_beta); Section 4 trajectory = cycloidal with sin/(2 pi)\n\n"
+    << "Lemma constants\n"
+    << "  A (7): eigenvalues " << eigenvalues_text(L) << "; decay rate " << num(L.decay_rate) << " 1/s; ||A|| (9) = "
+    << num(L.norm_A, 6) << " 1/s\n"
+    << "  (8): kappa = " << num(L.kappa, 6) << " 1/s (" << (L.kappa_chosen ? "chosen to minimise epsilon" : "given")
+    << "), g = " << num(L.g, 7) << " (certified sup_t ||e^{At}|| e^{kappa t}; attained " << num(L.g_attained, 7)
+    << " at t = " << num(L.t_g, 4) << " s)\n"
+    << "  mu (18) = " << num(L.mu, 6) << ", alpha* = " << num(L.alpha_star, 6) << ", T (19) = " << num(L.T, 5)
+    << " s, epsilon (17) = 10^" << num(L.log10_epsilon, 4) << "  (paper: ||x - x_d|| <= 10^"
+    << num(L.log10_epsilon + std::log10(g.gamma), 4) << " rad, rad/s: vacuous)\n"
+    << "  tight: epsilon_tight = " << num(L.epsilon_tight, 6) << " -> ||x - x_d|| <= " << num(L.epsilon_tight * g.gamma)
+    << " (rad, rad/s); per joint inf-norm " << num(L.epsilon_tight_inf, 6) << "\n"
+    << "  split: L_e = " << num(L.L_e, 6) << " -> ||e|| <= " << num(L.L_e * g.gamma) << " rad; L_edot = "
+    << num(L.L_edot, 6) << " -> ||e'|| <= " << num(L.L_edot * g.gamma) << " rad/s; per joint inf-norm L_e = "
+    << num(L.L_e_inf, 6) << ", L_edot = " << num(L.L_edot_inf, 6) << "\n"
+    << "  initial state: ||e(t0)|| = " << num(r.start.e.norm()) << " rad, ||e'(t0)|| = " << num(r.start.edot.norm())
+    << " rad/s, ||s(t0)|| = " << num(r.start.s.norm()) << " rad/s\n";
+  for (const TbetaAnalysis& run : r.runs) {
+    o << "\nDisturbance bounds at T_beta = " << format_duration(run.tbeta)
+      << ": sampled LOWER bounds of the true maxima (quasi-random sampling + local refinement;\n"
+         "  a gain range computed from them is optimistic, only interval arithmetic would certify it)\n"
+      << "  variant   N [rad/s^2]     M [-]        N_inf [rad/s^2]  M_inf [-]\n";
+    for (const VariantAnalysis& va : run.variants) {
+      auto cell = [&](const BoundResult& b) {
+        std::string s = num(b.value, 6) + (b.vacuous ? " (vacuous)" : "");
+        s.resize(std::max<size_t>(s.size() + 1, 16), ' ');
+        return s;
+      };
+      std::string name = to_string(va.variant);
+      name.resize(10, ' ');
+      o << "  " << name << cell(va.N) << cell(va.M) << cell(va.N_inf) << cell(va.M_inf) << "\n";
+    }
+    o << "  where each maximum was attained, and how it converged:\n";
+    for (const VariantAnalysis& va : run.variants)
+      for (const BoundResult* b : {&va.N, &va.M, &va.N_inf, &va.M_inf}) bound_detail(o, r, va.variant, *b);
+    o << "Gain conditions at T_beta = " << format_duration(run.tbeta) << " (k_o = " << num(g.ko)
+      << " rad/s^2; intervals from the lower bounds above):\n";
+    for (const VariantAnalysis& va : run.variants)
+      for (const GainCondition& c : va.conditions) o << "  " << verdict(c, va.variant, g.ko) << "\n";
+  }
+  o << "\n(bounds computed in " << num(r.seconds, 3) << " s)\n";
+  return o.str();
+}
+
+std::string analysis_json(const AnalysisResult& r) {
+  const LemmaConstants& L = r.lemma;
+  nlohmann::json j;
+  j["spec"] = r.spec_path;
+  j["lemma"] = {{"norm_A", L.norm_A}, {"decay_rate", L.decay_rate}, {"kappa", L.kappa},
+                {"kappa_chosen", L.kappa_chosen}, {"g", L.g}, {"g_attained", L.g_attained}, {"mu", L.mu},
+                {"alpha_star", L.alpha_star}, {"T", L.T}, {"log10_epsilon", L.log10_epsilon},
+                {"epsilon_tight", L.epsilon_tight}, {"L_e", L.L_e}, {"L_edot", L.L_edot},
+                {"epsilon_tight_inf", L.epsilon_tight_inf}, {"L_e_inf", L.L_e_inf}, {"L_edot_inf", L.L_edot_inf},
+                {"units", {{"norm_A", "1/s"}, {"kappa", "1/s"}, {"T", "s"}}}};
+  j["gains"] = {{"kv", vec_json(r.gains.kv)}, {"kp", vec_json(r.gains.kp)}, {"ks", r.gains.ks},
+                {"ko", r.gains.ko}, {"gamma", r.gains.gamma}, {"delta", r.gains.delta}, {"rho", r.rho}};
+  j["budget"] = r.budget;
+  j["seed"] = r.seed;
+  j["note"] = "bounds are sampled lower bounds of the true maxima";
+  nlohmann::json runs = nlohmann::json::array();
+  for (const TbetaAnalysis& run : r.runs) runs.push_back(run_json(r, run));
+  if (!r.runs.empty()) {  // the first T_beta also at the top level
+    j["tbeta_s"] = runs[0]["tbeta_s"];
+    j["bounds"] = runs[0]["bounds"];
+    j["conditions"] = runs[0]["conditions"];
+  }
+  j["runs"] = runs;
+  const CheckOutcome c = check_outcome(r);
+  j["certified"] = c.certified;
+  j["certified_by"] = c.certified_by;
+  j["nearest_fix"] = c.nearest_fix;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace cdcsynth

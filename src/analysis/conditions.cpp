@@ -1,0 +1,102 @@
+#include "cdcsynth/analysis/conditions.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "cdcsynth/control/trajectory.hpp"
+
+namespace cdcsynth {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(4);
+  o << v;
+  return o.str();
+}
+
+// The requirements at t0 of each theorem: ||s(t0)|| <= gamma and x(t0) in the neighbourhood.
+// The tight and split neighbourhoods also need xi(t0) = [int e; e](t0) = 0: the integral is
+// reset at t0, so e(t0) = 0 (otherwise the term A e^{A(t-t0)} xi(t0) enlarges them).
+void initial_requirements(GainCondition& c, bool infinity, double gamma, LemmaVariant variant,
+                          const Neighbourhood& nb, const InitialState& st) {
+  const double s_norm = infinity ? st.s.cwiseAbs().maxCoeff() : st.s.norm();
+  const double ratio = nb.ratio(st.e, st.edot);
+  const double e_norm = st.e.cwiseAbs().maxCoeff();
+  const bool needs_on_trajectory = variant != LemmaVariant::Paper;
+  c.initial_ok = s_norm <= gamma && ratio <= 1.0 && (!needs_on_trajectory || e_norm == 0.0);
+  std::ostringstream o;
+  o << (infinity ? "||s(t0)||_inf = " : "||s(t0)|| = ") << num(s_norm) << " rad/s "
+    << (s_norm <= gamma ? "<= " : "> ") << "gamma; x(t0) at " << num(ratio)
+    << " of the neighbourhood";
+  if (needs_on_trajectory) o << "; e(t0) " << (e_norm == 0.0 ? "= 0" : "!= 0 (the " + std::string(to_string(variant)) + " bound needs e(t0) = 0)");
+  c.initial_note = o.str();
+}
+
+}  // namespace
+
+InitialState initial_state(const Spec& spec) {
+  const auto traj = make_trajectory(spec.trajectory, spec.dof());
+  const TrajectoryPoint d = traj->at(0.0);
+  InitialState st;
+  st.e = spec.initial_q ? VecN(*spec.initial_q - d.q) : VecN::Zero(spec.dof());
+  st.edot = spec.initial_qd ? VecN(*spec.initial_qd - d.qd) : VecN::Zero(spec.dof());
+  st.s = st.edot + spec.gains.kv.cwiseProduct(st.e);  // (4) at t0, the integral is zero
+  return st;
+}
+
+std::array<GainCondition, 4> gain_conditions(double N, double M, double N_inf, double M_inf,
+                                             bool N_vacuous, const ProposedGains& g, double rho,
+                                             LemmaVariant variant, const Neighbourhood& ball,
+                                             const Neighbourhood& box, const InitialState& start) {
+  std::array<GainCondition, 4> out;
+  const double layer = 1.0 + g.delta / g.gamma;  // (1 + Delta/gamma)
+  auto theorem = [&](GainCondition& c, double n, double m) {  // (39), (60)
+    c.lower = n * layer;
+    if (m > 0) c.upper = (g.ks - rho) * (g.delta + g.gamma) / m;
+    c.feasible = g.ks > rho && (!c.upper || c.lower < *c.upper);
+    if (!c.feasible)
+      c.empty_because = g.ks <= rho ? "k_s <= rho"
+                                    : "lower side N(1+D/g) = " + num(c.lower) + " rad/s^2 >= upper side (k_s-rho)(D+g)/M = " + num(*c.upper) + " rad/s^2";
+    c.contains_ko = c.feasible && g.ko > c.lower && (!c.upper || g.ko < *c.upper);
+  };
+  auto corollary = [&](GainCondition& c, double n, double m) {  // (48), (69)
+    c.feasible = m < 1.0;
+    c.lower = c.feasible ? n * layer / (1.0 - m) : INFINITY;
+    if (!c.feasible) c.empty_because = "needs M < 1, M = " + num(m);
+    c.contains_ko = c.feasible && g.ko > c.lower;
+  };
+  out[0].key = "theorem1", out[0].label = "Theorem 1 (39)";
+  out[1].key = "corollary1", out[1].label = "Corollary 1 (48)";
+  out[2].key = "theorem2", out[2].label = "Theorem 2 (60)";
+  out[3].key = "corollary2", out[3].label = "Corollary 2 (69)";
+  theorem(out[0], N, M);
+  corollary(out[1], N, M);
+  theorem(out[2], N_inf, M_inf);
+  corollary(out[3], N_inf, M_inf);
+  for (int i = 0; i < 4; ++i) {
+    const bool infinity = i >= 2;
+    initial_requirements(out[i], infinity, g.gamma, variant, infinity ? box : ball, start);
+    out[i].vacuous = N_vacuous;
+  }
+  return out;
+}
+
+std::string verdict(const GainCondition& c, LemmaVariant variant, double ko) {
+  std::ostringstream o;
+  o << c.label << ", " << to_string(variant) << ": ";
+  const std::string range = "(" + num(c.lower) + ", " + (c.upper ? num(*c.upper) : "inf") + ") rad/s^2";
+  if (!c.feasible) {
+    o << "NOT certified, no k_o works: " << c.empty_because;
+  } else if (!c.contains_ko) {
+    o << "NOT certified: k_o = " << num(ko) << " rad/s^2 is outside " << range;
+  } else if (!c.initial_ok) {
+    o << "NOT certified: k_o in " << range << " but the initial condition fails (" << c.initial_note << ")";
+  } else {
+    o << "certified: k_o = " << num(ko) << " rad/s^2 in " << range;
+  }
+  if (c.vacuous) o << " [vacuous: N is a maximum over every configuration and astronomically large velocities]";
+  return o.str();
+}
+
+}  // namespace cdcsynth

@@ -1,0 +1,107 @@
+// cdcsynth analyze / check: the formal analysis of issue 3 (lemma constants, disturbance
+// bounds, gain conditions). This file parses options and prints; src/analysis computes.
+#include <iostream>
+#include <sstream>
+
+#include "cdcsynth/analysis/analysis.hpp"
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/units.hpp"
+#include "cdcsynth/report/output.hpp"
+#include "command.hpp"
+
+namespace cdcsynth::cli {
+namespace {
+
+void add_common_options(po::options_description& opts) {
+  opts.add_options()
+    ("tbeta", po::value<std::string>(), "feedforward period(s), e.g. 10ms or 10ms,50ms (default: the spec's)")
+    ("lemma", po::value<std::string>()->default_value("all"), "paper | tight | split | all")
+    ("seed", po::value<unsigned>(), "seed of the quasi-random sampling (default: the spec's)")
+    ("budget", po::value<long>(), "evaluations per bound (default: the spec's, >= 100)")
+    ("kappa", po::value<double>(), "fix kappa of (8), 1/s, in (0, decay rate) (default: minimise epsilon)")
+    ("ko", po::value<double>(), "override k_o, rad/s^2")
+    ("ks", po::value<double>(), "override k_s, 1/s")
+    ("gamma", po::value<double>(), "override gamma, rad/s")
+    ("delta", po::value<double>(), "override Delta, rad/s")
+    ("kv", po::value<std::string>(), "override K_v, 1/s: one value or one per joint")
+    ("kp", po::value<std::string>(), "override K_p, 1/s^2: one value or one per joint")
+    ("payload", po::value<std::string>(), "override the payload range, kg, MIN:MAX (e.g. 0:0.5)")
+    ("threads", po::value<int>()->default_value(2), "worker threads for the bounds")
+    ("json", po::value<std::string>(), "also write every number to this JSON file");
+}
+
+VecN gain_vector(const std::string& option, const std::string& text, int n) {
+  const std::vector<double> v = list_option(option, text);
+  if (v.size() != 1 && static_cast<int>(v.size()) != n)
+    throw InputError(option, "give one value or " + std::to_string(n) + " (one per joint)");
+  VecN out(n);
+  for (int i = 0; i < n; ++i) out[i] = v.size() == 1 ? v[0] : v[i];
+  return out;
+}
+
+// Applies the overrides to the spec and collects the options; no computation here.
+AnalysisOptions apply_options(const po::variables_map& vm, Spec& spec) {
+  const int n = spec.dof();
+  ProposedGains& g = spec.gains;
+  if (vm.count("ko")) g.ko = vm["ko"].as<double>();
+  if (vm.count("ks")) g.ks = vm["ks"].as<double>();
+  if (vm.count("gamma")) g.gamma = vm["gamma"].as<double>();
+  if (vm.count("delta")) g.delta = vm["delta"].as<double>();
+  if (vm.count("kv")) g.kv = gain_vector("--kv", vm["kv"].as<std::string>(), n);
+  if (vm.count("kp")) g.kp = gain_vector("--kp", vm["kp"].as<std::string>(), n);
+  if (vm.count("payload")) {
+    const std::string text = vm["payload"].as<std::string>();
+    const auto colon = text.find(':');
+    const auto lo = parse_real(text.substr(0, colon));
+    const auto hi = colon == std::string::npos ? lo : parse_real(text.substr(colon + 1));
+    if (!lo || !hi) throw InputError("--payload", "'" + text + "' is not MIN:MAX in kg, e.g. 0:0.5");
+    spec.uncertainty.payload_min = *lo, spec.uncertainty.payload_max = *hi;
+  }
+  AnalysisOptions opt;
+  if (vm.count("tbeta")) {
+    std::stringstream ss(vm["tbeta"].as<std::string>());
+    for (std::string item; std::getline(ss, item, ',');) opt.tbeta.push_back(duration_option("--tbeta", item));
+  }
+  const std::string lemma = vm["lemma"].as<std::string>();
+  if (lemma != "all") opt.variants = {parse_variant(lemma)};
+  if (vm.count("seed")) opt.seed = vm["seed"].as<unsigned>();
+  if (vm.count("budget")) opt.budget = vm["budget"].as<long>();
+  if (vm.count("kappa")) opt.kappa = vm["kappa"].as<double>();
+  opt.threads = std::max(1, vm["threads"].as<int>());
+  return opt;
+}
+
+int run_common(const std::string& command, const std::vector<std::string>& args) {
+  po::options_description opts("Options");
+  add_common_options(opts);
+  po::variables_map vm;
+  std::string spec_path;
+  if (!parse_options(command, "SPEC [--tbeta 10ms] [--lemma paper|tight|split|all] [overrides] [--json FILE]",
+                     opts, args, vm, &spec_path))
+    return 0;
+  Spec spec = load_spec(spec_path);
+  const AnalysisOptions opt = apply_options(vm, spec);
+  const AnalysisResult result = run_analysis(spec, opt);
+  std::cout << format_analysis(result);
+  const CheckOutcome outcome = check_outcome(result);
+  if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), analysis_json(result));
+  if (command != "check") return 0;
+  if (outcome.certified) {
+    std::cout << "\nCERTIFIED (from sampled lower bounds of N, M: see above) by:\n";
+    for (const std::string& s : outcome.certified_by) std::cout << "  " << s << "\n";
+    return 0;
+  }
+  std::cout << "\nNOT CERTIFIED. Nearest fix: " << outcome.nearest_fix << "\n";
+  return 1;
+}
+
+int run_analyze(const std::vector<std::string>& args) { return run_common("analyze", args); }
+int run_check(const std::vector<std::string>& args) { return run_common("check", args); }
+
+const Registration analyze_reg({"analyze", "lemma constants, disturbance bounds N, M, N_inf, M_inf and k_o ranges",
+                                &run_analyze, 20});
+const Registration check_reg({"check", "is a gain set certified by Theorem 1/2 or Corollary 1/2? (exit 0 yes, 1 no)",
+                              &run_check, 30});
+
+}  // namespace
+}  // namespace cdcsynth::cli
