@@ -37,7 +37,7 @@ BoundArgmax make_argmax(const DisturbanceProblem& pr, const std::vector<double>&
   a.q = d.q + a.e;
   a.qd = d.qd + a.edot;
   a.relative.assign(x.begin() + 1 + 3 * n, x.begin() + 1 + 3 * n + pr.p);
-  a.payload = x[2 + 3 * n + pr.p];
+  a.payload = x[1 + 3 * n + pr.p];
   return a;
 }
 

@@ -96,7 +96,7 @@ const DisturbanceValue& DisturbanceEvaluator::evaluate(const double* x, int samp
   const int k = sample < 0 ? pr_.sample_index(t) : sample;
   const TrajectoryPoint d = pr_.trajectory->at(t);
   const Eigen::Map<const Eigen::VectorXd> e(x + 1, n), edot(x + 1 + n, n), s(x + 1 + 2 * n, n);
-  set_plant(x + 1 + 3 * n, x[2 + 3 * n + pr_.p]);
+  set_plant(x + 1 + 3 * n, x[1 + 3 * n + pr_.p]);
   q_ = d.q + e;
   qd_ = d.qd + edot;
   D_ = mass_matrix(plant_, data_, q_);

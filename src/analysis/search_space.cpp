@@ -45,7 +45,7 @@ SearchSpace::SearchSpace(const DisturbanceProblem& problem, const Neighbourhood&
   }
   std::vector<int> rest;
   for (int j = 0; j < pr->p; ++j) rest.push_back(add(1 + 3 * n + j, -1.0));
-  if (pr->uncertainty.payload_max > pr->uncertainty.payload_min) rest.push_back(add(2 + 3 * n + pr->p, 0.0));
+  if (pr->uncertainty.payload_max > pr->uncertainty.payload_min) rest.push_back(add(1 + 3 * n + pr->p, 0.0));
   if (infinity) {
     for (auto* g2 : {&ze, &zed, &zs}) box_free.insert(box_free.end(), g2->begin(), g2->end());
   } else {
@@ -112,7 +112,7 @@ void SearchSpace::to_full(const double* z, double t_lo, double t_hi, double* x) 
     else v = pr->uncertainty.payload_min + z[j] * (pr->uncertainty.payload_max - pr->uncertainty.payload_min);
     x[f] = v;
   }
-  if (pr->uncertainty.payload_max <= pr->uncertainty.payload_min) x[2 + 3 * n + pr->p] = pr->uncertainty.payload_min;
+  if (pr->uncertainty.payload_max <= pr->uncertainty.payload_min) x[1 + 3 * n + pr->p] = pr->uncertainty.payload_min;
 }
 
 void SearchSpace::to_z(const double* x, double t_lo, double t_hi, double* z) const {

@@ -1,0 +1,71 @@
+// analyze and check through the command line: exit codes, JSON keys, determinism.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_util.hpp"
+
+namespace cdcsynth::test {
+namespace {
+
+const std::string kFast = " --budget 400 --tbeta 50ms";
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+TEST(AnalysisCli, AnalyzeWritesTheIssueKeysAndIsDeterministic) {
+  const std::string dir = temp_dir("analyze_json");
+  const std::string spec = source_path("specs/planar2.yaml");
+  const RunResult a = run_cli("analyze " + spec + kFast + " --seed 7 --json " + dir + "/a.json");
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  EXPECT_NE(a.out.find("LOWER bounds"), std::string::npos);
+  EXPECT_NE(a.out.find("epsilon (17) = 10^"), std::string::npos);
+  const nlohmann::json j = read_json(dir + "/a.json");
+  for (const char* k : {"norm_A", "kappa", "g", "log10_epsilon", "epsilon_tight", "L_e", "L_edot"})
+    EXPECT_TRUE(j["lemma"].contains(k)) << k;
+  for (const char* v : {"paper", "tight", "split"}) {
+    for (const char* b : {"N", "M", "N_inf", "M_inf"}) {
+      EXPECT_TRUE(j["bounds"][v][b].contains("value")) << v << b;
+      EXPECT_TRUE(j["bounds"][v][b].contains("argmax")) << v << b;
+    }
+    for (const char* c : {"theorem1", "corollary1", "theorem2", "corollary2"})
+      for (const char* f : {"lower", "upper", "feasible", "contains_ko"})
+        EXPECT_TRUE(j["conditions"][v][c].contains(f)) << v << c << f;
+    EXPECT_TRUE(j["conditions"][v]["corollary1"]["upper"].is_null());
+  }
+  const RunResult b = run_cli("analyze " + spec + kFast + " --seed 7 --json " + dir + "/b.json");
+  ASSERT_EQ(b.exit_code, 0);
+  const nlohmann::json k = read_json(dir + "/b.json");
+  EXPECT_EQ(j["bounds"].dump(), k["bounds"].dump());
+  EXPECT_EQ(j["conditions"].dump(), k["conditions"].dump());
+}
+
+TEST(AnalysisCli, CheckExitCodes) {
+  const std::string spec = source_path("specs/planar2.yaml");
+  const RunResult no = run_cli("check " + spec + kFast + " --lemma split --ko 1");
+  EXPECT_EQ(no.exit_code, 1) << no.out;
+  EXPECT_NE(no.out.find("Nearest fix"), std::string::npos);
+  // A tiny payload range and 1 % errors: Corollary 1 (split) certifies a large k_o.
+  const RunResult yes = run_cli("check " + spec + kFast + " --lemma split --payload 0:0 --ko 2000");
+  EXPECT_EQ(yes.exit_code, 0) << yes.out;
+  EXPECT_NE(yes.out.find("CERTIFIED"), std::string::npos);
+}
+
+TEST(AnalysisCli, BadInputExitsTwoWithWhatIsAllowed) {
+  const std::string spec = source_path("specs/planar2.yaml") + " --budget 400";
+  struct Case { std::string args, message; };
+  for (const Case& c : {Case{"--kv -1", "Hurwitz"}, Case{"--gamma 0", "gamma"}, Case{"--delta -0.1", "delta"},
+                        Case{"--tbeta 1.5ms", "multiple of T_alpha"}, Case{"--kappa 50", "decay rate"},
+                        Case{"--payload 1:0", "min <= max"}, Case{"--lemma loose", "paper, tight, split"}}) {
+    const std::string tbeta = c.args.find("--tbeta") == std::string::npos ? " --tbeta 50ms " : " ";
+    const RunResult r = run_cli("check " + spec + tbeta + c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << "\n" << r.out;
+  }
+}
+
+}  // namespace
+}  // namespace cdcsynth::test

@@ -1,0 +1,174 @@
+// Disturbance (34)-(35) and the bounds N, M, N_inf, M_inf: the allocation-free perturbation
+// against perturbed() + build_model(), (34) against a direct computation, and a 1-DOF
+// pendulum with an unknown payload where the maxima are known analytically.
+#include "cdcsynth/analysis/bounds.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "cdcsynth/dynamics/algorithms.hpp"
+#include "test_util.hpp"
+
+namespace cdcsynth {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A point mass m at distance l on a joint with a horizontal axis; hanging at q = -pi/2.
+// With no parameter error and a payload p in [0, P] at the tip, D = (m + p) l^2,
+// h = (m + p) g l cos q, so at the rest point q_d = -pi/2 (q''_d = 0, h^_d = 0):
+//   n = c (K_v e' + K_p e + k_s s) - (g/l) sin e,  c = p / (m + p),  dD = -c.
+Spec pendulum(double m, double l, double P) {
+  Spec s;
+  s.path = "pendulum";
+  Body b;
+  b.name = "link";
+  b.mass = m;
+  b.com = Vec3(l, 0, 0);
+  s.robot.bodies.push_back(b);
+  s.robot.tool.p = Vec3(l, 0, 0);
+  s.robot.gravity = Vec3(0, -9.81, 0);
+  s.uncertainty.payload_min = 0, s.uncertainty.payload_max = P;
+  s.trajectory.type = "cycloidal";
+  s.trajectory.q_init = s.trajectory.q_final = VecN::Constant(1, -kPi / 2);
+  s.trajectory.duration = 2.0;
+  s.gains.kv = VecN::Constant(1, 20), s.gains.kp = VecN::Constant(1, 100);
+  s.gains.ks = 100, s.gains.gamma = 0.1;
+  return s;
+}
+
+BoundTask task(const DisturbanceProblem& pr, const LemmaConstants& L, LemmaVariant v, BoundKind k,
+               long budget) {
+  BoundTask t;
+  t.problem = &pr;
+  t.kind = k;
+  t.gamma = 0.1;
+  t.neighbourhood = neighbourhood(L, v, k == BoundKind::N_inf || k == BoundKind::M_inf, 0.1);
+  t.budget = budget;
+  return t;
+}
+
+TEST(Bounds, PendulumSplitMaximaAreFoundAndNeverExceeded) {
+  const double m = 1, l = 1, P = 1, g = 9.81, cmax = P / (m + P);
+  const Spec spec = pendulum(m, l, P);
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  const double a = L.L_e * 0.1, b = L.L_edot * 0.1;
+  // K_p c_max > g/l: n increases with e, so the maximum is at the corner (a, b, gamma, P).
+  const double N_exact = cmax * (20 * b + 100 * a + 100 * 0.1) - g / l * std::sin(a);
+  for (BoundKind k : {BoundKind::N, BoundKind::N_inf}) {
+    const BoundResult r = compute_bound(task(pr, L, LemmaVariant::Split, k, 3000));
+    EXPECT_NEAR(r.value, N_exact, 1e-6 * N_exact) << to_string(k);
+    EXPECT_LE(r.value, N_exact * (1 + 1e-12));
+    EXPECT_LE(r.sampled, N_exact * (1 + 1e-12));
+    EXPECT_LE(std::fabs(r.argmax.e[0]), a * (1 + 1e-12));
+    EXPECT_NEAR(r.argmax.payload, P, 1e-6);
+  }
+  for (BoundKind k : {BoundKind::M, BoundKind::M_inf}) {
+    const BoundResult r = compute_bound(task(pr, L, LemmaVariant::Split, k, 1000));
+    EXPECT_NEAR(r.value, cmax, 1e-6 * cmax);
+    EXPECT_LE(r.sampled, cmax * (1 + 1e-12));
+  }
+}
+
+TEST(Bounds, PendulumTightBallMaximumMatchesADenseSearch) {
+  const double m = 1, l = 1, P = 1, g = 9.81, cmax = P / (m + P);
+  const Spec spec = pendulum(m, l, P);
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  // n is linear in e' and s: the maximum has s = gamma and [e; e'] on the circle of radius R.
+  const double R = L.epsilon_tight * 0.1;
+  auto n_on_circle = [&](double th) {
+    const double e = R * std::cos(th), ed = R * std::sin(th);
+    return std::max(cmax * (20 * ed + 100 * e + 100 * 0.1) - g / l * std::sin(e), g / l * std::sin(std::fabs(e)));
+  };
+  double best = 0, tb = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double th = 2 * kPi * k / 200000;
+    if (n_on_circle(th) > best) best = n_on_circle(th), tb = th;
+  }
+  double lo = tb - 1e-4, hi = tb + 1e-4;
+  for (int k = 0; k < 100; ++k) {
+    const double x1 = hi - 0.618 * (hi - lo), x2 = lo + 0.618 * (hi - lo);
+    if (n_on_circle(x1) > n_on_circle(x2)) hi = x2; else lo = x1;
+  }
+  const double N_exact = std::max(best, n_on_circle(0.5 * (lo + hi)));
+  const BoundResult r = compute_bound(task(pr, L, LemmaVariant::Tight, BoundKind::N, 4000));
+  EXPECT_NEAR(r.value, N_exact, 1e-6 * N_exact);
+  EXPECT_LE(r.value, N_exact * (1 + 1e-12));
+  EXPECT_LE(std::hypot(r.argmax.e[0], r.argmax.edot[0]), R * (1 + 1e-12));
+}
+
+TEST(Bounds, PerturbedPlantMatchesPerturbedDescription) {
+  const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  DisturbanceEvaluator ev(pr);
+  const PlantPoint point = corner(spec.uncertainty, std::string("+-+-+").substr(0, spec.uncertainty.size()), 0.37);
+  ev.set_plant(point.relative.data(), point.payload);
+  const Model reference = build_model(perturbed(spec.robot, spec.uncertainty, point));
+  Data d1(3), d2(3);
+  VecN q(3), v(3);
+  q << 0.3, -0.7, 1.1;
+  v << 0.5, -0.2, 0.9;
+  const MatN D1 = mass_matrix(ev.plant(), d1, q), D2 = mass_matrix(reference, d2, q);
+  EXPECT_LT((D1 - D2).norm(), 1e-13);
+  const VecN h1 = bias_torque(ev.plant(), d1, q, v), h2 = bias_torque(reference, d2, q, v);
+  EXPECT_LT((h1 - h2).norm(), 1e-12);
+}
+
+TEST(Bounds, DisturbanceMatchesDirectFormula34Corrected) {
+  const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  const double tbeta = 0.05;
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, tbeta);
+  DisturbanceEvaluator ev(pr);
+  const int n = 3, p = spec.uncertainty.size();
+  std::vector<double> x(pr.dimension(), 0.0);
+  x[0] = 0.737;
+  const double e[3] = {0.01, -0.02, 0.005}, ed[3] = {0.1, 0.05, -0.07}, s[3] = {0.03, -0.01, 0.02};
+  for (int i = 0; i < n; ++i) x[1 + i] = e[i], x[1 + n + i] = ed[i], x[1 + 2 * n + i] = s[i];
+  PlantPoint point;
+  point.payload = 0.4;
+  for (int k = 0; k < p; ++k) point.relative.push_back((k % 2 ? -0.6 : 0.8) * spec.uncertainty.parameters[k].bound);
+  for (int k = 0; k < p; ++k) x[1 + 3 * n + k] = point.relative[k];
+  x[1 + 3 * n + p] = point.payload;
+  const DisturbanceValue& val = ev.evaluate(x.data());
+  // Direct: true plant at (q, q'), model at the held sample 14 (0.737 s / 50 ms).
+  const auto traj = make_trajectory(spec.trajectory, n);
+  const TrajectoryPoint d = traj->at(0.737), held = traj->at(14 * tbeta);
+  const Model truth = build_model(perturbed(spec.robot, spec.uncertainty, point)), model = build_model(spec.robot);
+  Data data(n);
+  VecN E(n), Ed(n), S(n);
+  for (int i = 0; i < n; ++i) E[i] = e[i], Ed[i] = ed[i], S[i] = s[i];
+  const VecN q = d.q + E, qd = d.qd + Ed;
+  const MatN D = mass_matrix(truth, data, q);
+  const VecN h = bias_torque(truth, data, q, qd);
+  const MatN Dh = mass_matrix(model, data, held.q);
+  const VecN hh = bias_torque(model, data, held.q, held.qd);
+  const MatN Dinv = D.inverse();
+  const MatN dD = Dinv * Dh - MatN::Identity(n, n);
+  const VecN nn = dD * (held.qdd - 20 * Ed - 100 * E - 100 * S) + (held.qdd - d.qdd) + Dinv * (hh - h);
+  EXPECT_LT((val.n - nn).norm(), 1e-10 * nn.norm());
+  EXPECT_LT((val.dD - dD).norm(), 1e-12);
+  EXPECT_NEAR(val.sum_n, nn.cwiseAbs().sum(), 1e-10 * nn.norm());
+}
+
+TEST(Bounds, SameSeedSameNumbersWhateverTheThreads) {
+  const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  std::vector<BoundTask> tasks;
+  for (BoundKind k : {BoundKind::N, BoundKind::M_inf}) tasks.push_back(task(pr, L, LemmaVariant::Split, k, 1500));
+  const std::vector<BoundResult> one = compute_bounds(tasks, 1), two = compute_bounds(tasks, 2);
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    EXPECT_EQ(one[i].value, two[i].value);
+    EXPECT_EQ(one[i].evaluations, two[i].evaluations);
+    EXPECT_EQ(one[i].argmax.t, two[i].argmax.t);
+  }
+  tasks[0].seed = 2;
+  EXPECT_NE(compute_bound(tasks[0]).sampled, one[0].sampled);
+}
+
+}  // namespace
+}  // namespace cdcsynth
