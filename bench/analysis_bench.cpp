@@ -1,0 +1,43 @@
+// Analysis throughput: evaluations of the disturbance (34)-(35) per second, and the wall
+// time of a full `analyze` (all lemma variants, the spec's T_beta list, default budget).
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+#include "cdcsynth/analysis/analysis.hpp"
+
+namespace {
+
+std::string spec_path(const char* name) { return std::string(CDCSYNTH_SOURCE_DIR) + "/specs/" + name + ".yaml"; }
+
+void disturbance_evaluations(benchmark::State& state, const char* name) {
+  using namespace cdcsynth;
+  const Spec spec = load_spec(spec_path(name));
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  DisturbanceEvaluator ev(pr);
+  std::vector<double> x(pr.dimension(), 0.0);
+  for (int i = 1; i < 1 + 3 * pr.n; ++i) x[i] = 0.001 * i;
+  x.back() = 0.5 * spec.uncertainty.payload_max;
+  long k = 0;
+  for (auto _ : state) {
+    x[0] = (k++ % 2000) * 1e-3;
+    benchmark::DoNotOptimize(ev.evaluate(x.data()).norm_n);
+  }
+  state.SetItemsProcessed(state.iterations());  // items/s = evaluations of n per second
+}
+
+void full_analyze(benchmark::State& state, const char* name) {
+  using namespace cdcsynth;
+  const Spec spec = load_spec(spec_path(name));
+  for (auto _ : state) benchmark::DoNotOptimize(run_analysis(spec, AnalysisOptions{}).seconds);
+}
+
+BENCHMARK_CAPTURE(disturbance_evaluations, paper3dof, "paper3dof");
+BENCHMARK_CAPTURE(disturbance_evaluations, puma560, "puma560");
+BENCHMARK_CAPTURE(full_analyze, paper3dof, "paper3dof")->Unit(benchmark::kSecond)->Iterations(3);
+BENCHMARK_CAPTURE(full_analyze, puma560, "puma560")->Unit(benchmark::kSecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
