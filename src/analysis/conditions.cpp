@@ -57,7 +57,7 @@ std::array<GainCondition, 4> gain_conditions(double N, double M, double N_inf, d
     c.feasible = g.ks > rho && (!c.upper || c.lower < *c.upper);
     if (!c.feasible)
       c.empty_because = g.ks <= rho ? "k_s <= rho"
-                                    : "lower side N(1+D/g) = " + num(c.lower) + " rad/s^2 >= upper side (k_s-rho)(D+g)/M = " + num(*c.upper) + " rad/s^2";
+                                    : "lower side N(1+Delta/gamma) = " + num(c.lower) + " rad/s^2 >= upper side (k_s-rho)(Delta+gamma)/M = " + num(*c.upper) + " rad/s^2";
     c.contains_ko = c.feasible && g.ko > c.lower && (!c.upper || g.ko < *c.upper);
   };
   auto corollary = [&](GainCondition& c, double n, double m) {  // (48), (69)
