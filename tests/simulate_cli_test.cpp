@@ -93,6 +93,17 @@ sampling: {talpha: 1ms, tbeta: [10ms], substeps: 4}
   const auto j = nlohmann::json::parse(read(dir + "/v.json"));
   ASSERT_EQ(j["checks"].size(), 2u);
   EXPECT_TRUE(j["checks"][0]["variants"].contains("split"));
+  // This small arm's default gains are certified by the split analysis (Theorem 1 and
+  // Corollary 1 for theorem1, Theorem 2 and Corollary 2 for theorem2); the simulation at
+  // the corners and random points must then keep ||s|| <= gamma and x in the neighbourhood.
+  for (const auto& c : j["checks"]) {
+    const auto& split = c["variants"]["split"];
+    EXPECT_TRUE(split["certified_by"].is_string()) << c.dump();
+    EXPECT_FALSE(split["certified_violated"].get<bool>()) << c.dump();
+    EXPECT_TRUE(c["variants"]["paper"]["certified_by"].is_null()) << "the paper variant is vacuous";
+  }
+  EXPECT_FALSE(j["certified_claim_violated"].get<bool>());
+  EXPECT_NE(r.out.find("claim certified by"), std::string::npos) << r.out;
 }
 
 }  // namespace

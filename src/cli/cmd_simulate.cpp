@@ -124,8 +124,10 @@ nlohmann::json validation_json(const ValidationReport& r) {
                 {"L_e", r.lemma.L_e}, {"L_edot", r.lemma.L_edot},
                 {"epsilon_tight_inf", r.lemma.epsilon_tight_inf}, {"L_e_inf", r.lemma.L_e_inf},
                 {"L_edot_inf", r.lemma.L_edot_inf}};
-  j["certification_source"] = "cdcsynth check (gain conditions); lemma implications need none";
+  j["certification_source"] = r.analysis_ran ? "run_analysis at the spec's gains (as cdcsynth check)"
+                                              : "none (analysis not run)";
   j["theorem_claim_violated"] = r.theorem_claim_violated;
+  j["certified_claim_violated"] = r.certified_claim_violated;
   j["lemma_implication_violated"] = r.certified_violation;
   j["checks"] = nlohmann::json::array();
   for (const ControllerCheck& c : r.checks) {
@@ -135,7 +137,10 @@ nlohmann::json validation_json(const ValidationReport& r) {
     for (const VariantCheck& v : c.variants)
       cj["variants"][to_string(v.variant)] = {{"theorem_neighbourhood", worst_json(v.theorem)},
                                               {"lemma_implication", worst_json(v.lemma)},
-                                              {"lemma_violated", v.lemma_violated}};
+                                              {"lemma_violated", v.lemma_violated},
+                                              {"certified_by", v.certified_by.empty() ? nlohmann::json(nullptr)
+                                                                                       : nlohmann::json(v.certified_by)},
+                                              {"certified_violated", v.certified_violated}};
     j["checks"].push_back(cj);
   }
   return j;
@@ -167,7 +172,10 @@ int run(const std::vector<std::string>& args) {
     ("title", po::value<std::string>(), "with --table2-md: the section title")
     ("validate", "run the proposed controllers over the uncertainty set and compare with the analysis")
     ("samples", po::value<int>()->default_value(200), "with --validate: random points of the set")
-    ("seed", po::value<unsigned>(), "with --validate: random seed (default: the spec's analysis.seed)");
+    ("seed", po::value<unsigned>(), "with --validate: random seed (default: the spec's analysis.seed)")
+    ("budget", po::value<long>(), "with --validate: evaluations per bound of the analysis that says "
+     "which claims are certified (default: the spec's analysis.budget)")
+    ("no-analysis", "with --validate: skip the analysis (no claim counts as certified)");
   po::variables_map vm;
   std::string spec_path;
   if (!parse_options("simulate", "SPEC [--controller NAME] [--payload KG] [--tbeta T] [--csv FILE] "
@@ -198,11 +206,13 @@ int run(const std::vector<std::string>& args) {
     o.samples = vm["samples"].as<int>();
     if (o.samples < 0) throw InputError("--samples", "must be >= 0");
     o.seed = vm.count("seed") ? vm["seed"].as<unsigned>() : spec.analysis.seed;
+    o.use_analysis = !vm.count("no-analysis");
+    if (vm.count("budget")) o.analysis_budget = vm["budget"].as<long>();
     const ValidationReport report = validate(spec, o);
     std::cout << format_validation(report, spec);
     if (flag.level != "ok") std::cerr << "note: " << flag.message << "\n";
     if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), validation_json(report).dump(2) + "\n");
-    return report.certified_violation ? 1 : 0;
+    return report.exit_code();
   }
 
   std::vector<SimulationCase> cases = table_cases(spec, controllers, payloads, tbetas);

@@ -5,6 +5,7 @@
 #include <random>
 #include <thread>
 
+#include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/model/errors.hpp"
 
 namespace cdcsynth {
@@ -104,6 +105,33 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
   const std::vector<double>& tbetas = o.tbetas.empty() ? spec.sampling.tbeta : o.tbetas;
   const std::vector<LemmaVariant> variants{LemmaVariant::Paper, LemmaVariant::Tight, LemmaVariant::Split};
 
+  // Which claims are certified: the analysis' gain conditions at the spec's gains.
+  std::optional<AnalysisResult> analysis;
+  if (o.use_analysis) {
+    AnalysisOptions ao;
+    ao.tbeta = tbetas;
+    ao.variants = variants;
+    ao.budget = o.analysis_budget;
+    analysis = run_analysis(spec, ao);
+    report.analysis_ran = true;
+  }
+  auto certified_by = [&](const std::string& controller, double tb, LemmaVariant variant) {
+    if (!analysis || (controller != "theorem1" && controller != "theorem2")) return std::string();
+    const bool t1 = controller == "theorem1";
+    for (const TbetaAnalysis& ta : analysis->runs) {
+      if (std::fabs(ta.tbeta - tb) > 1e-12) continue;
+      for (const VariantAnalysis& va : ta.variants) {
+        if (va.variant != variant) continue;
+        for (const GainCondition& c : va.conditions) {
+          const bool applies = t1 ? (c.key == "theorem1" || c.key == "corollary1")
+                                  : (c.key == "theorem2" || c.key == "corollary2");
+          if (applies && c.certified()) return c.label;
+        }
+      }
+    }
+    return std::string();
+  };
+
   for (const std::string& name : names)
     for (double tb : tbetas) {
       ControllerCheck check;
@@ -114,7 +142,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
       for (LemmaVariant v : variants) {
         at_gamma.push_back(neighbourhood(report.lemma, v, check.infinity_norm, report.gamma));
         unit.push_back(neighbourhood(report.lemma, v, check.infinity_norm, 1.0));
-        check.variants.push_back({v, {}, {}, false});
+        check.variants.push_back({v, {}, {}, false, certified_by(name, tb, v), false});
       }
       // Runs are independent: spread them over the cores, then reduce in point order so
       // that the report does not depend on the thread count.
@@ -165,6 +193,9 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
         if (v.theorem.ratio > 1) report.theorem_claim_violated = true;
         v.lemma_violated = v.lemma.ratio > 1 + o.lemma_tolerance;
         report.certified_violation |= v.lemma_violated;
+        v.certified_violated = !v.certified_by.empty() &&
+                               (check.s.ratio > 1 || v.theorem.ratio > 1 || check.diverged > 0);
+        report.certified_claim_violated |= v.certified_violated;
       }
       report.checks.push_back(std::move(check));
     }

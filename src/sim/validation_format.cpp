@@ -44,9 +44,11 @@ std::string format_validation(const ValidationReport& r, const Spec& spec) {
     << "gamma = " << r.gamma << " rad/s; lemma constants: log10(epsilon) = " << L.log10_epsilon
     << ", epsilon_tight = " << L.epsilon_tight << ", L_e = " << L.L_e << ", L_edot = " << L.L_edot
     << " (inf-norm: " << L.epsilon_tight_inf << ", " << L.L_e_inf << ", " << L.L_edot_inf << ")\n\n"
-    << "Theorem claims (||s|| <= gamma, x in the neighbourhood): they hold only if the gain\n"
-    << "condition (39)/(60) holds; whether it is certified is the verdict of `cdcsynth check SPEC`,\n"
-    << "not of this command. Ratios are observed / claimed (<= 1: claim held).\n"
+    << "Theorem claims (||s|| <= gamma, x in the neighbourhood): they hold only if a gain\n"
+    << "condition ((39), (48) for theorem1; (60), (69) for theorem2) holds. "
+    << (r.analysis_ran ? "The analysis (as in `cdcsynth check`,\nwith its sampled bounds) says which are certified."
+                       : "The analysis was not run:\nno claim counts as certified.")
+    << " Ratios are observed / claimed (<= 1: claim held).\n"
     << "Lemma implications (x within the neighbourhood scaled by the sup of ||s|| so far) need no\n"
     << "gain condition: a ratio above 1 + " << 0.02 << " (sampling tolerance) means a lemma bound was\n"
     << "underestimated.\n\n";
@@ -60,17 +62,25 @@ std::string format_validation(const ValidationReport& r, const Spec& spec) {
       o << "  " << to_string(v.variant) << ": theorem x-claim " << ratio(v.theorem.ratio)
         << (v.theorem.ratio > 1 ? " VIOLATED" : " held") << ";  lemma implication "
         << ratio(v.lemma.ratio) << (v.lemma_violated ? " VIOLATED" : " held") << "   (worst at "
-        << where(v.lemma, spec.uncertainty) << ")\n";
+        << where(v.lemma, spec.uncertainty) << ")\n"
+        << "      " << (v.certified_by.empty() ? "claim not certified by the analysis"
+                                                : "claim certified by " + v.certified_by)
+        << (v.certified_violated ? "  <-- CERTIFIED CLAIM VIOLATED: a bound was underestimated" : "")
+        << "\n";
     }
     o << "\n";
   }
-  if (r.theorem_claim_violated)
-    o << "WARNING: a theorem claim was violated on at least one run. If `cdcsynth check` certifies\n"
-         "WARNING: this gain set, a bound (N, M or a lemma constant) was underestimated.\n";
+  if (r.theorem_claim_violated && !r.certified_claim_violated)
+    o << "note: a theorem claim was violated on at least one run, but no violated claim was certified\n"
+         "note: by the analysis (the gains do not satisfy the conditions): nothing was underestimated.\n";
+  if (r.certified_claim_violated) {
+    o << "ERROR: a claim the analysis CERTIFIED was violated: N, M or a lemma constant was\n"
+         "ERROR: underestimated (the sampled bounds are lower bounds of the true maxima), or the\n"
+         "ERROR: sampled loop broke the continuous-time theorem: " << sampling_flag(spec).message << "\n";
+  }
   if (r.certified_violation)
-    o << "ERROR: a lemma implication was violated: a lemma constant was underestimated (exit 1).\n";
-  else
-    o << "No lemma implication was violated (exit 0).\n";
+    o << "ERROR: a lemma implication was violated: a lemma constant was underestimated.\n";
+  o << (r.exit_code() ? "Exit 1.\n" : "No certified claim and no lemma implication was violated (exit 0).\n");
   return o.str();
 }
 

@@ -28,6 +28,8 @@ struct ValidationOptions {
   unsigned seed = 1;
   int max_corners = 256;                 // more corners than this: a seeded random subset
   double lemma_tolerance = 0.02;         // relative slack for sampling (s seen at ticks only)
+  bool use_analysis = true;              // run the analysis to know which claims are certified
+  std::optional<long> analysis_budget;   // evaluations per bound (unset: the spec's)
 };
 
 /// The worst case of one ratio over all points and ticks, and where it happened.
@@ -44,6 +46,11 @@ struct VariantCheck {
   Worst theorem;   // ratio(e, e') against the neighbourhood of radius ~gamma
   Worst lemma;     // ratio(e, e') / sup ||s|| so far, against the gamma = 1 neighbourhood
   bool lemma_violated = false;
+  // From `run_analysis`: the result that certifies this controller's claim for this
+  // variant at this T_beta (Theorem 1 / Corollary 1 for theorem1, Theorem 2 / Corollary 2
+  // for theorem2; the combined forms are never certified), empty when none does.
+  std::string certified_by;
+  bool certified_violated = false;  // certified, and the run broke ||s|| <= gamma or x's claim
 };
 
 struct ControllerCheck {
@@ -63,6 +70,11 @@ struct ValidationReport {
   std::vector<ControllerCheck> checks;
   bool certified_violation = false;  // a lemma implication was violated
   bool theorem_claim_violated = false;
+  bool analysis_ran = false;
+  bool certified_claim_violated = false;  // a claim the analysis certified was violated
+  /// Exit code of `simulate --validate`: 1 when a certified claim or a lemma implication
+  /// was violated (a bound was underestimated), 0 otherwise.
+  int exit_code() const { return certified_claim_violated || certified_violation ? 1 : 0; }
 };
 
 ValidationReport validate(const Spec& spec, const ValidationOptions& options);
