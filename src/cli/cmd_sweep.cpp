@@ -1,0 +1,90 @@
+// cdcsynth sweep: bounds, k_o conditions and simulated tracking against T_beta, resumable
+// and splittable into shards (the work is in report/sweep.hpp; this file parses and prints).
+#include <iostream>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/report/sha256.hpp"
+#include "cdcsynth/report/sweep.hpp"
+#include "command.hpp"
+
+namespace cdcsynth::cli {
+namespace {
+
+std::vector<std::string> names(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+bool proposed(const std::string& name) { return name.rfind("theorem", 0) == 0; }
+
+int run(const std::vector<std::string>& args) {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  po::options_description opts("Options");
+  opts.add_options()
+    ("tbeta", po::value<std::string>()->default_value("5ms:100ms:5ms"),
+     "T_beta points: FIRST:LAST:STEP (LAST included) or a list 10ms,50ms")
+    ("payload", po::value<std::string>(), "payloads to simulate at each point, kg, comma-separated (default: the spec's)")
+    ("controller", po::value<std::string>(), "proposed controllers to simulate: theorem1, theorem2, theorem1-combined, "
+     "theorem2-combined (default: the spec's proposed controllers)")
+    ("budget", po::value<long>(), "evaluations per bound and point (default: the spec's analysis.budget)")
+    ("seed", po::value<unsigned>(), "seed of the bounds' sampling (default: the spec's analysis.seed)")
+    ("jobs,j", po::value<int>()->default_value(static_cast<int>(cores)), "points computed at once (worker processes)")
+    ("out,o", po::value<std::string>(), "output folder (default: sweep-<spec name>)")
+    ("resume", "keep the points already in --out and compute the rest")
+    ("force", "replace what --out holds, even another sweep")
+    ("shard", po::value<std::string>(), "K/N: compute only the K-th of N interleaved parts (then cdcsynth merge)")
+    ("no-plots", "skip the SVG plots");
+  po::variables_map vm;
+  std::string spec_path;
+  if (!parse_options("sweep", "SPEC [--tbeta 5ms:100ms:5ms] [--payload 0,0.3,0.5] [--jobs N] [--out DIR] "
+                     "[--resume] [--force] [--shard K/N]", opts, args, vm, &spec_path))
+    return 0;
+  const Spec spec = load_spec(spec_path);
+  SweepOptions o;
+  o.tbeta = parse_tbeta_range("--tbeta", vm["tbeta"].as<std::string>());
+  o.payloads = vm.count("payload") ? list_option("--payload", vm["payload"].as<std::string>()) : spec.payloads;
+  for (double m : o.payloads)
+    if (!(m >= 0)) throw InputError("--payload", "payloads must be >= 0 kg");
+  o.controllers.clear();
+  for (const std::string& c : vm.count("controller") ? names(vm["controller"].as<std::string>()) : spec.controllers)
+    if (proposed(c) || vm.count("controller")) o.controllers.push_back(c);
+  if (o.controllers.empty()) o.controllers = {"theorem1", "theorem2"};
+  for (const std::string& c : o.controllers)
+    if (c != "theorem1" && c != "theorem2" && c != "theorem1-combined" && c != "theorem2-combined")
+      throw InputError("--controller", "'" + c + "' is not a proposed controller (theorem1, theorem2, theorem1-combined, "
+                                       "theorem2-combined); CTM does not depend on T_beta");
+  o.budget = vm.count("budget") ? vm["budget"].as<long>() : spec.analysis.budget;
+  o.seed = vm.count("seed") ? vm["seed"].as<unsigned>() : spec.analysis.seed;
+  if (vm.count("shard")) std::tie(o.shard_index, o.shard_count) = parse_shard(vm["shard"].as<std::string>());
+  SweepRun run;
+  run.jobs = vm["jobs"].as<int>();
+  if (run.jobs < 1) throw InputError("--jobs", "must be at least 1");
+  run.resume = vm.count("resume") > 0;
+  run.force = vm.count("force") > 0;
+  run.plots = !vm.count("no-plots");
+  run.progress = &std::cerr;
+  run.progress_tty = ::isatty(2);
+  const std::string dir = vm.count("out") ? vm["out"].as<std::string>() : "sweep-" + spec.name;
+
+  std::cerr << "sweep " << spec_path << ": " << shard_points(o).size() << " of " << o.tbeta.size() << " points"
+            << (o.shard_count > 1 ? " (shard " + vm["shard"].as<std::string>() + ")" : "") << ", budget " << o.budget
+            << " evaluations per bound, seed " << o.seed << ", " << run.jobs << " worker(s), into " << dir << "\n";
+  const SweepOutcome out = run_sweep(spec, sha256_file(spec_path), o, dir, run);
+  std::cout << out.summary;
+  std::cerr << "sweep: " << out.computed << " points computed, " << out.resumed << " resumed, in " << out.seconds
+            << " s; wrote " << dir << "/sweep.csv, sweep.json" << (run.plots ? ", sweep_*.svg" : "") << "\n";
+  return 0;
+}
+
+const Registration reg({"sweep", "bounds, k_o intervals and simulated error against T_beta (resumable, shardable)",
+                        &run, 60});
+
+}  // namespace
+}  // namespace cdcsynth::cli
