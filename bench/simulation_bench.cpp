@@ -30,9 +30,18 @@ void table2(benchmark::State& state) {
     for (const SimulationCase& c : cases) benchmark::DoNotOptimize(simulate(s, c).metrics.tau_rms_Nm);
 }
 
+// The same 15 runs spread over the machine's 2 cores (simulate_all), against the serial
+// loop above as the baseline in the same process.
+void table2_two_threads(benchmark::State& state) {
+  const Spec& s = spec("paper3dof");
+  const auto cases = table_cases(s, {}, {}, {});
+  for (auto _ : state) benchmark::DoNotOptimize(simulate_all(s, cases, 2).size());
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(theorem1_run, paper3dof, "paper3dof")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(theorem1_run, puma560, "puma560")->Unit(benchmark::kMillisecond);
 BENCHMARK(table2)->Unit(benchmark::kMillisecond);
+BENCHMARK(table2_two_threads)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

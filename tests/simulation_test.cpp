@@ -39,6 +39,22 @@ TEST(Simulation, HalvingTheIntegrationStepChangesEveryMetricBelow1e6) {
   }
 }
 
+// Spreading the runs over threads changes nothing: same results, in case order.
+TEST(Simulation, SimulateAllMatchesTheSerialLoopWhateverTheThreadCount) {
+  Spec shortened = paper3dof();
+  shortened.trajectory.duration = 0.3;  // keep the test fast
+  const auto cases = table_cases(shortened, {}, {0.0, 0.5}, {0.01});
+  const auto parallel = simulate_all(shortened, cases, 3);
+  ASSERT_EQ(parallel.size(), cases.size());
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const RunMetrics serial = simulate(shortened, cases[i]).metrics;
+    EXPECT_EQ(parallel[i].c.controller, cases[i].controller);
+    EXPECT_EQ(parallel[i].c.payload_kg, cases[i].payload_kg);
+    EXPECT_EQ(parallel[i].metrics.theta_max_deg, serial.theta_max_deg);
+    EXPECT_EQ(parallel[i].metrics.tau_rms_Nm, serial.tau_rms_Nm);
+  }
+}
+
 TEST(Simulation, TableCasesAreTableTwo) {
   const auto cases = table_cases(paper3dof(), {}, {}, {});
   ASSERT_EQ(cases.size(), 15u);  // 3 payloads x (CTM + 2 theorems x 2 T_beta)

@@ -170,6 +170,7 @@ int run(const std::vector<std::string>& args) {
     ("table2-md", po::value<std::string>(), "write the Table II grid as Markdown to this file")
     ("reference", po::value<std::string>(), "with --table2-md: reference values to compare with")
     ("title", po::value<std::string>(), "with --table2-md: the section title")
+    ("jobs", po::value<int>()->default_value(2), "runs simulated at once (threads)")
     ("validate", "run the proposed controllers over the uncertainty set and compare with the analysis")
     ("samples", po::value<int>()->default_value(200), "with --validate: random points of the set")
     ("seed", po::value<unsigned>(), "with --validate: random seed (default: the spec's analysis.seed)")
@@ -198,6 +199,8 @@ int run(const std::vector<std::string>& args) {
   const std::vector<double> tbetas =
       vm.count("tbeta") ? tbeta_list(vm["tbeta"].as<std::string>()) : std::vector<double>{};
   const SamplingFlag flag = sampling_flag(spec);
+  if (vm["jobs"].as<int>() < 1 || vm["jobs"].as<int>() > 64)
+    throw InputError("--jobs", "must be an integer in 1..64");
 
   if (vm.count("validate")) {
     ValidationOptions o;
@@ -223,14 +226,12 @@ int run(const std::vector<std::string>& args) {
                      " selected (narrow with --controller, --payload, --tbeta)");
   std::vector<RunResult> runs;
   std::string csv;
-  for (const SimulationCase& c : cases) {
-    if (vm.count("csv")) {
-      CsvRecorder recorder(spec.dof());
-      runs.push_back(simulate(spec, c, &recorder));
-      csv = recorder.text();
-    } else {
-      runs.push_back(simulate(spec, c));
-    }
+  if (vm.count("csv")) {
+    CsvRecorder recorder(spec.dof());
+    runs.push_back(simulate(spec, cases.front(), &recorder));
+    csv = recorder.text();
+  } else {
+    runs = simulate_all(spec, cases, vm["jobs"].as<int>());
   }
 
   std::cout << "cdcsynth simulate " << spec_path << "   " << spec.dof() << " joints, "

@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <sstream>
+#include <thread>
 
 #include "cdcsynth/model/errors.hpp"
 #include "cdcsynth/model/units.hpp"
@@ -125,6 +127,32 @@ RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* ob
     check_state(truth, plant, (k + 1) * talpha, c);
   }
   return {c, metrics.finish()};
+}
+
+std::vector<RunResult> simulate_all(const Spec& spec, const std::vector<SimulationCase>& cases,
+                                    int threads) {
+  std::vector<std::optional<RunResult>> results(cases.size());
+  std::vector<std::exception_ptr> errors(cases.size());
+  auto work = [&](size_t first, size_t stride) {
+    for (size_t i = first; i < cases.size(); i += stride) {
+      try {
+        results[i] = simulate(spec, cases[i]);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  const size_t n = std::max<size_t>(1, std::min<size_t>(threads, cases.size()));
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < n; ++t) pool.emplace_back(work, t, n);
+  work(0, n);
+  for (std::thread& t : pool) t.join();
+  std::vector<RunResult> out;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    if (errors[i]) std::rethrow_exception(errors[i]);
+    out.push_back(std::move(*results[i]));
+  }
+  return out;
 }
 
 std::vector<SimulationCase> table_cases(const Spec& spec, const std::vector<std::string>& controllers,

@@ -68,6 +68,12 @@ struct RunResult {
 /// T_alpha.
 RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* observer = nullptr);
 
+/// Runs every case on `threads` threads (runs are independent: each builds its own plant,
+/// model and controller) and returns the results in the order of `cases`, whatever the
+/// thread count. The first failure (in case order) is rethrown.
+std::vector<RunResult> simulate_all(const Spec& spec, const std::vector<SimulationCase>& cases,
+                                    int threads = 2);
+
 /// The runs `cdcsynth simulate SPEC` makes: every controller of the spec (ctm, theorem1,
 /// theorem2 when it lists none), at every T_beta (CTM once), at every payload, with the
 /// spec's true_plant errors. Empty filters keep everything.
