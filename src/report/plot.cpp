@@ -13,7 +13,7 @@
 namespace cdcsynth {
 namespace {
 
-std::string quoted(const std::string& text) {  // gnuplot double-quoted string
+std::string gp_string(const std::string& text) {  // gnuplot double-quoted string
   std::string out = "\"";
   for (char c : text) {
     if (c == '"' || c == '\\') out.push_back('\\');
@@ -21,6 +21,9 @@ std::string quoted(const std::string& text) {  // gnuplot double-quoted string
   }
   return out + "\"";
 }
+
+// Labels in gnuplot's enhanced text (x_{i}, UTF-8 Greek); '~' is its overprint operator.
+std::string label(const std::string& text) { return gp_string(text); }
 
 std::string number(double v) {
   if (!std::isfinite(v)) return "NaN";
@@ -30,14 +33,53 @@ std::string number(double v) {
 }
 
 // Colour-blind-safe palette (Okabe-Ito), in series order.
-const char* kColours[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442"};
+const char* kColours[] = {"#0072B2", "#D55E00", "#000000", "#CC79A7", "#009E73", "#E69F00", "#56B4E9", "#F0E442"};
 
-void panel_script(std::ostringstream& o, const PlotPanel& p, int panel_index) {
-  o << "set title " << quoted(p.title) << "\n"
-    << "set xlabel " << quoted(p.xlabel) << "\nset ylabel " << quoted(p.ylabel) << "\n"
+// A log axis spanning the data and the reference lines with a factor 2 of air, so that a
+// level on the edge (k_o = 10 at a decade) stays visible.
+std::string log_range(const PlotPanel& p) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const PlotSeries& s : p.series)
+    for (double y : s.y)
+      if (std::isfinite(y) && y > 0) lo = std::min(lo, y), hi = std::max(hi, y);
+  for (const PlotLevel& l : p.levels)
+    if (l.y > 0) lo = std::min(lo, l.y), hi = std::max(hi, l.y);
+  if (p.y_min) lo = *p.y_min;
+  if (p.y_max) hi = *p.y_max;
+  if (!(lo <= hi)) return "[*:*]";
+  return "[" + number(p.y_min ? lo : lo / 2) + ":" + number(p.y_max ? hi : hi * 2) + "]";
+}
+
+// The figure's one legend, under its title: coloured text labels in a row (gnuplot's own
+// key cannot be wider than the panel that owns it).
+void shared_legend(std::ostringstream& o, const PlotFigure& f, double y_screen) {
+  const PlotPanel& p = f.panels.front();
+  std::vector<std::pair<std::string, std::string>> entries;  // text, colour
+  for (size_t s = 0; s < p.series.size(); ++s) {
+    const PlotSeries& ser = p.series[s];
+    entries.push_back({(ser.dash > 1 ? "╍╍ " : "━━ ") + ser.title, kColours[(ser.colour >= 0 ? ser.colour : int(s)) % 8]});
+  }
+  for (const PlotLevel& l : p.levels) entries.push_back({"╍╍ " + l.title, "#555555"});
+  for (size_t i = 0; i < entries.size(); ++i)
+    o << "set label " << 100 + i << " " << label(entries[i].first) << " at screen "
+      << number(0.1 + 0.8 * (i + 0.5) / entries.size()) << "," << number(y_screen) << " center textcolor rgb "
+      << gp_string(entries[i].second) << "\n";
+}
+
+void panel_script(std::ostringstream& o, const PlotPanel& p, int panel_index, const std::string& key,
+                  const std::string& shared_legend_text) {
+  o << "set title " << label(p.title) << "\n"
+    << "set xlabel " << label(p.xlabel) << "\nset ylabel " << label(p.ylabel) << "\n"
     << (p.log_y ? "set logscale y\nset format y \"10^{%L}\"\n" : "unset logscale y\nset format y \"%g\"\n")
-    << "set yrange [" << (p.y_min ? number(*p.y_min) : "*") << ":" << (p.y_max ? number(*p.y_max) : "*") << "]\n"
-    << (p.key == "off" ? "unset key\n" : "set key " + p.key + " opaque box\n");
+    << "set yrange " << (p.log_y ? log_range(p) : "[" + (p.y_min ? number(*p.y_min) : "*") + ":" + (p.y_max ? number(*p.y_max) : "*") + "]") << "\n"
+    << (key == "off" ? "unset key\n" : "set key " + key + "\n")
+    << "unset label\n";
+  if (panel_index == 0 && !shared_legend_text.empty()) o << shared_legend_text;
+  if (!p.note.empty()) o << "set label 1 " << label(p.note) << " at graph 0.5,0.5 center front\n";
+  double x_lo = INFINITY, x_hi = -INFINITY;  // an empty panel still gets the figure's x range
+  for (const PlotSeries& s : p.series)
+    for (double x : s.x) x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+  o << "set xrange " << (x_lo < x_hi ? "[" + number(x_lo) + ":" + number(x_hi) + "]" : "[*:*]") << "\n";
   for (size_t s = 0; s < p.series.size(); ++s) {
     o << "$p" << panel_index << "s" << s << " << EOD\n";
     const PlotSeries& ser = p.series[s];
@@ -49,13 +91,14 @@ void panel_script(std::ostringstream& o, const PlotPanel& p, int panel_index) {
   for (size_t s = 0; s < p.series.size(); ++s) {
     const PlotSeries& ser = p.series[s];
     o << (first ? "" : ", \\\n     ") << "$p" << panel_index << "s" << s << " using 1:2 with " << ser.style
-      << " lw " << ser.width << " dt " << ser.dash << " lc rgb " << quoted(kColours[s % 8])
-      << " title " << quoted(ser.title);
+      << " lw " << ser.width << " dt " << ser.dash << " lc rgb "
+      << gp_string(kColours[(ser.colour >= 0 ? ser.colour : static_cast<int>(s)) % 8])
+      << (key == "off" ? std::string(" notitle") : " title " + label(ser.title));
     first = false;
   }
   for (const PlotLevel& level : p.levels) {
-    o << (first ? "" : ", \\\n     ") << number(level.y) << " with lines lw 2 dt 2 lc rgb \"#555555\" title "
-      << quoted(level.title);
+    o << (first ? "" : ", \\\n     ") << number(level.y) << " with lines lw 2 dt 2 lc rgb \"#555555\""
+      << (key == "off" ? std::string(" notitle") : " title " + label(level.title));
     first = false;
   }
   if (first) o << "NaN notitle";
@@ -68,15 +111,22 @@ std::string gnuplot_script(const PlotFigure& f, const std::string& svg_path) {
   std::ostringstream o;
   o << "set terminal svg size " << f.width << "," << f.height
     << " enhanced font \"Helvetica,13\" background rgb \"white\"\n"
-    << "set output " << quoted(svg_path) << "\n"
-    << "set encoding utf8\nset grid\nset samples 2\nset autoscale xfixmin\nset autoscale xfixmax\n"
-    << "set datafile missing \"NaN\"\n";
-  if (f.rows * f.cols > 1 || !f.title.empty())
-    o << "set multiplot layout " << f.rows << "," << f.cols << " title " << quoted(f.title)
-      << " font \",15\" margins 0.08,0.98,0.08,0.90 spacing 0.08,0.12\n";
-  for (size_t i = 0; i < f.panels.size(); ++i) panel_script(o, f.panels[i], static_cast<int>(i));
-  if (f.rows * f.cols > 1 || !f.title.empty()) o << "unset multiplot\n";
-  o << "set output\n";
+    << "set output " << gp_string(svg_path) << "\n"
+    << "set encoding utf8\nset grid\nset samples 2\nset datafile missing \"NaN\"\n";
+  // Margins and gaps in pixels (tick labels, axis labels, panel titles, the shared legend),
+  // converted to the screen fractions multiplot takes.
+  const double top = (f.title.empty() ? 30 : 60) + (f.shared_key ? 40 : 0);
+  const double w = f.width, h = f.height;
+  o << "set multiplot layout " << f.rows << "," << f.cols << " title " << label(f.title) << " font \",15\""
+    << " margins " << number(105 / w) << "," << number(1 - 25 / w) << "," << number(65 / h) << "," << number(1 - top / h)
+    << " spacing " << number(95 / w) << "," << number(110 / h) << "\n";
+  std::ostringstream legend;
+  if (f.shared_key && !f.panels.empty()) shared_legend(legend, f, 1 - 52 / h);
+  for (size_t i = 0; i < f.panels.size(); ++i) {
+    const std::string key = f.shared_key || f.panels[i].key == "off" ? "off" : f.panels[i].key + " opaque box";
+    panel_script(o, f.panels[i], static_cast<int>(i), key, legend.str());
+  }
+  o << "unset multiplot\nset output\n";
   return o.str();
 }
 
@@ -104,6 +154,21 @@ void render_svg(const PlotFigure& figure, const std::string& svg_path) {
                                     "; is gnuplot installed?): " + message.str());
   }
   fs::remove(script, ec);
+  // gnuplot writes a sub/superscript and the text after it as sibling tspans; without
+  // xml:space="preserve" renderers drop the space between them ("T_β= 10 ms").
+  std::string svg;
+  {
+    std::ifstream in(partial, std::ios::binary);
+    std::ostringstream all;
+    all << in.rdbuf();
+    svg = all.str();
+  }
+  const size_t tag = svg.find("<svg ");
+  if (tag != std::string::npos) svg.insert(tag + 5, "xml:space=\"preserve\" ");
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    out << svg;
+  }
   fs::rename(partial, target, ec);
   if (ec) throw InputError("output", "cannot move the finished plot into " + svg_path);
 }

@@ -24,16 +24,17 @@ void sweep_plots(const std::string& dir, const std::string& text) {
   std::vector<double> ms;
   for (const json& p : points) ms.push_back(1e3 * p["tbeta_s"].get<double>());
   const std::string x_label = "T_{β} [ms]";
-  const std::string omitted = " (paper variant omitted: vacuous, ~10^{34}; values in sweep.csv)";
+  const std::string omitted = " (paper variant left out: vacuous, near 10^{34}; in sweep.csv)";
 
-  PlotFigure bounds{"Disturbance bounds against T_{β} (sampled lower bounds of the maxima)" + omitted, 2, 2, 1100, 760, {}};
+  PlotFigure bounds{"Disturbance bounds against T_{β} (sampled lower bounds of the maxima)" + omitted, 2, 2, 1100, 800, {}};
   const char* kinds[] = {"N", "M", "N_inf", "M_inf"};
   const char* ylabels[] = {"N [rad/s^2]", "M [1]", "N_{∞} [rad/s^2]", "M_{∞} [1]"};
   const char* titles[] = {"N (37)", "M (38)", "N_{∞} (57)", "M_{∞} (58)"};
   for (int k = 0; k < 4; ++k) {
     PlotPanel panel{titles[k], x_label, ylabels[k], false, {}, {}, {}, {}, "top left"};
-    for (const char* v : kShown) {
-      PlotSeries s{v, ms, {}, "linespoints"};
+    for (int vi = 0; vi < 2; ++vi) {
+      const char* v = kShown[vi];
+      PlotSeries s{v, ms, {}, "linespoints", 1, 2, vi};
       for (const json& p : points) s.y.push_back(value_or_nan(p["variants"][v]["bounds"][kinds[k]]["value"]));
       panel.series.push_back(s);
     }
@@ -43,31 +44,38 @@ void sweep_plots(const std::string& dir, const std::string& text) {
   render_svg(bounds, (std::filesystem::path(dir) / "sweep_bounds.svg").string());
 
   const double ko = j["sweep"]["gains"]["ko"];
-  PlotFigure ko_fig{"k_o intervals against T_{β}: certified where k_o lies between lower and upper" + omitted, 2, 2, 1100, 760, {}};
+  PlotFigure ko_fig{"k_o intervals against T_{β}: certified where k_o lies between lower and upper" + omitted, 2, 2, 1100, 800, {}};
   const char* conditions[] = {"theorem1", "corollary1", "theorem2", "corollary2"};
   const char* ctitles[] = {"Theorem 1 (39)", "Corollary 1 (48)", "Theorem 2 (60)", "Corollary 2 (69)"};
   for (int c = 0; c < 4; ++c) {
     PlotPanel panel{ctitles[c], x_label, "k_o [rad/s^2]", true, {}, {}, {}, {}, "top left"};
-    for (const char* v : kShown) {
-      PlotSeries lower{std::string(v) + " lower", ms, {}, "linespoints"};
-      PlotSeries upper{std::string(v) + " upper", ms, {}, "linespoints", 3};
-      bool any_upper = false;
+    std::string empty;
+    for (int vi = 0; vi < 2; ++vi) {
+      const char* v = kShown[vi];
+      PlotSeries lower{std::string(v) + " lower", ms, {}, "linespoints", 1, 2, vi};
+      PlotSeries upper{std::string(v) + " upper", ms, {}, "linespoints", 3, 2, vi};
+      bool any_lower = false, any_upper = false;
       for (const json& p : points) {
         const json& cond = p["variants"][v]["conditions"][conditions[c]];
         lower.y.push_back(value_or_nan(cond["lower"]));
         upper.y.push_back(value_or_nan(cond["upper"]));
+        any_lower |= cond["lower"].is_number();
         any_upper |= cond["upper"].is_number();
       }
-      panel.series.push_back(lower);
+      if (any_lower) panel.series.push_back(lower);
+      else empty += std::string(empty.empty() ? "" : ", ") + v;
       if (any_upper) panel.series.push_back(upper);
     }
+    if (!empty.empty())
+      panel.note = "empty at every T_{β} for " + empty + (c % 2 ? ": needs M < 1" : "");
     panel.levels.push_back({"spec's k_o", ko});
     ko_fig.panels.push_back(panel);
   }
   render_svg(ko_fig, (std::filesystem::path(dir) / "sweep_ko.svg").string());
 
   const double gamma = j["sweep"]["gains"]["gamma"];
-  PlotFigure error{"Simulated tracking against T_{β} (the spec's true plant)", 1, 2, 1100, 460, {}};
+  PlotFigure error{"Simulated tracking against T_{β} (the spec's true plant; colour = payload, dashed = Theorem 2)", 1, 2,
+                   1100, 520, {}};
   PlotPanel theta{"θ_{M}: sum over joints of max |e_i|", x_label, "θ_{M} [deg]", false, 0.0, {}, {}, {}, "top left"};
   PlotPanel smax{"max ||s(t)|| (Theorem 1: 2-norm, Theorem 2: ∞-norm)", x_label, "max ||s|| [rad/s]", false, 0.0, {}, {}, {}, "top left"};
   if (!points.empty())
@@ -77,7 +85,11 @@ void sweep_plots(const std::string& dir, const std::string& text) {
       char tag[64];
       std::snprintf(tag, sizeof tag, "%s, %g kg", name.c_str(), first["payload_kg"].get<double>());
       const char* s_key = name.rfind("theorem2", 0) == 0 ? "s_max_inf" : "s_max";
-      PlotSeries t{tag, ms, {}, "linespoints"}, s{tag, ms, {}, "linespoints"};
+      int colour = 0;  // one colour per payload, in the order of the records
+      for (size_t q = 0; q < r; ++q)
+        if (points[0]["simulation"][q]["controller"] == first["controller"]) ++colour;
+      const int dash = name.rfind("theorem2", 0) == 0 ? 2 : 1;
+      PlotSeries t{tag, ms, {}, "linespoints", dash, 2, colour}, s{tag, ms, {}, "linespoints", dash, 2, colour};
       for (const json& p : points) {
         const json& m = p["simulation"][r]["metrics"];
         t.y.push_back(m.is_null() ? NAN : m["theta_max_deg"].get<double>());

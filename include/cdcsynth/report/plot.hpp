@@ -13,6 +13,7 @@ struct PlotSeries {
   std::string style = "lines";  // lines | linespoints | points | steps
   int dash = 1;              // gnuplot dash type; 2 and up are dashed
   int width = 2;             // line width, in gnuplot's units
+  int colour = -1;           // palette index; -1: the series' position in the panel
 };
 
 /// A horizontal reference line (gamma, the spec's k_o) with its own legend entry.
@@ -28,6 +29,7 @@ struct PlotPanel {
   std::vector<PlotSeries> series;
   std::vector<PlotLevel> levels;
   std::string key = "top right";  // legend position (gnuplot `set key ...`), "off" for none
+  std::string note;                // text in the middle of the panel (e.g. why it is empty)
 };
 
 struct PlotFigure {
@@ -35,6 +37,7 @@ struct PlotFigure {
   int rows = 1, cols = 1;        // panels are laid out row by row
   int width = 900, height = 560;  // pixels
   std::vector<PlotPanel> panels;
+  bool shared_key = false;  // one legend under the title (from the first panel), none in the panels
 };
 
 /// The gnuplot script that draws `figure` into `svg_path`.

@@ -1,0 +1,245 @@
+// The report's data: analysis, simulation, metadata, all gathered into report.json.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cdcsynth/analysis/analysis.hpp"
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/report/report.hpp"
+#include "cdcsynth/sim/simulation.hpp"
+#include "report_internal.hpp"
+
+namespace cdcsynth {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+json vec(const VecN& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+json finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json vec3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+json robot_json(const Spec& spec) {
+  const RobotDescription& r = spec.robot;
+  json bodies = json::array();
+  for (int i = 0; i < r.dof(); ++i) {
+    const Body& b = r.bodies[i];
+    bodies.push_back({{"joint", i + 1}, {"name", b.name}, {"mass_kg", b.mass}, {"com_m", vec3(b.com)},
+                      {"inertia_diag_kgm2", vec3(b.inertia.diagonal())},
+                      {"inertia_offdiag_kgm2", {b.inertia(0, 1), b.inertia(0, 2), b.inertia(1, 2)}},
+                      {"placement_m", vec3(b.placement.p)},
+                      {"torque_limit_Nm", i < int(r.torque_limit.size()) ? finite(r.torque_limit[i]) : json(nullptr)},
+                      {"q_min_rad", i < int(r.q_min.size()) ? finite(r.q_min[i]) : json(nullptr)},
+                      {"q_max_rad", i < int(r.q_max.size()) ? finite(r.q_max[i]) : json(nullptr)}});
+  }
+  return {{"name", r.name}, {"dof", r.dof()}, {"gravity_m_s2", vec3(r.gravity)}, {"bodies", bodies},
+          {"tool_m", vec3(r.tool.p)}};
+}
+
+json uncertainty_json(const Spec& spec) {
+  const UncertaintySet& u = spec.uncertainty;
+  json params = json::array();
+  for (int k = 0; k < u.size(); ++k) {
+    const double truth = k < int(spec.true_plant.relative.size()) ? spec.true_plant.relative[k] : 0.0;
+    params.push_back({{"name", u.parameters[k].name()}, {"bound_percent", 100 * u.parameters[k].bound},
+                      {"true_plant_percent", 100 * truth}});
+  }
+  return {{"parameters", params}, {"payload_min_kg", u.payload_min}, {"payload_max_kg", u.payload_max},
+          {"payloads_simulated_kg", spec.payloads}};
+}
+
+json lemma_json(const LemmaConstants& L, const ProposedGains& g) {
+  return {{"norm_A", L.norm_A}, {"decay_rate", L.decay_rate}, {"kappa", L.kappa}, {"kappa_chosen", L.kappa_chosen},
+          {"g", L.g}, {"g_attained", L.g_attained}, {"t_g", L.t_g}, {"mu", L.mu}, {"alpha_star", L.alpha_star},
+          {"T", L.T}, {"log10_epsilon", L.log10_epsilon}, {"log10_paper_radius", L.log10_epsilon + std::log10(g.gamma)},
+          {"epsilon_tight", L.epsilon_tight}, {"L_e", L.L_e}, {"L_edot", L.L_edot},
+          {"epsilon_tight_inf", L.epsilon_tight_inf}, {"L_e_inf", L.L_e_inf}, {"L_edot_inf", L.L_edot_inf}};
+}
+
+json neighbourhood_json(const Neighbourhood& ball, const Neighbourhood& box) {
+  json j = {{"joint_ball", ball.joint_ball}};
+  if (ball.joint_ball) j["radius_state"] = finite(ball.radius_state);
+  else j["radius_e_rad"] = ball.radius_e, j["radius_edot_rad_s"] = ball.radius_edot;
+  j["box_e_rad"] = finite(box.box_e.maxCoeff());
+  j["box_edot_rad_s"] = finite(box.box_edot.maxCoeff());
+  return j;
+}
+
+json bound_json(const UncertaintySet& u, const BoundResult& b) {
+  const BoundArgmax& a = b.argmax;
+  json rel = json::object();
+  for (int k = 0; k < u.size() && k < int(a.relative.size()); ++k) rel[u.parameters[k].name()] = a.relative[k];
+  json history = json::array();
+  for (const ConvergencePoint& c : b.history) history.push_back({c.evaluations, c.best});
+  return {{"value", finite(b.value)}, {"vacuous", b.vacuous}, {"sampled", finite(b.sampled)},
+          {"evaluations", b.evaluations}, {"sample_evaluations", b.sample_evaluations}, {"best_at", b.best_at},
+          {"refinement", b.refinement}, {"restarts", b.restarts}, {"history", history},
+          {"argmax", {{"t", a.t}, {"held_sample", a.sample}, {"q", vec(a.q)}, {"qd", vec(a.qd)}, {"e", vec(a.e)},
+                      {"edot", vec(a.edot)}, {"s", vec(a.s)}, {"payload_kg", a.payload}, {"relative", rel}}}};
+}
+
+json analysis_section(const AnalysisResult& r) {
+  json runs = json::array();
+  for (const TbetaAnalysis& run : r.runs) {
+    json j = {{"tbeta_s", run.tbeta}, {"tbeta_ms", 1e3 * run.tbeta}};
+    for (const VariantAnalysis& va : run.variants) {
+      json v;
+      v["neighbourhood"] = neighbourhood_json(va.ball, va.box);
+      v["bounds"] = {{"N", bound_json(r.uncertainty, va.N)}, {"M", bound_json(r.uncertainty, va.M)},
+                     {"N_inf", bound_json(r.uncertainty, va.N_inf)}, {"M_inf", bound_json(r.uncertainty, va.M_inf)}};
+      v["conditions"] = json::array();
+      for (const GainCondition& c : va.conditions)
+        v["conditions"].push_back({{"key", c.key}, {"label", c.label}, {"lower", finite(c.lower)},
+                                   {"upper", c.upper ? finite(*c.upper) : json(nullptr)}, {"feasible", c.feasible},
+                                   {"contains_ko", c.contains_ko}, {"initial_ok", c.initial_ok},
+                                   {"certified", c.certified()}, {"vacuous", c.vacuous},
+                                   {"empty_because", c.empty_because}, {"initial_note", c.initial_note},
+                                   {"verdict", verdict(c, va.variant, r.gains.ko)}});
+      j["variants"][to_string(va.variant)] = v;
+    }
+    runs.push_back(j);
+  }
+  const CheckOutcome c = check_outcome(r);
+  return {{"budget", r.budget}, {"seed", r.seed}, {"paper_budget_fraction", AnalysisOptions{}.paper_budget_fraction},
+          {"runs", runs},
+          {"check", {{"certified", c.certified}, {"certified_by", c.certified_by}, {"nearest_fix", c.nearest_fix}}}};
+}
+
+json metrics_json(const RunMetrics& m) {
+  return {{"theta_max_deg", m.theta_max_deg}, {"theta_rms_deg", m.theta_rms_deg}, {"tau_max_Nm", m.tau_max_Nm},
+          {"tau_rms_Nm", m.tau_rms_Nm}, {"s_max", m.s_max}, {"s_max_inf", m.s_max_inf},
+          {"x_err_max", m.x_err_max}, {"tau_variation_Nm", m.tau_variation_Nm},
+          {"tau_max_per_joint_Nm", m.tau_max_per_joint}};
+}
+
+// Every run of `cdcsynth simulate SPEC`, with its time series for the figures.
+json simulation_section(const Spec& spec, std::vector<RunSeries>& series) {
+  json runs = json::array();
+  const long ticks = std::lround(spec.trajectory.duration / spec.sampling.talpha);
+  const long stride = std::max(1L, ticks / 1000);
+  int proposed = 0, within = 0;
+  for (const SimulationCase& c : table_cases(spec, {}, {}, {})) {
+    series.push_back(RunSeries{c, {}, {}, {}, {}, {}});
+    SeriesRecorder recorder(series.back(), spec.dof(), stride);
+    json run = {{"controller", c.controller}, {"payload_kg", c.payload_kg},
+                {"tbeta_s", c.tbeta_s ? json(*c.tbeta_s) : json(nullptr)},
+                {"tbeta_ms", c.tbeta_s ? json(1e3 * *c.tbeta_s) : json(nullptr)}};
+    try {
+      run["metrics"] = metrics_json(simulate(spec, c, &recorder).metrics);
+      run["diverged"] = nullptr;
+    } catch (const NumericalError& e) {
+      run["metrics"] = nullptr;
+      run["diverged"] = e.what();
+    }
+    if (c.tbeta_s) {  // the theorem's claim: ||s|| <= gamma (Theorem 1) or ||s||_inf <= gamma (Theorem 2)
+      const bool inf = c.controller.rfind("theorem2", 0) == 0;
+      run["s_claim"] = inf ? "s_max_inf" : "s_max";
+      run["within_gamma"] = !run["metrics"].is_null() && run["metrics"][inf ? "s_max_inf" : "s_max"].get<double>() <= spec.gains.gamma;
+      ++proposed;
+      within += run["within_gamma"].get<bool>();
+    }
+    runs.push_back(run);
+  }
+  const SamplingFlag flag = sampling_flag(spec);
+  return {{"runs", runs}, {"proposed_runs", proposed}, {"proposed_runs_within_gamma", within},
+          {"talpha_ms", 1e3 * spec.sampling.talpha}, {"rk4_step_ms", 1e3 * spec.sampling.talpha / spec.sampling.substeps},
+          {"tgamma_ms", 1e3 * spec.ctm.tgamma}, {"ctm_timing", spec.ctm.timing}, {"figure_stride", stride},
+          {"sampling_flag", {{"gain_times_talpha", flag.gain_times_talpha}, {"level", flag.level}, {"message", flag.message}}}};
+}
+
+json errata_json() {  // notes.md, as the analysis and simulation implement them
+  const char* rows[][4] = {
+      {"(10), (14), (15)", "e^{||A|| t}", "e^{||A|| (t - t0)}", "the same for t0 = 0 (the report's case)"},
+      {"(12)", "- integral A (x - x*)", "+ integral A (x - x*)", "no effect on the norm bound (13)"},
+      {"Lemma 2, alpha*", "||A|| / (1 + kappa/||A||)", "mu / (1 + mu)", "lemma constants"},
+      {"(34), 2nd bracket", "q'bar_d - q'_d", "q''bar_d - q''_d", "disturbance n of N, N_inf"},
+      {"(47), (68)", "u = qbar_d - ... - k_o s", "u = q''_d - K_v e' - K_p e - k_s s - k_o s/(||s|| + Delta)", "controllers"},
+      {"(64), last line", "||sum_i sum_j dD_ij||", "sum_i sum_j |dD_ij|", "M_inf"},
+      {"Sec. 4 trajectory", "... - dq sin(pi t)/2", "... - dq sin(pi t)/(2 pi), T = 2 s", "trajectory (starts and ends at rest)"},
+      {"Sec. 4 gains", "K_i = 100 I", "K_i is K_p of (4)", "gains"},
+      {"Sec. 4, Delta", "not given", "a spec parameter", "gains.delta of the spec"}};
+  json out = json::array();
+  for (const auto& r : rows) out.push_back({{"where", r[0]}, {"printed", r[1]}, {"corrected", r[2]}, {"used_by", r[3]}});
+  return out;
+}
+
+json sweep_section(const ReportOptions& o) {
+  const fs::path path = fs::path(o.sweep_dir) / "sweep.json";
+  std::ifstream in(path);
+  if (!in) throw InputError("--sweep", "no sweep.json in " + o.sweep_dir + " (run cdcsynth sweep --out " + o.sweep_dir + " first)");
+  const json s = json::parse(in);
+  json tbeta_ms = json::array();
+  for (const json& p : s["points"]) tbeta_ms.push_back(1e3 * p["tbeta_s"].get<double>());
+  auto ms = [](const json& seconds) { return seconds.is_number() ? json(1e3 * seconds.get<double>()) : json(nullptr); };
+  json certified = json::array(), within = json::array();
+  for (const char* c : {"theorem1", "corollary1", "theorem2", "corollary2"})
+    for (const char* v : {"paper", "tight", "split"}) {
+      const json& r = s["largest_certified"][v][c];
+      certified.push_back({{"condition", c}, {"variant", v}, {"largest_ms", ms(r["largest_tbeta_s"])},
+                           {"up_to_ms", ms(r["certified_up_to_s"])}, {"passing_points", r["passing_points"]}});
+    }
+  for (const auto& [name, r] : s["simulation_within_gamma"].items()) {
+    within.push_back({{"controller", name}, {"metric", r["metric"]}, {"payload_kg", nullptr},
+                      {"up_to_ms", ms(r["every_payload"]["certified_up_to_s"])}});
+    for (const json& p : r["by_payload"])
+      within.push_back({{"controller", name}, {"metric", r["metric"]}, {"payload_kg", p["payload_kg"]},
+                        {"up_to_ms", ms(p["certified_up_to_s"])}});
+  }
+  return {{"folder", o.sweep_link.empty() ? o.sweep_dir : o.sweep_link}, {"identity", s["sweep"]},
+          {"points", s["points"].size()}, {"tbeta_ms", tbeta_ms}, {"largest_certified_ms", certified},
+          {"simulation_within_gamma_ms", within}, {"note", s["note"]}};
+}
+
+}  // namespace
+
+SeriesRecorder::SeriesRecorder(RunSeries& out, int dof, long stride) : out_(out), stride_(stride) {
+  out_.e_deg.assign(dof, {});
+  out_.tau.assign(dof, {});
+}
+
+void SeriesRecorder::on_sample(const SampleView& v) {
+  if (v.k % stride_ != 0) return;
+  out_.t.push_back(v.t);
+  for (size_t i = 0; i < out_.e_deg.size(); ++i) {
+    out_.e_deg[i].push_back(v.e[i] * 180.0 / M_PI);
+    out_.tau[i].push_back(v.tau[i]);
+  }
+  out_.s_norm.push_back(v.s.norm());
+  out_.s_norm_inf.push_back(v.s.cwiseAbs().maxCoeff());
+}
+
+std::string write_report(const Spec& spec, const ReportOptions& o, const std::string& dir) {
+  AnalysisOptions ao;
+  ao.budget = o.budget;
+  ao.seed = o.seed;
+  ao.threads = o.threads;
+  const AnalysisResult analysis = run_analysis(spec, ao);
+  json j;
+  j["meta"] = {{"tool", "cdcsynth"}, {"version", CDCSYNTH_VERSION}, {"spec_path", spec.path},
+               {"spec_sha256", o.spec_sha256}, {"spec_name", spec.name}, {"seed", analysis.seed},
+               {"budget", analysis.budget}, {"command_line", o.command_line}, {"date_utc", o.date}};
+  j["robot"] = robot_json(spec);
+  j["uncertainty"] = uncertainty_json(spec);
+  const ProposedGains& g = spec.gains;
+  j["gains"] = {{"kv", vec(g.kv)}, {"kp", vec(g.kp)}, {"ks", g.ks}, {"ko", g.ko}, {"gamma", g.gamma},
+                {"delta", g.delta}, {"rho", spec.analysis.rho}};
+  j["ctm"] = {{"kv", vec(spec.ctm.kv)}, {"kp", vec(spec.ctm.kp)}};
+  j["trajectory"] = {{"type", spec.trajectory.type}, {"q_init", vec(spec.trajectory.q_init)},
+                     {"q_final", vec(spec.trajectory.q_final)}, {"duration_s", spec.trajectory.duration}};
+  j["lemma"] = lemma_json(analysis.lemma, g);
+  j["analysis"] = analysis_section(analysis);
+  std::vector<RunSeries> series;
+  j["simulation"] = simulation_section(spec, series);
+  if (!o.sweep_dir.empty()) j["sweep"] = sweep_section(o);
+  j["errata"] = errata_json();
+  fs::create_directories(dir);
+  j["plots"] = o.plots ? report_plots(dir, j, series) : json::array();
+  const std::string text = j.dump(1) + "\n";
+  write_file_atomic((fs::path(dir) / "report.json").string(), text);
+  write_file_atomic((fs::path(dir) / "report.md").string(), report_markdown(text));
+  return text;
+}
+
+}  // namespace cdcsynth

@@ -1,0 +1,35 @@
+#pragma once
+// Shared by the report's data (report_data.cpp) and its figures (report_plots.cpp).
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cdcsynth/sim/simulation.hpp"
+
+namespace cdcsynth {
+
+/// One simulated run's time series, kept for the figures only (every `stride`-th tick).
+struct RunSeries {
+  SimulationCase c;
+  std::vector<double> t;                       // s
+  std::vector<std::vector<double>> e_deg;      // [joint][sample], deg
+  std::vector<std::vector<double>> tau;        // [joint][sample], N m
+  std::vector<double> s_norm, s_norm_inf;      // rad/s
+};
+
+class SeriesRecorder final : public SampleObserver {
+ public:
+  SeriesRecorder(RunSeries& out, int dof, long stride);
+  void on_sample(const SampleView& v) override;
+
+ private:
+  RunSeries& out_;
+  long stride_;
+};
+
+/// Draws every figure of the report into `dir`; returns [{file, caption, section}] in the
+/// order the report shows them.
+nlohmann::json report_plots(const std::string& dir, const nlohmann::json& report,
+                            const std::vector<RunSeries>& series);
+
+}  // namespace cdcsynth

@@ -1,0 +1,121 @@
+// report.md, second half: the simulation in the paper's Table II format, the T_beta sweep
+// and the errata. Rendered from report.json only, like report_markdown.cpp.
+#include <algorithm>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cdcsynth/report/report.hpp"
+
+namespace cdcsynth {
+namespace {
+
+using nlohmann::json;
+
+std::string num(const json& v, const char* null_text = "—") {
+  return v.is_number() ? report_number(v.get<double>()) : null_text;
+}
+
+void row(std::ostringstream& o, const std::vector<std::string>& cells) {
+  o << "|";
+  for (const std::string& c : cells) o << " " << c << " |";
+  o << "\n";
+}
+
+void table_head(std::ostringstream& o, const std::vector<std::string>& cells) {
+  row(o, cells);
+  o << "|";
+  for (size_t i = 0; i < cells.size(); ++i) o << "---|";
+  o << "\n";
+}
+
+std::string column_label(const json& run) {
+  const std::string c = run["controller"];
+  const std::string name = c == "ctm" ? "CTM" : c == "theorem1" ? "Theorem 1" : c == "theorem2" ? "Theorem 2" : c;
+  return run["tbeta_ms"].is_null() ? name : name + ", T_β = " + num(run["tbeta_ms"]) + " ms";
+}
+
+}  // namespace
+
+void simulation_tables(std::ostringstream& o, const json& j) {
+  const json& sim = j["simulation"];
+  o << "## Simulation (the paper's Table II format)\n\n"
+    << "Plant: the spec's `true_plant` point plus the payload; model: the spec's robot without payload. T_α = "
+    << num(sim["talpha_ms"]) << " ms, RK4 step " << num(sim["rk4_step_ms"]) << " ms, T_γ = " << num(sim["tgamma_ms"])
+    << " ms (CTM timing `" << sim["ctm_timing"].get<std::string>() << "`). θ and τ are sums over the joints of the "
+       "per-joint max |·| and rms over the samples t = k T_α (`docs/simulation.md`).\n\n";
+  std::vector<std::string> columns;
+  std::vector<double> payloads;
+  for (const json& r : sim["runs"]) {
+    if (std::find(columns.begin(), columns.end(), column_label(r)) == columns.end()) columns.push_back(column_label(r));
+    if (std::find(payloads.begin(), payloads.end(), r["payload_kg"].get<double>()) == payloads.end())
+      payloads.push_back(r["payload_kg"]);
+  }
+  const char* keys[] = {"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm", "s_max", "s_max_inf", "tau_variation_Nm"};
+  const char* labels[] = {"θ_M [deg]", "θ_rms [deg]", "τ_M [N m]", "τ_rms [N m]", "max ‖s‖ [rad/s]", "max ‖s‖∞ [rad/s]",
+                          "TV(τ) [N m]"};
+  std::vector<std::string> head{"payload [kg]", "metric"};
+  head.insert(head.end(), columns.begin(), columns.end());
+  table_head(o, head);
+  for (double kg : payloads)
+    for (int k = 0; k < 7; ++k) {
+      std::vector<std::string> cells{k == 0 ? num(json(kg)) : "", labels[k]};
+      for (const std::string& col : columns) {
+        std::string cell = "—";
+        for (const json& r : sim["runs"])
+          if (r["payload_kg"].get<double>() == kg && column_label(r) == col)
+            cell = r["metrics"].is_null() ? "diverged" : num(r["metrics"][keys[k]]);
+        cells.push_back(cell);
+      }
+      o << "";
+      row(o, cells);
+    }
+  o << "\nθ_M, θ_rms, τ_M, τ_rms are the rows of the paper's Table II (`reports/table2.md` sets them beside the "
+       "paper's values). Theorem 1 claims ‖s‖ ≤ γ = " << num(j["gains"]["gamma"]) << " rad/s, Theorem 2 ‖s‖∞ ≤ γ. "
+       "TV(τ) is the torque's total variation, a measure of chattering. "
+    << sim["sampling_flag"]["message"].get<std::string>() << "\n\n";
+  for (const json& p : j["plots"])
+    if (p["section"] == "simulation")
+      o << "![" << p["caption"].get<std::string>() << "](" << p["file"].get<std::string>() << ")\n\n*"
+        << p["caption"].get<std::string>() << ".*\n\n";
+}
+
+void sweep_and_errata(std::ostringstream& o, const json& j) {
+  if (j.contains("sweep")) {
+    const json& s = j["sweep"];
+    const std::string dir = s["folder"];
+    o << "## T_β sweep\n\n"
+      << num(s["points"]) << " points from " << num(s["tbeta_ms"].front()) << " to " << num(s["tbeta_ms"].back())
+      << " ms, budget " << num(s["identity"]["budget"]) << " evaluations per bound and point, seed "
+      << num(s["identity"]["seed"]) << " (folder `" << dir << "`: `sweep.csv`, `sweep.json`). Largest T_β at which "
+         "each result certifies the spec's gains; 'every T_β up to' also needs every smaller swept T_β to certify. "
+      << s["note"].get<std::string>() << ".\n\n";
+    table_head(o, {"condition", "variant", "largest certified T_β [ms]", "every T_β up to [ms]", "points certified"});
+    for (const json& r : s["largest_certified_ms"])
+      row(o, {r["condition"].get<std::string>(), r["variant"].get<std::string>(), num(r["largest_ms"], "none"),
+              num(r["up_to_ms"], "none"), num(r["passing_points"])});
+    o << "\nSimulation on the true plant: the largest T_β up to which the theorem's ‖s‖ stays within γ:\n\n";
+    table_head(o, {"controller", "norm", "payload [kg]", "every T_β up to [ms]"});
+    for (const json& r : s["simulation_within_gamma_ms"])
+      row(o, {r["controller"].get<std::string>(), r["metric"].get<std::string>(),
+              r["payload_kg"].is_null() ? "every payload" : num(r["payload_kg"]), num(r["up_to_ms"], "none")});
+    o << "\n";
+    const char* files[][2] = {{"sweep_bounds.svg", "N, M, N∞, M∞ against T_β"},
+                              {"sweep_ko.svg", "k_o intervals against T_β, with the spec's k_o"},
+                              {"sweep_error.svg", "simulated θ_M and max ‖s‖ against T_β, with γ"}};
+    for (const auto& f : files) o << "![" << f[1] << "](" << dir << "/" << f[0] << ")\n\n*" << f[1] << ".*\n\n";
+  }
+  o << "## Errata applied\n\nThe tool implements the corrected forms (`/work/shared/reference/notes.md`, re-derived):\n\n";
+  table_head(o, {"where", "as printed", "as implemented", "used by"});
+  for (const json& e : j["errata"])
+    row(o, {e["where"].get<std::string>(), "`" + e["printed"].get<std::string>() + "`",
+            "`" + e["corrected"].get<std::string>() + "`", e["used_by"].get<std::string>()});
+  o << "\n## How these numbers were computed\n\n"
+       "- Lemma constants: closed forms and a certified search for g(κ) (`docs/analysis.md`).\n"
+       "- Bounds: scrambled Halton samples over t, the variant's neighbourhood, the s-set and the uncertainty set, then "
+       "BOBYQA (boxes) and Ipopt (balls) from the best samples; the budget is split 3/4 sampling, 1/4 refinement.\n"
+       "- Conditions: (39), (48), (60), (69) evaluated on those bounds (`src/analysis/conditions.cpp`).\n"
+       "- Simulation: RK4 plant between controller ticks, multi-rate feedforward held over T_β "
+       "(`docs/simulation.md`).\n- Report: `docs/report.md`.\n";
+}
+
+}  // namespace cdcsynth
