@@ -1,0 +1,151 @@
+#pragma once
+// Gain synthesis (`cdcsynth synth`): find gains that Theorem 1 (39), Corollary 1 (48),
+// Theorem 2 (60) or Corollary 2 (69) certify with the bounds N, M (N_inf, M_inf) computed
+// for those very gains, subject to the sampled-data margin (k_s + k_o/Delta) T_alpha <= m
+// and the joint torque limits at the uncertainty corners, and optimise an objective.
+//
+// Structure (docs/synthesis.md): the bounds depend on (K_v, K_p, k_s, gamma, T_beta) but
+// not on (k_o, Delta), so the search is outer over the first group (grid, then NLopt
+// COBYLA in log coordinates) and inner in closed form over (Delta, k_o). The answer is
+// re-verified by a fresh run_analysis with the spec's full budget before it is reported.
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cdcsynth/analysis/analysis.hpp"
+
+namespace cdcsynth {
+
+enum class SynthObjective { Bound, Torque, Ko };
+const char* to_string(SynthObjective o);
+SynthObjective parse_objective(const std::string& text);  // bound | torque | ko; InputError otherwise
+
+/// The gains the synthesis may move. K_v and K_p move as one value for every joint.
+enum class Gain { Kv, Kp, Ks, Ko, Gamma, Delta };
+constexpr int kGainCount = 6;
+const char* to_string(Gain g);  // "kv", "kp", "ks", "ko", "gamma", "delta"
+
+struct GainRange {
+  double lo = 0, hi = 0;
+};
+
+/// One uncertainty corner as the torque constraint sees it (filled by a CornerSimulator).
+struct CornerRun {
+  std::string corner;     // "+-+-+" (one sign per uncertain parameter)
+  double payload = 0;     // kg
+  double tbeta = 0;       // s
+  bool diverged = false;  // the simulation stopped (NumericalError); `note` says why
+  std::string note;
+  std::vector<double> tau_peak;  // N m per joint, max_k |tau_i|
+  double s_max = 0, s_max_inf = 0;          // rad/s
+  double x_err_max = 0, e_max_inf = 0;      // rad and rad/s mixed (16), rad
+  double tau_variation = 0;                 // N m
+};
+
+/// Simulates `controller` ("theorem1" | "theorem2") with `gains` at T_beta on each corner
+/// (relative errors, payload). The analysis layer does not depend on the simulation, so
+/// the caller (the CLI, a test) injects it.
+using CornerSimulator = std::function<std::vector<CornerRun>(
+    const Spec& spec, const ProposedGains& gains, const std::string& controller, double tbeta,
+    const std::vector<PlantPoint>& corners)>;
+
+struct SynthesisOptions {
+  std::array<bool, kGainCount> vary{false, false, true, true, true, true};  // ks, ko, gamma, delta
+  std::array<GainRange, kGainCount> range{{{2, 200}, {1, 1e4}, {1, 900}, {0, 1e6}, {0.005, 5}, {1e-4, 10}}};
+  SynthObjective objective = SynthObjective::Bound;
+  LemmaVariant variant = LemmaVariant::Split;
+  std::vector<std::string> results{"theorem1", "corollary1", "theorem2", "corollary2"};
+  std::vector<double> tbeta;     // s; empty: the spec's list (certified at every one)
+  double margin = 1.0;           // (k_s + k_o/Delta) T_alpha <= margin
+  double ko_factor = 1.01;       // k_o = factor x the sampled lower bound (strictly above it)
+  long search_budget = 1500;     // evaluations per bound inside the search
+  std::optional<long> final_budget;  // the verification's; unset: the spec's
+  int grid_points = 0;           // initial design; 0: 8 per varied outer gain + 8
+  int local_evaluations = 0;     // COBYLA evaluations; 0: 15 per varied outer gain + 10
+  int round_digits = 5;          // significant digits of the reported gains (0: none)
+  int active_corners = 4;        // corners simulated inside the search (all at the end)
+  int threads = 2;
+  CornerSimulator simulator;     // null: the torque limits are not checked
+  std::function<void(const std::string&)> progress;  // one line per event (stderr)
+};
+
+/// The closed-form inner choice of (Delta, k_o) for one result, given its bounds.
+struct InnerChoice {
+  bool feasible = false;
+  double delta = 0, ko = 0;        // rad/s, rad/s^2
+  double ko_lower = 0;             // rad/s^2, k_o must exceed it (all T_beta)
+  std::optional<double> ko_upper;  // rad/s^2 (theorems only)
+  double margin_value = 0;         // (k_s + k_o/Delta) T_alpha at the choice
+  double margin_needed = 0;        // the least margin any (Delta, k_o) in range achieves
+  double violation = 0;            // log of the worst constraint ratio (> 0 infeasible)
+  std::string blocking;            // the constraint that fails and by how much
+};
+
+/// Bounds of one result at every T_beta (N, M or N_inf, M_inf).
+struct ResultBounds {
+  std::vector<double> N, M;
+};
+
+struct InnerProblem {
+  bool theorem = false;       // (39)/(60) with an upper side; else a corollary
+  double gamma = 0, ks = 0, rho = 0, talpha = 0, margin = 1, ko_factor = 1.01;
+  GainRange delta_range;
+  std::optional<double> fixed_delta, fixed_ko;  // the gains not varied
+  bool smallest_delta = true;                   // else `delta_stretch` in [0, 1] picks it
+  double delta_stretch = 0;
+};
+InnerChoice choose_delta_ko(const InnerProblem& p, const ResultBounds& b);
+
+/// The guaranteed tracking bounds of a result's neighbourhood: on ||x - x_d||_2 (the
+/// `bound` objective) and on ||e||_2 (rad).
+struct GuaranteedBound {
+  double state = 0, position = 0;
+};
+GuaranteedBound guaranteed_bound(const Neighbourhood& nb);
+
+struct SynthesisResult {
+  bool feasible = false;
+  std::string spec_path;
+  SynthesisOptions options;  // as used (simulator and progress cleared)
+  ProposedGains gains;       // the synthesized set (the spec's when infeasible)
+  std::string result_key, result_label;  // "corollary1", "Corollary 1 (48)"
+  double objective = 0;      // m (bound), N m (torque), rad/s^2 (ko)
+  std::string objective_unit;
+  GuaranteedBound bound;
+  InnerChoice choice;        // from the verification's bounds
+  std::vector<double> N, M;  // per T_beta, from the verification
+  AnalysisResult verification;  // the fresh run_analysis of the final set
+  CheckOutcome check;
+  bool certified = false;    // the named result certifies every T_beta in `verification`
+  bool torque_checked = false, torque_ok = false;
+  std::vector<CornerRun> corners;  // every corner, every T_beta, for the final set
+  std::vector<double> torque_limits;  // N m per joint (+inf: none)
+  std::string blocking;      // infeasible: the constraint that blocks and by how much
+  long candidates = 0, bound_evaluations = 0;
+  int search_rounds = 0;
+  double inflation_N = 1, inflation_M = 1;  // search bounds scaled to the full budget's
+  double seconds_search = 0, seconds_verify = 0, seconds_simulate = 0;
+  std::vector<std::string> log;  // the progress lines
+};
+
+/// Runs the synthesis. Throws InputError for empty ranges, a varied gain whose range is
+/// not positive, ks range reaching margin/T_alpha, and everything run_analysis rejects.
+SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options);
+
+/// Human-readable summary (stdout), Markdown report, JSON (keys in docs/synthesis.md).
+std::string format_synthesis(const SynthesisResult& r);
+std::string synthesis_markdown(const SynthesisResult& r, const std::string& command_line);
+std::string synthesis_json(const SynthesisResult& r);
+
+/// The spec text with `gains:` (and `sampling:` when `tbeta` differs from the spec's, and
+/// `uncertainty:` when the payload range was overridden) replaced by the given values;
+/// everything else, comments included, kept. Relative URDF/CSV paths are rewritten
+/// relative to `out_path`'s folder. The result loads back to exactly these gains.
+std::string spec_with_gains(const std::string& spec_text, const std::string& spec_path,
+                            const std::string& out_path, const Spec& spec,
+                            const ProposedGains& gains, const std::vector<double>& tbeta,
+                            const std::string& header_comment);
+
+}  // namespace cdcsynth

@@ -1,0 +1,99 @@
+#pragma once
+// Internal to the synthesis (src/analysis/synthesis*.cpp): the outer search state.
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cdcsynth/analysis/synthesis.hpp"
+
+namespace cdcsynth::synth {
+
+extern const char* const kResultKeys[4];  // theorem1, corollary1, theorem2, corollary2
+
+/// v rounded to `digits` significant digits: direction > 0 up, < 0 down, 0 nearest.
+double round_sig(double v, int digits, int direction);
+
+/// Every sign pattern of the uncertainty set (a seeded subset of 128 above 128 patterns)
+/// at the payload range's two ends.
+std::vector<PlantPoint> uncertainty_corners(const Spec& spec);
+
+using RawBounds = std::array<double, 4>;  // N, M, N_inf, M_inf at one T_beta
+
+/// The outer variables of one candidate (stretch: where Delta sits in its admissible range).
+struct Outer {
+  double kv = 0, kp = 0, ks = 0, gamma = 0, stretch = 0;
+};
+
+struct Evaluation {
+  Outer x;
+  ProposedGains gains;  // with the inner choice of Delta, k_o
+  std::vector<RawBounds> raw;
+  int result = -1;      // index into kResultKeys
+  InnerChoice choice;
+  double objective = INFINITY, violation = INFINITY;
+  std::string blocking;
+  bool torque_checked = false;
+  double torque_ratio = 0, torque_peak = 0;  // max tau_i/limit_i; max |tau_i|, N m
+  std::string torque_note;
+  bool feasible() const { return violation <= 1e-12 && result >= 0; }
+};
+
+class Searcher {
+ public:
+  Searcher(const Spec& spec, const SynthesisOptions& options);
+
+  /// Halton design (when asked) and COBYLA from `start` (unit-cube coordinates).
+  void search(const std::vector<double>& start, bool with_design);
+  const std::optional<Evaluation>& best() const { return best_; }
+  void forget_best() { best_.reset(); }
+
+  Outer decode(const std::vector<double>& u) const;
+  std::vector<double> encode(const Outer& x) const;
+  ProposedGains gains_at(const Outer& x) const;
+  int dims() const;
+  const std::vector<Gain>& outer() const { return outer_; }
+
+  const std::vector<RawBounds>& bounds_for(const ProposedGains& g, long budget);
+  Evaluation assess(const Outer& x, const std::vector<RawBounds>& raw, bool simulate);
+  InnerProblem inner_problem(int result, const ProposedGains& g, double stretch) const;
+  std::array<ResultBounds, 4> result_bounds(const std::vector<RawBounds>& raw) const;
+  void check_torque(Evaluation& e, const std::vector<int>& which);
+  static bool better(const Evaluation& a, const Evaluation& b);
+
+  void set_inflation(double n, double m) { inflation_N_ = n, inflation_M_ = m; }
+  double inflation_N() const { return inflation_N_; }
+  double inflation_M() const { return inflation_M_; }
+  const std::vector<double>& tbeta() const { return tbeta_; }
+  const std::vector<PlantPoint>& corners() const { return corners_; }
+  std::vector<int>& active_corners() { return active_; }
+  const std::vector<double>& corner_ratio() const { return corner_ratio_; }
+  long candidates() const { return candidates_; }
+  long bound_evaluations() const { return bound_evaluations_; }
+  bool allowed(int r) const { return allowed_[r]; }
+
+ private:
+  Evaluation evaluate(const std::vector<double>& u, const std::string& stage);
+  void choose_active_corners(Evaluation& probe);
+  LemmaConstants lemma_for(const VecN& kv, const VecN& kp) const;
+  double analysis_objective(int result, const ProposedGains& g, const InnerChoice& c) const;
+  bool encode_matches(const Evaluation& e, const std::vector<double>& u) const;
+  std::string progress_line(const std::string& stage, const Evaluation& e) const;
+
+  const Spec& spec_;
+  const SynthesisOptions& o_;
+  std::vector<double> tbeta_;
+  std::array<bool, 4> allowed_{};
+  std::vector<Gain> outer_;  // varied, among kv, kp, ks, gamma
+  bool stretch_ = false;
+  std::map<std::array<double, 5>, std::vector<RawBounds>> cache_;
+  double inflation_N_ = 1, inflation_M_ = 1;
+  std::vector<PlantPoint> corners_;
+  std::vector<int> active_;
+  std::vector<double> corner_ratio_;
+  std::optional<Evaluation> best_;
+  long candidates_ = 0, bound_evaluations_ = 0;
+};
+
+}  // namespace cdcsynth::synth

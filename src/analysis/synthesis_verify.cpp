@@ -1,0 +1,275 @@
+// synthesize(): the search (synthesis.cpp), then the verification that makes an answer
+// reportable (docs/synthesis.md, section 4): the outer gains rounded, a fresh run_analysis
+// with the full budget gives the bounds FOR THOSE GAINS, (Delta, k_o) are chosen from them
+// in closed form and rounded up, a second fresh run_analysis of the complete set must
+// reproduce the same bounds and certify the named result at every T_beta, and every
+// uncertainty corner is simulated against the torque limits. A failure sends the search
+// back (bounds inflated to the full budget's, or the offending corners added).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "cdcsynth/analysis/synthesis.hpp"
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/units.hpp"
+#include "synthesis_search.hpp"
+
+namespace cdcsynth {
+
+const char* to_string(SynthObjective o) {
+  switch (o) {
+    case SynthObjective::Bound: return "bound";
+    case SynthObjective::Torque: return "torque";
+    default: return "ko";
+  }
+}
+
+SynthObjective parse_objective(const std::string& t) {
+  if (t == "bound") return SynthObjective::Bound;
+  if (t == "torque") return SynthObjective::Torque;
+  if (t == "ko") return SynthObjective::Ko;
+  throw InputError("--objective", "'" + t + "' is not one of bound, torque, ko");
+}
+
+const char* to_string(Gain g) {
+  static const char* names[kGainCount] = {"kv", "kp", "ks", "ko", "gamma", "delta"};
+  return names[static_cast<int>(g)];
+}
+
+namespace synth {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string num(double v, int digits = 4) {
+  std::ostringstream o;
+  o.precision(digits);
+  o << v;
+  return o.str();
+}
+
+std::vector<RawBounds> raw_of(const AnalysisResult& a) {
+  std::vector<RawBounds> out;
+  for (const TbetaAnalysis& run : a.runs) {
+    const VariantAnalysis& v = run.variants.front();
+    out.push_back({v.N.value, v.M.value, v.N_inf.value, v.M_inf.value});
+  }
+  return out;
+}
+
+// The rounded (Delta, k_o) of a feasible closed-form choice: Delta up, then k_o up from the
+// lower side at that Delta, Delta raised by one last-digit step while the margin fails.
+bool round_inner(const Searcher& s, const SynthesisOptions& o, int result, ProposedGains& g,
+                 const ResultBounds& b, InnerChoice& choice) {
+  const bool vary_delta = o.vary[static_cast<int>(Gain::Delta)], vary_ko = o.vary[static_cast<int>(Gain::Ko)];
+  double delta = vary_delta ? round_sig(choice.delta, o.round_digits, +1) : g.delta;
+  for (int k = 0; k < 40; ++k) {
+    InnerProblem p = s.inner_problem(result, g, 0.0);
+    p.fixed_delta = delta;
+    InnerChoice c = choose_delta_ko(p, b);  // k_o = F x lower side at this Delta (or the fixed one)
+    if (vary_ko) {
+      p.fixed_ko = round_sig(c.ko, o.round_digits, +1);
+      c = choose_delta_ko(p, b);
+    }
+    if (c.feasible) {
+      g.delta = c.delta, g.ko = c.ko, choice = c;
+      return true;
+    }
+    if (!vary_delta || o.round_digits <= 0) break;
+    delta += std::pow(10.0, std::floor(std::log10(delta)) - o.round_digits + 1);
+  }
+  return false;
+}
+
+std::vector<CornerRun> simulate_all(const Spec& spec, const SynthesisOptions& o, const Searcher& s,
+                                    const ProposedGains& g, int result) {
+  std::vector<CornerRun> all;
+  for (double tb : s.tbeta()) {
+    std::vector<CornerRun> runs = o.simulator(spec, g, result >= 2 ? "theorem2" : "theorem1", tb, s.corners());
+    all.insert(all.end(), runs.begin(), runs.end());
+  }
+  return all;
+}
+
+// What the best infeasible candidate would need, in the bounds' own terms.
+std::string what_would_help(const Evaluation& e, const Spec& spec, const SynthesisOptions& o) {
+  if (e.result < 0 || e.raw.empty()) return "";
+  const bool inf = e.result >= 2, theorem = e.result == 0 || e.result == 2;
+  double N = 0, M = 0;
+  for (const RawBounds& r : e.raw) N = std::max(N, r[inf ? 2 : 0]), M = std::max(M, r[inf ? 3 : 1]);
+  const double K = o.margin / spec.sampling.talpha - e.gains.ks;
+  std::ostringstream w;
+  w.precision(4);
+  if (!theorem && K > 0) {
+    const double m_needed = 1.0 - o.ko_factor * N / (e.gains.gamma * K);
+    w << "with these gains the margin needs F N/(gamma (1-M)) < m/T_alpha - k_s = " << K << " 1/s, i.e. M <= "
+      << m_needed << " (M = " << M << ")";
+    if (m_needed > 0 && M > m_needed) w << ", or N <= " << e.gains.gamma * K * (1 - M) / o.ko_factor << " rad/s^2 (N = " << N << ")";
+  }
+  return w.str();
+}
+
+}  // namespace
+}  // namespace synth
+
+SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
+  using namespace synth;
+  const auto t0 = Clock::now();
+  SynthesisResult out;
+  out.spec_path = spec.path;
+  out.torque_limits = spec.robot.torque_limit;
+  out.options = options;
+  out.options.simulator = nullptr;
+  out.options.progress = nullptr;
+  auto say = [&](const std::string& line) {
+    out.log.push_back(line);
+    if (options.progress) options.progress(line);
+  };
+  SynthesisOptions o = options;
+  o.progress = [&](const std::string& line) { say(line); };
+  Searcher s(spec, o);
+
+  Outer start{spec.gains.kv.maxCoeff(), spec.gains.kp.maxCoeff(), spec.gains.ks, spec.gains.gamma, 0.0};
+  s.search(s.encode(start), true);
+  out.seconds_search = since(t0);
+
+  AnalysisOptions ao;
+  ao.tbeta = s.tbeta();
+  ao.variants = {o.variant};
+  ao.budget = o.final_budget;
+  ao.threads = o.threads;
+  for (int round = 1; round <= 4; ++round) {
+    out.search_rounds = round;
+    const Evaluation best = *s.best();
+    if (!best.feasible()) break;
+    const auto tv = Clock::now();
+    Outer x = best.x;
+    for (double* v : {&x.kv, &x.kp, &x.ks, &x.gamma}) *v = round_sig(*v, o.round_digits, 0);
+    Spec trial = spec;
+    trial.gains = s.gains_at(x);
+    trial.gains.delta = best.gains.delta, trial.gains.ko = best.gains.ko;  // placeholders: the bounds ignore them
+    say("synth: verifying with the full budget (" + std::to_string(o.final_budget.value_or(spec.analysis.budget)) +
+        " evaluations per bound)");
+    const AnalysisResult first = run_analysis(trial, ao);
+    const std::vector<RawBounds> full = raw_of(first);
+    const double keep_n = s.inflation_N(), keep_m = s.inflation_M();
+    s.set_inflation(1, 1);
+    Evaluation ev = s.assess(x, full, false);
+    const std::array<ResultBounds, 4> full_bounds = s.result_bounds(full);
+    s.set_inflation(keep_n, keep_m);
+    ProposedGains g = ev.gains;
+    InnerChoice choice = ev.choice;
+    const bool ok = ev.choice.feasible && round_inner(s, o, ev.result, g, full_bounds[ev.result], choice);
+    out.seconds_verify += since(tv);
+    if (!ok) {  // the full budget found larger bounds: search again with the search's bounds scaled up
+      double rn = keep_n, rm = keep_m;
+      for (size_t j = 0; j < full.size(); ++j)
+        for (int k = 0; k < 4; k += 2) {
+          if (best.raw[j][k] > 0 && std::isfinite(full[j][k])) rn = std::max(rn, keep_n * full[j][k] / best.raw[j][k]);
+          if (best.raw[j][k + 1] > 0 && std::isfinite(full[j][k + 1])) rm = std::max(rm, keep_m * full[j][k + 1] / best.raw[j][k + 1]);
+        }
+      say("synth: the full budget's bounds are larger (" + ev.blocking + "); searching again with N x " + num(rn) +
+          ", M x " + num(rm));
+      s.set_inflation(rn * 1.001, rm * 1.0001);
+      s.forget_best();
+      s.search(s.encode(x), false);
+      continue;
+    }
+    trial.gains = g;
+    const auto tf = Clock::now();
+    out.verification = run_analysis(trial, ao);  // the fresh analysis of the final set
+    out.seconds_verify += since(tf);
+    if (raw_of(out.verification) != full)
+      throw NumericalError("synth: the verification's bounds differ from those the gains were chosen from "
+                           "(the bounds should not depend on k_o and Delta)");
+    out.check = check_outcome(out.verification);
+    out.certified = true;
+    for (const TbetaAnalysis& run : out.verification.runs)
+      out.certified = out.certified && run.variants.front().conditions[ev.result].certified();
+    out.gains = g;
+    out.result_key = kResultKeys[ev.result];
+    out.result_label = out.verification.runs.front().variants.front().conditions[ev.result].label;
+    out.choice = choice;
+    for (const RawBounds& r : full) out.N.push_back(r[ev.result >= 2 ? 2 : 0]), out.M.push_back(r[ev.result >= 2 ? 3 : 1]);
+    const LemmaConstants lemma = compute_lemma(g.kv, g.kp, spec.analysis.kappa);
+    out.bound = guaranteed_bound(neighbourhood(lemma, o.variant, ev.result >= 2, g.gamma));
+    out.objective = o.objective == SynthObjective::Bound ? out.bound.state : g.ko;
+    if (o.simulator) {
+      const auto ts = Clock::now();
+      out.corners = simulate_all(spec, o, s, g, ev.result);
+      out.seconds_simulate += since(ts);
+      out.torque_checked = true;
+      out.torque_ok = true;
+      double peak = 0;
+      std::vector<int> failing;
+      for (size_t k = 0; k < out.corners.size(); ++k) {
+        const CornerRun& c = out.corners[k];
+        bool bad = c.diverged;
+        for (size_t i = 0; i < c.tau_peak.size(); ++i) {
+          peak = std::max(peak, c.tau_peak[i]);
+          bad = bad || c.tau_peak[i] > spec.robot.torque_limit[i];
+        }
+        if (bad) failing.push_back(static_cast<int>(k % s.corners().size()));
+      }
+      if (o.objective == SynthObjective::Torque) out.objective = peak;
+      if (!failing.empty()) {
+        out.torque_ok = false;
+        std::vector<int>& active = s.active_corners();
+        bool added = false;
+        for (int k : failing)
+          if (std::find(active.begin(), active.end(), k) == active.end()) active.push_back(k), added = true;
+        if (added && round < 4) {
+          say("synth: the final set exceeds a torque limit at a corner the search did not simulate; adding it");
+          s.forget_best();
+          s.search(s.encode(x), false);
+          continue;
+        }
+        out.blocking = "torque limits: the best certified set exceeds a limit at " + std::to_string(failing.size()) +
+                       " corner run(s)";
+      }
+    }
+    out.feasible = out.certified && (!out.torque_checked || out.torque_ok);
+    break;
+  }
+  if (!out.feasible && out.blocking.empty()) {
+    const Evaluation& best = *s.best();
+    out.gains = best.result >= 0 ? best.gains : spec.gains;
+    out.result_key = best.result >= 0 ? kResultKeys[best.result] : "";
+    out.choice = best.choice;
+    out.blocking = best.blocking.empty() ? "no candidate was feasible" : best.blocking;
+    const std::string help = what_would_help(best, spec, o);
+    if (!help.empty()) out.blocking += "; " + help;
+    for (const RawBounds& r : best.raw)
+      out.N.push_back(r[best.result >= 2 ? 2 : 0]), out.M.push_back(r[best.result >= 2 ? 3 : 1]);
+  }
+  out.objective_unit = o.objective == SynthObjective::Bound ? "(rad, rad/s)" : o.objective == SynthObjective::Torque ? "N m" : "rad/s^2";
+  out.candidates = s.candidates();
+  out.bound_evaluations = s.bound_evaluations();
+  out.inflation_N = s.inflation_N(), out.inflation_M = s.inflation_M();
+  return out;
+}
+
+namespace synth {
+
+std::string Searcher::progress_line(const std::string& stage, const Evaluation& e) const {
+  std::ostringstream o;
+  o.precision(4);
+  o << "synth [" << stage << "]";
+  for (Gain g : outer_) {
+    const double v = g == Gain::Kv ? e.x.kv : g == Gain::Kp ? e.x.kp : g == Gain::Ks ? e.x.ks : e.x.gamma;
+    o << " " << to_string(g) << "=" << v;
+  }
+  if (e.result >= 0) {
+    o << " -> " << kResultKeys[e.result] << " delta=" << e.gains.delta << " ko=" << e.gains.ko;
+    if (e.feasible()) o << " feasible, objective " << e.objective;
+    else o << " infeasible (violation " << e.violation << ")";
+  }
+  if (best_) o << " | best " << (best_->feasible() ? "objective " : "violation ")
+               << (best_->feasible() ? best_->objective : best_->violation);
+  return o.str();
+}
+
+}  // namespace synth
+}  // namespace cdcsynth

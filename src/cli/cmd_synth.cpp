@@ -1,0 +1,169 @@
+// cdcsynth synth: gain synthesis (issue 6). This file parses options, plugs the simulation
+// into the synthesis (the analysis layer does not depend on the simulation) and prints;
+// src/analysis/synthesis*.cpp computes.
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "cdcsynth/analysis/synthesis.hpp"
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/units.hpp"
+#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/sim/simulation.hpp"
+#include "command.hpp"
+
+namespace cdcsynth::cli {
+namespace {
+
+std::vector<std::string> split(const std::string& text, char sep = ',') {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, sep);)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+Gain gain_named(const std::string& name, const std::string& option) {
+  for (int i = 0; i < kGainCount; ++i)
+    if (name == to_string(static_cast<Gain>(i))) return static_cast<Gain>(i);
+  throw InputError(option, "'" + name + "' is not one of kv, kp, ks, ko, gamma, delta");
+}
+
+std::string signs_of(const PlantPoint& p) {
+  std::string s;
+  for (double r : p.relative) s += r >= 0 ? '+' : '-';
+  return s;
+}
+
+// The simulation behind the torque constraint: every corner on `threads` threads; a run that
+// diverges (NumericalError) is reported, not thrown.
+CornerSimulator corner_simulator(int threads) {
+  return [threads](const Spec& spec, const ProposedGains& gains, const std::string& controller, double tbeta,
+                   const std::vector<PlantPoint>& corners) {
+    Spec s = spec;
+    s.gains = gains;
+    std::vector<CornerRun> out(corners.size());
+    auto run = [&](size_t k) {
+      CornerRun& c = out[k];
+      c.corner = signs_of(corners[k]), c.payload = corners[k].payload, c.tbeta = tbeta;
+      try {
+        const RunMetrics m = simulate(s, SimulationCase{controller, corners[k].payload, tbeta, corners[k].relative}).metrics;
+        c.tau_peak = m.tau_max_per_joint, c.s_max = m.s_max, c.s_max_inf = m.s_max_inf;
+        c.x_err_max = m.x_err_max, c.e_max_inf = m.e_max_inf, c.tau_variation = m.tau_variation_Nm;
+      } catch (const NumericalError& e) {
+        c.diverged = true, c.note = e.what();
+      }
+    };
+    std::vector<std::thread> pool;
+    const size_t workers = std::max(1, std::min<int>(threads, static_cast<int>(corners.size())));
+    for (size_t w = 0; w < workers; ++w)
+      pool.emplace_back([&, w] { for (size_t k = w; k < corners.size(); k += workers) run(k); });
+    for (std::thread& t : pool) t.join();
+    return out;
+  };
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int run_synth(const std::vector<std::string>& args) {
+  po::options_description opts("Options");
+  opts.add_options()
+    ("vary", po::value<std::string>()->default_value("ko,ks,gamma,delta"), "gains to move: any of kv,kp,ks,ko,gamma,delta (kv, kp: one value for every joint)")
+    ("objective", po::value<std::string>()->default_value("bound"), "bound (smallest guaranteed ||x - x_d||) | torque (smallest simulated peak torque) | ko (smallest k_o)")
+    ("lemma", po::value<std::string>()->default_value("split"), "neighbourhood of the bounds: tight | split | paper")
+    ("result", po::value<std::string>()->default_value("theorem1,corollary1,theorem2,corollary2"), "results that may certify")
+    ("tbeta", po::value<std::string>(), "feedforward period(s) to certify, e.g. 50ms or 10ms,50ms (default: the spec's)")
+    ("margin", po::value<double>()->default_value(1.0), "sampled-data margin: (k_s + k_o/Delta) T_alpha <= this")
+    ("ko-factor", po::value<double>()->default_value(1.01), "k_o = this x its sampled lower side (> 1)")
+    ("range", po::value<std::vector<std::string>>()->composing(), "NAME=LO:HI search range of a gain (repeatable), e.g. gamma=0.01:2")
+    ("payload", po::value<std::string>(), "override the payload range, kg, MIN:MAX (also written by --write-spec)")
+    ("search-budget", po::value<long>()->default_value(1500), "evaluations per bound inside the search (>= 100)")
+    ("budget", po::value<long>(), "evaluations per bound of the final verification (default: the spec's)")
+    ("evaluations", po::value<int>(), "COBYLA evaluations (default 15 per outer gain + 10)")
+    ("digits", po::value<int>()->default_value(5), "significant digits of the reported gains (0: unrounded)")
+    ("no-simulation", "skip the torque limits (no corner simulations)")
+    ("threads", po::value<int>()->default_value(2), "worker threads")
+    ("json", po::value<std::string>(), "write every number to this JSON file")
+    ("markdown", po::value<std::string>(), "write a Markdown report to this file")
+    ("write-spec", po::value<std::string>(), "write the spec with the synthesized gains to this YAML file")
+    ("quiet", "no progress on stderr");
+  po::variables_map vm;
+  std::string spec_path;
+  if (!parse_options("synth", "SPEC [--vary ko,ks,gamma,delta[,kv,kp]] [--objective bound|torque|ko] [--lemma split] "
+                     "[--tbeta 50ms] [--margin 1] [--json FILE] [--markdown FILE] [--write-spec OUT.yaml]",
+                     opts, args, vm, &spec_path))
+    return 0;
+  Spec spec = load_spec(spec_path);
+  SynthesisOptions o;
+  o.vary.fill(false);
+  for (const std::string& name : split(vm["vary"].as<std::string>())) o.vary[static_cast<int>(gain_named(name, "--vary"))] = true;
+  o.objective = parse_objective(vm["objective"].as<std::string>());
+  o.variant = parse_variant(vm["lemma"].as<std::string>());
+  o.results = split(vm["result"].as<std::string>());
+  if (vm.count("tbeta"))
+    for (const std::string& t : split(vm["tbeta"].as<std::string>())) o.tbeta.push_back(duration_option("--tbeta", t));
+  o.margin = vm["margin"].as<double>();
+  if (!(o.margin > 0)) throw InputError("--margin", "must be > 0");
+  o.ko_factor = vm["ko-factor"].as<double>();
+  if (!(o.ko_factor > 1)) throw InputError("--ko-factor", "must be > 1 (k_o must exceed its lower side strictly)");
+  if (vm.count("range"))
+    for (const std::string& item : vm["range"].as<std::vector<std::string>>()) {
+      const auto eq = item.find('='), colon = item.find(':');
+      if (eq == std::string::npos || colon == std::string::npos || colon < eq)
+        throw InputError("--range", "'" + item + "' is not NAME=LO:HI, e.g. gamma=0.01:2");
+      const auto lo = parse_real(item.substr(eq + 1, colon - eq - 1)), hi = parse_real(item.substr(colon + 1));
+      if (!lo || !hi) throw InputError("--range", "'" + item + "': LO and HI must be numbers");
+      o.range[static_cast<int>(gain_named(item.substr(0, eq), "--range"))] = {*lo, *hi};
+    }
+  if (vm.count("payload")) {
+    const std::string text = vm["payload"].as<std::string>();
+    const auto colon = text.find(':');
+    const auto lo = parse_real(text.substr(0, colon));
+    const auto hi = colon == std::string::npos ? lo : parse_real(text.substr(colon + 1));
+    if (!lo || !hi || *lo < 0 || *hi < *lo) throw InputError("--payload", "'" + text + "' is not MIN:MAX in kg with 0 <= MIN <= MAX");
+    spec.uncertainty.payload_min = *lo, spec.uncertainty.payload_max = *hi;
+  }
+  o.search_budget = vm["search-budget"].as<long>();
+  if (o.search_budget < 100) throw InputError("--search-budget", "must be at least 100 evaluations");
+  if (vm.count("budget")) o.final_budget = vm["budget"].as<long>();
+  if (vm.count("evaluations")) o.local_evaluations = std::max(1, vm["evaluations"].as<int>());
+  o.round_digits = std::max(0, vm["digits"].as<int>());
+  o.threads = std::max(1, vm["threads"].as<int>());
+  if (!vm.count("no-simulation")) o.simulator = corner_simulator(o.threads);
+  else if (o.objective == SynthObjective::Torque) throw InputError("--no-simulation", "the torque objective needs the simulation");
+  if (!vm.count("quiet")) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+
+  const SynthesisResult r = synthesize(spec, o);
+  std::cout << format_synthesis(r);
+  std::string command = "cdcsynth synth";
+  for (const std::string& a : args) command += " " + a;
+  if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), synthesis_json(r));
+  if (vm.count("markdown")) write_file_atomic(vm["markdown"].as<std::string>(), synthesis_markdown(r, command));
+  if (vm.count("write-spec")) {
+    const std::string out = vm["write-spec"].as<std::string>();
+    if (!r.feasible) {
+      std::cerr << "synth: no spec written to " << out << ": nothing feasible was found\n";
+    } else {
+      const std::vector<double> tbeta = o.tbeta.empty() ? spec.sampling.tbeta : o.tbeta;
+      const std::string header = "Written by `" + command + "`:\ngains synthesized (objective " + to_string(o.objective) +
+                                 "), certified by " + r.result_label + " (" + to_string(o.variant) +
+                                 ") from sampled lower bounds of N, M; every other line as in " + spec_path + ".";
+      write_file_atomic(out, spec_with_gains(read_text(spec_path), spec_path, out, spec, r.gains, tbeta, header));
+      std::cerr << "synth: wrote " << out << " (check it: cdcsynth check " << out << ")\n";
+    }
+  }
+  return r.feasible ? 0 : 1;
+}
+
+const Registration reg({"synth", "find gains that Theorem 1/2 or Corollary 1/2 certify, under the sampled-data margin and torque limits",
+                        &run_synth, 35});
+
+}  // namespace
+}  // namespace cdcsynth::cli
