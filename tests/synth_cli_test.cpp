@@ -1,0 +1,86 @@
+// synth through the command line: the written spec round-trips and `check` certifies it;
+// an infeasible request exits 1 naming the blocking constraint; bad input exits 2.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cdcsynth/model/spec.hpp"
+#include "test_util.hpp"
+
+namespace cdcsynth::test {
+namespace {
+
+// The 1-DOF arm of synthesis_test.cpp (closed-form N, M), with a comment to keep.
+std::string arm_spec(const std::string& dir) {
+  const std::string path = dir + "/arm1.yaml";
+  std::ofstream(path) << "# header comment: where the numbers come from\n"
+                         "name: arm1\n"
+                         "robot:\n"
+                         "  kinematics: dh_standard\n"
+                         "  gravity: [0, -9.81, 0]\n"
+                         "  links:\n"
+                         "    - {name: arm, a: 0.5, alpha: 0, d: 0, mass: 1, torque_limit: 50}\n"
+                         "uncertainty: {mass: 0.2, payload: [0, 0]}\n"
+                         "trajectory: {type: cycloidal, q_init: [0], q_final: [0], duration: 1s}\n"
+                         "gains:            # the paper's proposed gains\n"
+                         "  kv: 20\n"
+                         "  kp: 100\n"
+                         "  ks: 5\n"
+                         "  ko: 10\n"
+                         "  gamma: 0.1\n"
+                         "  delta: 0.01\n"
+                         "\n"
+                         "# sampling comment\n"
+                         "sampling: {talpha: 1ms, tbeta: [10ms], substeps: 4}\n"
+                         "analysis: {seed: 1, budget: 400}\n";
+  return path;
+}
+
+const std::string kFast = " --search-budget 200 --quiet";
+
+TEST(SynthCli, WrittenSpecRoundTripsAndCheckCertifiesIt) {
+  const std::string dir = temp_dir("synth_cli_write");
+  const std::string spec = arm_spec(dir);
+  const RunResult r = run_cli("synth " + spec + " --vary ks,gamma,delta,ko --objective bound" + kFast + " --json " + dir +
+                              "/s.json --markdown " + dir + "/s.md --write-spec " + dir + "/out.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("SYNTHESIZED, certified by"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("within the guaranteed bound and the torque limits: yes"), std::string::npos) << r.out;
+  std::ifstream jin(dir + "/s.json");
+  const nlohmann::json j = nlohmann::json::parse(jin);
+  EXPECT_TRUE(j["feasible"].get<bool>());
+  const Spec out = load_spec(dir + "/out.yaml");
+  EXPECT_EQ(out.gains.ks, j["gains"]["ks"].get<double>());
+  EXPECT_EQ(out.gains.ko, j["gains"]["ko"].get<double>());
+  EXPECT_EQ(out.gains.gamma, j["gains"]["gamma"].get<double>());
+  EXPECT_EQ(out.gains.delta, j["gains"]["delta"].get<double>());
+  EXPECT_EQ(out.gains.kv[0], 20.0);
+  std::ifstream in(dir + "/out.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("# header comment: where the numbers come from"), std::string::npos);
+  EXPECT_NE(text.str().find("# sampling comment"), std::string::npos);
+  const RunResult check = run_cli("check " + dir + "/out.yaml");
+  EXPECT_EQ(check.exit_code, 0) << check.out;
+}
+
+TEST(SynthCli, InfeasibleExitsOneNamingTheBlockingConstraint) {
+  const std::string spec = arm_spec(temp_dir("synth_cli_infeasible"));
+  const RunResult r = run_cli("synth " + spec + " --vary gamma,delta,ko --objective ko --margin 0.02 --no-simulation" + kFast);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("blocking: sampled-data margin"), std::string::npos) << r.out;
+}
+
+TEST(SynthCli, BadInputExitsTwo) {
+  const std::string spec = arm_spec(temp_dir("synth_cli_bad"));
+  for (const std::string& args : {"--objective fastest", "--vary kq", "--range gamma=1:0.1", "--margin 0",
+                                  "--ko-factor 1", "--lemma loose", "--result lemma3"}) {
+    const RunResult r = run_cli("synth " + spec + " " + args + kFast);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out;
+  }
+}
+
+}  // namespace
+}  // namespace cdcsynth::test
