@@ -1,5 +1,6 @@
 #include "cdcsynth/report/plot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -59,10 +60,16 @@ void shared_legend(std::ostringstream& o, const PlotFigure& f, double y_screen) 
     const PlotSeries& ser = p.series[s];
     entries.push_back({(ser.dash > 1 ? "╍╍ " : "━━ ") + ser.title, kColours[(ser.colour >= 0 ? ser.colour : int(s)) % 8]});
   }
-  for (const PlotLevel& l : p.levels) entries.push_back({"╍╍ " + l.title, "#555555"});
+  std::vector<std::string> seen;  // reference lines of every panel, each once
+  for (const PlotPanel& q : f.panels)
+    for (const PlotLevel& l : q.levels)
+      if (std::find(seen.begin(), seen.end(), l.title) == seen.end()) {
+        seen.push_back(l.title);
+        entries.push_back({"╍╍ " + l.title, "#555555"});
+      }
   for (size_t i = 0; i < entries.size(); ++i)
     o << "set label " << 100 + i << " " << label(entries[i].first) << " at screen "
-      << number(0.1 + 0.8 * (i + 0.5) / entries.size()) << "," << number(y_screen) << " center textcolor rgb "
+      << number(0.03 + 0.94 * (i + 0.5) / entries.size()) << "," << number(y_screen) << " center font \",12\" textcolor rgb "
       << gp_string(entries[i].second) << "\n";
 }
 
@@ -115,13 +122,13 @@ std::string gnuplot_script(const PlotFigure& f, const std::string& svg_path) {
     << "set encoding utf8\nset grid\nset samples 2\nset datafile missing \"NaN\"\n";
   // Margins and gaps in pixels (tick labels, axis labels, panel titles, the shared legend),
   // converted to the screen fractions multiplot takes.
-  const double top = (f.title.empty() ? 30 : 60) + (f.shared_key ? 40 : 0);
+  const double top = (f.title.empty() ? 30 : 80) + (f.shared_key ? 30 : 0);
   const double w = f.width, h = f.height;
   o << "set multiplot layout " << f.rows << "," << f.cols << " title " << label(f.title) << " font \",15\""
     << " margins " << number(105 / w) << "," << number(1 - 25 / w) << "," << number(65 / h) << "," << number(1 - top / h)
     << " spacing " << number(95 / w) << "," << number(110 / h) << "\n";
   std::ostringstream legend;
-  if (f.shared_key && !f.panels.empty()) shared_legend(legend, f, 1 - 52 / h);
+  if (f.shared_key && !f.panels.empty()) shared_legend(legend, f, 1 - 56 / h);
   for (size_t i = 0; i < f.panels.size(); ++i) {
     const std::string key = f.shared_key || f.panels[i].key == "off" ? "off" : f.panels[i].key + " opaque box";
     panel_script(o, f.panels[i], static_cast<int>(i), key, legend.str());

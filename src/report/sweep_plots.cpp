@@ -38,7 +38,10 @@ void sweep_plots(const std::string& dir, const std::string& text) {
       for (const json& p : points) s.y.push_back(value_or_nan(p["variants"][v]["bounds"][kinds[k]]["value"]));
       panel.series.push_back(s);
     }
-    if (k % 2 == 1) panel.levels.push_back({"1 (the corollaries need M < 1)", 1.0});
+    if (k % 2 == 1) {
+      panel.levels.push_back({"1 (the corollaries need M < 1)", 1.0});
+      panel.key = "center right";
+    }
     bounds.panels.push_back(panel);
   }
   render_svg(bounds, (std::filesystem::path(dir) / "sweep_bounds.svg").string());
@@ -75,7 +78,7 @@ void sweep_plots(const std::string& dir, const std::string& text) {
 
   const double gamma = j["sweep"]["gains"]["gamma"];
   PlotFigure error{"Simulated tracking against T_{β} (the spec's true plant; colour = payload, dashed = Theorem 2)", 1, 2,
-                   1100, 520, {}};
+                   1100, 560, {}, true};
   PlotPanel theta{"θ_{M}: sum over joints of max |e_i|", x_label, "θ_{M} [deg]", false, 0.0, {}, {}, {}, "top left"};
   PlotPanel smax{"max ||s(t)|| (Theorem 1: 2-norm, Theorem 2: ∞-norm)", x_label, "max ||s|| [rad/s]", false, 0.0, {}, {}, {}, "top left"};
   if (!points.empty())
@@ -83,7 +86,8 @@ void sweep_plots(const std::string& dir, const std::string& text) {
       const json& first = points[0]["simulation"][r];
       const std::string name = first["controller"];
       char tag[64];
-      std::snprintf(tag, sizeof tag, "%s, %g kg", name.c_str(), first["payload_kg"].get<double>());
+      const std::string shown = name == "theorem1" ? "Thm 1" : name == "theorem2" ? "Thm 2" : name;
+      std::snprintf(tag, sizeof tag, "%s, %g kg", shown.c_str(), first["payload_kg"].get<double>());
       const char* s_key = name.rfind("theorem2", 0) == 0 ? "s_max_inf" : "s_max";
       int colour = 0;  // one colour per payload, in the order of the records
       for (size_t q = 0; q < r; ++q)
@@ -98,7 +102,7 @@ void sweep_plots(const std::string& dir, const std::string& text) {
       theta.series.push_back(t);
       smax.series.push_back(s);
     }
-  smax.levels.push_back({"γ (the theorems' bound)", gamma});
+  smax.levels.push_back({"γ", gamma});
   error.panels = {theta, smax};
   render_svg(error, (std::filesystem::path(dir) / "sweep_error.svg").string());
 }
