@@ -124,7 +124,10 @@ void finish_sweep(const std::string& dir, const std::string& manifest, std::vect
   std::map<size_t, std::string> by_index;  // sorted, one per point
   for (std::string& r : records) by_index.emplace(json::parse(r)["index"].get<size_t>(), std::move(r));
   std::vector<std::string> sorted;
-  for (auto& [index, r] : by_index) sorted.push_back(std::move(r));
+  std::string jsonl;
+  for (auto& [index, r] : by_index) jsonl += r + "\n", sorted.push_back(std::move(r));
+  // In point order too, so that a finished folder does not depend on which worker ended first.
+  write_file_atomic((fs::path(dir) / "points.jsonl").string(), jsonl);
   write_file_atomic((fs::path(dir) / "sweep.csv").string(), sweep_csv(manifest, sorted));
   const std::string summary = sweep_json(manifest, sorted);
   write_file_atomic((fs::path(dir) / "sweep.json").string(), summary);
