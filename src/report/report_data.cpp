@@ -19,7 +19,12 @@ namespace fs = std::filesystem;
 
 json vec(const VecN& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 json finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-json vec3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+// Round-off below 1e-12 of the largest entry (a DH rotation of an inertia tensor) is not data.
+json vec3(const Vec3& v) {
+  const double scale = v.cwiseAbs().maxCoeff();
+  auto clean = [&](double x) { return std::fabs(x) < 1e-12 * scale ? 0.0 : x; };
+  return {clean(v.x()), clean(v.y()), clean(v.z())};
+}
 
 json robot_json(const Spec& spec) {
   const RobotDescription& r = spec.robot;
