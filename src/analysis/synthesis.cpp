@@ -138,7 +138,7 @@ const std::vector<RawBounds>& Searcher::bounds_for(const ProposedGains& g, long 
   const std::array<double, 5> key{g.kv.maxCoeff(), g.kp.maxCoeff(), g.ks, g.gamma, static_cast<double>(budget)};
   const auto hit = cache_.find(key);
   if (hit != cache_.end()) return hit->second;
-  const LemmaConstants lemma = lemma_for(g.kv, g.kp);
+  const LemmaConstants& lemma = lemma_for(g.kv, g.kp);
   const Neighbourhood ball = neighbourhood(lemma, o_.variant, false, g.gamma);
   const Neighbourhood box = neighbourhood(lemma, o_.variant, true, g.gamma);
   std::vector<std::unique_ptr<DisturbanceProblem>> problems;
@@ -198,7 +198,12 @@ InnerProblem Searcher::inner_problem(int result, const ProposedGains& g, double 
 
 // kappa matters only to the paper variant's epsilon (17); for tight and split a fixed kappa
 // (half the decay rate) skips the costly search of the kappa minimising epsilon.
-LemmaConstants Searcher::lemma_for(const VecN& kv, const VecN& kp) const {
+const LemmaConstants& Searcher::lemma_for(const VecN& kv, const VecN& kp) const {
+  // Keyed by the largest entries: a varied K_v, K_p is one value for every joint, and an
+  // unvaried one is always the spec's vector.
+  const std::pair<double, double> key{kv.maxCoeff(), kp.maxCoeff()};
+  const auto hit = lemmas_.find(key);
+  if (hit != lemmas_.end()) return hit->second;
   std::optional<double> kappa = spec_.analysis.kappa;
   if (o_.variant != LemmaVariant::Paper && !kappa) {
     double decay = INFINITY;
@@ -208,12 +213,12 @@ LemmaConstants Searcher::lemma_for(const VecN& kv, const VecN& kp) const {
     }
     kappa = 0.5 * decay;
   }
-  return compute_lemma(kv, kp, kappa);
+  return lemmas_.emplace(key, compute_lemma(kv, kp, kappa)).first->second;
 }
 
 double Searcher::analysis_objective(int result, const ProposedGains& g, const InnerChoice& c) const {
   if (o_.objective == SynthObjective::Bound) {
-    const LemmaConstants lemma = lemma_for(g.kv, g.kp);
+    const LemmaConstants& lemma = lemma_for(g.kv, g.kp);
     return guaranteed_bound(neighbourhood(lemma, o_.variant, result >= 2, g.gamma)).state;
   }
   return std::isfinite(c.ko) ? c.ko : 1e30;  // ko, and the torque objective's ranking proxy
@@ -226,7 +231,7 @@ Evaluation Searcher::assess(const Outer& x, const std::vector<RawBounds>& raw, b
   const ProposedGains base = gains_at(x);
   const std::array<ResultBounds, 4> rb = result_bounds(raw);
   for (int r = 0; r < 4; ++r) {
-    if (!allowed_[r]) continue;
+    if (!allowed_[r] || (only_result_ >= 0 && r != only_result_)) continue;
     const InnerChoice c = choose_delta_ko(inner_problem(r, base, x.stretch), rb[r]);
     ProposedGains g = base;
     g.delta = c.delta, g.ko = c.ko;

@@ -61,8 +61,9 @@ InnerChoice choose_delta_ko(const InnerProblem& p, const ResultBounds& bounds) {
       b = std::max(b, M < 1.0 ? N / (g * (1.0 - M)) : kInf);
     }
   }
-  if (!p.theorem) worst.offer(m_max >= 1.0 ? std::max(m_max, 1.0 + 1e-12) : m_max,
-                              "the corollary needs M < 1, M = " + num(m_max));
+  // M -> 1 from below sends b, hence the margin's ratio, to infinity: M >= 1 is as far
+  // from feasible as anything (the cap), which keeps the constraint continuous for COBYLA.
+  if (!p.theorem) worst.offer(m_max >= 1.0 ? kInf : m_max, "the corollary needs M < 1, M = " + num(m_max));
   if (p.theorem) {
     worst.offer(p.ks > p.rho ? F * b / u : kInf,
                 p.ks > p.rho ? "the theorem's interval is empty: " + num(F) + " x N(1+Delta/gamma) >= (k_s-rho)(Delta+gamma)/M, ratio " + num(F * b / u)
@@ -113,7 +114,9 @@ InnerChoice choose_delta_ko(const InnerProblem& p, const ResultBounds& bounds) {
       worst.offer(ko / (u * (g + delta)), "k_o = " + num(ko) + " rad/s^2 is not below the upper side " +
                                               num(u * (g + delta)) + " rad/s^2");
   }
-  if (K <= 0) {
+  if (!std::isfinite(b)) {
+    // A corollary with M >= 1: no k_o exists, the margin has nothing to say.
+  } else if (K <= 0) {
     worst.offer(p.ks * p.talpha / p.margin, margin_text + " fails already for k_o = 0: k_s T_alpha = " + num(p.ks * p.talpha));
   } else {
     const double needed = out.margin_needed;

@@ -62,6 +62,7 @@ class Searcher {
   void check_torque(Evaluation& e, const std::vector<int>& which);
   static bool better(const Evaluation& a, const Evaluation& b);
 
+  void restrict_result(int r) { only_result_ = r; }  // -1: every allowed result
   void set_inflation(double n, double m) { inflation_N_ = n, inflation_M_ = m; }
   double inflation_N() const { return inflation_N_; }
   double inflation_M() const { return inflation_M_; }
@@ -76,7 +77,7 @@ class Searcher {
  private:
   Evaluation evaluate(const std::vector<double>& u, const std::string& stage);
   void choose_active_corners(Evaluation& probe);
-  LemmaConstants lemma_for(const VecN& kv, const VecN& kp) const;
+  const LemmaConstants& lemma_for(const VecN& kv, const VecN& kp) const;
   double analysis_objective(int result, const ProposedGains& g, const InnerChoice& c) const;
   bool encode_matches(const Evaluation& e, const std::vector<double>& u) const;
   std::string progress_line(const std::string& stage, const Evaluation& e) const;
@@ -88,7 +89,9 @@ class Searcher {
   std::vector<Gain> outer_;  // varied, among kv, kp, ks, gamma
   bool stretch_ = false;
   std::map<std::array<double, 5>, std::vector<RawBounds>> cache_;
+  mutable std::map<std::pair<double, double>, LemmaConstants> lemmas_;
   double inflation_N_ = 1, inflation_M_ = 1;
+  int only_result_ = -1;
   std::vector<PlantPoint> corners_;
   std::vector<int> active_;
   std::vector<double> corner_ratio_;

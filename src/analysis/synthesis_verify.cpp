@@ -102,11 +102,16 @@ std::string what_would_help(const Evaluation& e, const Spec& spec, const Synthes
   const double K = o.margin / spec.sampling.talpha - e.gains.ks;
   std::ostringstream w;
   w.precision(4);
-  if (!theorem && K > 0) {
+  if (!theorem && K > 0 && M < 1) {
     const double m_needed = 1.0 - o.ko_factor * N / (e.gains.gamma * K);
     w << "with these gains the margin needs F N/(gamma (1-M)) < m/T_alpha - k_s = " << K << " 1/s, i.e. M <= "
       << m_needed << " (M = " << M << ")";
     if (m_needed > 0 && M > m_needed) w << ", or N <= " << e.gains.gamma * K * (1 - M) / o.ko_factor << " rad/s^2 (N = " << N << ")";
+  }
+  if (theorem && N > 0) {  // F b < u  <=>  M < (k_s - rho) gamma / (F N)
+    w << "the theorem's interval needs M < (k_s - rho) gamma / (F N) = "
+      << (e.gains.ks - spec.analysis.rho) * e.gains.gamma / (o.ko_factor * N) << " (M = " << M
+      << "), and k_s is held below m/T_alpha - k_o/Delta by the margin";
   }
   return w.str();
 }
@@ -156,7 +161,9 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
     const std::vector<RawBounds> full = raw_of(first);
     const double keep_n = s.inflation_N(), keep_m = s.inflation_M();
     s.set_inflation(1, 1);
+    s.restrict_result(best.result);  // verify the result the search chose, not a worse fallback
     Evaluation ev = s.assess(x, full, false);
+    s.restrict_result(-1);
     const std::array<ResultBounds, 4> full_bounds = s.result_bounds(full);
     s.set_inflation(keep_n, keep_m);
     ProposedGains g = ev.gains;
