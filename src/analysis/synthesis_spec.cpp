@@ -62,10 +62,17 @@ std::vector<Block> top_level_blocks(const YAML::Node& root, const std::vector<st
   return blocks;
 }
 
+// One-line flow form of a node (scalars as written; ~ for null).
 std::string flow(const YAML::Node& node) {
-  YAML::Emitter e;
-  e << YAML::Flow << node;
-  return e.c_str();
+  if (!node || node.IsNull()) return "~";
+  if (node.IsScalar()) return node.Scalar();
+  std::string s = node.IsSequence() ? "[" : "{";
+  bool first = true;
+  for (auto it = node.begin(); it != node.end(); ++it, first = false) {
+    if (!first) s += ", ";
+    s += node.IsSequence() ? flow(*it) : it->first.Scalar() + ": " + flow(it->second);
+  }
+  return s + (node.IsSequence() ? "]" : "}");
 }
 
 // Rewrites a relative path (relative to the spec's folder) relative to the output's folder.
