@@ -1,6 +1,7 @@
 #include "test_util.hpp"
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -23,7 +24,10 @@ RunResult run_cli(const std::string& args) {
 
 std::string temp_dir(const std::string& name) {
   namespace fs = std::filesystem;
-  const fs::path d = fs::temp_directory_path() / ("cdcsynth_test_" + name);
+  // One folder per test process: ctest runs each test case in its own process, in
+  // parallel, and two cases sharing a fixture name must not clear each other's files.
+  const fs::path d = fs::temp_directory_path() /
+                     ("cdcsynth_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
