@@ -69,3 +69,23 @@ TEST(AnalysisCli, BadInputExitsTwoWithWhatIsAllowed) {
 
 }  // namespace
 }  // namespace cdcsynth::test
+
+namespace {
+
+// Weak damping (K_v = 0.5, K_p = 100) puts the paper's epsilon of (17) beyond 10^308: its
+// neighbourhood's radius overflows, N is infinite (vacuous), and check must still answer
+// (exit 1, not a crash: this used to segfault in the local search).
+TEST(AnalysisCli, OverflowingEpsilonGivesAnInfiniteVacuousBound) {
+  const std::string dir = cdcsynth::test::temp_dir("analysis_overflow");
+  const auto r = cdcsynth::test::run_cli("check " + cdcsynth::test::source_path("specs/planar2.yaml") +
+                                         " --kv 0.5 --kp 100 --budget 200 --json " + dir + "/o.json");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("10^408.9"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("inf (vacuous)"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(std::ifstream(dir + "/o.json"));
+  EXPECT_TRUE(j["bounds"]["paper"]["N"]["value"].is_null());
+  EXPECT_TRUE(j["bounds"]["paper"]["N"]["vacuous"].get<bool>());
+  EXPECT_TRUE(j["bounds"]["split"]["N"]["value"].is_number());
+}
+
+}  // namespace

@@ -1,5 +1,9 @@
 #include "cdcsynth/analysis/bounds.hpp"
 
+#include <limits>
+
+#include "cdcsynth/model/errors.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <exception>
@@ -130,6 +134,14 @@ BoundResult compute_bound(const BoundTask& task) {
   r.value = best;
   r.evaluations = evaluations;
   r.argmax = make_argmax(pr, best_x, best_sample);
+  if (!(best >= 0.0)) {
+    // No evaluation gave a number: the neighbourhood's radius overflows double (the paper's
+    // epsilon of (17) beyond 10^308 for weakly damped K_v, K_p), so n is infinite on it.
+    if (!r.vacuous)
+      throw NumericalError(std::string("bound ") + to_string(task.kind) +
+                           ": the disturbance is not finite anywhere in the neighbourhood");
+    r.value = std::numeric_limits<double>::infinity();
+  }
   return r;
 }
 

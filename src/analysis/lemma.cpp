@@ -30,8 +30,11 @@ double certified_supremum(NormExp norm_exp, double nu_plus, double nu_minus, dou
                           double time_scale, double* best_value, double* best_t,
                           bool certify = true) {
   auto f = [&](double t) { return norm_exp(t) * std::exp(kappa * t); };
+  // The tail search compares log f with 0: for large t, e^{kappa t} overflows and
+  // ||e^{At}|| underflows, and their product would be 0 * inf = NaN.
+  auto log_f = [&](double t) { return std::log(norm_exp(t)) + kappa * t; };
   double tau = time_scale;
-  while (!(f(tau) < 1.0)) {
+  while (!(log_f(tau) < 0.0)) {
     tau *= 2.0;
     if (tau > 1e9 * time_scale)
       throw NumericalError("g(kappa) of (8): ||e^{At}|| e^{kappa t} does not decay; is A Hurwitz?");

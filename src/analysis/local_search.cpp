@@ -208,6 +208,15 @@ LocalSearchResult refine_locally(const SearchSpace& space, DisturbanceEvaluator&
   if (method == LocalMethod::Ipopt && !space.balls.empty()) run_ipopt(f, z0); else run_bobyqa(f, z0);
   LocalSearchResult out;
   out.x.resize(pr.dimension());
+  if (f.best_z.empty()) {
+    // No feasible point with a number for a value (the disturbance was NaN everywhere the
+    // search looked, e.g. a neighbourhood whose radius overflows): report the start, with
+    // no value, and let the sampled maximum stand.
+    out.x = x0;
+    out.value = -1;
+    out.evaluations = f.evals;
+    return out;
+  }
   space.to_full(f.best_z.data(), f.t_lo, f.t_hi, out.x.data());
   out.value = f.best;
   out.evaluations = f.evals;
