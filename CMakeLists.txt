@@ -13,6 +13,8 @@ if(CDCSYNTH_NATIVE)
   # prebuilt libraries compiled for plain x86-64 (DART in bench/).
   add_compile_options(-march=native)
   add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
+  # GCC 12 warns falsely about AVX-512 intrinsics Eigen uses ("__Y may be used uninitialized").
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 add_compile_options(-Wall -Wextra)
 
