@@ -62,24 +62,24 @@ std::string describe(const SimulationCase& c) {
   return o.str();
 }
 
-// NaN, or a joint past its limit, at tick k: stop with the time and the joint.
+// NaN, or a joint past its limit, at tick k: stop with the time and the joint. Called at
+// every tick, so the message is only built when there is something to say.
 void check_state(const RobotDescription& robot, const RigidBodyPlant& plant, double t,
                  const SimulationCase& c) {
   for (int i = 0; i < plant.dof(); ++i) {
     const double q = plant.q()[i], qd = plant.qd()[i];
+    const double lo = i < int(robot.q_min.size()) ? robot.q_min[i] : -INFINITY;
+    const double hi = i < int(robot.q_max.size()) ? robot.q_max[i] : INFINITY;
+    const bool finite = std::isfinite(q) && std::isfinite(qd);
+    if (finite && q >= lo && q <= hi) continue;
     const std::string joint = "joint " + std::to_string(i + 1) + " (" + robot.bodies[i].name + ")";
     std::ostringstream o;
     o << "simulate: " << describe(c) << " diverged at t = " << t << " s: ";
-    if (!std::isfinite(q) || !std::isfinite(qd)) {
+    if (!finite)
       o << joint << " state is not finite (q = " << q << " rad, q' = " << qd << " rad/s)";
-      throw NumericalError(o.str());
-    }
-    const double lo = i < int(robot.q_min.size()) ? robot.q_min[i] : -INFINITY;
-    const double hi = i < int(robot.q_max.size()) ? robot.q_max[i] : INFINITY;
-    if (q < lo || q > hi) {
+    else
       o << joint << " q = " << q << " rad is past its limit [" << lo << ", " << hi << "] rad";
-      throw NumericalError(o.str());
-    }
+    throw NumericalError(o.str());
   }
 }
 
