@@ -13,8 +13,10 @@ if(CDCSYNTH_NATIVE)
   # prebuilt libraries compiled for plain x86-64 (DART in bench/).
   add_compile_options(-march=native)
   add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
-  # GCC 12 warns falsely about AVX-512 intrinsics Eigen uses ("__Y may be used uninitialized").
-  add_compile_options(-Wno-maybe-uninitialized)
+  # GCC 12 warns falsely about AVX-512 code in Eigen: "__Y may be used uninitialized", and
+  # "array subscript partly outside array bounds" for packets past a VecN's runtime size,
+  # which Eigen never reads (the size is at most kMaxDof).
+  add_compile_options(-Wno-maybe-uninitialized -Wno-array-bounds)
 endif()
 add_compile_options(-Wall -Wextra)
 
