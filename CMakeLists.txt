@@ -18,7 +18,8 @@ if(CDCSYNTH_NATIVE)
   # which Eigen never reads (the size is at most kMaxDof).
   add_compile_options(-Wno-maybe-uninitialized -Wno-array-bounds)
 endif()
-add_compile_options(-Wall -Wextra)
+# Aggregates initialised with their leading members only (the rest default) are intended.
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
