@@ -162,8 +162,12 @@ TEST(Controllers, FeedforwardChangesExactlyAtMultiplesOfTbeta) {
     for (long k = 0; k <= 400; ++k) {
       const double tau = held->update(k, on_trajectory(k))[0];
       EXPECT_NEAR(tau, inverse_dynamics(k / b), 1e-12) << name << " k = " << k;
-      if (k > 0 && k % b != 0) EXPECT_EQ(tau, previous) << name << " k = " << k;
-      if (k > 0 && k % b == 0) EXPECT_GT(std::fabs(tau - previous), 1e-6) << name << " k = " << k;
+      if (k > 0 && k % b != 0) {
+        EXPECT_EQ(tau, previous) << name << " k = " << k;
+      }
+      if (k > 0 && k % b == 0) {
+        EXPECT_GT(std::fabs(tau - previous), 1e-6) << name << " k = " << k;
+      }
       previous = tau;
       const double w = double(k % b) / b;
       const double lin = (1 - w) * inverse_dynamics(k / b) + w * inverse_dynamics(k / b + 1);

@@ -75,7 +75,7 @@ TEST(SynthCli, InfeasibleExitsOneNamingTheBlockingConstraint) {
 
 TEST(SynthCli, BadInputExitsTwo) {
   const std::string spec = arm_spec(temp_dir("synth_cli_bad"));
-  for (const std::string& args : {"--objective fastest", "--vary kq", "--range gamma=1:0.1", "--margin 0",
+  for (const char* args : {"--objective fastest", "--vary kq", "--range gamma=1:0.1", "--margin 0",
                                   "--ko-factor 1", "--lemma loose", "--result lemma3"}) {
     const RunResult r = run_cli("synth " + spec + " " + args + kFast);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out;

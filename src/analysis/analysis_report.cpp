@@ -11,12 +11,7 @@
 namespace cdcsynth {
 namespace {
 
-std::string num(double v, int digits = 5) {
-  std::ostringstream o;
-  o.precision(digits);
-  o << v;
-  return o.str();
-}
+std::string num(double v, int digits = 5) { return format_number(v, digits); }
 
 const char* unit_of(BoundKind k) { return (k == BoundKind::N || k == BoundKind::N_inf) ? " rad/s^2" : ""; }
 

@@ -11,12 +11,7 @@
 namespace cdcsynth {
 namespace {
 
-std::string num(double v, int digits = 5) {
-  std::ostringstream o;
-  o.precision(digits);
-  o << v;
-  return o.str();
-}
+std::string num(double v, int digits = 5) { return format_number(v, digits); }
 
 // The worst simulated values over every corner run of one T_beta (tbeta < 0: all).
 struct Worst {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 
 namespace cdcsynth {
 
@@ -57,6 +58,13 @@ std::string format_duration(double seconds) {
   else
     std::snprintf(buf, sizeof buf, "%g s", seconds);
   return buf;
+}
+
+std::string format_number(double value, int digits) {
+  std::ostringstream o;
+  o.precision(digits);
+  o << value;
+  return o.str();
 }
 
 }  // namespace cdcsynth

@@ -65,4 +65,17 @@ std::string format_matrix(const MatN& m, int digits, const std::string& indent) 
   return os.str();
 }
 
+void markdown_row(std::ostream& o, const std::vector<std::string>& cells) {
+  o << "|";
+  for (const std::string& c : cells) o << " " << c << " |";
+  o << "\n";
+}
+
+void markdown_table_head(std::ostream& o, const std::vector<std::string>& cells) {
+  markdown_row(o, cells);
+  o << "|";
+  for (size_t i = 0; i < cells.size(); ++i) o << "---|";
+  o << "\n";
+}
+
 }  // namespace cdcsynth

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cdcsynth/report/output.hpp"
 #include "cdcsynth/report/report.hpp"
 
 namespace cdcsynth {
@@ -34,18 +35,8 @@ std::string list(const json& v) {
 
 std::string yes(bool b) { return b ? "yes" : "no"; }
 
-void row(std::ostringstream& o, const std::vector<std::string>& cells) {
-  o << "|";
-  for (const std::string& c : cells) o << " " << c << " |";
-  o << "\n";
-}
-
-void table_head(std::ostringstream& o, const std::vector<std::string>& cells) {
-  row(o, cells);
-  o << "|";
-  for (size_t i = 0; i < cells.size(); ++i) o << "---|";
-  o << "\n";
-}
+void row(std::ostringstream& o, const std::vector<std::string>& cells) { markdown_row(o, cells); }
+void table_head(std::ostringstream& o, const std::vector<std::string>& cells) { markdown_table_head(o, cells); }
 
 const char* kKinds[] = {"N", "M", "N_inf", "M_inf"};
 const char* kVariants[] = {"paper", "tight", "split"};

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cdcsynth/report/output.hpp"
 #include "cdcsynth/report/report.hpp"
 
 namespace cdcsynth {
@@ -15,18 +16,8 @@ std::string num(const json& v, const char* null_text = "—") {
   return v.is_number() ? report_number(v.get<double>()) : null_text;
 }
 
-void row(std::ostringstream& o, const std::vector<std::string>& cells) {
-  o << "|";
-  for (const std::string& c : cells) o << " " << c << " |";
-  o << "\n";
-}
-
-void table_head(std::ostringstream& o, const std::vector<std::string>& cells) {
-  row(o, cells);
-  o << "|";
-  for (size_t i = 0; i < cells.size(); ++i) o << "---|";
-  o << "\n";
-}
+void row(std::ostringstream& o, const std::vector<std::string>& cells) { markdown_row(o, cells); }
+void table_head(std::ostringstream& o, const std::vector<std::string>& cells) { markdown_table_head(o, cells); }
 
 std::string column_label(const json& run) {
   const std::string c = run["controller"];

@@ -19,4 +19,7 @@ std::optional<std::vector<double>> parse_real_list(const std::string& text);
 /// Formats seconds with a readable unit: 0.01 -> "10 ms", 2 -> "2 s".
 std::string format_duration(double seconds);
 
+/// A number with `digits` significant digits, as an ostream prints it (0.1, 1.2e+34).
+std::string format_number(double value, int digits = 5);
+
 }  // namespace cdcsynth

@@ -1,7 +1,9 @@
 #pragma once
 // Writing results: whole or not at all (a temporary file renamed into place), and
 // numbers printed with their units.
+#include <ostream>
 #include <string>
+#include <vector>
 
 #include "cdcsynth/model/robot.hpp"
 
@@ -16,5 +18,9 @@ std::string format_vector(const VecN& v, int digits = 6);
 
 /// A matrix as indented rows, one per line.
 std::string format_matrix(const MatN& m, int digits = 6, const std::string& indent = "  ");
+
+/// A Markdown table row `| a | b |`, and a header row followed by its `|---|` rule.
+void markdown_row(std::ostream& o, const std::vector<std::string>& cells);
+void markdown_table_head(std::ostream& o, const std::vector<std::string>& cells);
 
 }  // namespace cdcsynth
