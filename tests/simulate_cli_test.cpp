@@ -11,12 +11,7 @@ using namespace cdcsynth;
 
 namespace {
 
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream b;
-  b << in.rdbuf();
-  return b.str();
-}
+std::string read(const std::string& path) { return test::read_file(path); }
 
 const std::string kSpec = test::source_path("specs/paper3dof.yaml");
 

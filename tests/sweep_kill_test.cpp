@@ -18,12 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream all;
-  all << in.rdbuf();
-  return all.str();
-}
+std::string read(const fs::path& p) { return cdcsynth::test::read_file(p.string()); }
 
 size_t lines_in(const fs::path& p) {
   std::ifstream in(p);

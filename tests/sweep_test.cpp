@@ -16,12 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream all;
-  all << in.rdbuf();
-  return all.str();
-}
+std::string read(const fs::path& p) { return test::read_file(p.string()); }
 
 struct SweepFixture {
   Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));

@@ -16,6 +16,9 @@ struct RunResult {
 /// Runs the built cdcsynth with `args` (shell-quoted by the caller).
 RunResult run_cli(const std::string& args);
 
+/// The whole content of a file (binary), empty when it cannot be read.
+std::string read_file(const std::string& path);
+
 /// A fresh empty directory under the build tree's temporary folder.
 std::string temp_dir(const std::string& name);
 
