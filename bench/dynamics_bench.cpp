@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cdcsynth/dynamics/algorithms.hpp"
+#include "cdcsynth/dynamics/forward_kernel.hpp"
 #include "cdcsynth/model/spec.hpp"
 
 #ifdef CDCSYNTH_HAVE_DART
@@ -78,12 +79,28 @@ void forward_bench(benchmark::State& st, const std::string& spec) {
   }
 }
 
+// The simulation's specialised kernel (forward_kernel.hpp): the same function as
+// forward_bench, the generic engine being the baseline in the same process.
+void kernel_forward_bench(benchmark::State& st, const std::string& spec) {
+  const Fixture& f = fixture(spec);
+  const ForwardKernel kernel(f.model);
+  double ddq[kMaxDof];
+  size_t k = 0;
+  for (auto _ : st) {
+    kernel.acceleration(f.q[k & 63].data(), f.v[k & 63].data(), f.a[k & 63].data(), ddq);
+    benchmark::DoNotOptimize(ddq);
+    ++k;
+  }
+}
+
 BENCHMARK_CAPTURE(rnea_bench, paper3dof_rnea, std::string("paper3dof"));
 BENCHMARK_CAPTURE(mass_matrix_bench, paper3dof_mass_matrix, std::string("paper3dof"));
 BENCHMARK_CAPTURE(forward_bench, paper3dof_forward, std::string("paper3dof"));
+BENCHMARK_CAPTURE(kernel_forward_bench, paper3dof_kernel_forward, std::string("paper3dof"));
 BENCHMARK_CAPTURE(rnea_bench, puma560_rnea, std::string("puma560"));
 BENCHMARK_CAPTURE(mass_matrix_bench, puma560_mass_matrix, std::string("puma560"));
 BENCHMARK_CAPTURE(forward_bench, puma560_forward, std::string("puma560"));
+BENCHMARK_CAPTURE(kernel_forward_bench, puma560_kernel_forward, std::string("puma560"));
 
 #ifdef CDCSYNTH_HAVE_DART
 // The same Puma built in DART from our description (body frames, z axes, inertias).

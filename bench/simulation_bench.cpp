@@ -17,9 +17,10 @@ const Spec& spec(const char* name) {
   return std::string(name) == "puma560" ? puma : paper;
 }
 
-void theorem1_run(benchmark::State& state, const char* name) {
+void theorem1_run(benchmark::State& state, const char* name, PlantEngine engine) {
   const Spec& s = spec(name);
-  const SimulationCase c{"theorem1", s.payloads.back(), 0.01, s.true_plant.relative, false};
+  SimulationCase c{"theorem1", s.payloads.back(), 0.01, s.true_plant.relative, false};
+  c.engine = engine;
   for (auto _ : state) benchmark::DoNotOptimize(simulate(s, c).metrics.theta_max_deg);
 }
 
@@ -40,8 +41,16 @@ void table2_two_threads(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(theorem1_run, paper3dof, "paper3dof")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(theorem1_run, puma560, "puma560")->Unit(benchmark::kMillisecond);
+// The plant on the simulation's kernel (what `simulate` runs) and, as the baseline in the
+// same process, on the generic templated engine.
+BENCHMARK_CAPTURE(theorem1_run, paper3dof, "paper3dof", PlantEngine::kernel)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(theorem1_run, paper3dof_generic_engine, "paper3dof", PlantEngine::generic)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(theorem1_run, puma560, "puma560", PlantEngine::kernel)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(theorem1_run, puma560_generic_engine, "puma560", PlantEngine::generic)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(table2)->Unit(benchmark::kMillisecond);
 BENCHMARK(table2_two_threads)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -4,8 +4,9 @@
 
 namespace cdcsynth {
 
-RigidBodyPlant::RigidBodyPlant(const RobotDescription& true_robot)
+RigidBodyPlant::RigidBodyPlant(const RobotDescription& true_robot, PlantEngine engine)
     : model_(build_model(true_robot)), data_(true_robot.dof()),
+      kernel_(engine == PlantEngine::kernel ? std::make_unique<ForwardKernel>(model_) : nullptr),
       q_(VecN::Zero(true_robot.dof())), qd_(VecN::Zero(true_robot.dof())) {}
 
 void RigidBodyPlant::set_state(const VecN& q, const VecN& qd) {
@@ -20,6 +21,10 @@ const VecN& RigidBodyPlant::acceleration(const VecN& q, const VecN& qd, const Ve
 
 void RigidBodyPlant::advance(const VecN& tau, double duration, int steps) {
   const double h = duration / steps;
+  if (kernel_) {
+    kernel_->rk4(q_.data(), qd_.data(), tau.data(), h, steps);
+    return;
+  }
   for (int i = 0; i < steps; ++i) {
     // Classical RK4 on (q, q'): k = (dq, dq').
     const VecN k1q = qd_;

@@ -94,7 +94,7 @@ RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* ob
   point.relative = c.relative;
   point.payload = c.payload_kg;
   const RobotDescription truth = perturbed(spec.robot, spec.uncertainty, point);
-  RigidBodyPlant plant(truth);
+  RigidBodyPlant plant(truth, c.engine);
 
   const double talpha = spec.sampling.talpha;
   const long K = tick_period(trajectory->duration(), talpha, "trajectory.duration").ticks;

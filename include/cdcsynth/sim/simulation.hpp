@@ -9,6 +9,7 @@
 
 #include "cdcsynth/control/controllers.hpp"
 #include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/sim/plant.hpp"
 
 namespace cdcsynth {
 
@@ -20,6 +21,7 @@ struct SimulationCase {
   std::optional<double> tbeta_s;
   std::vector<double> relative;        // the plant's parameter errors
   bool interpolate_feedforward = false;
+  PlantEngine engine = PlantEngine::kernel;  // generic: the reference engine (tests, benches)
 };
 
 /// Metrics over the samples k = 0..K (both ends included). Per joint, then summed over the

@@ -1,0 +1,346 @@
+// Forward dynamics and RK4 specialised on the joint count (see forward_kernel.hpp).
+// Notation as in algorithms.hxx: body i's origin is on joint axis i, the joint turns about
+// the body z axis, R_i maps body-i coordinates to the parent's. Here every placement is
+// R_i = Rx(alpha_i) Rz(q_i + phi_i) after the frames are re-chosen at construction.
+#include "cdcsynth/dynamics/forward_kernel.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "cdcsynth/model/errors.hpp"
+
+namespace cdcsynth {
+namespace {
+
+struct V3 {
+  double x, y, z;
+};
+inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline V3 cross(V3 a, V3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+/// Symmetric 3x3 matrix by its six entries.
+struct Sym3 {
+  double xx, yy, zz, xy, xz, yz;
+};
+inline V3 operator*(const Sym3& I, V3 v) {
+  return {I.xx * v.x + I.xy * v.y + I.xz * v.z, I.xy * v.x + I.yy * v.y + I.yz * v.z,
+          I.xz * v.x + I.yz * v.y + I.zz * v.z};
+}
+
+/// Rotation about z by (c, s): G v and G^T v.
+inline V3 rz(double c, double s, V3 v) { return {c * v.x - s * v.y, s * v.x + c * v.y, v.z}; }
+inline V3 rz_t(double c, double s, V3 v) { return {c * v.x + s * v.y, c * v.y - s * v.x, v.z}; }
+/// Rotation about x by (c, s): G v and G^T v.
+inline V3 rx(double c, double s, V3 v) { return {v.x, c * v.y - s * v.z, s * v.y + c * v.z}; }
+inline V3 rx_t(double c, double s, V3 v) { return {v.x, c * v.y + s * v.z, c * v.z - s * v.y}; }
+
+/// G A G^T for a rotation G about z by (c, s), A symmetric.
+inline Sym3 rz_congruence(double c, double s, const Sym3& A) {
+  const double cc = c * c, ss = s * s, cs = c * s;
+  return {cc * A.xx - 2 * cs * A.xy + ss * A.yy,
+          ss * A.xx + 2 * cs * A.xy + cc * A.yy,
+          A.zz,
+          cs * (A.xx - A.yy) + (cc - ss) * A.xy,
+          c * A.xz - s * A.yz,
+          s * A.xz + c * A.yz};
+}
+/// G A G^T for a rotation G about x by (c, s), A symmetric.
+inline Sym3 rx_congruence(double c, double s, const Sym3& A) {
+  const double cc = c * c, ss = s * s, cs = c * s;
+  return {A.xx,
+          cc * A.yy - 2 * cs * A.yz + ss * A.zz,
+          ss * A.yy + 2 * cs * A.yz + cc * A.zz,
+          c * A.xy - s * A.xz,
+          s * A.xy + c * A.xz,
+          cs * (A.yy - A.zz) + (cc - ss) * A.yz};
+}
+
+V3 v3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+Sym3 sym3(const Mat3& A) {
+  return {A(0, 0), A(1, 1), A(2, 2), 0.5 * (A(0, 1) + A(1, 0)), 0.5 * (A(0, 2) + A(2, 0)),
+          0.5 * (A(1, 2) + A(2, 1))};
+}
+Mat3 rot_z(double a) {
+  Mat3 R;
+  R << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
+  return R;
+}
+Mat3 rot_x(double a) {
+  Mat3 R;
+  R << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
+  return R;
+}
+
+/// R = Rz(psi) Rx(alpha) Rz(phi) (z-x-z Euler angles). When the z axes are parallel
+/// (alpha = 0 or pi) psi is taken as 0.
+void zxz(const Mat3& R, double& psi, double& alpha, double& phi) {
+  const double sa = std::hypot(R(0, 2), R(1, 2));
+  if (sa > 1e-12) {
+    psi = std::atan2(R(0, 2), -R(1, 2));
+    alpha = std::atan2(sa, R(2, 2));
+    phi = std::atan2(R(2, 0), R(2, 1));
+  } else if (R(2, 2) > 0) {
+    psi = 0, alpha = 0, phi = std::atan2(R(1, 0), R(0, 0));
+  } else {
+    psi = 0, alpha = M_PI, phi = std::atan2(-R(0, 1), R(0, 0));
+  }
+  const Mat3 back = rot_z(psi) * rot_x(alpha) * rot_z(phi);
+  if (!((back - R).cwiseAbs().maxCoeff() < 1e-9))
+    throw NumericalError("forward kernel: a joint placement is not a rotation matrix");
+}
+
+}  // namespace
+
+struct ForwardKernel::Impl {
+  virtual ~Impl() = default;
+  virtual void acceleration(const double* q, const double* qd, const double* tau,
+                            double* qdd) const = 0;
+  virtual void rk4(double* q, double* qd, const double* tau, double h, int steps) const = 0;
+};
+
+namespace {
+
+template <int N>
+class KernelN final : public ForwardKernel::Impl {
+ public:
+  explicit KernelN(const Model& m) {
+    // New frame of body i: the old one turned by beta_i about its z (joint) axis. Then
+    //   placement_i' = Rz(-beta_{i-1}) placement_i Rz(beta_i),
+    // and choosing beta_{i-1} = psi_i of placement_i = Rz(psi_i) Rx(alpha_i) Rz(phi_i)
+    // leaves Rx(alpha_i) Rz(phi_i + beta_i): a joint offset phi_i' = phi_i + beta_i.
+    // Body 0's placement only enters through gravity, which is rotated in once.
+    double beta[N] = {};
+    double psi[N] = {}, alpha[N] = {}, phi[N] = {};
+    for (int i = 1; i < N; ++i) {
+      zxz(m.R_placement[i], psi[i], alpha[i], phi[i]);
+      beta[i - 1] = psi[i];
+    }
+    for (int i = 0; i < N; ++i) {
+      const Mat3 Rb = rot_z(beta[i]);  // new body frame -> old
+      offset_[i] = i == 0 ? beta[0] : phi[i] + beta[i];
+      ca_[i] = std::cos(alpha[i]);
+      sa_[i] = std::sin(alpha[i]);
+      twist_[i] = i > 0 && alpha[i] != 0.0;
+      p_[i] = v3(i == 0 ? Vec3(m.p_placement[0]) : Vec3(rot_z(-beta[i - 1]) * m.p_placement[i]));
+      mass_[i] = m.mass[i];
+      h_[i] = v3(Rb.transpose() * m.first_moment[i]);
+      I_[i] = sym3(Rb.transpose() * m.inertia_origin[i] * Rb);
+    }
+    // R_0 = R_placement_0 Rz(beta_0) Rz(q_0): acc_0 = -R_0^T g = -Rz(q_0 + beta_0)^T g0.
+    g0_ = v3(Mat3(m.R_placement[0]).transpose() * m.gravity);
+  }
+
+  void acceleration(const double* q, const double* qd, const double* tau,
+                    double* qdd) const override {
+    double c[N], s[N];
+    for (int i = 0; i < N; ++i) ::sincos(q[i] + offset_[i], &s[i], &c[i]);
+    accelerate(c, s, qd, tau, qdd);
+  }
+
+  void rk4(double* q, double* qd, const double* tau, double h, int steps) const override {
+    const double h2 = 0.5 * h, h6 = h / 6.0;
+    double k1[N], k2[N], k3[N], k4[N], v2[N], v3[N], v4[N], d[N];
+    double c0[N], s0[N], c[N], s[N];
+    for (int step = 0; step < steps; ++step) {
+      // The joint angles of stages 2-4 are q + d with a small d: their sines and cosines
+      // follow from those of q by the addition theorem (shifted_trig), one sincos a joint
+      // and step instead of four.
+      for (int i = 0; i < N; ++i) ::sincos(q[i] + offset_[i], &s0[i], &c0[i]);
+      accelerate(c0, s0, qd, tau, k1);
+      for (int i = 0; i < N; ++i) d[i] = h2 * qd[i], v2[i] = qd[i] + h2 * k1[i];
+      shifted_trig(q, c0, s0, d, c, s);
+      accelerate(c, s, v2, tau, k2);
+      for (int i = 0; i < N; ++i) d[i] = h2 * v2[i], v3[i] = qd[i] + h2 * k2[i];
+      shifted_trig(q, c0, s0, d, c, s);
+      accelerate(c, s, v3, tau, k3);
+      for (int i = 0; i < N; ++i) d[i] = h * v3[i], v4[i] = qd[i] + h * k3[i];
+      shifted_trig(q, c0, s0, d, c, s);
+      accelerate(c, s, v4, tau, k4);
+      for (int i = 0; i < N; ++i) {
+        q[i] += h6 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+        qd[i] += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+      }
+    }
+  }
+
+ private:
+  /// q'' from the joint sines and cosines (of q + offset), q' and tau.
+  void accelerate(const double* c, const double* s, const double* qd, const double* tau,
+                  double* qdd) const {
+    // D and its factors first: they need only q, so the divisions of the factorisation
+    // can run while the bias, which needs q', is computed.
+    double D[N][N], L[N][N], inv[N];
+    mass_matrix(c, s, D);
+    factor(D, L, inv);
+    double b[N];
+    bias(c, s, qd, b);
+    for (int i = 0; i < N; ++i) qdd[i] = tau[i] - b[i];
+    substitute(L, inv, qdd);
+  }
+
+  /// cos and sin of (q + offset + d) from c0, s0 of q + offset: for |d| <= 1/16 by
+  /// cos(a + d) = c0 cos d - s0 sin d, sin(a + d) = s0 cos d + c0 sin d with Taylor
+  /// polynomials of cos d and sin d whose first omitted terms, d^12/12! and d^11/11!, are
+  /// below 1e-21, well under the rounding of the result; otherwise by sincos.
+  void shifted_trig(const double* q, const double* c0, const double* s0, const double* d,
+                    double* c, double* s) const {
+    for (int i = 0; i < N; ++i) {
+      const double x = d[i];
+      if (!(std::abs(x) <= 0.0625)) {
+        ::sincos(q[i] + x + offset_[i], &s[i], &c[i]);
+        continue;
+      }
+      const double x2 = x * x;
+      // 1 - cos d and sin d - d, Horner in d^2.
+      const double omc =
+          x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720 - x2 * (1.0 / 40320 - x2 / 3628800))));
+      const double smd =
+          x * x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040 - x2 / 362880)));
+      const double sd = x - smd;
+      c[i] = c0[i] - (c0[i] * omc + s0[i] * sd);
+      s[i] = s0[i] + (c0[i] * sd - s0[i] * omc);
+    }
+  }
+
+  // Parent -> child (R^T v) and child -> parent (R v) for body i >= 1.
+  V3 down(int i, double c, double s, V3 v) const {
+    return rz_t(c, s, twist_[i] ? rx_t(ca_[i], sa_[i], v) : v);
+  }
+  V3 up(int i, double c, double s, V3 v) const {
+    const V3 u = rz(c, s, v);
+    return twist_[i] ? rx(ca_[i], sa_[i], u) : u;
+  }
+
+  /// h(q, q'): Newton-Euler with q'' = 0, the base accelerating at -g.
+  void bias(const double* c, const double* s, const double* qd, double* out) const {
+    V3 w[N], dw[N], acc[N], f[N], n[N];
+    for (int i = 0; i < N; ++i) {
+      if (i == 0) {
+        w[0] = {0, 0, qd[0]};
+        dw[0] = {0, 0, 0};
+        acc[0] = -1.0 * rz_t(c[0], s[0], g0_);
+      } else {
+        const V3 p = p_[i];
+        const V3 wp = w[i - 1], dwp = dw[i - 1];
+        const V3 accp = acc[i - 1] + cross(dwp, p) + cross(wp, cross(wp, p));
+        const V3 wr = down(i, c[i], s[i], wp);
+        w[i] = {wr.x, wr.y, wr.z + qd[i]};
+        const V3 dwr = down(i, c[i], s[i], dwp);
+        dw[i] = {dwr.x + wr.y * qd[i], dwr.y - wr.x * qd[i], dwr.z};  // + w x (z qd)
+        acc[i] = down(i, c[i], s[i], accp);
+      }
+      const V3 hh = h_[i];
+      f[i] = mass_[i] * acc[i] + cross(dw[i], hh) + cross(w[i], cross(w[i], hh));
+      n[i] = I_[i] * dw[i] + cross(w[i], I_[i] * w[i]) + cross(hh, acc[i]);
+    }
+    for (int i = N - 1; i >= 0; --i) {
+      if (i + 1 < N) {
+        const V3 fc = up(i + 1, c[i + 1], s[i + 1], f[i + 1]);
+        f[i] = f[i] + fc;
+        n[i] = n[i] + up(i + 1, c[i + 1], s[i + 1], n[i + 1]) + cross(p_[i + 1], fc);
+      }
+      out[i] = n[i].z;
+    }
+  }
+
+  /// D(q) by the composite-rigid-body algorithm; the composite of body i is moved to its
+  /// parent's frame and origin: h' = R h + m p, I' = R I R^T - (p u^T + u p^T) + 2 (p.u) 1
+  /// with u = R h + m p / 2 (algorithms.hxx).
+  void mass_matrix(const double* c, const double* s, double (&D)[N][N]) const {
+    double mc[N];
+    V3 hc[N];
+    Sym3 Ic[N];
+    for (int i = 0; i < N; ++i) mc[i] = mass_[i], hc[i] = h_[i], Ic[i] = I_[i];
+    for (int i = N - 1; i > 0; --i) {
+      const V3 p = p_[i];
+      const V3 hr = up(i, c[i], s[i], hc[i]);
+      Sym3 A = rz_congruence(c[i], s[i], Ic[i]);
+      if (twist_[i]) A = rx_congruence(ca_[i], sa_[i], A);
+      const V3 u = hr + (0.5 * mc[i]) * p;
+      const double pu2 = 2.0 * (p.x * u.x + p.y * u.y + p.z * u.z);
+      Sym3& P = Ic[i - 1];
+      P.xx += A.xx - 2 * p.x * u.x + pu2;
+      P.yy += A.yy - 2 * p.y * u.y + pu2;
+      P.zz += A.zz - 2 * p.z * u.z + pu2;
+      P.xy += A.xy - (p.x * u.y + u.x * p.y);
+      P.xz += A.xz - (p.x * u.z + u.x * p.z);
+      P.yz += A.yz - (p.y * u.z + u.y * p.z);
+      mc[i - 1] += mc[i];
+      hc[i - 1] = hc[i - 1] + hr + mc[i] * p;
+    }
+    // Column i: f = z x h_c, n = I_c z carried inwards; D(j, i) = n_j . z.
+    for (int i = 0; i < N; ++i) {
+      V3 f{-hc[i].y, hc[i].x, 0.0};
+      V3 m{Ic[i].xz, Ic[i].yz, Ic[i].zz};
+      D[i][i] = m.z;
+      for (int j = i; j > 0; --j) {
+        f = up(j, c[j], s[j], f);
+        m = up(j, c[j], s[j], m) + cross(p_[j], f);
+        D[j - 1][i] = D[i][j - 1] = m.z;
+      }
+    }
+  }
+
+  /// D = L diag(d) L^T (unit lower L); inv = 1 / d.
+  static void factor(const double (&D)[N][N], double (&L)[N][N], double (&inv)[N]) {
+    double d[N];
+    for (int j = 0; j < N; ++j) {
+      double dj = D[j][j];
+      for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * d[k];
+      if (!(dj > 0.0))
+        throw NumericalError("forward dynamics: the mass matrix D(q) is not positive definite");
+      d[j] = dj;
+      inv[j] = 1.0 / dj;
+      for (int i = j + 1; i < N; ++i) {
+        double x = D[i][j];
+        for (int k = 0; k < j; ++k) x -= L[i][k] * L[j][k] * d[k];
+        L[i][j] = x * inv[j];
+      }
+    }
+  }
+
+  /// b <- D^-1 b from the factors.
+  static void substitute(const double (&L)[N][N], const double (&inv)[N], double* b) {
+    for (int i = 0; i < N; ++i)
+      for (int k = 0; k < i; ++k) b[i] -= L[i][k] * b[k];
+    for (int i = 0; i < N; ++i) b[i] *= inv[i];
+    for (int i = N - 1; i >= 0; --i)
+      for (int k = i + 1; k < N; ++k) b[i] -= L[k][i] * b[k];
+  }
+
+  double offset_[N], ca_[N], sa_[N], mass_[N];
+  bool twist_[N];
+  V3 p_[N], h_[N], g0_;
+  Sym3 I_[N];
+};
+
+template <int N>
+std::unique_ptr<const ForwardKernel::Impl> make(const Model& m) {
+  if constexpr (N > kMaxDof) {
+    throw InputError("links", "a chain of 1 to " + std::to_string(kMaxDof) +
+                                  " revolute joints is supported");
+  } else {
+    if (m.n == N) return std::make_unique<KernelN<N>>(m);
+    return make<N + 1>(m);
+  }
+}
+
+}  // namespace
+
+ForwardKernel::ForwardKernel(const Model& model) : n_(model.n), impl_(make<1>(model)) {}
+ForwardKernel::~ForwardKernel() = default;
+
+void ForwardKernel::acceleration(const double* q, const double* qd, const double* tau,
+                                 double* qdd) const {
+  impl_->acceleration(q, qd, tau, qdd);
+}
+
+void ForwardKernel::rk4(double* q, double* qd, const double* tau, double h, int steps) const {
+  impl_->rk4(q, qd, tau, h, steps);
+}
+
+}  // namespace cdcsynth
