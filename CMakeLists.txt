@@ -36,6 +36,13 @@ file(GLOB_RECURSE CDCSYNTH_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/analysis/*.cpp ${CMAKE_SOURCE_DIR}/src/control/*.cpp
   ${CMAKE_SOURCE_DIR}/src/sim/*.cpp ${CMAKE_SOURCE_DIR}/src/report/*.cpp)
 add_library(cdcsynth_lib STATIC ${CDCSYNTH_LIB_SOURCES})
+# The simulation's forward-dynamics kernel is scalar code on 3-vectors; GCC's
+# vectorisation of it packs and unpacks more than it saves (measured: the 2 s paper3dof
+# plant run takes about 25 % longer with it).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/dynamics/forward_kernel.cpp
+    PROPERTIES COMPILE_OPTIONS "-fno-tree-vectorize")
+endif()
 target_include_directories(cdcsynth_lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_include_directories(cdcsynth_lib SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(cdcsynth_lib PUBLIC CDCSYNTH_VERSION="${PROJECT_VERSION}")

@@ -12,13 +12,16 @@
 namespace cdcsynth {
 namespace {
 
+// The small helpers below are forced inline: GCC otherwise keeps some of them as calls.
+#define CDC_INLINE inline __attribute__((always_inline))
+
 struct V3 {
   double x, y, z;
 };
-inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
-inline V3 cross(V3 a, V3 b) {
+CDC_INLINE V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+CDC_INLINE V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+CDC_INLINE V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+CDC_INLINE V3 cross(V3 a, V3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 
@@ -26,20 +29,20 @@ inline V3 cross(V3 a, V3 b) {
 struct Sym3 {
   double xx, yy, zz, xy, xz, yz;
 };
-inline V3 operator*(const Sym3& I, V3 v) {
+CDC_INLINE V3 operator*(const Sym3& I, V3 v) {
   return {I.xx * v.x + I.xy * v.y + I.xz * v.z, I.xy * v.x + I.yy * v.y + I.yz * v.z,
           I.xz * v.x + I.yz * v.y + I.zz * v.z};
 }
 
 /// Rotation about z by (c, s): G v and G^T v.
-inline V3 rz(double c, double s, V3 v) { return {c * v.x - s * v.y, s * v.x + c * v.y, v.z}; }
-inline V3 rz_t(double c, double s, V3 v) { return {c * v.x + s * v.y, c * v.y - s * v.x, v.z}; }
+CDC_INLINE V3 rz(double c, double s, V3 v) { return {c * v.x - s * v.y, s * v.x + c * v.y, v.z}; }
+CDC_INLINE V3 rz_t(double c, double s, V3 v) { return {c * v.x + s * v.y, c * v.y - s * v.x, v.z}; }
 /// Rotation about x by (c, s): G v and G^T v.
-inline V3 rx(double c, double s, V3 v) { return {v.x, c * v.y - s * v.z, s * v.y + c * v.z}; }
-inline V3 rx_t(double c, double s, V3 v) { return {v.x, c * v.y + s * v.z, c * v.z - s * v.y}; }
+CDC_INLINE V3 rx(double c, double s, V3 v) { return {v.x, c * v.y - s * v.z, s * v.y + c * v.z}; }
+CDC_INLINE V3 rx_t(double c, double s, V3 v) { return {v.x, c * v.y + s * v.z, c * v.z - s * v.y}; }
 
 /// G A G^T for a rotation G about z by (c, s), A symmetric.
-inline Sym3 rz_congruence(double c, double s, const Sym3& A) {
+CDC_INLINE Sym3 rz_congruence(double c, double s, const Sym3& A) {
   const double cc = c * c, ss = s * s, cs = c * s;
   return {cc * A.xx - 2 * cs * A.xy + ss * A.yy,
           ss * A.xx + 2 * cs * A.xy + cc * A.yy,
@@ -49,7 +52,7 @@ inline Sym3 rz_congruence(double c, double s, const Sym3& A) {
           s * A.xz + c * A.yz};
 }
 /// G A G^T for a rotation G about x by (c, s), A symmetric.
-inline Sym3 rx_congruence(double c, double s, const Sym3& A) {
+CDC_INLINE Sym3 rx_congruence(double c, double s, const Sym3& A) {
   const double cc = c * c, ss = s * s, cs = c * s;
   return {A.xx,
           cc * A.yy - 2 * cs * A.yz + ss * A.zz,
@@ -207,28 +210,34 @@ class KernelN final : public ForwardKernel::Impl {
   }
 
   // Parent -> child (R^T v) and child -> parent (R v) for body i >= 1.
-  V3 down(int i, double c, double s, V3 v) const {
+  CDC_INLINE V3 down(int i, double c, double s, V3 v) const {
     return rz_t(c, s, twist_[i] ? rx_t(ca_[i], sa_[i], v) : v);
   }
-  V3 up(int i, double c, double s, V3 v) const {
+  CDC_INLINE V3 up(int i, double c, double s, V3 v) const {
     const V3 u = rz(c, s, v);
     return twist_[i] ? rx(ca_[i], sa_[i], u) : u;
   }
 
-  /// h(q, q'): Newton-Euler with q'' = 0, the base accelerating at -g.
+  /// h(q, q'): Newton-Euler with q'' = 0, the base accelerating at -g. Body 0 turns about
+  /// a fixed axis with no angular acceleration, so only the z component of its moment is
+  /// needed, and body 1 sees a parent with zero angular acceleration.
   void bias(const double* c, const double* s, const double* qd, double* out) const {
     V3 w[N], dw[N], acc[N], f[N], n[N];
-    for (int i = 0; i < N; ++i) {
-      if (i == 0) {
-        w[0] = {0, 0, qd[0]};
-        dw[0] = {0, 0, 0};
-        acc[0] = -1.0 * rz_t(c[0], s[0], g0_);
+    acc[0] = -1.0 * rz_t(c[0], s[0], g0_);
+    w[0] = {0, 0, qd[0]};
+    for (int i = 1; i < N; ++i) {
+      const V3 p = p_[i];
+      const V3 wp = w[i - 1];
+      const V3 wr = down(i, c[i], s[i], wp);
+      w[i] = {wr.x, wr.y, wr.z + qd[i]};
+      if (i == 1) {
+        // wp = (0, 0, qd_0), dwp = 0: wp x (wp x p) = -qd_0^2 (p_x, p_y, 0).
+        const double w2 = qd[0] * qd[0];
+        acc[1] = down(1, c[1], s[1], acc[0] - V3{w2 * p.x, w2 * p.y, 0.0});
+        dw[1] = {wr.y * qd[1], -wr.x * qd[1], 0.0};
       } else {
-        const V3 p = p_[i];
-        const V3 wp = w[i - 1], dwp = dw[i - 1];
+        const V3 dwp = dw[i - 1];
         const V3 accp = acc[i - 1] + cross(dwp, p) + cross(wp, cross(wp, p));
-        const V3 wr = down(i, c[i], s[i], wp);
-        w[i] = {wr.x, wr.y, wr.z + qd[i]};
         const V3 dwr = down(i, c[i], s[i], dwp);
         dw[i] = {dwr.x + wr.y * qd[i], dwr.y - wr.x * qd[i], dwr.z};  // + w x (z qd)
         acc[i] = down(i, c[i], s[i], accp);
@@ -237,7 +246,7 @@ class KernelN final : public ForwardKernel::Impl {
       f[i] = mass_[i] * acc[i] + cross(dw[i], hh) + cross(w[i], cross(w[i], hh));
       n[i] = I_[i] * dw[i] + cross(w[i], I_[i] * w[i]) + cross(hh, acc[i]);
     }
-    for (int i = N - 1; i >= 0; --i) {
+    for (int i = N - 1; i >= 1; --i) {
       if (i + 1 < N) {
         const V3 fc = up(i + 1, c[i + 1], s[i + 1], f[i + 1]);
         f[i] = f[i] + fc;
@@ -245,11 +254,18 @@ class KernelN final : public ForwardKernel::Impl {
       }
       out[i] = n[i].z;
     }
+    // Body 0: w x (I w) has no z component for w along z.
+    double n0 = h_[0].x * acc[0].y - h_[0].y * acc[0].x;
+    if (N > 1) {
+      const V3 fc = up(1, c[1], s[1], f[1]);
+      n0 += up(1, c[1], s[1], n[1]).z + p_[1].x * fc.y - p_[1].y * fc.x;
+    }
+    out[0] = n0;
   }
 
   /// D(q) by the composite-rigid-body algorithm; the composite of body i is moved to its
   /// parent's frame and origin: h' = R h + m p, I' = R I R^T - (p u^T + u p^T) + 2 (p.u) 1
-  /// with u = R h + m p / 2 (algorithms.hxx).
+  /// with u = R h + m p / 2 (algorithms.hxx). Of body 0's composite only I_zz is needed.
   void mass_matrix(const double* c, const double* s, double (&D)[N][N]) const {
     double mc[N];
     V3 hc[N];
@@ -263,9 +279,10 @@ class KernelN final : public ForwardKernel::Impl {
       const V3 u = hr + (0.5 * mc[i]) * p;
       const double pu2 = 2.0 * (p.x * u.x + p.y * u.y + p.z * u.z);
       Sym3& P = Ic[i - 1];
+      P.zz += A.zz - 2 * p.z * u.z + pu2;
+      if (i == 1) break;
       P.xx += A.xx - 2 * p.x * u.x + pu2;
       P.yy += A.yy - 2 * p.y * u.y + pu2;
-      P.zz += A.zz - 2 * p.z * u.z + pu2;
       P.xy += A.xy - (p.x * u.y + u.x * p.y);
       P.xz += A.xz - (p.x * u.z + u.x * p.z);
       P.yz += A.yz - (p.y * u.z + u.y * p.z);
@@ -273,15 +290,18 @@ class KernelN final : public ForwardKernel::Impl {
       hc[i - 1] = hc[i - 1] + hr + mc[i] * p;
     }
     // Column i: f = z x h_c, n = I_c z carried inwards; D(j, i) = n_j . z.
-    for (int i = 0; i < N; ++i) {
+    D[0][0] = Ic[0].zz;
+    for (int i = 1; i < N; ++i) {
       V3 f{-hc[i].y, hc[i].x, 0.0};
       V3 m{Ic[i].xz, Ic[i].yz, Ic[i].zz};
       D[i][i] = m.z;
-      for (int j = i; j > 0; --j) {
+      for (int j = i; j > 1; --j) {
         f = up(j, c[j], s[j], f);
         m = up(j, c[j], s[j], m) + cross(p_[j], f);
         D[j - 1][i] = D[i][j - 1] = m.z;
       }
+      f = up(1, c[1], s[1], f);
+      D[0][i] = D[i][0] = up(1, c[1], s[1], m).z + p_[1].x * f.y - p_[1].y * f.x;
     }
   }
 
