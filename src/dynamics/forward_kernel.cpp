@@ -139,30 +139,30 @@ class KernelN final : public ForwardKernel::Impl {
 
   void acceleration(const double* q, const double* qd, const double* tau,
                     double* qdd) const override {
-    double c[N], s[N];
-    for (int i = 0; i < N; ++i) ::sincos(q[i] + offset_[i], &s[i], &c[i]);
-    accelerate(c, s, qd, tau, qdd);
+    Stage st;
+    for (int i = 0; i < N; ++i) ::sincos(q[i] + offset_[i], &st.s[i], &st.c[i]);
+    accelerate(st, qd, tau, qdd);
   }
 
   void rk4(double* q, double* qd, const double* tau, double h, int steps) const override {
     const double h2 = 0.5 * h, h6 = h / 6.0;
+    // The joint angles of stages 2-4 are q + d with a small d: their sines and cosines
+    // follow from those of q by the addition theorem (shifted_trig), one sincos a joint
+    // and step instead of four.
+    Stage s0, sj;
     double k1[N], k2[N], k3[N], k4[N], v2[N], v3[N], v4[N], d[N];
-    double c0[N], s0[N], c[N], s[N];
     for (int step = 0; step < steps; ++step) {
-      // The joint angles of stages 2-4 are q + d with a small d: their sines and cosines
-      // follow from those of q by the addition theorem (shifted_trig), one sincos a joint
-      // and step instead of four.
-      for (int i = 0; i < N; ++i) ::sincos(q[i] + offset_[i], &s0[i], &c0[i]);
-      accelerate(c0, s0, qd, tau, k1);
+      for (int i = 0; i < N; ++i) ::sincos(q[i] + offset_[i], &s0.s[i], &s0.c[i]);
+      accelerate(s0, qd, tau, k1);
       for (int i = 0; i < N; ++i) d[i] = h2 * qd[i], v2[i] = qd[i] + h2 * k1[i];
-      shifted_trig(q, c0, s0, d, c, s);
-      accelerate(c, s, v2, tau, k2);
+      shifted_trig(q, s0, d, sj);
+      accelerate(sj, v2, tau, k2);
       for (int i = 0; i < N; ++i) d[i] = h2 * v2[i], v3[i] = qd[i] + h2 * k2[i];
-      shifted_trig(q, c0, s0, d, c, s);
-      accelerate(c, s, v3, tau, k3);
+      shifted_trig(q, s0, d, sj);
+      accelerate(sj, v3, tau, k3);
       for (int i = 0; i < N; ++i) d[i] = h * v3[i], v4[i] = qd[i] + h * k3[i];
-      shifted_trig(q, c0, s0, d, c, s);
-      accelerate(c, s, v4, tau, k4);
+      shifted_trig(q, s0, d, sj);
+      accelerate(sj, v4, tau, k4);
       for (int i = 0; i < N; ++i) {
         q[i] += h6 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
         qd[i] += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
@@ -171,41 +171,50 @@ class KernelN final : public ForwardKernel::Impl {
   }
 
  private:
-  /// q'' from the joint sines and cosines (of q + offset), q' and tau.
-  void accelerate(const double* c, const double* s, const double* qd, const double* tau,
-                  double* qdd) const {
-    // D and its factors first: they need only q, so the divisions of the factorisation
-    // can run while the bias, which needs q', is computed.
-    double D[N][N], L[N][N], inv[N];
-    mass_matrix(c, s, D);
-    factor(D, L, inv);
-    double b[N];
-    bias(c, s, qd, b);
-    for (int i = 0; i < N; ++i) qdd[i] = tau[i] - b[i];
-    substitute(L, inv, qdd);
+  /// One evaluation of q'': the joint sines and cosines (of q + offset) and, once
+  /// prepared, the factors of D(q).
+  struct Stage {
+    double c[N], s[N];
+    double L[N][N], inv[N];
+  };
+
+  void prepare(Stage& st) const {
+    double D[N][N];
+    mass_matrix(st.c, st.s, D);
+    factor(D, st.L, st.inv);
   }
 
-  /// cos and sin of (q + offset + d) from c0, s0 of q + offset: for |d| <= 1/16 by
+  void finish(const Stage& st, const double* qd, const double* tau, double* qdd) const {
+    double b[N];
+    bias(st.c, st.s, qd, b);
+    for (int i = 0; i < N; ++i) qdd[i] = tau[i] - b[i];
+    substitute(st.L, st.inv, qdd);
+  }
+
+  /// q'' from the joint sines and cosines (of q + offset), q' and tau.
+  void accelerate(Stage& st, const double* qd, const double* tau, double* qdd) const {
+    prepare(st);
+    finish(st, qd, tau, qdd);
+  }
+
+  /// cos and sin of (q + offset + d) from those of q + offset: for |d| <= 2^-7 by
   /// cos(a + d) = c0 cos d - s0 sin d, sin(a + d) = s0 cos d + c0 sin d with Taylor
-  /// polynomials of cos d and sin d whose first omitted terms, d^12/12! and d^11/11!, are
-  /// below 1e-21, well under the rounding of the result; otherwise by sincos.
-  void shifted_trig(const double* q, const double* c0, const double* s0, const double* d,
-                    double* c, double* s) const {
+  /// polynomials of cos d and sin d whose first omitted terms, d^8/8! and d^9/9!, are below
+  /// 1e-21 and 1e-22 |d|, well under the rounding of the result; otherwise by sincos.
+  void shifted_trig(const double* q, const Stage& st0, const double* d, Stage& out) const {
     for (int i = 0; i < N; ++i) {
       const double x = d[i];
-      if (!(std::abs(x) <= 0.0625)) {
-        ::sincos(q[i] + x + offset_[i], &s[i], &c[i]);
+      if (!(std::abs(x) <= 0.0078125)) {
+        ::sincos(q[i] + x + offset_[i], &out.s[i], &out.c[i]);
         continue;
       }
       const double x2 = x * x;
       // 1 - cos d and sin d - d, Horner in d^2.
-      const double omc =
-          x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720 - x2 * (1.0 / 40320 - x2 / 3628800))));
-      const double smd =
-          x * x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040 - x2 / 362880)));
-      const double sd = x - smd;
-      c[i] = c0[i] - (c0[i] * omc + s0[i] * sd);
-      s[i] = s0[i] + (c0[i] * sd - s0[i] * omc);
+      const double omc = x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720)));
+      const double sd = x - x * x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040)));
+      const double c0 = st0.c[i], s0 = st0.s[i];
+      out.c[i] = c0 - (c0 * omc + s0 * sd);
+      out.s[i] = s0 + (c0 * sd - s0 * omc);
     }
   }
 
@@ -228,7 +237,9 @@ class KernelN final : public ForwardKernel::Impl {
     for (int i = 1; i < N; ++i) {
       const V3 p = p_[i];
       const V3 wp = w[i - 1];
-      const V3 wr = down(i, c[i], s[i], wp);
+      // For body 1, wp = (0, 0, qd_0): Rx(alpha)^T wp = qd_0 (0, s_alpha, c_alpha).
+      const V3 wr = i == 1 ? rz_t(c[1], s[1], V3{0.0, sa_[1] * qd[0], ca_[1] * qd[0]})
+                           : down(i, c[i], s[i], wp);
       w[i] = {wr.x, wr.y, wr.z + qd[i]};
       if (i == 1) {
         // wp = (0, 0, qd_0), dwp = 0: wp x (wp x p) = -qd_0^2 (p_x, p_y, 0).
@@ -267,10 +278,12 @@ class KernelN final : public ForwardKernel::Impl {
   /// parent's frame and origin: h' = R h + m p, I' = R I R^T - (p u^T + u p^T) + 2 (p.u) 1
   /// with u = R h + m p / 2 (algorithms.hxx). Of body 0's composite only I_zz is needed.
   void mass_matrix(const double* c, const double* s, double (&D)[N][N]) const {
+    // In a chain each body has one child, so composite i-1 = body i-1 + composite i moved.
     double mc[N];
     V3 hc[N];
     Sym3 Ic[N];
-    for (int i = 0; i < N; ++i) mc[i] = mass_[i], hc[i] = h_[i], Ic[i] = I_[i];
+    mc[N - 1] = mass_[N - 1], hc[N - 1] = h_[N - 1], Ic[N - 1] = I_[N - 1];
+    double zz0 = I_[0].zz;  // I_zz of composite 0
     for (int i = N - 1; i > 0; --i) {
       const V3 p = p_[i];
       const V3 hr = up(i, c[i], s[i], hc[i]);
@@ -278,19 +291,19 @@ class KernelN final : public ForwardKernel::Impl {
       if (twist_[i]) A = rx_congruence(ca_[i], sa_[i], A);
       const V3 u = hr + (0.5 * mc[i]) * p;
       const double pu2 = 2.0 * (p.x * u.x + p.y * u.y + p.z * u.z);
-      Sym3& P = Ic[i - 1];
-      P.zz += A.zz - 2 * p.z * u.z + pu2;
-      if (i == 1) break;
-      P.xx += A.xx - 2 * p.x * u.x + pu2;
-      P.yy += A.yy - 2 * p.y * u.y + pu2;
-      P.xy += A.xy - (p.x * u.y + u.x * p.y);
-      P.xz += A.xz - (p.x * u.z + u.x * p.z);
-      P.yz += A.yz - (p.y * u.z + u.y * p.z);
-      mc[i - 1] += mc[i];
-      hc[i - 1] = hc[i - 1] + hr + mc[i] * p;
+      const Sym3& B = I_[i - 1];
+      if (i == 1) {
+        zz0 = B.zz + (A.zz - 2 * p.z * u.z + pu2);
+        break;
+      }
+      Ic[i - 1] = {B.xx + (A.xx - 2 * p.x * u.x + pu2), B.yy + (A.yy - 2 * p.y * u.y + pu2),
+                   B.zz + (A.zz - 2 * p.z * u.z + pu2), B.xy + (A.xy - (p.x * u.y + u.x * p.y)),
+                   B.xz + (A.xz - (p.x * u.z + u.x * p.z)), B.yz + (A.yz - (p.y * u.z + u.y * p.z))};
+      mc[i - 1] = mass_[i - 1] + mc[i];
+      hc[i - 1] = h_[i - 1] + (hr + mc[i] * p);
     }
     // Column i: f = z x h_c, n = I_c z carried inwards; D(j, i) = n_j . z.
-    D[0][0] = Ic[0].zz;
+    D[0][0] = zz0;
     for (int i = 1; i < N; ++i) {
       V3 f{-hc[i].y, hc[i].x, 0.0};
       V3 m{Ic[i].xz, Ic[i].yz, Ic[i].zz};
@@ -298,26 +311,29 @@ class KernelN final : public ForwardKernel::Impl {
       for (int j = i; j > 1; --j) {
         f = up(j, c[j], s[j], f);
         m = up(j, c[j], s[j], m) + cross(p_[j], f);
-        D[j - 1][i] = D[i][j - 1] = m.z;
+        D[i][j - 1] = m.z;  // lower triangle: all the factorisation reads
       }
       f = up(1, c[1], s[1], f);
-      D[0][i] = D[i][0] = up(1, c[1], s[1], m).z + p_[1].x * f.y - p_[1].y * f.x;
+      D[i][0] = up(1, c[1], s[1], m).z + p_[1].x * f.y - p_[1].y * f.x;
     }
   }
 
   /// D = L diag(d) L^T (unit lower L); inv = 1 / d.
   static void factor(const double (&D)[N][N], double (&L)[N][N], double (&inv)[N]) {
-    double d[N];
+    double d[N], W[N];  // W = row j of L times diag(d)
     for (int j = 0; j < N; ++j) {
       double dj = D[j][j];
-      for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * d[k];
+      for (int k = 0; k < j; ++k) {
+        W[k] = L[j][k] * d[k];
+        dj -= L[j][k] * W[k];
+      }
       if (!(dj > 0.0))
         throw NumericalError("forward dynamics: the mass matrix D(q) is not positive definite");
       d[j] = dj;
       inv[j] = 1.0 / dj;
       for (int i = j + 1; i < N; ++i) {
         double x = D[i][j];
-        for (int k = 0; k < j; ++k) x -= L[i][k] * L[j][k] * d[k];
+        for (int k = 0; k < j; ++k) x -= L[i][k] * W[k];
         L[i][j] = x * inv[j];
       }
     }
