@@ -39,7 +39,8 @@ VecN kernel_acceleration(const ForwardKernel& k, const VecN& q, const VecN& v, c
 }
 
 // A chain with random placements; `kind` picks the joint axes: 0 skew, 1 all parallel
-// (alpha = 0), 2 alternately anti-parallel (alpha = pi), 3 perpendicular (alpha = 90 deg).
+// (alpha = 0), 2 anti-parallel (alpha = pi), perpendicular and skew in turn, 3 all
+// perpendicular (alpha = 90 deg).
 Model random_chain(std::mt19937& rng, int n, int kind) {
   std::uniform_real_distribution<double> u(-1, 1), pos(0.1, 1);
   Model m;
@@ -50,8 +51,10 @@ Model random_chain(std::mt19937& rng, int n, int kind) {
     switch (kind) {
       case 0: R = Eigen::Quaterniond::UnitRandom().toRotationMatrix(); break;
       case 1: R = Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix(); break;
-      case 2:
-        R = (Eigen::AngleAxisd(a, Vec3::UnitZ()) * Eigen::AngleAxisd(i % 2 ? M_PI : 0, Vec3::UnitX()))
+      case 2:  // anti-parallel, perpendicular and skew axes in turn
+        R = (Eigen::AngleAxisd(a, Vec3::UnitZ()) *
+             Eigen::AngleAxisd(i % 3 == 0 ? M_PI : i % 3 == 1 ? M_PI / 2 : b, Vec3::UnitX()) *
+             Eigen::AngleAxisd(b, Vec3::UnitZ()))
                 .toRotationMatrix();
         break;
       default:

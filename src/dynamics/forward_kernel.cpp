@@ -127,7 +127,14 @@ class KernelN final : public ForwardKernel::Impl {
       offset_[i] = i == 0 ? beta[0] : phi[i] + beta[i];
       ca_[i] = std::cos(alpha[i]);
       sa_[i] = std::sin(alpha[i]);
-      twist_[i] = i > 0 && alpha[i] != 0.0;
+      // alpha = 90 or 180 degrees to 1e-14 rad: their cosine or sine rounds to about 1e-16,
+      // not 0, and the exact rotation is used.
+      twist_[i] = i == 0 || alpha[i] == 0.0              ? Twist::none
+                  : std::abs(alpha[i] - M_PI_2) < 1e-14 ? Twist::plus90
+                  : std::abs(alpha[i] - M_PI) < 1e-14   ? Twist::half_turn
+                                                        : Twist::general;
+      if (twist_[i] == Twist::plus90) ca_[i] = 0.0, sa_[i] = 1.0;
+      if (twist_[i] == Twist::half_turn) ca_[i] = -1.0, sa_[i] = 0.0;
       p_[i] = v3(i == 0 ? Vec3(m.p_placement[0]) : Vec3(rot_z(-beta[i - 1]) * m.p_placement[i]));
       mass_[i] = m.mass[i];
       h_[i] = v3(Rb.transpose() * m.first_moment[i]);
@@ -218,14 +225,36 @@ class KernelN final : public ForwardKernel::Impl {
     }
   }
 
+  // Rx(alpha_i)^T v, Rx(alpha_i) v and Rx(alpha_i) A Rx(alpha_i)^T. The twists DH chains
+  // are made of, 0, 90 and 180 degrees (zxz gives alpha in [0, pi]), are index swaps and
+  // sign changes.
+  CDC_INLINE V3 twist_t(int i, V3 v) const {
+    switch (twist_[i]) {
+      case Twist::none: return v;
+      case Twist::plus90: return {v.x, v.z, -v.y};
+      case Twist::half_turn: return {v.x, -v.y, -v.z};
+      default: return rx_t(ca_[i], sa_[i], v);
+    }
+  }
+  CDC_INLINE V3 twist(int i, V3 v) const {
+    switch (twist_[i]) {
+      case Twist::none: return v;
+      case Twist::plus90: return {v.x, -v.z, v.y};
+      case Twist::half_turn: return {v.x, -v.y, -v.z};
+      default: return rx(ca_[i], sa_[i], v);
+    }
+  }
+  CDC_INLINE Sym3 twist(int i, const Sym3& A) const {
+    switch (twist_[i]) {
+      case Twist::none: return A;
+      case Twist::plus90: return {A.xx, A.zz, A.yy, -A.xz, A.xy, -A.yz};
+      case Twist::half_turn: return {A.xx, A.yy, A.zz, -A.xy, -A.xz, A.yz};
+      default: return rx_congruence(ca_[i], sa_[i], A);
+    }
+  }
   // Parent -> child (R^T v) and child -> parent (R v) for body i >= 1.
-  CDC_INLINE V3 down(int i, double c, double s, V3 v) const {
-    return rz_t(c, s, twist_[i] ? rx_t(ca_[i], sa_[i], v) : v);
-  }
-  CDC_INLINE V3 up(int i, double c, double s, V3 v) const {
-    const V3 u = rz(c, s, v);
-    return twist_[i] ? rx(ca_[i], sa_[i], u) : u;
-  }
+  CDC_INLINE V3 down(int i, double c, double s, V3 v) const { return rz_t(c, s, twist_t(i, v)); }
+  CDC_INLINE V3 up(int i, double c, double s, V3 v) const { return twist(i, rz(c, s, v)); }
 
   /// h(q, q'): Newton-Euler with q'' = 0, the base accelerating at -g. Body 0 turns about
   /// a fixed axis with no angular acceleration, so only the z component of its moment is
@@ -287,8 +316,7 @@ class KernelN final : public ForwardKernel::Impl {
     for (int i = N - 1; i > 0; --i) {
       const V3 p = p_[i];
       const V3 hr = up(i, c[i], s[i], hc[i]);
-      Sym3 A = rz_congruence(c[i], s[i], Ic[i]);
-      if (twist_[i]) A = rx_congruence(ca_[i], sa_[i], A);
+      const Sym3 A = twist(i, rz_congruence(c[i], s[i], Ic[i]));
       const V3 u = hr + (0.5 * mc[i]) * p;
       const double pu2 = 2.0 * (p.x * u.x + p.y * u.y + p.z * u.z);
       const Sym3& B = I_[i - 1];
@@ -349,7 +377,8 @@ class KernelN final : public ForwardKernel::Impl {
   }
 
   double offset_[N], ca_[N], sa_[N], mass_[N];
-  bool twist_[N];
+  enum class Twist : unsigned char { none, plus90, half_turn, general };
+  Twist twist_[N];
   V3 p_[N], h_[N], g0_;
   Sym3 I_[N];
 };
