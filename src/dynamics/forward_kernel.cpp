@@ -153,13 +153,15 @@ class KernelN final : public ForwardKernel::Impl {
 
   void rk4(double* q, double* qd, const double* tau, double h, int steps) const override {
     const double h2 = 0.5 * h, h6 = h / 6.0;
-    // The joint angles of stages 2-4 are q + d with a small d: their sines and cosines
-    // follow from those of q by the addition theorem (shifted_trig), one sincos a joint
-    // and step instead of four.
+    // Every angle the step needs is q + d with a small d: the stages' (d = h/2 q', h/2 v_2,
+    // h v_3) and the next step's (d = its increment). Their sines and cosines follow from
+    // those of q by the addition theorem (shifted_trig), so sincos runs once a joint per
+    // call, at the first step; each addition rounds to within a few units in the last
+    // place, and a call covers one T_alpha (ten steps by default).
     Stage s0, sj;
-    double k1[N], k2[N], k3[N], k4[N], v2[N], v3[N], v4[N], d[N];
+    double k1[N], k2[N], k3[N], k4[N], v2[N], v3[N], v4[N], d[N], q0[N];
+    for (int i = 0; i < N; ++i) ::sincos(q[i] + offset_[i], &s0.s[i], &s0.c[i]);
     for (int step = 0; step < steps; ++step) {
-      for (int i = 0; i < N; ++i) ::sincos(q[i] + offset_[i], &s0.s[i], &s0.c[i]);
       accelerate(s0, qd, tau, k1);
       for (int i = 0; i < N; ++i) d[i] = h2 * qd[i], v2[i] = qd[i] + h2 * k1[i];
       shifted_trig(q, s0, d, sj);
@@ -171,9 +173,13 @@ class KernelN final : public ForwardKernel::Impl {
       shifted_trig(q, s0, d, sj);
       accelerate(sj, v4, tau, k4);
       for (int i = 0; i < N; ++i) {
-        q[i] += h6 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+        const double qn = q[i] + h6 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+        q0[i] = q[i];
+        d[i] = qn - q[i];
+        q[i] = qn;
         qd[i] += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
       }
+      if (step + 1 < steps) shifted_trig(q0, s0, d, s0);  // in place: element by element
     }
   }
 
