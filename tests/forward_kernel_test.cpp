@@ -71,7 +71,8 @@ Model random_chain(std::mt19937& rng, int n, int kind) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Random() * 0.1;
     const Eigen::Matrix3d Ic = A * A.transpose() + 0.01 * Eigen::Matrix3d::Identity();
     const Vec3& c = m.com[i];
-    m.inertia_origin[i] = Ic + m.mass[i] * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    m.inertia_origin[i] =
+        Ic + m.mass[i] * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
   }
   m.gravity = Vec3(0.3, -0.5, -9.81);
   m.R_tool.setIdentity();
@@ -94,11 +95,13 @@ void expect_same_dynamics(const Model& model, std::mt19937& rng, const std::stri
 
 TEST(ForwardKernel, EqualsGenericEngineOnEveryShippedRobot) {
   std::mt19937 rng(3);
-  for (const char* name : {"planar2", "paper3dof", "paper3dof-rods", "paper3dof-rods-urdf", "puma560"}) {
+  for (const char* name :
+       {"planar2", "paper3dof", "paper3dof-rods", "paper3dof-rods-urdf", "puma560"}) {
     const Spec s = load_spec(test::source_path(std::string("specs/") + name + ".yaml"));
     // Nominal, a payload, and a corner of the uncertainty set.
     std::vector<double> corner(s.uncertainty.parameters.size());
-    for (size_t i = 0; i < corner.size(); ++i) corner[i] = (i % 2 ? 1 : -1) * s.uncertainty.parameters[i].bound;
+    for (size_t i = 0; i < corner.size(); ++i)
+      corner[i] = (i % 2 ? 1 : -1) * s.uncertainty.parameters[i].bound;
     for (const PlantPoint& p : {PlantPoint{{}, 0.0}, PlantPoint{{}, 0.5}, PlantPoint{corner, 0.3}})
       expect_same_dynamics(build_model(perturbed(s.robot, s.uncertainty, p)), rng, name);
   }

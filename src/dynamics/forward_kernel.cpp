@@ -191,21 +191,24 @@ class KernelN final : public ForwardKernel::Impl {
     double L[N][N], inv[N];
   };
 
-  void prepare(Stage& st) const {
+  CDC_INLINE void prepare(Stage& st) const {
     double D[N][N];
     mass_matrix(st.c, st.s, D);
     factor(D, st.L, st.inv);
   }
 
-  void finish(const Stage& st, const double* qd, const double* tau, double* qdd) const {
+  CDC_INLINE void finish(const Stage& st, const double* qd, const double* tau,
+                         double* qdd) const {
     double b[N];
     bias(st.c, st.s, qd, b);
     for (int i = 0; i < N; ++i) qdd[i] = tau[i] - b[i];
     substitute(st.L, st.inv, qdd);
   }
 
-  /// q'' from the joint sines and cosines (of q + offset), q' and tau.
-  void accelerate(Stage& st, const double* qd, const double* tau, double* qdd) const {
+  /// q'' from the joint sines and cosines (of q + offset), q' and tau. One out-of-line
+  /// copy with everything inlined into it measured faster than four inlined into rk4.
+  __attribute__((noinline)) void accelerate(Stage& st, const double* qd, const double* tau,
+                                            double* qdd) const {
     prepare(st);
     finish(st, qd, tau, qdd);
   }
@@ -231,88 +234,104 @@ class KernelN final : public ForwardKernel::Impl {
     }
   }
 
-  // Rx(alpha_i)^T v, Rx(alpha_i) v and Rx(alpha_i) A Rx(alpha_i)^T. The twists DH chains
-  // are made of, 0, 90 and 180 degrees (zxz gives alpha in [0, pi]), are index swaps and
-  // sign changes.
-  CDC_INLINE V3 twist_t(int i, V3 v) const {
-    switch (twist_[i]) {
-      case Twist::none: return v;
-      case Twist::plus90: return {v.x, v.z, -v.y};
-      case Twist::half_turn: return {v.x, -v.y, -v.z};
-      default: return rx_t(ca_[i], sa_[i], v);
+  // The twist Rx(alpha_j) of a joint as a type: down(v) = Rx^T v, up(v) = Rx v,
+  // congruence(A) = Rx A Rx^T. The twists DH chains are made of, 0, 90 and 180 degrees
+  // (zxz gives alpha in [0, pi]), are index swaps and sign changes; with_twist dispatches
+  // once and runs `op` on the right one, so a joint's transforms share one branch.
+  struct NoTwist {
+    CDC_INLINE V3 down(V3 v) const { return v; }
+    CDC_INLINE V3 up(V3 v) const { return v; }
+    CDC_INLINE Sym3 congruence(const Sym3& A) const { return A; }
+  };
+  struct Plus90 {
+    CDC_INLINE V3 down(V3 v) const { return {v.x, v.z, -v.y}; }
+    CDC_INLINE V3 up(V3 v) const { return {v.x, -v.z, v.y}; }
+    CDC_INLINE Sym3 congruence(const Sym3& A) const {
+      return {A.xx, A.zz, A.yy, -A.xz, A.xy, -A.yz};
+    }
+  };
+  struct HalfTurn {
+    CDC_INLINE V3 down(V3 v) const { return {v.x, -v.y, -v.z}; }
+    CDC_INLINE V3 up(V3 v) const { return {v.x, -v.y, -v.z}; }
+    CDC_INLINE Sym3 congruence(const Sym3& A) const {
+      return {A.xx, A.yy, A.zz, -A.xy, -A.xz, A.yz};
+    }
+  };
+  struct GeneralTwist {
+    double c, s;
+    CDC_INLINE V3 down(V3 v) const { return rx_t(c, s, v); }
+    CDC_INLINE V3 up(V3 v) const { return rx(c, s, v); }
+    CDC_INLINE Sym3 congruence(const Sym3& A) const { return rx_congruence(c, s, A); }
+  };
+  template <class Op>
+  CDC_INLINE void with_twist(int j, Op&& op) const {
+    switch (twist_[j]) {
+      case Twist::none: op(NoTwist{}); break;
+      case Twist::plus90: op(Plus90{}); break;
+      case Twist::half_turn: op(HalfTurn{}); break;
+      default: op(GeneralTwist{ca_[j], sa_[j]});
     }
   }
-  CDC_INLINE V3 twist(int i, V3 v) const {
-    switch (twist_[i]) {
-      case Twist::none: return v;
-      case Twist::plus90: return {v.x, -v.z, v.y};
-      case Twist::half_turn: return {v.x, -v.y, -v.z};
-      default: return rx(ca_[i], sa_[i], v);
-    }
-  }
-  CDC_INLINE Sym3 twist(int i, const Sym3& A) const {
-    switch (twist_[i]) {
-      case Twist::none: return A;
-      case Twist::plus90: return {A.xx, A.zz, A.yy, -A.xz, A.xy, -A.yz};
-      case Twist::half_turn: return {A.xx, A.yy, A.zz, -A.xy, -A.xz, A.yz};
-      default: return rx_congruence(ca_[i], sa_[i], A);
-    }
-  }
-  // Parent -> child (R^T v) and child -> parent (R v) for body i >= 1.
-  CDC_INLINE V3 down(int i, double c, double s, V3 v) const { return rz_t(c, s, twist_t(i, v)); }
-  CDC_INLINE V3 up(int i, double c, double s, V3 v) const { return twist(i, rz(c, s, v)); }
 
   /// h(q, q'): Newton-Euler with q'' = 0, the base accelerating at -g. Body 0 turns about
   /// a fixed axis with no angular acceleration, so only the z component of its moment is
   /// needed, and body 1 sees a parent with zero angular acceleration.
-  void bias(const double* c, const double* s, const double* qd, double* out) const {
+  CDC_INLINE void bias(const double* c, const double* s, const double* qd, double* out) const {
     V3 w[N], dw[N], acc[N], f[N], n[N];
     acc[0] = -1.0 * rz_t(c[0], s[0], g0_);
     w[0] = {0, 0, qd[0]};
     for (int i = 1; i < N; ++i) {
       const V3 p = p_[i];
       const V3 wp = w[i - 1];
-      // For body 1, wp = (0, 0, qd_0): Rx(alpha)^T wp = qd_0 (0, s_alpha, c_alpha).
-      const V3 wr = i == 1 ? rz_t(c[1], s[1], V3{0.0, sa_[1] * qd[0], ca_[1] * qd[0]})
-                           : down(i, c[i], s[i], wp);
-      w[i] = {wr.x, wr.y, wr.z + qd[i]};
+      V3 wr;
       if (i == 1) {
         // wp = (0, 0, qd_0), dwp = 0: wp x (wp x p) = -qd_0^2 (p_x, p_y, 0).
         const double w2 = qd[0] * qd[0];
-        acc[1] = down(1, c[1], s[1], acc[0] - V3{w2 * p.x, w2 * p.y, 0.0});
+        const V3 accp = acc[0] - V3{w2 * p.x, w2 * p.y, 0.0};
+        with_twist(1, [&](const auto& T) {
+          wr = rz_t(c[1], s[1], T.down(wp));
+          acc[1] = rz_t(c[1], s[1], T.down(accp));
+        });
         dw[1] = {wr.y * qd[1], -wr.x * qd[1], 0.0};
       } else {
         const V3 dwp = dw[i - 1];
         const V3 accp = acc[i - 1] + cross(dwp, p) + cross(wp, cross(wp, p));
-        const V3 dwr = down(i, c[i], s[i], dwp);
+        V3 dwr;
+        with_twist(i, [&](const auto& T) {
+          wr = rz_t(c[i], s[i], T.down(wp));
+          dwr = rz_t(c[i], s[i], T.down(dwp));
+          acc[i] = rz_t(c[i], s[i], T.down(accp));
+        });
         dw[i] = {dwr.x + wr.y * qd[i], dwr.y - wr.x * qd[i], dwr.z};  // + w x (z qd)
-        acc[i] = down(i, c[i], s[i], accp);
       }
+      w[i] = {wr.x, wr.y, wr.z + qd[i]};
       const V3 hh = h_[i];
       f[i] = mass_[i] * acc[i] + cross(dw[i], hh) + cross(w[i], cross(w[i], hh));
       n[i] = I_[i] * dw[i] + cross(w[i], I_[i] * w[i]) + cross(hh, acc[i]);
     }
-    for (int i = N - 1; i >= 1; --i) {
-      if (i + 1 < N) {
-        const V3 fc = up(i + 1, c[i + 1], s[i + 1], f[i + 1]);
-        f[i] = f[i] + fc;
-        n[i] = n[i] + up(i + 1, c[i + 1], s[i + 1], n[i + 1]) + cross(p_[i + 1], fc);
+    // Joint j carries body j's force and moment (everything outboard included) to body j-1.
+    for (int j = N - 1; j >= 1; --j) {
+      out[j] = n[j].z;
+      V3 fc, nc;
+      with_twist(j, [&](const auto& T) {
+        fc = T.up(rz(c[j], s[j], f[j]));
+        nc = T.up(rz(c[j], s[j], n[j]));
+      });
+      if (j > 1) {
+        f[j - 1] = f[j - 1] + fc;
+        n[j - 1] = n[j - 1] + nc + cross(p_[j], fc);
+      } else {
+        // Body 0: w x (I w) has no z component for w along z.
+        out[0] = h_[0].x * acc[0].y - h_[0].y * acc[0].x + nc.z + p_[1].x * fc.y - p_[1].y * fc.x;
       }
-      out[i] = n[i].z;
     }
-    // Body 0: w x (I w) has no z component for w along z.
-    double n0 = h_[0].x * acc[0].y - h_[0].y * acc[0].x;
-    if (N > 1) {
-      const V3 fc = up(1, c[1], s[1], f[1]);
-      n0 += up(1, c[1], s[1], n[1]).z + p_[1].x * fc.y - p_[1].y * fc.x;
-    }
-    out[0] = n0;
+    if (N == 1) out[0] = h_[0].x * acc[0].y - h_[0].y * acc[0].x;
   }
 
   /// D(q) by the composite-rigid-body algorithm; the composite of body i is moved to its
   /// parent's frame and origin: h' = R h + m p, I' = R I R^T - (p u^T + u p^T) + 2 (p.u) 1
   /// with u = R h + m p / 2 (algorithms.hxx). Of body 0's composite only I_zz is needed.
-  void mass_matrix(const double* c, const double* s, double (&D)[N][N]) const {
+  CDC_INLINE void mass_matrix(const double* c, const double* s, double (&D)[N][N]) const {
     // In a chain each body has one child, so composite i-1 = body i-1 + composite i moved.
     double mc[N];
     V3 hc[N];
@@ -321,8 +340,12 @@ class KernelN final : public ForwardKernel::Impl {
     double zz0 = I_[0].zz;  // I_zz of composite 0
     for (int i = N - 1; i > 0; --i) {
       const V3 p = p_[i];
-      const V3 hr = up(i, c[i], s[i], hc[i]);
-      const Sym3 A = twist(i, rz_congruence(c[i], s[i], Ic[i]));
+      V3 hr;
+      Sym3 A;
+      with_twist(i, [&](const auto& T) {
+        hr = T.up(rz(c[i], s[i], hc[i]));
+        A = T.congruence(rz_congruence(c[i], s[i], Ic[i]));
+      });
       const V3 u = hr + (0.5 * mc[i]) * p;
       const double pu2 = 2.0 * (p.x * u.x + p.y * u.y + p.z * u.z);
       const Sym3& B = I_[i - 1];
@@ -330,30 +353,38 @@ class KernelN final : public ForwardKernel::Impl {
         zz0 = B.zz + (A.zz - 2 * p.z * u.z + pu2);
         break;
       }
-      Ic[i - 1] = {B.xx + (A.xx - 2 * p.x * u.x + pu2), B.yy + (A.yy - 2 * p.y * u.y + pu2),
-                   B.zz + (A.zz - 2 * p.z * u.z + pu2), B.xy + (A.xy - (p.x * u.y + u.x * p.y)),
-                   B.xz + (A.xz - (p.x * u.z + u.x * p.z)), B.yz + (A.yz - (p.y * u.z + u.y * p.z))};
+      Ic[i - 1] = {B.xx + (A.xx - 2 * p.x * u.x + pu2),
+                   B.yy + (A.yy - 2 * p.y * u.y + pu2),
+                   B.zz + (A.zz - 2 * p.z * u.z + pu2),
+                   B.xy + (A.xy - (p.x * u.y + u.x * p.y)),
+                   B.xz + (A.xz - (p.x * u.z + u.x * p.z)),
+                   B.yz + (A.yz - (p.y * u.z + u.y * p.z))};
       mc[i - 1] = mass_[i - 1] + mc[i];
       hc[i - 1] = h_[i - 1] + (hr + mc[i] * p);
     }
-    // Column i: f = z x h_c, n = I_c z carried inwards; D(j, i) = n_j . z.
+    // Column i: f = z x h_c, n = I_c z carried inwards joint by joint; D(i, j-1) = n . z
+    // in body j-1. All columns cross joint j together (one twist dispatch a joint).
     D[0][0] = zz0;
+    V3 f[N], m[N];
     for (int i = 1; i < N; ++i) {
-      V3 f{-hc[i].y, hc[i].x, 0.0};
-      V3 m{Ic[i].xz, Ic[i].yz, Ic[i].zz};
-      D[i][i] = m.z;
-      for (int j = i; j > 1; --j) {
-        f = up(j, c[j], s[j], f);
-        m = up(j, c[j], s[j], m) + cross(p_[j], f);
-        D[i][j - 1] = m.z;  // lower triangle: all the factorisation reads
-      }
-      f = up(1, c[1], s[1], f);
-      D[i][0] = up(1, c[1], s[1], m).z + p_[1].x * f.y - p_[1].y * f.x;
+      f[i] = {-hc[i].y, hc[i].x, 0.0};
+      m[i] = {Ic[i].xz, Ic[i].yz, Ic[i].zz};
+      D[i][i] = m[i].z;
+    }
+    for (int j = N - 1; j >= 1; --j) {
+      const V3 p = p_[j];
+      with_twist(j, [&](const auto& T) {
+        for (int i = j; i < N; ++i) {
+          f[i] = T.up(rz(c[j], s[j], f[i]));
+          m[i] = T.up(rz(c[j], s[j], m[i])) + cross(p, f[i]);
+          D[i][j - 1] = m[i].z;  // lower triangle: all the factorisation reads
+        }
+      });
     }
   }
 
   /// D = L diag(d) L^T (unit lower L); inv = 1 / d.
-  static void factor(const double (&D)[N][N], double (&L)[N][N], double (&inv)[N]) {
+  CDC_INLINE static void factor(const double (&D)[N][N], double (&L)[N][N], double (&inv)[N]) {
     double d[N], W[N];  // W = row j of L times diag(d)
     for (int j = 0; j < N; ++j) {
       double dj = D[j][j];
@@ -374,7 +405,7 @@ class KernelN final : public ForwardKernel::Impl {
   }
 
   /// b <- D^-1 b from the factors.
-  static void substitute(const double (&L)[N][N], const double (&inv)[N], double* b) {
+  CDC_INLINE static void substitute(const double (&L)[N][N], const double (&inv)[N], double* b) {
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < i; ++k) b[i] -= L[i][k] * b[k];
     for (int i = 0; i < N; ++i) b[i] *= inv[i];
