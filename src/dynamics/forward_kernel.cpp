@@ -14,6 +14,10 @@ namespace {
 
 // The small helpers below are forced inline: GCC otherwise keeps some of them as calls.
 #define CDC_INLINE inline __attribute__((always_inline))
+// Loops over the joints are unrolled completely (N <= kMaxDof = 8): with constant indices
+// the per-joint arrays live in registers instead of on the stack (measured: the paper3dof
+// plant run 5.1 -> 4.6 ms).
+#define CDC_UNROLL _Pragma("GCC unroll 8")
 
 struct V3 {
   double x, y, z;
@@ -147,6 +151,7 @@ class KernelN final : public ForwardKernel::Impl {
   void acceleration(const double* q, const double* qd, const double* tau,
                     double* qdd) const override {
     Stage st;
+    CDC_UNROLL
     for (int i = 0; i < N; ++i) ::sincos(q[i] + offset_[i], &st.s[i], &st.c[i]);
     accelerate(st, qd, tau, qdd);
   }
@@ -160,18 +165,23 @@ class KernelN final : public ForwardKernel::Impl {
     // place, and a call covers one T_alpha (ten steps by default).
     Stage s0, sj;
     double k1[N], k2[N], k3[N], k4[N], v2[N], v3[N], v4[N], d[N], q0[N];
+    CDC_UNROLL
     for (int i = 0; i < N; ++i) ::sincos(q[i] + offset_[i], &s0.s[i], &s0.c[i]);
     for (int step = 0; step < steps; ++step) {
       accelerate(s0, qd, tau, k1);
+      CDC_UNROLL
       for (int i = 0; i < N; ++i) d[i] = h2 * qd[i], v2[i] = qd[i] + h2 * k1[i];
       shifted_trig(q, s0, d, sj);
       accelerate(sj, v2, tau, k2);
+      CDC_UNROLL
       for (int i = 0; i < N; ++i) d[i] = h2 * v2[i], v3[i] = qd[i] + h2 * k2[i];
       shifted_trig(q, s0, d, sj);
       accelerate(sj, v3, tau, k3);
+      CDC_UNROLL
       for (int i = 0; i < N; ++i) d[i] = h * v3[i], v4[i] = qd[i] + h * k3[i];
       shifted_trig(q, s0, d, sj);
       accelerate(sj, v4, tau, k4);
+      CDC_UNROLL
       for (int i = 0; i < N; ++i) {
         const double qn = q[i] + h6 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
         q0[i] = q[i];
@@ -201,6 +211,7 @@ class KernelN final : public ForwardKernel::Impl {
                          double* qdd) const {
     double b[N];
     bias(st.c, st.s, qd, b);
+    CDC_UNROLL
     for (int i = 0; i < N; ++i) qdd[i] = tau[i] - b[i];
     substitute(st.L, st.inv, qdd);
   }
@@ -218,6 +229,7 @@ class KernelN final : public ForwardKernel::Impl {
   /// polynomials of cos d and sin d whose first omitted terms, d^8/8! and d^9/9!, are below
   /// 1e-21 and 1e-22 |d|, well under the rounding of the result; otherwise by sincos.
   void shifted_trig(const double* q, const Stage& st0, const double* d, Stage& out) const {
+    CDC_UNROLL
     for (int i = 0; i < N; ++i) {
       const double x = d[i];
       if (!(std::abs(x) <= 0.0078125)) {
@@ -280,6 +292,7 @@ class KernelN final : public ForwardKernel::Impl {
     V3 w[N], dw[N], acc[N], f[N], n[N];
     acc[0] = -1.0 * rz_t(c[0], s[0], g0_);
     w[0] = {0, 0, qd[0]};
+    CDC_UNROLL
     for (int i = 1; i < N; ++i) {
       const V3 p = p_[i];
       const V3 wp = w[i - 1];
@@ -310,6 +323,7 @@ class KernelN final : public ForwardKernel::Impl {
       n[i] = I_[i] * dw[i] + cross(w[i], I_[i] * w[i]) + cross(hh, acc[i]);
     }
     // Joint j carries body j's force and moment (everything outboard included) to body j-1.
+    CDC_UNROLL
     for (int j = N - 1; j >= 1; --j) {
       out[j] = n[j].z;
       V3 fc, nc;
@@ -338,6 +352,7 @@ class KernelN final : public ForwardKernel::Impl {
     Sym3 Ic[N];
     mc[N - 1] = mass_[N - 1], hc[N - 1] = h_[N - 1], Ic[N - 1] = I_[N - 1];
     double zz0 = I_[0].zz;  // I_zz of composite 0
+    CDC_UNROLL
     for (int i = N - 1; i > 0; --i) {
       const V3 p = p_[i];
       V3 hr;
@@ -366,14 +381,17 @@ class KernelN final : public ForwardKernel::Impl {
     // in body j-1. All columns cross joint j together (one twist dispatch a joint).
     D[0][0] = zz0;
     V3 f[N], m[N];
+    CDC_UNROLL
     for (int i = 1; i < N; ++i) {
       f[i] = {-hc[i].y, hc[i].x, 0.0};
       m[i] = {Ic[i].xz, Ic[i].yz, Ic[i].zz};
       D[i][i] = m[i].z;
     }
+    CDC_UNROLL
     for (int j = N - 1; j >= 1; --j) {
       const V3 p = p_[j];
       with_twist(j, [&](const auto& T) {
+        CDC_UNROLL
         for (int i = j; i < N; ++i) {
           f[i] = T.up(rz(c[j], s[j], f[i]));
           m[i] = T.up(rz(c[j], s[j], m[i])) + cross(p, f[i]);
@@ -386,8 +404,10 @@ class KernelN final : public ForwardKernel::Impl {
   /// D = L diag(d) L^T (unit lower L); inv = 1 / d.
   CDC_INLINE static void factor(const double (&D)[N][N], double (&L)[N][N], double (&inv)[N]) {
     double d[N], W[N];  // W = row j of L times diag(d)
+    CDC_UNROLL
     for (int j = 0; j < N; ++j) {
       double dj = D[j][j];
+      CDC_UNROLL
       for (int k = 0; k < j; ++k) {
         W[k] = L[j][k] * d[k];
         dj -= L[j][k] * W[k];
@@ -396,8 +416,10 @@ class KernelN final : public ForwardKernel::Impl {
         throw NumericalError("forward dynamics: the mass matrix D(q) is not positive definite");
       d[j] = dj;
       inv[j] = 1.0 / dj;
+      CDC_UNROLL
       for (int i = j + 1; i < N; ++i) {
         double x = D[i][j];
+        CDC_UNROLL
         for (int k = 0; k < j; ++k) x -= L[i][k] * W[k];
         L[i][j] = x * inv[j];
       }
@@ -406,10 +428,15 @@ class KernelN final : public ForwardKernel::Impl {
 
   /// b <- D^-1 b from the factors.
   CDC_INLINE static void substitute(const double (&L)[N][N], const double (&inv)[N], double* b) {
+    CDC_UNROLL
     for (int i = 0; i < N; ++i)
+      CDC_UNROLL
       for (int k = 0; k < i; ++k) b[i] -= L[i][k] * b[k];
+    CDC_UNROLL
     for (int i = 0; i < N; ++i) b[i] *= inv[i];
+    CDC_UNROLL
     for (int i = N - 1; i >= 0; --i)
+      CDC_UNROLL
       for (int k = i + 1; k < N; ++k) b[i] -= L[k][i] * b[k];
   }
 
