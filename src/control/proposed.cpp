@@ -48,14 +48,14 @@ class Proposed final : public DiscreteController {
     const double w = options_.interpolate_feedforward ? double(k % b) / double(b) : 0.0;
 
     const double t = k * options_.talpha;
-    const TrajectoryPoint d = trajectory_.at(t);
+    const TrajectoryPoint d = y.desired ? *y.desired : trajectory_.at(t);
     const VecN e = y.q - d.q, edot = y.qd - d.qd;
     const VecN& s = surface_.update(k, e, edot);  // (74)-(75)
     const VecN u_c = -gains_.kv.cwiseProduct(edot) - gains_.kp.cwiseProduct(e) -
                      gains_.ks * s - gains_.ko * saturation(s);  // (32) / (53)
     if (options_.placement == ModelPlacement::SampledDesired) {
       if (w == 0.0) {
-        tau_ = current_.tau_ff + current_.D_d * u_c;  // (29)-(31)
+        tau_ = current_.tau_ff + current_.D_d.lazyProduct(u_c);  // (29)-(31), no gemv call
       } else {
         const VecN tau_ff = (1 - w) * current_.tau_ff + w * next_.tau_ff;
         const MatN D_d = (1 - w) * current_.D_d + w * next_.D_d;

@@ -23,9 +23,11 @@ class PointToPoint : public Trajectory {
     const double u = std::min(std::max(t / T_, 0.0), 1.0);
     double s, ds, dds;  // profile and its derivatives with respect to t
     if (shape_ == Shape::Cycloidal) {
-      s = u - std::sin(2 * kPi * u) / (2 * kPi);
-      ds = (1 - std::cos(2 * kPi * u)) / T_;
-      dds = 2 * kPi * std::sin(2 * kPi * u) / (T_ * T_);
+      double sn, cs;
+      ::sincos(2 * kPi * u, &sn, &cs);  // one call for the three terms
+      s = u - sn / (2 * kPi);
+      ds = (1 - cs) / T_;
+      dds = 2 * kPi * sn / (T_ * T_);
     } else {
       s = u * u * u * (10 - 15 * u + 6 * u * u);
       ds = 30 * u * u * (1 - u) * (1 - u) / T_;

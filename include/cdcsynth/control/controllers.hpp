@@ -41,6 +41,10 @@ struct ControllerTiming {
 /// What the controller sees at t_k: the sampled joint positions and velocities.
 struct Measurement {
   VecN q, qd;  // rad, rad/s
+  /// The desired trajectory at this tick, when the caller has already evaluated it (the
+  /// simulation loop does): controllers that need q_d(t_k) use it instead of evaluating
+  /// the trajectory again. Null: they evaluate it themselves.
+  const TrajectoryPoint* desired = nullptr;
 };
 
 class DiscreteController {
