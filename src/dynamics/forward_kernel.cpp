@@ -144,6 +144,7 @@ class KernelN final : public ForwardKernel::Impl {
       h_[i] = v3(Rb.transpose() * m.first_moment[i]);
       I_[i] = sym3(Rb.transpose() * m.inertia_origin[i] * Rb);
     }
+    p1_zero_ = N > 1 && p_[1].x == 0.0 && p_[1].y == 0.0 && p_[1].z == 0.0;
     // R_0 = R_placement_0 Rz(beta_0) Rz(q_0): acc_0 = -R_0^T g = -Rz(q_0 + beta_0)^T g0.
     g0_ = v3(Mat3(m.R_placement[0]).transpose() * m.gravity);
   }
@@ -201,16 +202,18 @@ class KernelN final : public ForwardKernel::Impl {
     double L[N][N], inv[N];
   };
 
+  template <bool P1Zero>
   CDC_INLINE void prepare(Stage& st) const {
     double D[N][N];
-    mass_matrix(st.c, st.s, D);
+    mass_matrix<P1Zero>(st.c, st.s, D);
     factor(D, st.L, st.inv);
   }
 
+  template <bool P1Zero>
   CDC_INLINE void finish(const Stage& st, const double* qd, const double* tau,
                          double* qdd) const {
     double b[N];
-    bias(st.c, st.s, qd, b);
+    bias<P1Zero>(st.c, st.s, qd, b);
     CDC_UNROLL
     for (int i = 0; i < N; ++i) qdd[i] = tau[i] - b[i];
     substitute(st.L, st.inv, qdd);
@@ -218,10 +221,19 @@ class KernelN final : public ForwardKernel::Impl {
 
   /// q'' from the joint sines and cosines (of q + offset), q' and tau. One out-of-line
   /// copy with everything inlined into it measured faster than four inlined into rk4.
-  __attribute__((noinline)) void accelerate(Stage& st, const double* qd, const double* tau,
-                                            double* qdd) const {
-    prepare(st);
-    finish(st, qd, tau, qdd);
+  void accelerate(Stage& st, const double* qd, const double* tau, double* qdd) const {
+    if (p1_zero_)
+      accelerate_t<true>(st, qd, tau, qdd);
+    else
+      accelerate_t<false>(st, qd, tau, qdd);
+  }
+  /// P1Zero: body 1's origin is body 0's (the first two joint axes meet there, as for
+  /// most arms), so nothing crosses joint 1 by a lever arm: the compiler drops those terms.
+  template <bool P1Zero>
+  __attribute__((noinline)) void accelerate_t(Stage& st, const double* qd, const double* tau,
+                                              double* qdd) const {
+    prepare<P1Zero>(st);
+    finish<P1Zero>(st, qd, tau, qdd);
   }
 
   /// cos and sin of (q + offset + d) from those of q + offset: for |d| <= 2^-7 by
@@ -288,6 +300,7 @@ class KernelN final : public ForwardKernel::Impl {
   /// h(q, q'): Newton-Euler with q'' = 0, the base accelerating at -g. Body 0 turns about
   /// a fixed axis with no angular acceleration, so only the z component of its moment is
   /// needed, and body 1 sees a parent with zero angular acceleration.
+  template <bool P1Zero>
   CDC_INLINE void bias(const double* c, const double* s, const double* qd, double* out) const {
     V3 w[N], dw[N], acc[N], f[N], n[N];
     acc[0] = -1.0 * rz_t(c[0], s[0], g0_);
@@ -300,7 +313,7 @@ class KernelN final : public ForwardKernel::Impl {
       if (i == 1) {
         // wp = (0, 0, qd_0), dwp = 0: wp x (wp x p) = -qd_0^2 (p_x, p_y, 0).
         const double w2 = qd[0] * qd[0];
-        const V3 accp = acc[0] - V3{w2 * p.x, w2 * p.y, 0.0};
+        const V3 accp = P1Zero ? acc[0] : acc[0] - V3{w2 * p.x, w2 * p.y, 0.0};
         with_twist(1, [&](const auto& T) {
           wr = rz_t(c[1], s[1], T.down(wp));
           acc[1] = rz_t(c[1], s[1], T.down(accp));
@@ -336,7 +349,8 @@ class KernelN final : public ForwardKernel::Impl {
         n[j - 1] = n[j - 1] + nc + cross(p_[j], fc);
       } else {
         // Body 0: w x (I w) has no z component for w along z.
-        out[0] = h_[0].x * acc[0].y - h_[0].y * acc[0].x + nc.z + p_[1].x * fc.y - p_[1].y * fc.x;
+        out[0] = h_[0].x * acc[0].y - h_[0].y * acc[0].x + nc.z;
+        if (!P1Zero) out[0] += p_[1].x * fc.y - p_[1].y * fc.x;
       }
     }
     if (N == 1) out[0] = h_[0].x * acc[0].y - h_[0].y * acc[0].x;
@@ -345,6 +359,7 @@ class KernelN final : public ForwardKernel::Impl {
   /// D(q) by the composite-rigid-body algorithm; the composite of body i is moved to its
   /// parent's frame and origin: h' = R h + m p, I' = R I R^T - (p u^T + u p^T) + 2 (p.u) 1
   /// with u = R h + m p / 2 (algorithms.hxx). Of body 0's composite only I_zz is needed.
+  template <bool P1Zero>
   CDC_INLINE void mass_matrix(const double* c, const double* s, double (&D)[N][N]) const {
     // In a chain each body has one child, so composite i-1 = body i-1 + composite i moved.
     double mc[N];
@@ -365,7 +380,7 @@ class KernelN final : public ForwardKernel::Impl {
       const double pu2 = 2.0 * (p.x * u.x + p.y * u.y + p.z * u.z);
       const Sym3& B = I_[i - 1];
       if (i == 1) {
-        zz0 = B.zz + (A.zz - 2 * p.z * u.z + pu2);
+        zz0 = P1Zero ? B.zz + A.zz : B.zz + (A.zz - 2 * p.z * u.z + pu2);
         break;
       }
       Ic[i - 1] = {B.xx + (A.xx - 2 * p.x * u.x + pu2),
@@ -393,8 +408,12 @@ class KernelN final : public ForwardKernel::Impl {
       with_twist(j, [&](const auto& T) {
         CDC_UNROLL
         for (int i = j; i < N; ++i) {
-          f[i] = T.up(rz(c[j], s[j], f[i]));
-          m[i] = T.up(rz(c[j], s[j], m[i])) + cross(p, f[i]);
+          if (P1Zero && j == 1) {
+            m[i] = T.up(rz(c[j], s[j], m[i]));
+          } else {
+            f[i] = T.up(rz(c[j], s[j], f[i]));
+            m[i] = T.up(rz(c[j], s[j], m[i])) + cross(p, f[i]);
+          }
           D[i][j - 1] = m[i].z;  // lower triangle: all the factorisation reads
         }
       });
@@ -442,6 +461,7 @@ class KernelN final : public ForwardKernel::Impl {
 
   double offset_[N], ca_[N], sa_[N], mass_[N];
   enum class Twist : unsigned char { none, plus90, half_turn, general };
+  bool p1_zero_ = false;
   Twist twist_[N];
   V3 p_[N], h_[N], g0_;
   Sym3 I_[N];
