@@ -100,7 +100,7 @@ Result run(const Spec& spec, const std::string& controller, double payload, int 
   V q = cycloid(qi, qf, T, 0).q, qd = cycloid(qi, qf, T, 0).qd;
   V integral = V::Zero();
   std::vector<V> q_hist, qd_hist;  // measurements, for CTM's delay
-  V e_max = V::Zero(), e_sq = V::Zero(), t_max = V::Zero(), t_sq = V::Zero(), tau_prev;
+  V e_max = V::Zero(), e_sq = V::Zero(), t_max = V::Zero(), t_sq = V::Zero(), tau_prev = V::Zero();
   Result r;
   for (long k = 0; k <= K; ++k) {
     const double t = k * Ta;

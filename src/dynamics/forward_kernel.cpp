@@ -305,35 +305,41 @@ class KernelN final : public ForwardKernel::Impl {
     V3 w[N], dw[N], acc[N], f[N], n[N];
     acc[0] = -1.0 * rz_t(c[0], s[0], g0_);
     w[0] = {0, 0, qd[0]};
-    CDC_UNROLL
-    for (int i = 1; i < N; ++i) {
-      const V3 p = p_[i];
-      const V3 wp = w[i - 1];
-      V3 wr;
-      if (i == 1) {
-        // wp = (0, 0, qd_0), dwp = 0: wp x (wp x p) = -qd_0^2 (p_x, p_y, 0).
-        const double w2 = qd[0] * qd[0];
-        const V3 accp = P1Zero ? acc[0] : acc[0] - V3{w2 * p.x, w2 * p.y, 0.0};
-        with_twist(1, [&](const auto& T) {
-          wr = rz_t(c[1], s[1], T.down(wp));
-          acc[1] = rz_t(c[1], s[1], T.down(accp));
-        });
-        dw[1] = {wr.y * qd[1], -wr.x * qd[1], 0.0};
-      } else {
-        const V3 dwp = dw[i - 1];
-        const V3 accp = acc[i - 1] + cross(dwp, p) + cross(wp, cross(wp, p));
-        V3 dwr;
-        with_twist(i, [&](const auto& T) {
-          wr = rz_t(c[i], s[i], T.down(wp));
-          dwr = rz_t(c[i], s[i], T.down(dwp));
-          acc[i] = rz_t(c[i], s[i], T.down(accp));
-        });
-        dw[i] = {dwr.x + wr.y * qd[i], dwr.y - wr.x * qd[i], dwr.z};  // + w x (z qd)
-      }
-      w[i] = {wr.x, wr.y, wr.z + qd[i]};
+    // Net force and moment of body i about its origin.
+    auto wrench = [&](int i) {
       const V3 hh = h_[i];
       f[i] = mass_[i] * acc[i] + cross(dw[i], hh) + cross(w[i], cross(w[i], hh));
       n[i] = I_[i] * dw[i] + cross(w[i], I_[i] * w[i]) + cross(hh, acc[i]);
+    };
+    if (N > 1) {
+      // Body 1: its parent has w = (0, 0, qd_0) and no angular acceleration, so
+      // wp x (wp x p) = -qd_0^2 (p_x, p_y, 0).
+      const V3 p = p_[1];
+      const double w2 = qd[0] * qd[0];
+      const V3 accp = P1Zero ? acc[0] : acc[0] - V3{w2 * p.x, w2 * p.y, 0.0};
+      V3 wr;
+      with_twist(1, [&](const auto& T) {
+        wr = rz_t(c[1], s[1], T.down(w[0]));
+        acc[1] = rz_t(c[1], s[1], T.down(accp));
+      });
+      dw[1] = {wr.y * qd[1], -wr.x * qd[1], 0.0};
+      w[1] = {wr.x, wr.y, wr.z + qd[1]};
+      wrench(1);
+    }
+    CDC_UNROLL
+    for (int i = 2; i < N; ++i) {
+      const V3 p = p_[i];
+      const V3 wp = w[i - 1], dwp = dw[i - 1];
+      const V3 accp = acc[i - 1] + cross(dwp, p) + cross(wp, cross(wp, p));
+      V3 wr, dwr;
+      with_twist(i, [&](const auto& T) {
+        wr = rz_t(c[i], s[i], T.down(wp));
+        dwr = rz_t(c[i], s[i], T.down(dwp));
+        acc[i] = rz_t(c[i], s[i], T.down(accp));
+      });
+      dw[i] = {dwr.x + wr.y * qd[i], dwr.y - wr.x * qd[i], dwr.z};  // + w x (z qd)
+      w[i] = {wr.x, wr.y, wr.z + qd[i]};
+      wrench(i);
     }
     // Joint j carries body j's force and moment (everything outboard included) to body j-1.
     CDC_UNROLL
