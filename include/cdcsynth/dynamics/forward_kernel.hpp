@@ -11,9 +11,13 @@
 //    any chain by a ZXZ decomposition): a joint transform is then two plane rotations
 //    instead of a 3x3 product, and the inertia shift of the CRBA two symmetric plane
 //    rotations instead of R I R^T;
-//  - one pass of joint sines and cosines serves the bias (RNEA with q'' = 0) and D (CRBA);
+//  - twists of 0, 90 and 180 degrees are exact index swaps, dispatched once a joint;
+//  - one set of joint sines and cosines serves the bias (RNEA with q'' = 0) and D (CRBA),
+//    and inside RK4 they follow from the previous angles by the addition theorem;
+//  - what body 0 cannot contribute (it has no angular acceleration in the bias pass) and,
+//    when the first two joint axes meet, every lever arm across joint 1 are left out;
 //  - D is factored as L diag(d) L^T, one division a column and no square root;
-//  - fixed-size state, so RK4 runs without dynamic-size vectors.
+//  - fixed-size state and fully unrolled joint loops, so everything stays in registers.
 #include <memory>
 
 #include "cdcsynth/dynamics/model.hpp"
