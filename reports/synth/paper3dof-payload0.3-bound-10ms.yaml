@@ -1,4 +1,4 @@
-# Written by `cdcsynth synth specs/paper3dof.yaml --objective bound --tbeta 10ms --payload 0:0.3 --quiet --json reports/synth/paper3dof-payload0.3-bound-10ms.json --markdown reports/synth/paper3dof-payload0.3-bound-10ms.md --write-spec reports/synth/paper3dof-payload0.3-bound-10ms.yaml`:
+# Written by `cdcsynth synth specs/paper3dof.yaml --objective bound --tbeta 10ms --json reports/synth/paper3dof-payload0.3-bound-10ms.json --markdown reports/synth/paper3dof-payload0.3-bound-10ms.md --payload 0:0.3 --write-spec reports/synth/paper3dof-payload0.3-bound-10ms.yaml`:
 # gains synthesized (objective bound), certified by Corollary 1 (48) (split) from sampled lower bounds of N, M; every other line as in specs/paper3dof.yaml.
 # paper3dof: the 3-DOF arm of paper.md, Section 4, as we read it (its Figure 1 is missing).
 # Numbers from the paper: waist inertia D = 0.0213 kg m^2 about the vertical axis;
@@ -40,6 +40,6 @@ trajectory:
   duration: 2s
 controllers: [ctm, theorem1, theorem2]
 ctm: {kp: 100, kv: 100, tgamma: 10ms, timing: paper}
-gains: {kv: 20, kp: 100, ks: 1, ko: 8586.2, gamma: 0.087423, delta: 8.5948}
+gains: {kv: 20, kp: 100, ks: 1.0013, ko: 2983.5, gamma: 0.089344, delta: 2.986500000000001}
 sampling: {talpha: 0.001, tbeta: [0.01], substeps: 10}
 analysis: {seed: 1, budget: 20000, kappa: auto}

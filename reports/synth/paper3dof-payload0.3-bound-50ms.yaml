@@ -1,4 +1,4 @@
-# Written by `cdcsynth synth specs/paper3dof.yaml --objective bound --tbeta 50ms --payload 0:0.3 --quiet --json reports/synth/paper3dof-payload0.3-bound-50ms.json --markdown reports/synth/paper3dof-payload0.3-bound-50ms.md --write-spec reports/synth/paper3dof-payload0.3-bound-50ms.yaml`:
+# Written by `cdcsynth synth specs/paper3dof.yaml --objective bound --tbeta 50ms --json reports/synth/paper3dof-payload0.3-bound-50ms.json --markdown reports/synth/paper3dof-payload0.3-bound-50ms.md --payload 0:0.3 --write-spec reports/synth/paper3dof-payload0.3-bound-50ms.yaml`:
 # gains synthesized (objective bound), certified by Corollary 1 (48) (split) from sampled lower bounds of N, M; every other line as in specs/paper3dof.yaml.
 # paper3dof: the 3-DOF arm of paper.md, Section 4, as we read it (its Figure 1 is missing).
 # Numbers from the paper: waist inertia D = 0.0213 kg m^2 about the vertical axis;
@@ -40,6 +40,6 @@ trajectory:
   duration: 2s
 controllers: [ctm, theorem1, theorem2]
 ctm: {kp: 100, kv: 100, tgamma: 10ms, timing: paper}
-gains: {kv: 20, kp: 100, ks: 1.0009, ko: 2641.2, gamma: 0.089738, delta: 2.6439000000000035}
+gains: {kv: 20, kp: 100, ks: 1, ko: 2552.6, gamma: 0.089857, delta: 2.555200000000003}
 sampling: {talpha: 0.001, tbeta: [0.05], substeps: 10}
 analysis: {seed: 1, budget: 20000, kappa: auto}
