@@ -337,7 +337,7 @@ void Searcher::search(const std::vector<double>& start, bool with_design) {
     return;
   }
   if (with_design) {
-    const int points = o_.grid_points > 0 ? o_.grid_points : 8 * dims + 8;
+    const int points = o_.grid_points > 0 ? o_.grid_points : 32 * dims + 32;
     evaluate(start, "design 1/" + std::to_string(points));
     for (int k = 1; k < points; ++k) evaluate(halton(k, dims), "design " + std::to_string(k + 1) + "/" + std::to_string(points));
     best_u = encode(best_->x);

@@ -62,7 +62,7 @@ struct SynthesisOptions {
   double ko_factor = 1.01;       // k_o = factor x the sampled lower bound (strictly above it)
   long search_budget = 1500;     // evaluations per bound inside the search
   std::optional<long> final_budget;  // the verification's; unset: the spec's
-  int grid_points = 0;           // initial design; 0: 8 per varied outer gain + 8
+  int grid_points = 0;           // initial design; 0: 32 per varied outer gain + 32
   int local_evaluations = 0;     // COBYLA evaluations; 0: 15 per varied outer gain + 10
   int round_digits = 5;          // significant digits of the reported gains (0: none)
   int active_corners = 4;        // corners simulated inside the search (all at the end)
