@@ -12,6 +12,7 @@
 #include "test_util.hpp"
 
 using namespace cdcsynth;
+using test::random_vec;
 using test::source_path;
 
 namespace {
@@ -19,13 +20,6 @@ namespace {
 Model load_model(const std::string& spec, double payload = 0.0) {
   const Spec s = load_spec(source_path("specs/" + spec));
   return build_model(perturbed(s.robot, s.uncertainty, PlantPoint{{}, payload}));
-}
-
-VecN random_vec(std::mt19937& rng, int n, double scale) {
-  std::uniform_real_distribution<double> u(-scale, scale);
-  VecN v(n);
-  for (int i = 0; i < n; ++i) v[i] = u(rng);
-  return v;
 }
 
 // Two-link arm, uniform rods, in a vertical plane (Spong et al., Sec. 7.4.2), written out.

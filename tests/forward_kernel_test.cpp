@@ -17,15 +17,9 @@
 #include "test_util.hpp"
 
 using namespace cdcsynth;
+using test::random_vec;
 
 namespace {
-
-VecN random_vec(std::mt19937& rng, int n, double scale) {
-  std::uniform_real_distribution<double> u(-scale, scale);
-  VecN v(n);
-  for (int i = 0; i < n; ++i) v[i] = u(rng);
-  return v;
-}
 
 // Largest |a_i - b_i| relative to max(1, |b|_inf).
 double rel_diff(const VecN& a, const VecN& b) {

@@ -1,8 +1,19 @@
 #pragma once
 // Shared helpers for the tests: paths into the source tree and running the CLI.
+#include <random>
 #include <string>
 
+#include "cdcsynth/model/robot.hpp"
+
 namespace cdcsynth::test {
+
+/// n values drawn uniformly from [-scale, scale].
+inline VecN random_vec(std::mt19937& rng, int n, double scale) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  VecN v(n);
+  for (int i = 0; i < n; ++i) v[i] = u(rng);
+  return v;
+}
 
 inline std::string source_path(const std::string& rel) {
   return std::string(CDCSYNTH_SOURCE_DIR) + "/" + rel;
