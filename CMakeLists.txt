@@ -6,13 +6,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+include(CTest)  # BUILD_TESTING (ON by default)
 option(CDCSYNTH_NATIVE "Tune for this machine's CPU (-march=native)" OFF)
 if(CDCSYNTH_NATIVE)
-  # Keep Eigen's alignment at 16 bytes so that our Eigen types stay ABI-compatible with
-  # prebuilt libraries compiled for plain x86-64 (DART in bench/).
   add_compile_options(-march=native)
-  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
   # GCC 12 warns falsely about AVX-512 code in Eigen: "__Y may be used uninitialized", and
   # "array subscript partly outside array bounds" for packets past a VecN's runtime size,
   # which Eigen never reads (the size is at most kMaxDof).
@@ -30,50 +27,96 @@ find_package(nlohmann_json REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
 
-# The library: every source under src/ except the command-line front end.
-file(GLOB_RECURSE CDCSYNTH_LIB_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_SOURCE_DIR}/src/model/*.cpp ${CMAKE_SOURCE_DIR}/src/dynamics/*.cpp
-  ${CMAKE_SOURCE_DIR}/src/analysis/*.cpp ${CMAKE_SOURCE_DIR}/src/control/*.cpp
-  ${CMAKE_SOURCE_DIR}/src/sim/*.cpp ${CMAKE_SOURCE_DIR}/src/report/*.cpp)
+# The library, layer by layer (docs/architecture.md): io <- model <- dynamics <- control <-
+# {analysis, sim} <- studies <- report. The command-line front end (src/cli) is the executable.
+set(CDCSYNTH_LIB_SOURCES
+  src/io/errors.cpp src/io/output.cpp src/io/parallel.cpp
+  src/model/robot.cpp src/model/spec.cpp src/model/units.cpp src/model/urdf.cpp src/model/yaml_reader.cpp
+  src/dynamics/algorithms.cpp src/dynamics/evaluate.cpp src/dynamics/forward_kernel.cpp
+  src/control/computed_torque.cpp src/control/controllers.cpp src/control/proposed.cpp src/control/trajectory.cpp
+  src/analysis/analysis.cpp src/analysis/bounds.cpp src/analysis/conditions.cpp src/analysis/disturbance.cpp
+  src/analysis/lemma.cpp src/analysis/local_search.cpp src/analysis/quasi_random.cpp src/analysis/search_space.cpp
+  src/sim/plant.cpp src/sim/recorder.cpp src/sim/simulation.cpp
+  src/studies/corner_runs.cpp src/studies/synthesis.cpp src/studies/synthesis_inner.cpp
+  src/studies/synthesis_spec.cpp src/studies/synthesis_verify.cpp src/studies/validation.cpp
+  src/report/analysis_text.cpp src/report/encode.cpp src/report/plot.cpp src/report/report_data.cpp
+  src/report/report_markdown.cpp src/report/report_markdown_sim.cpp src/report/report_plots.cpp
+  src/report/sha256.cpp src/report/simulation_text.cpp src/report/sweep_plots.cpp src/report/sweep_point.cpp
+  src/report/sweep_run.cpp src/report/sweep_store.cpp src/report/sweep_table.cpp src/report/synthesis_text.cpp
+  src/report/table2.cpp src/report/validation_text.cpp)
 add_library(cdcsynth_lib STATIC ${CDCSYNTH_LIB_SOURCES})
+add_library(cdcsynth::cdcsynth ALIAS cdcsynth_lib)
+set_target_properties(cdcsynth_lib PROPERTIES OUTPUT_NAME cdcsynth EXPORT_NAME cdcsynth)
 # The simulation's forward-dynamics kernel is scalar code on 3-vectors; GCC's
 # vectorisation of it packs and unpacks more than it saves (measured: the 2 s paper3dof
 # plant run takes about 25 % longer with it).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/dynamics/forward_kernel.cpp
-    PROPERTIES COMPILE_OPTIONS "-fno-tree-vectorize")
+  set_source_files_properties(src/dynamics/forward_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fno-tree-vectorize")
 endif()
-target_include_directories(cdcsynth_lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_include_directories(cdcsynth_lib PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(cdcsynth_lib SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_compile_definitions(cdcsynth_lib PUBLIC CDCSYNTH_VERSION="${PROJECT_VERSION}")
-target_link_libraries(cdcsynth_lib PUBLIC Eigen3::Eigen
-  PRIVATE NLopt::nlopt PkgConfig::IPOPT yaml-cpp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES})
+# The public headers hold Eigen members, so the instruction set and Eigen's alignment are
+# part of the library's ABI: a program that links it is compiled with the same -march
+# (measured: a consumer built for plain x86-64 against a -march=native library aborts in
+# free()). EIGEN_MAX_ALIGN_BYTES=16 is no longer needed for the DART baseline (no Eigen type
+# crosses into it, bench/baseline/dart_puma.hpp); it is kept because every speed figure in
+# the README was measured with it.
+target_compile_definitions(cdcsynth_lib PUBLIC EIGEN_MAX_ALIGN_BYTES=16
+  PRIVATE CDCSYNTH_VERSION="${PROJECT_VERSION}")
+if(CDCSYNTH_NATIVE)
+  target_compile_options(cdcsynth_lib INTERFACE -march=native)
+endif()
+target_link_libraries(cdcsynth_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE NLopt::nlopt PkgConfig::IPOPT yaml-cpp ${urdfdom_LIBRARIES})
 
-file(GLOB_RECURSE CDCSYNTH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
-add_executable(cdcsynth ${CDCSYNTH_CLI_SOURCES})
-target_link_libraries(cdcsynth PRIVATE cdcsynth_lib Boost::program_options nlohmann_json::nlohmann_json)
+add_executable(cdcsynth src/cli/cmd_analyze.cpp src/cli/cmd_dynamics.cpp src/cli/cmd_merge.cpp
+  src/cli/cmd_report.cpp src/cli/cmd_simulate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_synth.cpp src/cli/main.cpp)
+target_compile_definitions(cdcsynth PRIVATE CDCSYNTH_VERSION="${PROJECT_VERSION}")
+target_link_libraries(cdcsynth PRIVATE cdcsynth_lib Boost::program_options)
 
-enable_testing()
-find_package(GTest)
-if(GTest_FOUND)
-  file(GLOB CDCSYNTH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
-  add_executable(cdcsynth_tests ${CDCSYNTH_TEST_SOURCES})
-  target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main nlohmann_json::nlohmann_json)
+# `cmake --install build --prefix P` installs the tool, the library and its headers, and a
+# package so that another CMake project can `find_package(cdcsynth)` and link
+# `cdcsynth::cdcsynth` (tests/install/ builds such a project).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS cdcsynth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS cdcsynth_lib EXPORT cdcsynthTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/cdcsynth DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT cdcsynthTargets NAMESPACE cdcsynth:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cdcsynth)
+configure_package_config_file(cmake/cdcsynthConfig.cmake.in ${PROJECT_BINARY_DIR}/cdcsynthConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cdcsynth)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cdcsynthConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cdcsynthConfig.cmake ${PROJECT_BINARY_DIR}/cdcsynthConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cdcsynth)
+
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_executable(cdcsynth_tests
+    tests/test_util.cpp tests/algorithms_test.cpp tests/analysis_cli_test.cpp tests/autodiff_test.cpp
+    tests/bounds_test.cpp tests/conditions_test.cpp tests/controllers_test.cpp tests/forward_kernel_test.cpp
+    tests/independent_paper3dof_test.cpp tests/json_schema_test.cpp tests/layering_test.cpp tests/lemma_test.cpp
+    tests/report_test.cpp tests/robot_test.cpp tests/simulate_cli_test.cpp tests/simulation_test.cpp
+    tests/spec_test.cpp tests/sweep_kill_test.cpp tests/sweep_test.cpp tests/synth_cli_test.cpp
+    tests/synthesis_test.cpp tests/trajectory_test.cpp)
+  target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main)
   target_compile_definitions(cdcsynth_tests PRIVATE
-    CDCSYNTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}" CDCSYNTH_EXE="$<TARGET_FILE:cdcsynth>")
+    CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDCSYNTH_EXE="$<TARGET_FILE:cdcsynth>")
   add_dependencies(cdcsynth_tests cdcsynth)
   include(GoogleTest)
-  gtest_discover_tests(cdcsynth_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(cdcsynth_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+  # Install into a temporary prefix and build a separate project against the package.
+  add_test(NAME Install.FindPackageFromAnotherProject
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+            -P ${PROJECT_SOURCE_DIR}/tests/install/run.cmake)
 endif()
 
 find_package(benchmark)
 if(benchmark_FOUND)
-  file(GLOB CDCSYNTH_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
-  foreach(src ${CDCSYNTH_BENCH_SOURCES})
-    get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} ${src})
+  foreach(name analysis_bench dynamics_bench simulation_bench)
+    add_executable(${name} bench/${name}.cpp)
     target_link_libraries(${name} PRIVATE cdcsynth_lib benchmark::benchmark)
-    target_compile_definitions(${name} PRIVATE CDCSYNTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    target_compile_definitions(${name} PRIVATE CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
 
@@ -82,8 +125,8 @@ endif()
 find_package(DART 6 QUIET CONFIG)
 if(DART_FOUND AND TARGET dynamics_bench)
   # DART's side is compiled for generic x86-64 like the Debian library (see dart_puma.hpp).
-  target_sources(dynamics_bench PRIVATE ${CMAKE_SOURCE_DIR}/bench/baseline/dart_puma.cpp)
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/bench/baseline/dart_puma.cpp PROPERTIES
+  target_sources(dynamics_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench/baseline/dart_puma.cpp)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/bench/baseline/dart_puma.cpp PROPERTIES
     COMPILE_OPTIONS "-march=x86-64;-mtune=generic;-UEIGEN_MAX_ALIGN_BYTES")
   target_link_libraries(dynamics_bench PRIVATE dart)
   target_compile_definitions(dynamics_bench PRIVATE CDCSYNTH_HAVE_DART)

@@ -11,7 +11,7 @@
 #include <random>
 
 #include "cdcsynth/dynamics/algorithms.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/sim/plant.hpp"
 #include "test_util.hpp"
@@ -114,7 +114,7 @@ TEST(ForwardKernel, Rk4EqualsGenericPlant) {
   const RobotDescription truth = perturbed(s.robot, s.uncertainty, PlantPoint{{}, 0.5});
   std::mt19937 rng(7);
   // Slow joints (the angle-addition path) and one joint fast enough that a stage's angle
-  // step exceeds 1/16 rad (the sincos fallback): 1000 rad/s * 0.1 ms = 0.1 rad.
+  // step exceeds 2^-7 = 1/128 rad (the sincos fallback): 1000 rad/s * 0.1 ms = 0.1 rad.
   for (double fast : {0.0, 1000.0}) {
     RigidBodyPlant a(truth, PlantEngine::kernel), b(truth, PlantEngine::generic);
     VecN q = random_vec(rng, 6, 2.0), v = random_vec(rng, 6, 2.0);

@@ -9,7 +9,7 @@
 #include <functional>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
 namespace {

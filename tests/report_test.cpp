@@ -33,10 +33,9 @@ TEST(Sha256, FipsTestVectors) {
   EXPECT_NE(sha256_hex(std::string(55, 'x')), sha256_hex(std::string(56, 'x')));
 }
 
-// One small report (budget 200), shared by the tests.
+// One small report (budget 200), computed once per build and shared by the test processes.
 const std::string& report_dir() {
-  static const std::string dir = [] {
-    const std::string d = test::temp_dir("report");
+  static const std::string dir = test::shared_fixture("report", [](const std::string& d) {
     const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
     ReportOptions o;
     o.budget = 200;
@@ -44,8 +43,7 @@ const std::string& report_dir() {
     o.date = "2000-01-01T00:00:00Z";
     o.spec_sha256 = sha256_file(spec.path);
     write_report(spec, o, d);
-    return d;
-  }();
+  });
   return dir;
 }
 

@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "cdcsynth/dynamics/algorithms.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "test_util.hpp"
 

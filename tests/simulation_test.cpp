@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "cdcsynth/model/errors.hpp"
-#include "cdcsynth/sim/table.hpp"
+#include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/report/table2.hpp"
 #include "test_util.hpp"
 
 using namespace cdcsynth;
@@ -27,14 +27,12 @@ SimulationCase paper_case(const std::string& controller, double payload, std::op
 TEST(Simulation, HalvingTheIntegrationStepChangesEveryMetricBelow1e6) {
   Spec fine = paper3dof();
   fine.sampling.substeps *= 2;
-  const std::vector<std::string> keys{"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm",
-                                      "s_max", "x_err_max", "tau_variation_Nm"};
   for (const SimulationCase& c : {paper_case("ctm", 0.5, std::nullopt), paper_case("theorem1", 0.5, 0.05),
                                   paper_case("theorem2", 0.3, 0.01)}) {
     const RunMetrics a = simulate(paper3dof(), c).metrics, b = simulate(fine, c).metrics;
-    for (const std::string& k : keys) {
-      const double x = metric_value(a, k), y = metric_value(b, k);
-      EXPECT_LT(std::fabs(x - y), 1e-6 * std::fabs(y)) << c.controller << " " << k << ": " << x << " vs " << y;
+    for (const MetricField& f : metric_fields()) {
+      const double x = a.*f.member, y = b.*f.member;
+      EXPECT_LT(std::fabs(x - y), 1e-6 * std::fabs(y)) << c.controller << " " << f.key << ": " << x << " vs " << y;
     }
   }
 }

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "test_util.hpp"
 
 using namespace cdcsynth;

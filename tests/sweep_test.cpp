@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/report/sha256.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "test_util.hpp"

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <fstream>
 
-#include "cdcsynth/analysis/synthesis.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/studies/synthesis.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "test_util.hpp"
 
 namespace cdcsynth::test {

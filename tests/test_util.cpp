@@ -1,5 +1,8 @@
 #include "test_util.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,6 +42,28 @@ std::string temp_dir(const std::string& name) {
                      ("cdcsynth_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
+  return d.string();
+}
+
+std::string shared_fixture(const std::string& name, const std::function<void(const std::string&)>& build) {
+  namespace fs = std::filesystem;
+  // The binary's size and modification time tell one build from the next.
+  struct stat self{};
+  ::stat("/proc/self/exe", &self);
+  const std::string key = std::to_string(self.st_size) + "_" + std::to_string(self.st_mtim.tv_sec) + "_" +
+                          std::to_string(self.st_mtim.tv_nsec);
+  const fs::path d = fs::temp_directory_path() / ("cdcsynth_fixture_" + name + "_" + key);
+  const std::string lock_path = d.string() + ".lock";
+  const int lock = ::open(lock_path.c_str(), O_CREAT | O_RDWR, 0644);
+  if (lock >= 0) ::flock(lock, LOCK_EX);
+  const fs::path complete = d.string() + ".complete";
+  if (!fs::exists(complete)) {
+    fs::remove_all(d);
+    fs::create_directories(d);
+    build(d.string());
+    std::ofstream(complete) << "built by process " << ::getpid() << "\n";
+  }
+  if (lock >= 0) ::close(lock);  // releases the lock
   return d.string();
 }
 

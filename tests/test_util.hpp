@@ -1,5 +1,6 @@
 #pragma once
 // Shared helpers for the tests: paths into the source tree and running the CLI.
+#include <functional>
 #include <random>
 #include <string>
 
@@ -32,5 +33,11 @@ std::string read_file(const std::string& path);
 
 /// A fresh empty directory under the build tree's temporary folder.
 std::string temp_dir(const std::string& name);
+
+/// A folder computed once per build of the test binary and shared by every test process
+/// (ctest runs each test case in a process of its own): the first process to ask runs
+/// `build(dir)` on an empty folder under an exclusive lock, the others wait for it and reuse
+/// the result. Tests must only read it.
+std::string shared_fixture(const std::string& name, const std::function<void(const std::string&)>& build);
 
 }  // namespace cdcsynth::test

@@ -5,7 +5,7 @@
 #include <memory>
 #include <sstream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {

@@ -1,8 +1,10 @@
 #include "cdcsynth/analysis/bounds.hpp"
 
+#include "cdcsynth/io/parallel.hpp"
+
 #include <limits>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -147,24 +149,7 @@ BoundResult compute_bound(const BoundTask& task) {
 
 std::vector<BoundResult> compute_bounds(const std::vector<BoundTask>& tasks, int threads) {
   std::vector<BoundResult> results(tasks.size());
-  std::atomic<size_t> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&] {
-    for (size_t i; (i = next++) < tasks.size();) {
-      try {
-        results[i] = compute_bound(tasks[i]);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < std::max(1, threads); ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  parallel_for(tasks.size(), threads, [&](size_t i) { results[i] = compute_bound(tasks[i]); });
   return results;
 }
 

@@ -4,16 +4,12 @@
 #include <sstream>
 
 #include "cdcsynth/control/trajectory.hpp"
+#include "cdcsynth/io/output.hpp"
 
 namespace cdcsynth {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(4);
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_number(v, 4); }
 
 // The requirements at t0 of each theorem: ||s(t0)|| <= gamma and x(t0) in the neighbourhood.
 // The tight and split neighbourhoods also need xi(t0) = [int e; e](t0) = 0: the integral is

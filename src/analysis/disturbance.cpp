@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "cdcsynth/dynamics/algorithms.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
 

@@ -10,7 +10,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "matrix2.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
 namespace {

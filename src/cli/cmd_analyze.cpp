@@ -4,9 +4,10 @@
 #include <sstream>
 
 #include "cdcsynth/analysis/analysis.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/report/printouts.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "command.hpp"
 
 namespace cdcsynth::cli {

@@ -4,9 +4,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cdcsynth/dynamics/evaluate.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/spec.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "command.hpp"
 
 namespace cdcsynth::cli {

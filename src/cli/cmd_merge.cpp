@@ -2,7 +2,7 @@
 // unsharded sweep writes.
 #include <iostream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "command.hpp"
 

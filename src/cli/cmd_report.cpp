@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/report/report.hpp"
 #include "cdcsynth/report/sha256.hpp"

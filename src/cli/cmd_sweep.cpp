@@ -5,7 +5,7 @@
 #include <thread>
 #include <unistd.h>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/report/sha256.hpp"
 #include "cdcsynth/report/sweep.hpp"

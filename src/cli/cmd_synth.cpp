@@ -7,10 +7,11 @@
 #include <sstream>
 #include <thread>
 
-#include "cdcsynth/analysis/synthesis.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/studies/synthesis.hpp"
+#include "cdcsynth/report/printouts.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 #include "command.hpp"
 
@@ -29,40 +30,6 @@ Gain gain_named(const std::string& name, const std::string& option) {
   for (int i = 0; i < kGainCount; ++i)
     if (name == to_string(static_cast<Gain>(i))) return static_cast<Gain>(i);
   throw InputError(option, "'" + name + "' is not one of kv, kp, ks, ko, gamma, delta");
-}
-
-std::string signs_of(const PlantPoint& p) {
-  std::string s;
-  for (double r : p.relative) s += r >= 0 ? '+' : '-';
-  return s;
-}
-
-// The simulation behind the torque constraint: every corner on `threads` threads; a run that
-// diverges (NumericalError) is reported, not thrown.
-CornerSimulator corner_simulator(int threads) {
-  return [threads](const Spec& spec, const ProposedGains& gains, const std::string& controller, double tbeta,
-                   const std::vector<PlantPoint>& corners) {
-    Spec s = spec;
-    s.gains = gains;
-    std::vector<CornerRun> out(corners.size());
-    auto run = [&](size_t k) {
-      CornerRun& c = out[k];
-      c.corner = signs_of(corners[k]), c.payload = corners[k].payload, c.tbeta = tbeta;
-      try {
-        const RunMetrics m = simulate(s, SimulationCase{controller, corners[k].payload, tbeta, corners[k].relative}).metrics;
-        c.tau_peak = m.tau_max_per_joint, c.s_max = m.s_max, c.s_max_inf = m.s_max_inf;
-        c.x_err_max = m.x_err_max, c.e_max_inf = m.e_max_inf, c.tau_variation = m.tau_variation_Nm;
-      } catch (const NumericalError& e) {
-        c.diverged = true, c.note = e.what();
-      }
-    };
-    std::vector<std::thread> pool;
-    const size_t workers = std::max(1, std::min<int>(threads, static_cast<int>(corners.size())));
-    for (size_t w = 0; w < workers; ++w)
-      pool.emplace_back([&, w] { for (size_t k = w; k < corners.size(); k += workers) run(k); });
-    for (std::thread& t : pool) t.join();
-    return out;
-  };
 }
 
 std::string read_text(const std::string& path) {
@@ -136,8 +103,8 @@ int run_synth(const std::vector<std::string>& args) {
   if (vm.count("evaluations")) o.local_evaluations = std::max(1, vm["evaluations"].as<int>());
   o.round_digits = std::max(0, vm["digits"].as<int>());
   o.threads = std::max(1, vm["threads"].as<int>());
-  if (!vm.count("no-simulation")) o.simulator = corner_simulator(o.threads);
-  else if (o.objective == SynthObjective::Torque) throw InputError("--no-simulation", "the torque objective needs the simulation");
+  o.simulate = !vm.count("no-simulation");
+  if (!o.simulate && o.objective == SynthObjective::Torque) throw InputError("--no-simulation", "the torque objective needs the simulation");
   if (!vm.count("quiet")) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
 
   const SynthesisResult r = synthesize(spec, o);

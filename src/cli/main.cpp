@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <iostream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "command.hpp"
 

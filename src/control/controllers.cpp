@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
@@ -43,6 +43,7 @@ const std::vector<std::string>& controller_names() {
 bool is_ctm(const std::string& name) { return name == "ctm" || name == "ctm-delay"; }
 
 std::unique_ptr<DiscreteController> make_controller(const std::string& name, const Spec& spec,
+                                                    const ProposedGains& gains,
                                                     const Trajectory& trajectory,
                                                     std::optional<double> tbeta,
                                                     bool interpolate_feedforward) {
@@ -68,7 +69,7 @@ std::unique_ptr<DiscreteController> make_controller(const std::string& name, con
   o.talpha = talpha;
   o.tbeta = *tbeta;
   o.interpolate_feedforward = interpolate_feedforward;
-  return make_proposed(model, spec.gains, o, trajectory, name);
+  return make_proposed(model, gains, o, trajectory, name);
 }
 
 }  // namespace cdcsynth

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
 
@@ -41,33 +41,34 @@ Model build_model(const RobotDescription& robot) {
 
 namespace {
 
-/// Solves D x = b in place by Cholesky, D = L L^T (L in the lower triangle of `L`).
-/// Plain loops: for n <= 8 they beat Eigen's blocked LLT on a dynamic-size matrix.
-bool cholesky_solve_in_place(const MatN& A, MatN& D, VecN& b) {
+/// Solves A x = b in place (b becomes x) by Cholesky, A = L L^T, with L written to the lower
+/// triangle of `L`. Plain loops: for n <= 8 they beat Eigen's blocked LLT on a dynamic-size
+/// matrix. Returns false when A is not numerically positive definite.
+bool cholesky_solve_in_place(const MatN& A, MatN& L, VecN& b) {
   const int n = static_cast<int>(A.rows());
-  D.resize(n, n);
+  L.resize(n, n);
   for (int j = 0; j < n; ++j) {
     double d = A(j, j);
-    for (int k = 0; k < j; ++k) d -= D(j, k) * D(j, k);
+    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
     if (!(d > 0.0)) return false;
     d = std::sqrt(d);
-    D(j, j) = d;
+    L(j, j) = d;
     const double inv = 1.0 / d;
     for (int i = j + 1; i < n; ++i) {
       double x = A(i, j);
-      for (int k = 0; k < j; ++k) x -= D(i, k) * D(j, k);
-      D(i, j) = x * inv;
+      for (int k = 0; k < j; ++k) x -= L(i, k) * L(j, k);
+      L(i, j) = x * inv;
     }
   }
   for (int i = 0; i < n; ++i) {  // L y = b
     double x = b[i];
-    for (int k = 0; k < i; ++k) x -= D(i, k) * b[k];
-    b[i] = x / D(i, i);
+    for (int k = 0; k < i; ++k) x -= L(i, k) * b[k];
+    b[i] = x / L(i, i);
   }
   for (int i = n - 1; i >= 0; --i) {  // L^T x = y
     double x = b[i];
-    for (int k = i + 1; k < n; ++k) x -= D(k, i) * b[k];
-    b[i] = x / D(i, i);
+    for (int k = i + 1; k < n; ++k) x -= L(k, i) * b[k];
+    b[i] = x / L(i, i);
   }
   return true;
 }

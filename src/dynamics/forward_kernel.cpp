@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
 namespace {

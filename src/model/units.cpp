@@ -60,11 +60,4 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-std::string format_number(double value, int digits) {
-  std::ostringstream o;
-  o.precision(digits);
-  o << value;
-  return o.str();
-}
-
 }  // namespace cdcsynth

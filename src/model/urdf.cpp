@@ -8,7 +8,7 @@
 #include <limits>
 #include <sstream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/spec.hpp"
 
 namespace cdcsynth {

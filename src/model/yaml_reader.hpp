@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/robot.hpp"
 
 namespace cdcsynth::yaml {

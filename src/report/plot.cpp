@@ -9,7 +9,7 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
 namespace {

@@ -5,8 +5,9 @@
 #include <sstream>
 
 #include "cdcsynth/analysis/analysis.hpp"
-#include "cdcsynth/model/errors.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/io/output.hpp"
+#include "cdcsynth/report/encode.hpp"
 #include "cdcsynth/report/report.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 #include "report_internal.hpp"
@@ -17,8 +18,8 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-json vec(const VecN& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-json finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json vec(const VecN& v) { return vector_json(v); }
+json finite(double v) { return finite_json(v); }
 // Round-off below 1e-12 of the largest entry (a DH rotation of an inertia tensor) is not data.
 json vec3(const Vec3& v) {
   const double scale = v.cwiseAbs().maxCoeff();
@@ -55,70 +56,6 @@ json uncertainty_json(const Spec& spec) {
           {"payloads_simulated_kg", spec.payloads}};
 }
 
-json lemma_json(const LemmaConstants& L, const ProposedGains& g) {
-  return {{"norm_A", L.norm_A}, {"decay_rate", L.decay_rate}, {"kappa", L.kappa}, {"kappa_chosen", L.kappa_chosen},
-          {"g", L.g}, {"g_attained", L.g_attained}, {"t_g", L.t_g}, {"mu", L.mu}, {"alpha_star", L.alpha_star},
-          {"T", L.T}, {"log10_epsilon", L.log10_epsilon}, {"log10_paper_radius", L.log10_epsilon + std::log10(g.gamma)},
-          {"epsilon_tight", L.epsilon_tight}, {"L_e", L.L_e}, {"L_edot", L.L_edot},
-          {"epsilon_tight_inf", L.epsilon_tight_inf}, {"L_e_inf", L.L_e_inf}, {"L_edot_inf", L.L_edot_inf}};
-}
-
-json neighbourhood_json(const Neighbourhood& ball, const Neighbourhood& box) {
-  json j = {{"joint_ball", ball.joint_ball}};
-  if (ball.joint_ball) j["radius_state"] = finite(ball.radius_state);
-  else j["radius_e_rad"] = ball.radius_e, j["radius_edot_rad_s"] = ball.radius_edot;
-  j["box_e_rad"] = finite(box.box_e.maxCoeff());
-  j["box_edot_rad_s"] = finite(box.box_edot.maxCoeff());
-  return j;
-}
-
-json bound_json(const UncertaintySet& u, const BoundResult& b) {
-  const BoundArgmax& a = b.argmax;
-  json rel = json::object();
-  for (int k = 0; k < u.size() && k < int(a.relative.size()); ++k) rel[u.parameters[k].name()] = a.relative[k];
-  json history = json::array();
-  for (const ConvergencePoint& c : b.history) history.push_back({c.evaluations, c.best});
-  return {{"value", finite(b.value)}, {"vacuous", b.vacuous}, {"sampled", finite(b.sampled)},
-          {"evaluations", b.evaluations}, {"sample_evaluations", b.sample_evaluations}, {"best_at", b.best_at},
-          {"refinement", b.refinement}, {"restarts", b.restarts}, {"history", history},
-          {"argmax", {{"t", a.t}, {"held_sample", a.sample}, {"q", vec(a.q)}, {"qd", vec(a.qd)}, {"e", vec(a.e)},
-                      {"edot", vec(a.edot)}, {"s", vec(a.s)}, {"payload_kg", a.payload}, {"relative", rel}}}};
-}
-
-json analysis_section(const AnalysisResult& r) {
-  json runs = json::array();
-  for (const TbetaAnalysis& run : r.runs) {
-    json j = {{"tbeta_s", run.tbeta}, {"tbeta_ms", 1e3 * run.tbeta}};
-    for (const VariantAnalysis& va : run.variants) {
-      json v;
-      v["neighbourhood"] = neighbourhood_json(va.ball, va.box);
-      v["bounds"] = {{"N", bound_json(r.uncertainty, va.N)}, {"M", bound_json(r.uncertainty, va.M)},
-                     {"N_inf", bound_json(r.uncertainty, va.N_inf)}, {"M_inf", bound_json(r.uncertainty, va.M_inf)}};
-      v["conditions"] = json::array();
-      for (const GainCondition& c : va.conditions)
-        v["conditions"].push_back({{"key", c.key}, {"label", c.label}, {"lower", finite(c.lower)},
-                                   {"upper", c.upper ? finite(*c.upper) : json(nullptr)}, {"feasible", c.feasible},
-                                   {"contains_ko", c.contains_ko}, {"initial_ok", c.initial_ok},
-                                   {"certified", c.certified()}, {"vacuous", c.vacuous},
-                                   {"empty_because", c.empty_because}, {"initial_note", c.initial_note},
-                                   {"verdict", verdict(c, va.variant, r.gains.ko)}});
-      j["variants"][to_string(va.variant)] = v;
-    }
-    runs.push_back(j);
-  }
-  const CheckOutcome c = check_outcome(r);
-  return {{"budget", r.budget}, {"seed", r.seed}, {"paper_budget_fraction", AnalysisOptions{}.paper_budget_fraction},
-          {"runs", runs},
-          {"check", {{"certified", c.certified}, {"certified_by", c.certified_by}, {"nearest_fix", c.nearest_fix}}}};
-}
-
-json metrics_json(const RunMetrics& m) {
-  return {{"theta_max_deg", m.theta_max_deg}, {"theta_rms_deg", m.theta_rms_deg}, {"tau_max_Nm", m.tau_max_Nm},
-          {"tau_rms_Nm", m.tau_rms_Nm}, {"s_max", m.s_max}, {"s_max_inf", m.s_max_inf},
-          {"x_err_max", m.x_err_max}, {"tau_variation_Nm", m.tau_variation_Nm},
-          {"tau_max_per_joint_Nm", m.tau_max_per_joint}};
-}
-
 // Every run of `cdcsynth simulate SPEC`, with its time series for the figures.
 json simulation_section(const Spec& spec, std::vector<RunSeries>& series) {
   json runs = json::array();
@@ -128,11 +65,9 @@ json simulation_section(const Spec& spec, std::vector<RunSeries>& series) {
   for (const SimulationCase& c : table_cases(spec, {}, {}, {})) {
     series.push_back(RunSeries{c, {}, {}, {}, {}, {}});
     SeriesRecorder recorder(series.back(), spec.dof(), stride);
-    json run = {{"controller", c.controller}, {"payload_kg", c.payload_kg},
-                {"tbeta_s", c.tbeta_s ? json(*c.tbeta_s) : json(nullptr)},
-                {"tbeta_ms", c.tbeta_s ? json(1e3 * *c.tbeta_s) : json(nullptr)}};
+    json run = to_json(c);
     try {
-      run["metrics"] = metrics_json(simulate(spec, c, &recorder).metrics);
+      run["metrics"] = to_json(simulate(spec, c, &recorder).metrics);
       run["diverged"] = nullptr;
     } catch (const NumericalError& e) {
       run["metrics"] = nullptr;
@@ -228,13 +163,11 @@ std::string write_report(const Spec& spec, const ReportOptions& o, const std::st
   j["robot"] = robot_json(spec);
   j["uncertainty"] = uncertainty_json(spec);
   const ProposedGains& g = spec.gains;
-  j["gains"] = {{"kv", vec(g.kv)}, {"kp", vec(g.kp)}, {"ks", g.ks}, {"ko", g.ko}, {"gamma", g.gamma},
-                {"delta", g.delta}, {"rho", spec.analysis.rho}};
+  j["gains"] = to_json(g, spec.analysis.rho);
   j["ctm"] = {{"kv", vec(spec.ctm.kv)}, {"kp", vec(spec.ctm.kp)}};
   j["trajectory"] = {{"type", spec.trajectory.type}, {"q_init", vec(spec.trajectory.q_init)},
                      {"q_final", vec(spec.trajectory.q_final)}, {"duration_s", spec.trajectory.duration}};
-  j["lemma"] = lemma_json(analysis.lemma, g);
-  j["analysis"] = analysis_section(analysis);
+  j["analysis"] = to_json(analysis);
   std::vector<RunSeries> series;
   j["simulation"] = simulation_section(spec, series);
   if (!o.sweep_dir.empty()) j["sweep"] = sweep_section(o);

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/report.hpp"
 
 namespace cdcsynth {
@@ -18,14 +18,15 @@ std::string report_number(double v) {
   return buf;
 }
 
+std::string report_value(const nlohmann::json& v, const char* null_text) {
+  return v.is_number() ? report_number(v.get<double>()) : null_text;
+}
+
 namespace {
 
 using nlohmann::json;
 
-std::string num(const json& v, const char* null_text = "—") {
-  if (v.is_number()) return report_number(v.get<double>());
-  return null_text;
-}
+std::string num(const json& v, const char* null_text = "—") { return report_value(v, null_text); }
 
 std::string list(const json& v) {
   std::string out = "[";
@@ -40,76 +41,77 @@ void table_head(std::ostringstream& o, const std::vector<std::string>& cells) { 
 
 const char* kKinds[] = {"N", "M", "N_inf", "M_inf"};
 const char* kVariants[] = {"paper", "tight", "split"};
+const char* kConditions[] = {"theorem1", "corollary1", "theorem2", "corollary2"};
 
 void figure(std::ostringstream& o, const json& plots, const std::string& section, const json* tbeta = nullptr) {
   for (const json& p : plots)
-    if (p["section"] == section && (!tbeta || (p.contains("tbeta_s") && p["tbeta_s"] == *tbeta)))
-      o << "![" << p["caption"].get<std::string>() << "](" << p["file"].get<std::string>() << ")\n\n*"
-        << p["caption"].get<std::string>() << ".*\n\n";
+    if (p.at("section") == section && (!tbeta || (p.contains("tbeta_s") && p.at("tbeta_s") == *tbeta)))
+      o << "![" << p.at("caption").get<std::string>() << "](" << p.at("file").get<std::string>() << ")\n\n*"
+        << p.at("caption").get<std::string>() << ".*\n\n";
 }
 
 void header(std::ostringstream& o, const json& j) {
-  const json& m = j["meta"];
-  o << "# cdcsynth report: " << m["spec_name"].get<std::string>() << "\n\n"
+  const json& m = j.at("meta");
+  o << "# cdcsynth report: " << m.at("spec_name").get<std::string>() << "\n\n"
     << "| reproducibility | |\n|---|---|\n"
-    << "| tool | " << m["tool"].get<std::string>() << " " << m["version"].get<std::string>() << " |\n"
-    << "| spec | `" << m["spec_path"].get<std::string>() << "` |\n"
-    << "| spec SHA-256 | `" << m["spec_sha256"].get<std::string>() << "` |\n"
-    << "| seed | " << num(m["seed"]) << " |\n"
-    << "| budget | " << num(m["budget"]) << " evaluations per bound (paper variant: "
-    << num(j["analysis"]["paper_budget_fraction"]) << " of it) |\n"
-    << "| command | `" << m["command_line"].get<std::string>() << "` |\n"
-    << "| date (UTC) | " << m["date_utc"].get<std::string>() << " |\n\n"
+    << "| tool | " << m.at("tool").get<std::string>() << " " << m.at("version").get<std::string>() << " |\n"
+    << "| spec | `" << m.at("spec_path").get<std::string>() << "` |\n"
+    << "| spec SHA-256 | `" << m.at("spec_sha256").get<std::string>() << "` |\n"
+    << "| seed | " << num(m.at("seed")) << " |\n"
+    << "| budget | " << num(m.at("budget")) << " evaluations per bound (paper variant: "
+    << num(j.at("analysis").at("paper_budget_fraction")) << " of it) |\n"
+    << "| command | `" << m.at("command_line").get<std::string>() << "` |\n"
+    << "| date (UTC) | " << m.at("date_utc").get<std::string>() << " |\n\n"
     << "Every number below is read from `report.json` beside this file, which `cdcsynth report` wrote in the "
        "same run; `docs/report.md` explains each one.\n\n";
 }
 
 void conclusion(std::ostringstream& o, const json& j) {
-  const json& check = j["analysis"]["check"];
-  const double ko = j["gains"]["ko"], gamma = j["gains"]["gamma"];
+  const json& check = j.at("analysis").at("check");
+  const double ko = j.at("gains").at("ko"), gamma = j.at("gains").at("gamma");
   o << "## Conclusion\n\n";
-  if (check["certified"].get<bool>()) {
+  if (check.at("certified").get<bool>()) {
     o << "- **Certified (if the sampled maxima are the true ones):** the spec's gains (k_o = " << num(ko)
       << " rad/s²) satisfy a gain condition at every analysed T_β:\n";
-    for (const json& c : check["certified_by"]) o << "  - " << c.get<std::string>() << "\n";
+    for (const json& c : check.at("certified_by")) o << "  - " << c.get<std::string>() << "\n";
   } else {
     o << "- **Not certified:** no gain condition holds for the spec's k_o = " << num(ko)
-      << " rad/s² at every analysed T_β. Nearest fix: " << check["nearest_fix"].get<std::string>() << ".\n";
-    if (!check["certified_by"].empty()) {
+      << " rad/s² at every analysed T_β. Nearest fix: " << check.at("nearest_fix").get<std::string>() << ".\n";
+    if (!check.at("certified_by").empty()) {
       o << "  Conditions that do hold at some T_β:\n";
-      for (const json& c : check["certified_by"]) o << "  - " << c.get<std::string>() << "\n";
+      for (const json& c : check.at("certified_by")) o << "  - " << c.get<std::string>() << "\n";
     }
   }
   o << "- **What 'certified' rests on:** N, M, N∞, M∞ are maxima found by sampling and local search, so they are "
        "lower bounds of the true suprema; the k_o intervals computed from them are optimistic. Only an upper bound "
        "(interval arithmetic over the set) would make them a guarantee.\n"
-    << "- **The paper's Lemma 2 is vacuous here:** ε of (17) is 10^" << num(j["lemma"]["log10_epsilon"])
-    << ", so its neighbourhood has radius 10^" << num(j["lemma"]["log10_paper_radius"])
-    << " and contains every configuration; the `tight` (ε_tight = " << num(j["lemma"]["epsilon_tight"])
-    << ") and `split` (L_e = " << num(j["lemma"]["L_e"]) << ", L_ė = " << num(j["lemma"]["L_edot"])
+    << "- **The paper's Lemma 2 is vacuous here:** ε of (17) is 10^" << num(j.at("analysis").at("lemma").at("log10_epsilon"))
+    << ", so its neighbourhood has radius 10^" << num(j.at("analysis").at("lemma").at("log10_paper_radius"))
+    << " and contains every configuration; the `tight` (ε_tight = " << num(j.at("analysis").at("lemma").at("epsilon_tight"))
+    << ") and `split` (L_e = " << num(j.at("analysis").at("lemma").at("L_e")) << ", L_ė = " << num(j.at("analysis").at("lemma").at("L_edot"))
     << ") variants are the rigorous replacements (notes.md).\n";
   std::string over;
-  for (const json& r : j["simulation"]["runs"]) {
-    if (!r.contains("within_gamma") || r["within_gamma"].get<bool>()) continue;
-    const json& m = r["metrics"];
-    over += std::string(over.empty() ? "" : "; ") + r["controller"].get<std::string>() + " at T_β = " +
-            num(r["tbeta_ms"]) + " ms, " + num(r["payload_kg"]) + " kg: " +
-            (m.is_null() ? "diverged" : num(m[r["s_claim"].get<std::string>()]) + " rad/s");
+  for (const json& r : j.at("simulation").at("runs")) {
+    if (!r.contains("within_gamma") || r.at("within_gamma").get<bool>()) continue;
+    const json& m = r.at("metrics");
+    over += std::string(over.empty() ? "" : "; ") + r.at("controller").get<std::string>() + " at T_β = " +
+            num(r.at("tbeta_ms")) + " ms, " + num(r.at("payload_kg")) + " kg: " +
+            (m.is_null() ? "diverged" : num(m.at(r.at("s_claim").get<std::string>())) + " rad/s");
   }
   o << "- **What only simulation supports:** on the spec's true plant, the proposed controllers keep the theorem's "
-       "‖s‖ within γ = " << num(gamma) << " rad/s in " << num(j["simulation"]["proposed_runs_within_gamma"]) << " of "
-    << num(j["simulation"]["proposed_runs"]) << " runs"
+       "‖s‖ within γ = " << num(gamma) << " rad/s in " << num(j.at("simulation").at("proposed_runs_within_gamma")) << " of "
+    << num(j.at("simulation").at("proposed_runs")) << " runs"
     << (over.empty() ? "" : " (above γ: " + over + ")") << ". A simulation shows one plant and one trajectory; it "
        "certifies nothing about the rest of the uncertainty set.\n"
-    << "- **Sampling:** " << j["simulation"]["sampling_flag"]["message"].get<std::string>() << "\n";
+    << "- **Sampling:** " << j.at("simulation").at("sampling_flag").at("message").get<std::string>() << "\n";
   if (j.contains("sweep")) {
     std::string any;
-    for (const json& r : j["sweep"]["largest_certified_ms"])
-      if (r["up_to_ms"].is_number())
-        any += std::string(any.empty() ? "" : ", ") + r["condition"].get<std::string>() + " (" +
-               r["variant"].get<std::string>() + ") up to " + num(r["up_to_ms"]) + " ms";
-    o << "- **T_β sweep** (" << num(j["sweep"]["points"]) << " points, " << num(j["sweep"]["tbeta_ms"].front())
-      << " to " << num(j["sweep"]["tbeta_ms"].back()) << " ms): "
+    for (const json& r : j.at("sweep").at("largest_certified_ms"))
+      if (r.at("up_to_ms").is_number())
+        any += std::string(any.empty() ? "" : ", ") + r.at("condition").get<std::string>() + " (" +
+               r.at("variant").get<std::string>() + ") up to " + num(r.at("up_to_ms")) + " ms";
+    o << "- **T_β sweep** (" << num(j.at("sweep").at("points")) << " points, " << num(j.at("sweep").at("tbeta_ms").front())
+      << " to " << num(j.at("sweep").at("tbeta_ms").back()) << " ms): "
       << (any.empty() ? "no result certifies the spec's k_o at any swept T_β" : "certified " + any) << ".\n";
   }
   o << "\n";
@@ -118,58 +120,58 @@ void conclusion(std::ostringstream& o, const json& j) {
 void model_tables(std::ostringstream& o, const json& j) {
   o << "## Robot and uncertainty set\n\n"
     << "Body frames in the engine's convention (joint i turns about its body's z axis; `docs/spec.md`). Gravity "
-    << list(j["robot"]["gravity_m_s2"]) << " m/s², tool offset " << list(j["robot"]["tool_m"]) << " m.\n\n";
+    << list(j.at("robot").at("gravity_m_s2")) << " m/s², tool offset " << list(j.at("robot").at("tool_m")) << " m.\n\n";
   table_head(o, {"joint", "body", "mass [kg]", "centre of mass [m]", "inertia diag [kg m²]", "placement [m]",
                  "torque limit [N m]", "q range [rad]"});
-  for (const json& b : j["robot"]["bodies"])
-    row(o, {num(b["joint"]), b["name"].get<std::string>(), num(b["mass_kg"]), list(b["com_m"]),
-            list(b["inertia_diag_kgm2"]), list(b["placement_m"]), num(b["torque_limit_Nm"], "none"),
-            "[" + num(b["q_min_rad"], "-∞") + ", " + num(b["q_max_rad"], "∞") + "]"});
-  const json& u = j["uncertainty"];
+  for (const json& b : j.at("robot").at("bodies"))
+    row(o, {num(b.at("joint")), b.at("name").get<std::string>(), num(b.at("mass_kg")), list(b.at("com_m")),
+            list(b.at("inertia_diag_kgm2")), list(b.at("placement_m")), num(b.at("torque_limit_Nm"), "none"),
+            "[" + num(b.at("q_min_rad"), "-∞") + ", " + num(b.at("q_max_rad"), "∞") + "]"});
+  const json& u = j.at("uncertainty");
   o << "\nUncertainty set: each relative parameter error independently within ± its bound; payload "
-    << num(u["payload_min_kg"]) << " to " << num(u["payload_max_kg"]) << " kg at the tool frame. The simulated "
+    << num(u.at("payload_min_kg")) << " to " << num(u.at("payload_max_kg")) << " kg at the tool frame. The simulated "
        "plant is the spec's `true_plant` point.\n\n";
   table_head(o, {"parameter", "bound [%]", "true plant [%]"});
-  for (const json& p : u["parameters"])
-    row(o, {"`" + p["name"].get<std::string>() + "`", num(p["bound_percent"]), num(p["true_plant_percent"])});
-  const json& g = j["gains"];
-  o << "\nGains of the proposed controllers: K_v = " << list(g["kv"]) << " 1/s, K_p = " << list(g["kp"])
-    << " 1/s², k_s = " << num(g["ks"]) << " 1/s, **k_o = " << num(g["ko"]) << " rad/s²**, γ = " << num(g["gamma"])
-    << " rad/s, Δ = " << num(g["delta"]) << " rad/s, ρ = " << num(g["rho"]) << " 1/s. CTM: K_v = "
-    << list(j["ctm"]["kv"]) << " 1/s, K_p = " << list(j["ctm"]["kp"]) << " 1/s². Trajectory: "
-    << j["trajectory"]["type"].get<std::string>() << " from " << list(j["trajectory"]["q_init"]) << " to "
-    << list(j["trajectory"]["q_final"]) << " rad in " << num(j["trajectory"]["duration_s"]) << " s.\n\n";
+  for (const json& p : u.at("parameters"))
+    row(o, {"`" + p.at("name").get<std::string>() + "`", num(p.at("bound_percent")), num(p.at("true_plant_percent"))});
+  const json& g = j.at("gains");
+  o << "\nGains of the proposed controllers: K_v = " << list(g.at("kv")) << " 1/s, K_p = " << list(g.at("kp"))
+    << " 1/s², k_s = " << num(g.at("ks")) << " 1/s, **k_o = " << num(g.at("ko")) << " rad/s²**, γ = " << num(g.at("gamma"))
+    << " rad/s, Δ = " << num(g.at("delta")) << " rad/s, ρ = " << num(g.at("rho")) << " 1/s. CTM: K_v = "
+    << list(j.at("ctm").at("kv")) << " 1/s, K_p = " << list(j.at("ctm").at("kp")) << " 1/s². Trajectory: "
+    << j.at("trajectory").at("type").get<std::string>() << " from " << list(j.at("trajectory").at("q_init")) << " to "
+    << list(j.at("trajectory").at("q_final")) << " rad in " << num(j.at("trajectory").at("duration_s")) << " s.\n\n";
 }
 
 void lemma_tables(std::ostringstream& o, const json& j) {
-  const json& L = j["lemma"];
+  const json& L = j.at("analysis").at("lemma");
   o << "## Lemma constants\n\n";
   table_head(o, {"constant", "value", "unit", "where"});
-  row(o, {"‖A‖", num(L["norm_A"]), "1/s", "(7), (9)"});
-  row(o, {"decay rate −max Re λ(A)", num(L["decay_rate"]), "1/s", "(8)"});
-  row(o, {"κ", num(L["kappa"]), "1/s", L["kappa_chosen"].get<bool>() ? "(8), chosen to minimise ε" : "(8), given"});
-  row(o, {"g (certified sup ‖e^{At}‖e^{κt})", num(L["g"]), "1", "(8)"});
-  row(o, {"g attained", num(L["g_attained"]), "1", "at t = " + num(L["t_g"]) + " s"});
-  row(o, {"μ = ‖A‖/κ", num(L["mu"]), "1", "(18)"});
-  row(o, {"α* = μ/(1+μ)", num(L["alpha_star"]), "1", "Lemma 2 (corrected)"});
-  row(o, {"T", num(L["T"]), "s", "(19)"});
-  row(o, {"log10 ε", num(L["log10_epsilon"]), "1", "(17)"});
-  row(o, {"ε_tight", num(L["epsilon_tight"]), "1", "notes.md (tight)"});
-  row(o, {"L_e", num(L["L_e"]), "1/s", "notes.md (split)"});
-  row(o, {"L_ė", num(L["L_edot"]), "1", "notes.md (split)"});
-  row(o, {"ε_tight,∞ / L_e,∞ / L_ė,∞", num(L["epsilon_tight_inf"]) + " / " + num(L["L_e_inf"]) + " / " + num(L["L_edot_inf"]),
+  row(o, {"‖A‖", num(L.at("norm_A")), "1/s", "(7), (9)"});
+  row(o, {"decay rate −max Re λ(A)", num(L.at("decay_rate")), "1/s", "(8)"});
+  row(o, {"κ", num(L.at("kappa")), "1/s", L.at("kappa_chosen").get<bool>() ? "(8), chosen to minimise ε" : "(8), given"});
+  row(o, {"g (certified sup ‖e^{At}‖e^{κt})", num(L.at("g")), "1", "(8)"});
+  row(o, {"g attained", num(L.at("g_attained")), "1", "at t = " + num(L.at("t_g")) + " s"});
+  row(o, {"μ = ‖A‖/κ", num(L.at("mu")), "1", "(18)"});
+  row(o, {"α* = μ/(1+μ)", num(L.at("alpha_star")), "1", "Lemma 2 (corrected)"});
+  row(o, {"T", num(L.at("T")), "s", "(19)"});
+  row(o, {"log10 ε", num(L.at("log10_epsilon")), "1", "(17)"});
+  row(o, {"ε_tight", num(L.at("epsilon_tight")), "1", "notes.md (tight)"});
+  row(o, {"L_e", num(L.at("L_e")), "s", "notes.md (split): ‖e‖ [rad] ≤ L_e γ [rad/s]"});
+  row(o, {"L_ė", num(L.at("L_edot")), "1", "notes.md (split)"});
+  row(o, {"ε_tight,∞ / L_e,∞ / L_ė,∞", num(L.at("epsilon_tight_inf")) + " / " + num(L.at("L_e_inf")) + " / " + num(L.at("L_edot_inf")),
           "per joint", "Theorem 2 box"});
-  const json& run0 = j["analysis"]["runs"][0]["variants"];
+  const json& run0 = j.at("analysis").at("runs")[0].at("variants");
   o << "\nThe neighbourhood of x_d each variant certifies while ‖s‖ ≤ γ (2-norm form for Theorem 1, per-joint box for "
        "Theorem 2):\n\n";
   table_head(o, {"variant", "2-norm set", "box: |e_i| ≤ [rad]", "box: |ė_i| ≤ [rad/s]"});
   for (const char* v : kVariants) {
     if (!run0.contains(v)) continue;
-    const json& n = run0[v]["neighbourhood"];
-    const std::string ball = n["joint_ball"].get<bool>()
-                                 ? "‖x − x_d‖ ≤ " + num(n["radius_state"], std::string("10^" + num(j["lemma"]["log10_paper_radius"])).c_str())
-                                 : "‖e‖ ≤ " + num(n["radius_e_rad"]) + " rad, ‖ė‖ ≤ " + num(n["radius_edot_rad_s"]) + " rad/s";
-    row(o, {v, ball, num(n["box_e_rad"], "∞"), num(n["box_edot_rad_s"], "∞")});
+    const json& n = run0.at(v).at("neighbourhood");
+    const std::string ball = n.at("joint_ball").get<bool>()
+                                 ? "‖x − x_d‖ ≤ " + num(n.at("radius_state"), std::string("10^" + num(j.at("analysis").at("lemma").at("log10_paper_radius"))).c_str())
+                                 : "‖e‖ ≤ " + num(n.at("radius_e_rad")) + " rad, ‖ė‖ ≤ " + num(n.at("radius_edot_rad_s")) + " rad/s";
+    row(o, {v, ball, num(n.at("box_e_rad"), "∞"), num(n.at("box_edot_rad_s"), "∞")});
   }
   o << "\n";
 }
@@ -178,46 +180,46 @@ void bounds_tables(std::ostringstream& o, const json& j) {
   o << "## Disturbance bounds N, M (37)–(38), N∞, M∞ (57)–(58)\n\n"
     << "Each value is the largest found by quasi-random sampling then local refinement: a **lower bound** of the "
        "true maximum. `vacuous` marks a maximum over a neighbourhood that contains every configuration.\n\n";
-  for (const json& run : j["analysis"]["runs"]) {
-    o << "### T_β = " << num(run["tbeta_ms"]) << " ms\n\n";
+  for (const json& run : j.at("analysis").at("runs")) {
+    o << "### T_β = " << num(run.at("tbeta_ms")) << " ms\n\n";
     table_head(o, {"variant", "N [rad/s²]", "M [1]", "N∞ [rad/s²]", "M∞ [1]"});
-    for (const auto& [v, va] : run["variants"].items()) {
+    for (const auto& [v, va] : run.at("variants").items()) {
       std::vector<std::string> cells{v};
       for (const char* k : kKinds)
-        cells.push_back(num(va["bounds"][k]["value"]) + (va["bounds"][k]["vacuous"].get<bool>() ? " (vacuous)" : ""));
+        cells.push_back(num(va.at("bounds").at(k).at("value")) + (va.at("bounds").at(k).at("vacuous").get<bool>() ? " (vacuous)" : ""));
       row(o, cells);
     }
     o << "\nWhere each maximum was attained (the full point, with the parameter errors, is in report.json):\n\n";
     table_head(o, {"variant", "bound", "value", "t [s]", "q [rad]", "q' [rad/s]", "s [rad/s]", "payload [kg]",
                    "evaluations", "best at", "refined by"});
-    for (const auto& [v, va] : run["variants"].items())
+    for (const auto& [v, va] : run.at("variants").items())
       for (const char* k : kKinds) {
-        const json& b = va["bounds"][k];
-        const json& a = b["argmax"];
-        row(o, {v, k, num(b["value"]), num(a["t"]), list(a["q"]), list(a["qd"]), list(a["s"]), num(a["payload_kg"]),
-                num(b["evaluations"]), num(b["best_at"]), b["refinement"].get<std::string>()});
+        const json& b = va.at("bounds").at(k);
+        const json& a = b.at("argmax");
+        row(o, {v, k, num(b.at("value")), num(a.at("t")), list(a.at("q")), list(a.at("qd")), list(a.at("s")), num(a.at("payload_kg")),
+                num(b.at("evaluations")), num(b.at("best_at")), b.at("refinement").get<std::string>()});
       }
     o << "\n";
-    figure(o, j["plots"], "bounds", &run["tbeta_s"]);
+    figure(o, j.at("plots"), "bounds", &run.at("tbeta_s"));
   }
 }
 
 void conditions_tables(std::ostringstream& o, const json& j) {
-  const double ko = j["gains"]["ko"];
+  const double ko = j.at("gains").at("ko");
   o << "## Gain conditions on k_o\n\n"
     << "Each condition gives an interval for k_o from the bounds above (optimistic, since the bounds are lower "
        "bounds); a result certifies the spec's gains when k_o = " << num(ko)
     << " rad/s² lies inside and the initial conditions hold.\n\n";
-  for (const json& run : j["analysis"]["runs"]) {
-    o << "### T_β = " << num(run["tbeta_ms"]) << " ms\n\n";
+  for (const json& run : j.at("analysis").at("runs")) {
+    o << "### T_β = " << num(run.at("tbeta_ms")) << " ms\n\n";
     table_head(o, {"condition", "variant", "k_o > [rad/s²]", "k_o < [rad/s²]", "non-empty", "contains k_o",
                    "initial conditions", "certified"});
-    for (int c = 0; c < 4; ++c)
-      for (const auto& [v, va] : run["variants"].items()) {
-        const json& k = va["conditions"][c];
-        row(o, {k["label"].get<std::string>(), v, num(k["lower"], "∞"), num(k["upper"], "∞"), yes(k["feasible"]),
-                yes(k["contains_ko"]), yes(k["initial_ok"]),
-                std::string(k["certified"].get<bool>() ? "**yes**" : "no") + (k["vacuous"].get<bool>() ? " (vacuous)" : "")});
+    for (const char* c : kConditions)
+      for (const auto& [v, va] : run.at("variants").items()) {
+        const json& k = va.at("conditions").at(c);
+        row(o, {k.at("label").get<std::string>(), v, num(k.at("lower"), "∞"), num(k.at("upper"), "∞"), yes(k.at("feasible")),
+                yes(k.at("contains_ko")), yes(k.at("initial_ok")),
+                std::string(k.at("certified").get<bool>() ? "**yes**" : "no") + (k.at("vacuous").get<bool>() ? " (vacuous)" : "")});
       }
     o << "\n";
   }

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/report.hpp"
 
 namespace cdcsynth {
@@ -12,34 +12,32 @@ namespace {
 
 using nlohmann::json;
 
-std::string num(const json& v, const char* null_text = "—") {
-  return v.is_number() ? report_number(v.get<double>()) : null_text;
-}
+std::string num(const json& v, const char* null_text = "—") { return report_value(v, null_text); }
 
 void row(std::ostringstream& o, const std::vector<std::string>& cells) { markdown_row(o, cells); }
 void table_head(std::ostringstream& o, const std::vector<std::string>& cells) { markdown_table_head(o, cells); }
 
 std::string column_label(const json& run) {
-  const std::string c = run["controller"];
+  const std::string c = run.at("controller");
   const std::string name = c == "ctm" ? "CTM" : c == "theorem1" ? "Theorem 1" : c == "theorem2" ? "Theorem 2" : c;
-  return run["tbeta_ms"].is_null() ? name : name + ", T_β = " + num(run["tbeta_ms"]) + " ms";
+  return run.at("tbeta_ms").is_null() ? name : name + ", T_β = " + num(run.at("tbeta_ms")) + " ms";
 }
 
 }  // namespace
 
 void simulation_tables(std::ostringstream& o, const json& j) {
-  const json& sim = j["simulation"];
+  const json& sim = j.at("simulation");
   o << "## Simulation (the paper's Table II format)\n\n"
     << "Plant: the spec's `true_plant` point plus the payload; model: the spec's robot without payload. T_α = "
-    << num(sim["talpha_ms"]) << " ms, RK4 step " << num(sim["rk4_step_ms"]) << " ms, T_γ = " << num(sim["tgamma_ms"])
-    << " ms (CTM timing `" << sim["ctm_timing"].get<std::string>() << "`). θ and τ are sums over the joints of the "
+    << num(sim.at("talpha_ms")) << " ms, RK4 step " << num(sim.at("rk4_step_ms")) << " ms, T_γ = " << num(sim.at("tgamma_ms"))
+    << " ms (CTM timing `" << sim.at("ctm_timing").get<std::string>() << "`). θ and τ are sums over the joints of the "
        "per-joint max |·| and rms over the samples t = k T_α (`docs/simulation.md`).\n\n";
   std::vector<std::string> columns;
   std::vector<double> payloads;
-  for (const json& r : sim["runs"]) {
+  for (const json& r : sim.at("runs")) {
     if (std::find(columns.begin(), columns.end(), column_label(r)) == columns.end()) columns.push_back(column_label(r));
-    if (std::find(payloads.begin(), payloads.end(), r["payload_kg"].get<double>()) == payloads.end())
-      payloads.push_back(r["payload_kg"]);
+    if (std::find(payloads.begin(), payloads.end(), r.at("payload_kg").get<double>()) == payloads.end())
+      payloads.push_back(r.at("payload_kg"));
   }
   const char* keys[] = {"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm", "s_max", "s_max_inf", "tau_variation_Nm"};
   const char* labels[] = {"θ_M [deg]", "θ_rms [deg]", "τ_M [N m]", "τ_rms [N m]", "max ‖s‖ [rad/s]", "max ‖s‖∞ [rad/s]",
@@ -52,43 +50,43 @@ void simulation_tables(std::ostringstream& o, const json& j) {
       std::vector<std::string> cells{k == 0 ? num(json(kg)) : "", labels[k]};
       for (const std::string& col : columns) {
         std::string cell = "—";
-        for (const json& r : sim["runs"])
-          if (r["payload_kg"].get<double>() == kg && column_label(r) == col)
-            cell = r["metrics"].is_null() ? "diverged" : num(r["metrics"][keys[k]]);
+        for (const json& r : sim.at("runs"))
+          if (r.at("payload_kg").get<double>() == kg && column_label(r) == col)
+            cell = r.at("metrics").is_null() ? "diverged" : num(r.at("metrics").at(keys[k]));
         cells.push_back(cell);
       }
       o << "";
       row(o, cells);
     }
   o << "\nθ_M, θ_rms, τ_M, τ_rms are the rows of the paper's Table II (`reports/table2.md` sets them beside the "
-       "paper's values). Theorem 1 claims ‖s‖ ≤ γ = " << num(j["gains"]["gamma"]) << " rad/s, Theorem 2 ‖s‖∞ ≤ γ. "
+       "paper's values). Theorem 1 claims ‖s‖ ≤ γ = " << num(j.at("gains").at("gamma")) << " rad/s, Theorem 2 ‖s‖∞ ≤ γ. "
        "TV(τ) is the torque's total variation, a measure of chattering. "
-    << sim["sampling_flag"]["message"].get<std::string>() << "\n\n";
-  for (const json& p : j["plots"])
-    if (p["section"] == "simulation")
-      o << "![" << p["caption"].get<std::string>() << "](" << p["file"].get<std::string>() << ")\n\n*"
-        << p["caption"].get<std::string>() << ".*\n\n";
+    << sim.at("sampling_flag").at("message").get<std::string>() << "\n\n";
+  for (const json& p : j.at("plots"))
+    if (p.at("section") == "simulation")
+      o << "![" << p.at("caption").get<std::string>() << "](" << p.at("file").get<std::string>() << ")\n\n*"
+        << p.at("caption").get<std::string>() << ".*\n\n";
 }
 
 void sweep_and_errata(std::ostringstream& o, const json& j) {
   if (j.contains("sweep")) {
-    const json& s = j["sweep"];
-    const std::string dir = s["folder"];
+    const json& s = j.at("sweep");
+    const std::string dir = s.at("folder");
     o << "## T_β sweep\n\n"
-      << num(s["points"]) << " points from " << num(s["tbeta_ms"].front()) << " to " << num(s["tbeta_ms"].back())
-      << " ms, budget " << num(s["identity"]["budget"]) << " evaluations per bound and point, seed "
-      << num(s["identity"]["seed"]) << " (folder `" << dir << "`: `sweep.csv`, `sweep.json`). Largest T_β at which "
+      << num(s.at("points")) << " points from " << num(s.at("tbeta_ms").front()) << " to " << num(s.at("tbeta_ms").back())
+      << " ms, budget " << num(s.at("identity").at("budget")) << " evaluations per bound and point, seed "
+      << num(s.at("identity").at("seed")) << " (folder `" << dir << "`: `sweep.csv`, `sweep.json`). Largest T_β at which "
          "each result certifies the spec's gains; 'every T_β up to' also needs every smaller swept T_β to certify. "
-      << s["note"].get<std::string>() << ".\n\n";
+      << s.at("note").get<std::string>() << ".\n\n";
     table_head(o, {"condition", "variant", "largest certified T_β [ms]", "every T_β up to [ms]", "points certified"});
-    for (const json& r : s["largest_certified_ms"])
-      row(o, {r["condition"].get<std::string>(), r["variant"].get<std::string>(), num(r["largest_ms"], "none"),
-              num(r["up_to_ms"], "none"), num(r["passing_points"])});
+    for (const json& r : s.at("largest_certified_ms"))
+      row(o, {r.at("condition").get<std::string>(), r.at("variant").get<std::string>(), num(r.at("largest_ms"), "none"),
+              num(r.at("up_to_ms"), "none"), num(r.at("passing_points"))});
     o << "\nSimulation on the true plant: the largest T_β up to which the theorem's ‖s‖ stays within γ:\n\n";
     table_head(o, {"controller", "norm", "payload [kg]", "every T_β up to [ms]"});
-    for (const json& r : s["simulation_within_gamma_ms"])
-      row(o, {r["controller"].get<std::string>(), r["metric"].get<std::string>(),
-              r["payload_kg"].is_null() ? "every payload" : num(r["payload_kg"]), num(r["up_to_ms"], "none")});
+    for (const json& r : s.at("simulation_within_gamma_ms"))
+      row(o, {r.at("controller").get<std::string>(), r.at("metric").get<std::string>(),
+              r.at("payload_kg").is_null() ? "every payload" : num(r.at("payload_kg")), num(r.at("up_to_ms"), "none")});
     o << "\n";
     const char* files[][2] = {{"sweep_bounds.svg", "N, M, N∞, M∞ against T_β"},
                               {"sweep_ko.svg", "k_o intervals against T_β, with the spec's k_o"},
@@ -97,9 +95,9 @@ void sweep_and_errata(std::ostringstream& o, const json& j) {
   }
   o << "## Errata applied\n\nThe tool implements the corrected forms (`/work/shared/reference/notes.md`, re-derived):\n\n";
   table_head(o, {"where", "as printed", "as implemented", "used by"});
-  for (const json& e : j["errata"])
-    row(o, {e["where"].get<std::string>(), "`" + e["printed"].get<std::string>() + "`",
-            "`" + e["corrected"].get<std::string>() + "`", e["used_by"].get<std::string>()});
+  for (const json& e : j.at("errata"))
+    row(o, {e.at("where").get<std::string>(), "`" + e.at("printed").get<std::string>() + "`",
+            "`" + e.at("corrected").get<std::string>() + "`", e.at("used_by").get<std::string>()});
   o << "\n## How these numbers were computed\n\n"
        "- Lemma constants: closed forms and a certified search for g(κ) (`docs/analysis.md`).\n"
        "- Bounds: scrambled Halton samples over t, the variant's neighbourhood, the s-set and the uncertainty set, then "

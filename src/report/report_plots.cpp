@@ -45,8 +45,8 @@ json convergence_figure(const std::string& dir, const json& run) {
       if (!b["value"].is_number() || b["value"].get<double>() == 0) continue;
       PlotSeries s{variant, {}, {}, "steps", 1, 2, variant == "paper" ? 0 : variant == "tight" ? 1 : 2};
       for (const json& h : b["history"]) {
-        s.x.push_back(h[0].get<double>());
-        s.y.push_back(h[1].get<double>() / b["value"].get<double>());
+        s.x.push_back(h.at("evaluations").get<double>());
+        s.y.push_back(h.at("best").get<double>() / b.at("value").get<double>());
       }
       p.series.push_back(s);
     }

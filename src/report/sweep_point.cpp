@@ -4,43 +4,14 @@
 #include <sstream>
 
 #include "cdcsynth/analysis/analysis.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
+#include "cdcsynth/report/encode.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 
 namespace cdcsynth {
-namespace {
-
 using nlohmann::json;
-
-json vec_json(const VecN& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json bound_record(const BoundResult& b) {
-  const BoundArgmax& a = b.argmax;
-  return {{"value", finite_or_null(b.value)},
-          {"vacuous", b.vacuous},
-          {"evaluations", b.evaluations},
-          {"argmax", {{"t", a.t}, {"q", vec_json(a.q)}, {"qd", vec_json(a.qd)}, {"s", vec_json(a.s)},
-                      {"payload", a.payload}, {"relative", a.relative}}}};
-}
-
-json condition_record(const GainCondition& c) {
-  return {{"lower", finite_or_null(c.lower)},
-          {"upper", c.upper ? finite_or_null(*c.upper) : json(nullptr)},
-          {"feasible", c.feasible}, {"contains_ko", c.contains_ko}, {"initial_ok", c.initial_ok},
-          {"certified", c.certified()}, {"vacuous", c.vacuous}};
-}
-
-json metrics_record(const RunMetrics& m) {
-  return {{"theta_max_deg", m.theta_max_deg}, {"theta_rms_deg", m.theta_rms_deg},
-          {"tau_max_Nm", m.tau_max_Nm},       {"tau_rms_Nm", m.tau_rms_Nm},
-          {"s_max", m.s_max},                 {"s_max_inf", m.s_max_inf},
-          {"tau_variation_Nm", m.tau_variation_Nm}};
-}
-
-}  // namespace
 
 std::vector<double> parse_tbeta_range(const std::string& option, const std::string& text) {
   std::vector<std::string> parts;
@@ -113,21 +84,16 @@ std::string compute_sweep_point(const Spec& spec, const SweepOptions& o, size_t 
   ao.seed = o.seed;
   ao.threads = 1;  // the sweep parallelises over points, in processes (see run_sweep)
   const AnalysisResult a = run_analysis(spec, ao);
-  json rec;
+  // The record is the analysis of this T_beta in the one schema (docs/json.md), with the
+  // point's index and its simulated runs.
+  json rec = to_json(a.runs.at(0), a);
   rec["index"] = index;
   rec["tbeta_s"] = tb;
-  for (const VariantAnalysis& va : a.runs.at(0).variants) {
-    json v;
-    v["bounds"] = {{"N", bound_record(va.N)}, {"M", bound_record(va.M)},
-                   {"N_inf", bound_record(va.N_inf)}, {"M_inf", bound_record(va.M_inf)}};
-    for (const GainCondition& c : va.conditions) v["conditions"][c.key] = condition_record(c);
-    rec["variants"][to_string(va.variant)] = v;
-  }
   rec["simulation"] = json::array();
   for (const SimulationCase& c : table_cases(spec, o.controllers, o.payloads, {tb})) {
-    json run = {{"controller", c.controller}, {"payload_kg", c.payload_kg}};
+    json run = to_json(c);
     try {
-      run["metrics"] = metrics_record(simulate(spec, c).metrics);
+      run["metrics"] = to_json(simulate(spec, c).metrics);
       run["diverged"] = nullptr;
     } catch (const NumericalError& e) {
       run["metrics"] = nullptr;

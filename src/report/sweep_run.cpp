@@ -21,9 +21,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "sweep_store.hpp"
 

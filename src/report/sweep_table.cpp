@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/report/sweep.hpp"
 

@@ -1,13 +1,15 @@
 // The simulation loop: tick, measure, control, record, hold, integrate.
 #include "cdcsynth/sim/simulation.hpp"
 
+#include "cdcsynth/io/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
 #include <sstream>
 #include <thread>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/sim/plant.hpp"
 
@@ -88,7 +90,8 @@ void check_state(const RobotDescription& robot, const RigidBodyPlant& plant, dou
 RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* observer) {
   const int n = spec.dof();
   const auto trajectory = make_trajectory(spec.trajectory, n);
-  const auto controller = make_controller(c.controller, spec, *trajectory, c.tbeta_s,
+  const ProposedGains& gains = c.gains ? *c.gains : spec.gains;
+  const auto controller = make_controller(c.controller, spec, gains, *trajectory, c.tbeta_s,
                                           c.interpolate_feedforward);
   PlantPoint point;
   point.relative = c.relative;
@@ -102,7 +105,7 @@ RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* ob
   plant.set_state(spec.initial_q ? *spec.initial_q : start.q,
                   spec.initial_qd ? *spec.initial_qd : start.qd);
 
-  SlidingSurface surface(spec.gains.kv, spec.gains.kp, talpha);  // the metric's s, (74)-(75)
+  SlidingSurface surface(gains.kv, gains.kp, talpha);  // the metric's s, (74)-(75)
   MetricsAccumulator metrics(n);
   Measurement y{plant.q(), plant.qd()};
   for (long k = 0; k <= K; ++k) {
@@ -133,26 +136,9 @@ RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* ob
 std::vector<RunResult> simulate_all(const Spec& spec, const std::vector<SimulationCase>& cases,
                                     int threads) {
   std::vector<std::optional<RunResult>> results(cases.size());
-  std::vector<std::exception_ptr> errors(cases.size());
-  auto work = [&](size_t first, size_t stride) {
-    for (size_t i = first; i < cases.size(); i += stride) {
-      try {
-        results[i] = simulate(spec, cases[i]);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  };
-  const size_t n = std::max<size_t>(1, std::min<size_t>(threads, cases.size()));
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < n; ++t) pool.emplace_back(work, t, n);
-  work(0, n);
-  for (std::thread& t : pool) t.join();
+  parallel_for(cases.size(), threads, [&](size_t i) { results[i] = simulate(spec, cases[i]); });
   std::vector<RunResult> out;
-  for (size_t i = 0; i < cases.size(); ++i) {
-    if (errors[i]) std::rethrow_exception(errors[i]);
-    out.push_back(std::move(*results[i]));
-  }
+  for (std::optional<RunResult>& r : results) out.push_back(std::move(*r));
   return out;
 }
 

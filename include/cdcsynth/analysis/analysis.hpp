@@ -1,6 +1,7 @@
 #pragma once
 // The whole formal analysis of a spec (`cdcsynth analyze` and `check`): lemma constants,
-// disturbance bounds per T_beta and lemma variant, gain conditions, and the printouts.
+// disturbance bounds per T_beta and lemma variant, gain conditions (printed by
+// report/printouts.hpp).
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,11 +52,6 @@ struct AnalysisResult {
 /// a payload range outside 0 <= min <= max, a budget below 100, and (from compute_lemma)
 /// A not Hurwitz or kappa outside (0, decay rate).
 AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& options);
-
-/// The human-readable report (units on every number).
-std::string format_analysis(const AnalysisResult& result);
-/// Every number as JSON (keys in docs/analysis.md).
-std::string analysis_json(const AnalysisResult& result);
 
 struct CheckOutcome {
   bool certified = false;                 // every analysed T_beta has a certifying result

@@ -91,9 +91,11 @@ struct ProposedOptions {
 
 /// Builds the controller named `name` (the spec's controller names) for the spec's model
 /// (`spec.robot`: no parameter error, no payload - the controller never knows either).
-/// `tbeta` is required for the proposed controllers and ignored for CTM.
+/// `gains` configure the proposed controllers (CTM uses the spec's `ctm` gains); `tbeta` is
+/// required for the proposed controllers and ignored for CTM.
 /// The trajectory must outlive the controller.
 std::unique_ptr<DiscreteController> make_controller(const std::string& name, const Spec& spec,
+                                                    const ProposedGains& gains,
                                                     const Trajectory& trajectory,
                                                     std::optional<double> tbeta,
                                                     bool interpolate_feedforward = false);

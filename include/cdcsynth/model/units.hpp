@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "cdcsynth/io/output.hpp"  // format_number
+
 namespace cdcsynth {
 
 /// Parses a duration; a bare number is in seconds. Returns nullopt when the text is not
@@ -18,8 +20,5 @@ std::optional<std::vector<double>> parse_real_list(const std::string& text);
 
 /// Formats seconds with a readable unit: 0.01 -> "10 ms", 2 -> "2 s".
 std::string format_duration(double seconds);
-
-/// A number with `digits` significant digits, as an ostream prints it (0.1, 1.2e+34).
-std::string format_number(double value, int digits = 5);
 
 }  // namespace cdcsynth

@@ -6,6 +6,7 @@
 //                    ||s(t)|| against gamma).
 // Keys and derivations: docs/report.md.
 #include <optional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -37,5 +38,8 @@ std::string report_markdown(const std::string& report_json_text);
 /// How report.md prints a JSON number: integers below 1e9 in full, others with 4
 /// significant digits.
 std::string report_number(double value);
+/// A JSON value as report.md prints it: a number by report_number(), anything else as
+/// `null_text` (an unbounded interval end, a diverged run).
+std::string report_value(const nlohmann::json& value, const char* null_text = "—");
 
 }  // namespace cdcsynth

@@ -22,6 +22,7 @@ struct SimulationCase {
   std::vector<double> relative;        // the plant's parameter errors
   bool interpolate_feedforward = false;
   PlantEngine engine = PlantEngine::kernel;  // generic: the reference engine (tests, benches)
+  std::optional<ProposedGains> gains;  // the proposed controllers' gains; unset: the spec's
 };
 
 /// Metrics over the samples k = 0..K (both ends included). Per joint, then summed over the

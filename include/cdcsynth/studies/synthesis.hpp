@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "cdcsynth/analysis/analysis.hpp"
+#include "cdcsynth/sim/simulation.hpp"
 
 namespace cdcsynth {
 
@@ -31,25 +32,21 @@ struct GainRange {
   double lo = 0, hi = 0;
 };
 
-/// One uncertainty corner as the torque constraint sees it (filled by a CornerSimulator).
+/// One simulated uncertainty corner of the torque constraint.
 struct CornerRun {
   std::string corner;     // "+-+-+" (one sign per uncertain parameter)
-  double payload = 0;     // kg
+  PlantPoint point;       // its relative errors and payload
   double tbeta = 0;       // s
   bool diverged = false;  // the simulation stopped (NumericalError); `note` says why
   std::string note;
-  std::vector<double> tau_peak;  // N m per joint, max_k |tau_i|
-  double s_max = 0, s_max_inf = 0;          // rad/s
-  double x_err_max = 0, e_max_inf = 0;      // rad and rad/s mixed (16), rad
-  double tau_variation = 0;                 // N m
+  RunMetrics metrics;     // of the run (zero when it diverged)
 };
 
-/// Simulates `controller` ("theorem1" | "theorem2") with `gains` at T_beta on each corner
-/// (relative errors, payload). The analysis layer does not depend on the simulation, so
-/// the caller (the CLI, a test) injects it.
-using CornerSimulator = std::function<std::vector<CornerRun>(
-    const Spec& spec, const ProposedGains& gains, const std::string& controller, double tbeta,
-    const std::vector<PlantPoint>& corners)>;
+/// Simulates `controller` ("theorem1" | "theorem2") with `gains` at T_beta on each corner,
+/// `threads` at once; a run that diverges is reported in its CornerRun, not thrown.
+std::vector<CornerRun> simulate_corners(const Spec& spec, const ProposedGains& gains,
+                                        const std::string& controller, double tbeta,
+                                        const std::vector<PlantPoint>& corners, int threads);
 
 struct SynthesisOptions {
   std::array<bool, kGainCount> vary{false, false, true, true, true, true};  // ks, ko, gamma, delta
@@ -67,7 +64,7 @@ struct SynthesisOptions {
   int round_digits = 5;          // significant digits of the reported gains (0: none)
   int active_corners = 4;        // corners simulated inside the search (all at the end)
   int threads = 2;
-  CornerSimulator simulator;     // null: the torque limits are not checked
+  bool simulate = true;          // false: the torque limits are not checked
   std::function<void(const std::string&)> progress;  // one line per event (stderr)
 };
 
@@ -108,7 +105,7 @@ GuaranteedBound guaranteed_bound(const Neighbourhood& nb);
 struct SynthesisResult {
   bool feasible = false;
   std::string spec_path;
-  SynthesisOptions options;  // as used (simulator and progress cleared)
+  SynthesisOptions options;  // as used (progress cleared)
   ProposedGains gains;       // the synthesized set (the spec's when infeasible)
   std::string result_key, result_label;  // "corollary1", "Corollary 1 (48)"
   double objective = 0;      // m (bound), N m (torque), rad/s^2 (ko)
@@ -133,11 +130,6 @@ struct SynthesisResult {
 /// Runs the synthesis. Throws InputError for empty ranges, a varied gain whose range is
 /// not positive, ks range reaching margin/T_alpha, and everything run_analysis rejects.
 SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options);
-
-/// Human-readable summary (stdout), Markdown report, JSON (keys in docs/synthesis.md).
-std::string format_synthesis(const SynthesisResult& r);
-std::string synthesis_markdown(const SynthesisResult& r, const std::string& command_line);
-std::string synthesis_json(const SynthesisResult& r);
 
 /// The spec text with `gains:` (and `sampling:` when `tbeta` differs from the spec's, and
 /// `uncertainty:` when the payload range was overridden) replaced by the given values;

@@ -11,8 +11,8 @@
 #include <filesystem>
 #include <sstream>
 
-#include "cdcsynth/analysis/synthesis.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/studies/synthesis.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
 namespace {

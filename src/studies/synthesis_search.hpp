@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "cdcsynth/analysis/synthesis.hpp"
+#include "cdcsynth/studies/synthesis.hpp"
 
 namespace cdcsynth::synth {
 

@@ -3,7 +3,7 @@
 #include <sstream>
 
 #include "cdcsynth/model/units.hpp"
-#include "cdcsynth/sim/validation.hpp"
+#include "cdcsynth/report/printouts.hpp"
 
 namespace cdcsynth {
 namespace {
@@ -78,7 +78,7 @@ std::string format_validation(const ValidationReport& r, const Spec& spec) {
          "ERROR: underestimated (the sampled bounds are lower bounds of the true maxima), or the\n"
          "ERROR: sampled loop broke the continuous-time theorem: " << sampling_flag(spec).message << "\n";
   }
-  if (r.certified_violation)
+  if (r.lemma_implication_violated)
     o << "ERROR: a lemma implication was violated: a lemma constant was underestimated.\n";
   o << (r.exit_code() ? "Exit 1.\n" : "No certified claim and no lemma implication was violated (exit 0).\n");
   return o.str();

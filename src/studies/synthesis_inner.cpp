@@ -14,7 +14,8 @@
 #include <limits>
 #include <sstream>
 
-#include "cdcsynth/analysis/synthesis.hpp"
+#include "cdcsynth/studies/synthesis.hpp"
+#include "cdcsynth/io/output.hpp"
 
 namespace cdcsynth {
 namespace {
@@ -22,15 +23,10 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kViolationCap = 50.0;  // log-ratio reported for "impossible" (keeps NLopt finite)
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(4);
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_number(v, 4); }
 
 // Records a constraint ratio (> 1: violated); keeps the worst one as the blocking reason.
-struct Worst {
+struct WorstConstraint {
   double violation = -kInf;
   std::string blocking;
   void offer(double ratio, const std::string& why) {
@@ -47,7 +43,7 @@ struct Worst {
 
 InnerChoice choose_delta_ko(const InnerProblem& p, const ResultBounds& bounds) {
   InnerChoice out;
-  Worst worst;
+  WorstConstraint worst;
   const double F = p.ko_factor, g = p.gamma;
   // Lower coefficient b and upper coefficient u over every T_beta.
   double b = 0, u = kInf, m_max = 0;

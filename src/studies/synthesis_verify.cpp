@@ -10,8 +10,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "cdcsynth/analysis/synthesis.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/studies/synthesis.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "synthesis_search.hpp"
 
@@ -43,12 +43,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-std::string num(double v, int digits = 4) {
-  std::ostringstream o;
-  o.precision(digits);
-  o << v;
-  return o.str();
-}
+std::string num(double v, int digits = 4) { return format_number(v, digits); }
 
 std::vector<RawBounds> raw_of(const AnalysisResult& a) {
   std::vector<RawBounds> out;
@@ -87,7 +82,7 @@ std::vector<CornerRun> simulate_all(const Spec& spec, const SynthesisOptions& o,
                                     const ProposedGains& g, int result) {
   std::vector<CornerRun> all;
   for (double tb : s.tbeta()) {
-    std::vector<CornerRun> runs = o.simulator(spec, g, result >= 2 ? "theorem2" : "theorem1", tb, s.corners());
+    std::vector<CornerRun> runs = simulate_corners(spec, g, result >= 2 ? "theorem2" : "theorem1", tb, s.corners(), o.threads);
     all.insert(all.end(), runs.begin(), runs.end());
   }
   return all;
@@ -126,7 +121,6 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
   out.spec_path = spec.path;
   out.torque_limits = spec.robot.torque_limit;
   out.options = options;
-  out.options.simulator = nullptr;
   out.options.progress = nullptr;
   auto say = [&](const std::string& line) {
     out.log.push_back(line);
@@ -203,7 +197,7 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
     const LemmaConstants lemma = compute_lemma(g.kv, g.kp, spec.analysis.kappa);
     out.bound = guaranteed_bound(neighbourhood(lemma, o.variant, ev.result >= 2, g.gamma));
     out.objective = o.objective == SynthObjective::Bound ? out.bound.state : g.ko;
-    if (o.simulator) {
+    if (o.simulate) {
       const auto ts = Clock::now();
       out.corners = simulate_all(spec, o, s, g, ev.result);
       out.seconds_simulate += since(ts);
@@ -214,9 +208,10 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
       for (size_t k = 0; k < out.corners.size(); ++k) {
         const CornerRun& c = out.corners[k];
         bool bad = c.diverged;
-        for (size_t i = 0; i < c.tau_peak.size(); ++i) {
-          peak = std::max(peak, c.tau_peak[i]);
-          bad = bad || c.tau_peak[i] > spec.robot.torque_limit[i];
+        const std::vector<double>& tau = c.metrics.tau_max_per_joint;
+        for (size_t i = 0; i < tau.size(); ++i) {
+          peak = std::max(peak, tau[i]);
+          bad = bad || tau[i] > spec.robot.torque_limit[i];
         }
         if (bad) failing.push_back(static_cast<int>(k % s.corners().size()));
       }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cdcsynth/report/encode.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 
 namespace cdcsynth {
@@ -24,14 +25,10 @@ struct ResultGrid {
 };
 ResultGrid make_grid(const std::vector<RunResult>& runs);
 
-/// One metric of RunMetrics by its JSON key (theta_max_deg, ..., tau_variation_Nm).
-double metric_value(const RunMetrics& m, const std::string& key);
-/// The Table II metrics in their order, with label and unit.
-struct MetricInfo {
-  std::string key, label, unit;
-};
-const std::vector<MetricInfo>& table_metrics();  // the four of Table II
-const std::vector<MetricInfo>& extra_metrics();  // max||s||, max||x - x_d||, TV(tau), ...
+/// The metrics of metric_fields() (encode.hpp) printed in the tables: the four of Table II,
+/// then max ||s||, max ||s||_inf, max ||x - x_d||, TV(tau).
+std::vector<MetricField> table_metrics();
+std::vector<MetricField> extra_metrics();
 
 /// Reference values keyed by (payload kg, metric key, controller, T_beta in ms or -1).
 using ReferenceKey = std::tuple<double, std::string, std::string, double>;

@@ -1,4 +1,4 @@
-#include "cdcsynth/sim/validation.hpp"
+#include "cdcsynth/studies/validation.hpp"
 
 #include <cmath>
 #include <algorithm>
@@ -6,7 +6,8 @@
 #include <thread>
 
 #include "cdcsynth/analysis/analysis.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/io/parallel.hpp"
 
 namespace cdcsynth {
 namespace {
@@ -112,6 +113,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
     ao.tbeta = tbetas;
     ao.variants = variants;
     ao.budget = o.analysis_budget;
+    ao.threads = o.threads;
     analysis = run_analysis(spec, ao);
     report.analysis_ran = true;
   }
@@ -152,8 +154,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
         std::vector<double> theorem, lemma, theorem_t, lemma_t;
       };
       std::vector<PointResult> results(points.size());
-      auto work = [&](size_t first, size_t stride) {
-        for (size_t i = first; i < points.size(); i += stride) {
+      parallel_for(points.size(), o.threads, [&](size_t i) {
           const PlantPoint& pt = points[i];
           SimulationCase c{name, pt.payload, tb, pt.relative, false};
           ClaimObserver obs(at_gamma, unit, report.gamma, check.infinity_norm);
@@ -166,13 +167,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
           r.s_ratio = obs.s_ratio_, r.s_t = obs.s_t_;
           r.theorem = obs.theorem_, r.lemma = obs.lemma_;
           r.theorem_t = obs.theorem_t_, r.lemma_t = obs.lemma_t_;
-        }
-      };
-      const size_t threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
-      std::vector<std::thread> pool;
-      for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t, threads);
-      work(0, threads);
-      for (std::thread& t : pool) t.join();
+      });
       for (size_t i = 0; i < points.size(); ++i) {
         const PointResult& r = results[i];
         ++check.runs;
@@ -192,7 +187,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
       for (VariantCheck& v : check.variants) {
         if (v.theorem.ratio > 1) report.theorem_claim_violated = true;
         v.lemma_violated = v.lemma.ratio > 1 + o.lemma_tolerance;
-        report.certified_violation |= v.lemma_violated;
+        report.lemma_implication_violated |= v.lemma_violated;
         v.certified_violated = !v.certified_by.empty() &&
                                (check.s.ratio > 1 || v.theorem.ratio > 1 || check.diverged > 0);
         report.certified_claim_violated |= v.certified_violated;

@@ -4,9 +4,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cdcsynth/analysis/synthesis.hpp"
+#include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/model/units.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 
 namespace cdcsynth {
 namespace {
@@ -14,23 +14,25 @@ namespace {
 std::string num(double v, int digits = 5) { return format_number(v, digits); }
 
 // The worst simulated values over every corner run of one T_beta (tbeta < 0: all).
-struct Worst {
+struct CornerExtremes {
   int runs = 0, diverged = 0;
   double s = 0, s_inf = 0, x_err = 0, e_inf = 0, variation = 0;
   std::vector<double> tau;
 };
 
-Worst worst_of(const SynthesisResult& r, double tbeta) {
-  Worst w;
+CornerExtremes worst_of(const SynthesisResult& r, double tbeta) {
+  CornerExtremes w;
   for (const CornerRun& c : r.corners) {
     if (tbeta >= 0 && std::fabs(c.tbeta - tbeta) > 1e-12) continue;
     ++w.runs;
     if (c.diverged) { ++w.diverged; continue; }
-    w.s = std::max(w.s, c.s_max), w.s_inf = std::max(w.s_inf, c.s_max_inf);
-    w.x_err = std::max(w.x_err, c.x_err_max), w.e_inf = std::max(w.e_inf, c.e_max_inf);
-    w.variation = std::max(w.variation, c.tau_variation);
-    if (w.tau.size() < c.tau_peak.size()) w.tau.resize(c.tau_peak.size(), 0.0);
-    for (size_t i = 0; i < c.tau_peak.size(); ++i) w.tau[i] = std::max(w.tau[i], c.tau_peak[i]);
+    const RunMetrics& m = c.metrics;
+    w.s = std::max(w.s, m.s_max), w.s_inf = std::max(w.s_inf, m.s_max_inf);
+    w.x_err = std::max(w.x_err, m.x_err_max), w.e_inf = std::max(w.e_inf, m.e_max_inf);
+    w.variation = std::max(w.variation, m.tau_variation_Nm);
+    const std::vector<double>& tau = m.tau_max_per_joint;
+    if (w.tau.size() < tau.size()) w.tau.resize(tau.size(), 0.0);
+    for (size_t i = 0; i < tau.size(); ++i) w.tau[i] = std::max(w.tau[i], tau[i]);
   }
   return w;
 }
@@ -107,13 +109,13 @@ std::string format_synthesis(const SynthesisResult& r) {
   out << "  guaranteed while ||s|| <= gamma: ||x - x_d|| <= " << num(r.bound.state) << " (rad, rad/s), ||e|| <= "
       << num(r.bound.position) << " rad\n";
   if (!r.torque_checked) {
-    out << "  torque limits NOT checked (no simulator)\n";
+    out << "  torque limits NOT checked (--no-simulation)\n";
     return out.str();
   }
   const std::string ctrl = r.result_key == "theorem2" || r.result_key == "corollary2" ? "theorem2" : "theorem1";
   const bool inf = ctrl == "theorem2";
   for (double tb : tbetas(r)) {
-    const Worst w = worst_of(r, tb);
+    const CornerExtremes w = worst_of(r, tb);
     out << "  simulation (" << ctrl << ", T_beta = " << format_duration(tb) << ", " << w.runs << " corner runs"
         << (w.diverged ? ", " + std::to_string(w.diverged) + " DIVERGED" : "") << "): max " << (inf ? "||s||_inf" : "||s||")
         << " = " << num(inf ? w.s_inf : w.s, 4) << " rad/s (gamma " << num(r.gains.gamma, 4) << "), max ||x - x_d|| = "
@@ -159,7 +161,7 @@ std::string synthesis_markdown(const SynthesisResult& r, const std::string& comm
     md << "| T_β | corner runs | max ‖s‖ (‖s‖∞) [rad/s] | max ‖x − x_d‖ | max ‖e‖∞ [rad] | peak abs(τ_i) [N m] | limits [N m] |\n"
           "|---|---|---|---|---|---|---|\n";
     for (double tb : tbetas(r)) {
-      const Worst w = worst_of(r, tb);
+      const CornerExtremes w = worst_of(r, tb);
       md << "| " << format_duration(tb) << " | " << w.runs << (w.diverged ? " (" + std::to_string(w.diverged) + " diverged)" : "")
          << " | " << num(w.s, 4) << " (" << num(w.s_inf, 4) << ") | " << num(w.x_err, 4) << " | " << num(w.e_inf, 4) << " | "
          << list(w.tau) << " | " << list(limits(r, w.tau.size())) << " |\n";
@@ -196,9 +198,10 @@ std::string synthesis_json(const SynthesisResult& r) {
   j["runs"] = runs;
   json corners = json::array();
   for (const CornerRun& c : r.corners)
-    corners.push_back({{"corner", c.corner}, {"payload", c.payload}, {"tbeta", c.tbeta}, {"diverged", c.diverged},
-                       {"tau_peak", c.tau_peak}, {"s_max", c.s_max}, {"s_max_inf", c.s_max_inf},
-                       {"x_err_max", c.x_err_max}, {"e_max_inf", c.e_max_inf}, {"tau_variation", c.tau_variation}});
+    corners.push_back({{"corner", c.corner}, {"payload", c.point.payload}, {"tbeta", c.tbeta}, {"diverged", c.diverged},
+                       {"tau_peak", c.metrics.tau_max_per_joint}, {"s_max", c.metrics.s_max},
+                       {"s_max_inf", c.metrics.s_max_inf}, {"x_err_max", c.metrics.x_err_max},
+                       {"e_max_inf", c.metrics.e_max_inf}, {"tau_variation", c.metrics.tau_variation_Nm}});
   j["simulation"] = {{"checked", r.torque_checked}, {"within_limits", r.torque_ok}, {"torque_limits", r.torque_limits}, {"corners", corners}};
   j["search"] = {{"candidates", r.candidates}, {"rounds", r.search_rounds}, {"budget", o.search_budget},
                  {"bound_evaluations", r.bound_evaluations}, {"inflation_N", r.inflation_N}, {"inflation_M", r.inflation_M},

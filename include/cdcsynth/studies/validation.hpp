@@ -30,6 +30,7 @@ struct ValidationOptions {
   double lemma_tolerance = 0.02;         // relative slack for sampling (s seen at ticks only)
   bool use_analysis = true;              // run the analysis to know which claims are certified
   std::optional<long> analysis_budget;   // evaluations per bound (unset: the spec's)
+  int threads = 2;                       // simulations (and bounds) computed at once
 };
 
 /// The worst case of one ratio over all points and ticks, and where it happened.
@@ -68,13 +69,13 @@ struct ValidationReport {
   int corners = 0, random_points = 0;
   bool corners_sampled = false;  // true when the corners were a random subset
   std::vector<ControllerCheck> checks;
-  bool certified_violation = false;  // a lemma implication was violated
+  bool lemma_implication_violated = false;  // a lemma implication was observed violated
   bool theorem_claim_violated = false;
   bool analysis_ran = false;
   bool certified_claim_violated = false;  // a claim the analysis certified was violated
   /// Exit code of `simulate --validate`: 1 when a certified claim or a lemma implication
   /// was violated (a bound was underestimated), 0 otherwise.
-  int exit_code() const { return certified_claim_violated || certified_violation ? 1 : 0; }
+  int exit_code() const { return certified_claim_violated || lemma_implication_violated ? 1 : 0; }
 };
 
 ValidationReport validate(const Spec& spec, const ValidationOptions& options);
@@ -82,13 +83,5 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& options);
 /// The points of the uncertainty set the validation runs: corners first, then random.
 std::vector<PlantPoint> validation_points(const UncertaintySet& set, const ValidationOptions& o,
                                           int* corners, bool* sampled);
-
-}  // namespace cdcsynth
-
-namespace cdcsynth {
-
-/// The human-readable report: per controller and T_beta the worst ||s||/gamma, per lemma
-/// variant the worst neighbourhood ratios, loud warnings on violations.
-std::string format_validation(const ValidationReport& report, const Spec& spec);
 
 }  // namespace cdcsynth

@@ -12,8 +12,8 @@
 #include <random>
 #include <sstream>
 
-#include "cdcsynth/analysis/synthesis.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/studies/synthesis.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "synthesis_search.hpp"
 
@@ -242,7 +242,7 @@ Evaluation Searcher::assess(const Outer& x, const std::vector<RawBounds>& raw, b
   }
   e.violation = e.choice.violation;
   e.blocking = e.choice.blocking;
-  if (e.choice.feasible && simulate && o_.simulator) {
+  if (e.choice.feasible && simulate && o_.simulate) {
     check_torque(e, active_);
     if (o_.objective == SynthObjective::Torque) e.objective = e.torque_peak;
   } else if (o_.objective == SynthObjective::Torque) {
@@ -259,21 +259,22 @@ void Searcher::check_torque(Evaluation& e, const std::vector<int>& which) {
   e.torque_peak = 0;
   double worst = 0;
   for (double tb : tbeta_) {
-    const std::vector<CornerRun> runs = o_.simulator(spec_, e.gains, controller, tb, points);
+    const std::vector<CornerRun> runs = simulate_corners(spec_, e.gains, controller, tb, points, o_.threads);
     for (size_t k = 0; k < runs.size(); ++k) {
       const CornerRun& run = runs[k];
       double ratio = run.diverged ? 1e3 : 0;
-      for (size_t i = 0; i < run.tau_peak.size(); ++i) {
-        ratio = std::max(ratio, run.tau_peak[i] / spec_.robot.torque_limit[i]);
-        e.torque_peak = std::max(e.torque_peak, run.tau_peak[i]);
+      const std::vector<double>& peak = run.metrics.tau_max_per_joint;
+      for (size_t i = 0; i < peak.size(); ++i) {
+        ratio = std::max(ratio, peak[i] / spec_.robot.torque_limit[i]);
+        e.torque_peak = std::max(e.torque_peak, peak[i]);
       }
       if (ratio > worst) {
         worst = ratio;
         std::ostringstream o;
         o.precision(4);
-        if (run.diverged) o << "the simulation diverged at corner " << run.corner << ", " << run.payload << " kg: " << run.note;
+        if (run.diverged) o << "the simulation diverged at corner " << run.corner << ", " << run.point.payload << " kg: " << run.note;
         else o << "torque limits: a peak torque reaches " << ratio << " x its limit at corner " << run.corner << ", "
-               << run.payload << " kg, T_beta = " << format_duration(tb);
+               << run.point.payload << " kg, T_beta = " << format_duration(tb);
         e.torque_note = o.str();
       }
       corner_ratio_[which[k]] = std::max(corner_ratio_[which[k]], ratio);
@@ -307,7 +308,7 @@ Evaluation Searcher::evaluate(const std::vector<double>& u, const std::string& s
     return e;
   }
   const std::vector<RawBounds>& raw = *found;
-  if (active_.empty() && o_.simulator) {  // the first feasible candidate picks the active corners
+  if (active_.empty() && o_.simulate) {  // the first feasible candidate picks the active corners
     Evaluation probe = assess(x, raw, false);
     if (probe.choice.feasible) choose_active_corners(probe);
   }

@@ -1,4 +1,4 @@
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -7,7 +7,7 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
 
@@ -40,7 +40,7 @@ namespace {
 double clean(double x, double scale) { return std::fabs(x) < 1e-13 * scale ? 0.0 : x; }
 }  // namespace
 
-std::string format_vector(const VecN& v, int digits) {
+std::string format_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int digits) {
   const double scale = v.size() ? v.cwiseAbs().maxCoeff() : 0.0;
   std::ostringstream os;
   os.precision(digits);
@@ -50,7 +50,7 @@ std::string format_vector(const VecN& v, int digits) {
   return os.str();
 }
 
-std::string format_matrix(const MatN& m, int digits, const std::string& indent) {
+std::string format_matrix(const Eigen::Ref<const Eigen::MatrixXd>& m, int digits, const std::string& indent) {
   const double scale = m.size() ? m.cwiseAbs().maxCoeff() : 0.0;
   std::ostringstream os;
   for (int i = 0; i < m.rows(); ++i) {
@@ -63,6 +63,13 @@ std::string format_matrix(const MatN& m, int digits, const std::string& indent) 
     os << "\n";
   }
   return os.str();
+}
+
+std::string format_number(double value, int digits) {
+  std::ostringstream o;
+  o.precision(digits);
+  o << value;
+  return o.str();
 }
 
 void markdown_row(std::ostream& o, const std::vector<std::string>& cells) {

@@ -1,12 +1,12 @@
 // The printouts of `analyze` and `check`: text with units, and JSON with every number.
 #include <cmath>
 #include <complex>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cdcsynth/analysis/analysis.hpp"
+#include "cdcsynth/report/encode.hpp"
+#include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/model/units.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 
 namespace cdcsynth {
 namespace {
@@ -47,52 +47,6 @@ void bound_detail(std::ostringstream& o, const AnalysisResult& r, LemmaVariant v
     << "); best vs evaluations:";
   for (const ConvergencePoint& c : b.history) o << " " << c.evaluations << ":" << num(c.best, 6);
   o << "\n";
-}
-
-nlohmann::json vec_json(const VecN& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-
-nlohmann::json bound_json(const AnalysisResult& r, const BoundResult& b) {
-  nlohmann::json j;
-  const BoundArgmax& a = b.argmax;
-  nlohmann::json params = nlohmann::json::object();
-  for (int k = 0; k < r.uncertainty.size(); ++k) params[r.uncertainty.parameters[k].name()] = a.relative[k];
-  j["value"] = b.value;
-  j["unit"] = (b.kind == BoundKind::N || b.kind == BoundKind::N_inf) ? "rad/s^2" : "1";
-  j["lower_bound_of_true_maximum"] = true;
-  j["vacuous"] = b.vacuous;
-  j["argmax"] = {{"t", a.t}, {"held_sample", a.sample}, {"q", vec_json(a.q)}, {"qd", vec_json(a.qd)},
-                 {"e", vec_json(a.e)}, {"edot", vec_json(a.edot)}, {"s", vec_json(a.s)},
-                 {"relative_parameters", params}, {"payload", a.payload}};
-  j["evaluations"] = b.evaluations;
-  j["sample_evaluations"] = b.sample_evaluations;
-  j["sampled_value"] = b.sampled;
-  j["best_at_evaluation"] = b.best_at;
-  j["refinement"] = b.refinement;
-  j["restarts"] = b.restarts;
-  nlohmann::json h = nlohmann::json::array();
-  for (const ConvergencePoint& c : b.history) h.push_back({{"evaluations", c.evaluations}, {"best", c.best}});
-  j["history"] = h;
-  return j;
-}
-
-nlohmann::json run_json(const AnalysisResult& r, const TbetaAnalysis& run) {
-  nlohmann::json j;
-  j["tbeta_s"] = run.tbeta;
-  for (const VariantAnalysis& va : run.variants) {
-    const std::string v = to_string(va.variant);
-    j["bounds"][v] = {{"N", bound_json(r, va.N)}, {"M", bound_json(r, va.M)},
-                      {"N_inf", bound_json(r, va.N_inf)}, {"M_inf", bound_json(r, va.M_inf)}};
-    for (const GainCondition& c : va.conditions) {
-      j["conditions"][v][c.key] = {
-          {"lower", std::isfinite(c.lower) ? nlohmann::json(c.lower) : nlohmann::json(nullptr)},
-          {"upper", c.upper ? nlohmann::json(*c.upper) : nlohmann::json(nullptr)},
-          {"feasible", c.feasible}, {"contains_ko", c.contains_ko}, {"initial_ok", c.initial_ok},
-          {"certified", c.certified()}, {"vacuous", c.vacuous}, {"empty_because", c.empty_because},
-          {"initial_note", c.initial_note}, {"verdict", verdict(c, va.variant, r.gains.ko)},
-          {"unit", "rad/s^2"}};
-    }
-  }
-  return j;
 }
 
 }  // namespace
@@ -156,32 +110,18 @@ std::string format_analysis(const AnalysisResult& r) {
 }
 
 std::string analysis_json(const AnalysisResult& r) {
-  const LemmaConstants& L = r.lemma;
-  nlohmann::json j;
-  j["spec"] = r.spec_path;
-  j["lemma"] = {{"norm_A", L.norm_A}, {"decay_rate", L.decay_rate}, {"kappa", L.kappa},
-                {"kappa_chosen", L.kappa_chosen}, {"g", L.g}, {"g_attained", L.g_attained}, {"mu", L.mu},
-                {"alpha_star", L.alpha_star}, {"T", L.T}, {"log10_epsilon", L.log10_epsilon},
-                {"epsilon_tight", L.epsilon_tight}, {"L_e", L.L_e}, {"L_edot", L.L_edot},
-                {"epsilon_tight_inf", L.epsilon_tight_inf}, {"L_e_inf", L.L_e_inf}, {"L_edot_inf", L.L_edot_inf},
-                {"units", {{"norm_A", "1/s"}, {"kappa", "1/s"}, {"T", "s"}}}};
-  j["gains"] = {{"kv", vec_json(r.gains.kv)}, {"kp", vec_json(r.gains.kp)}, {"ks", r.gains.ks},
-                {"ko", r.gains.ko}, {"gamma", r.gains.gamma}, {"delta", r.gains.delta}, {"rho", r.rho}};
-  j["budget"] = r.budget;
-  j["seed"] = r.seed;
-  j["note"] = "bounds are sampled lower bounds of the true maxima";
-  nlohmann::json runs = nlohmann::json::array();
-  for (const TbetaAnalysis& run : r.runs) runs.push_back(run_json(r, run));
-  if (!r.runs.empty()) {  // the first T_beta also at the top level
-    j["tbeta_s"] = runs[0]["tbeta_s"];
-    j["bounds"] = runs[0]["bounds"];
-    j["conditions"] = runs[0]["conditions"];
+  nlohmann::json j = to_json(r);
+  if (!r.runs.empty()) {  // the first T_beta also at the top level, as `analyze` first offered it
+    const nlohmann::json& first = j["runs"][0];
+    j["tbeta_s"] = first["tbeta_s"];
+    for (const auto& [v, va] : first["variants"].items()) {
+      j["bounds"][v] = va["bounds"];
+      j["conditions"][v] = va["conditions"];
+    }
   }
-  j["runs"] = runs;
-  const CheckOutcome c = check_outcome(r);
-  j["certified"] = c.certified;
-  j["certified_by"] = c.certified_by;
-  j["nearest_fix"] = c.nearest_fix;
+  j["certified"] = j["check"]["certified"];
+  j["certified_by"] = j["check"]["certified_by"];
+  j["nearest_fix"] = j["check"]["nearest_fix"];
   return j.dump(2) + "\n";
 }
 

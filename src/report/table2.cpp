@@ -1,10 +1,10 @@
-#include "cdcsynth/sim/table.hpp"
+#include "cdcsynth/report/table2.hpp"
 
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
@@ -13,13 +13,6 @@ namespace {
 bool same(const std::optional<double>& a, const std::optional<double>& b) {
   if (a.has_value() != b.has_value()) return false;
   return !a || std::fabs(*a - *b) < 1e-12;
-}
-
-std::string number(double v, int digits = 5) {
-  std::ostringstream o;
-  o.precision(digits);
-  o << v;
-  return o.str();
 }
 
 }  // namespace
@@ -47,33 +40,17 @@ ResultGrid make_grid(const std::vector<RunResult>& runs) {
   return g;
 }
 
-double metric_value(const RunMetrics& m, const std::string& key) {
-  if (key == "theta_max_deg") return m.theta_max_deg;
-  if (key == "theta_rms_deg") return m.theta_rms_deg;
-  if (key == "tau_max_Nm") return m.tau_max_Nm;
-  if (key == "tau_rms_Nm") return m.tau_rms_Nm;
-  if (key == "s_max") return m.s_max;
-  if (key == "s_max_inf") return m.s_max_inf;
-  if (key == "x_err_max") return m.x_err_max;
-  if (key == "tau_variation_Nm") return m.tau_variation_Nm;
-  throw InputError("metric", "'" + key + "' is not a metric");
+namespace {
+std::vector<MetricField> fields_where(MetricField::Where where) {
+  std::vector<MetricField> out;
+  for (const MetricField& f : metric_fields())
+    if (f.where == where) out.push_back(f);
+  return out;
 }
+}  // namespace
 
-const std::vector<MetricInfo>& table_metrics() {
-  static const std::vector<MetricInfo> m{{"theta_max_deg", "theta_M", "deg"},
-                                         {"theta_rms_deg", "theta_rms", "deg"},
-                                         {"tau_max_Nm", "tau_M", "N m"},
-                                         {"tau_rms_Nm", "tau_rms", "N m"}};
-  return m;
-}
-
-const std::vector<MetricInfo>& extra_metrics() {
-  static const std::vector<MetricInfo> m{{"s_max", "max ||s||", "rad/s"},
-                                         {"s_max_inf", "max ||s||_inf", "rad/s"},
-                                         {"x_err_max", "max ||x - x_d||", "rad, rad/s"},
-                                         {"tau_variation_Nm", "TV(tau)", "N m"}};
-  return m;
-}
+std::vector<MetricField> table_metrics() { return fields_where(MetricField::TableII); }
+std::vector<MetricField> extra_metrics() { return fields_where(MetricField::Extra); }
 
 TableReference load_table_reference(const std::string& path) {
   std::ifstream in(path);
@@ -93,7 +70,7 @@ TableReference load_table_reference(const std::string& path) {
     const auto p = parse_real(payload), v = parse_real(value);
     const auto tb = tbeta == "-" ? std::optional<double>(-1.0) : parse_real(tbeta);
     if (!p || !v || !tb) throw InputError(path, line_no, "row", "payload, tbeta_ms and value must be numbers");
-    metric_value(RunMetrics{}, metric);  // rejects unknown metric names
+    metric_field(metric);  // rejects unknown metric names
     ref[{*p, metric, controller, *tb}] = *v;
   }
   return ref;
@@ -108,20 +85,20 @@ std::string table2_markdown(const std::vector<RunResult>& runs, const TableRefer
   o << "\n|---|---|---|";
   for (size_t i = 0; i < g.columns.size(); ++i) o << "---|";
   o << "\n";
-  auto row = [&](size_t p, const MetricInfo& m, bool with_reference) {
+  auto row = [&](size_t p, const MetricField& m, bool with_reference) {
     std::string label;  // a '|' inside a cell would end it
-    for (char ch : m.label) label += ch == '|' ? std::string("\\|") : std::string(1, ch);
+    for (char ch : std::string(m.label)) label += ch == '|' ? std::string("\\|") : std::string(1, ch);
     o << "| " << g.payloads[p] << " kg | " << label << " | " << m.unit << " |";
     for (size_t c = 0; c < g.columns.size(); ++c) {
       const RunResult* r = g.cells[p][c];
       if (!r) { o << " |"; continue; }
-      const double ours = metric_value(r->metrics, m.key);
-      o << " " << number(ours);
+      const double ours = r->metrics.*m.member;
+      o << " " << format_number(ours);
       if (with_reference && reference) {
         const double tb = g.columns[c].tbeta_s ? std::round(*g.columns[c].tbeta_s * 1e6) / 1e3 : -1.0;
         const auto it = reference->find({g.payloads[p], m.key, g.columns[c].controller, tb});
         if (it != reference->end())
-          o << " / " << number(it->second) << " (x" << number(ours / it->second, 3) << ")";
+          o << " / " << format_number(it->second) << " (x" << format_number(ours / it->second, 3) << ")";
       }
       o << " |";
     }

@@ -1,0 +1,165 @@
+#include "cdcsynth/report/encode.hpp"
+
+#include <cmath>
+
+#include "cdcsynth/io/errors.hpp"
+
+namespace cdcsynth {
+
+using nlohmann::json;
+
+json finite_json(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json vector_json(const VecN& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+namespace {
+bool is_acceleration(BoundKind k) { return k == BoundKind::N || k == BoundKind::N_inf; }
+}  // namespace
+
+json to_json(const BoundResult& b, const UncertaintySet& u) {
+  const BoundArgmax& a = b.argmax;
+  json relative = json::object();
+  for (int k = 0; k < u.size() && k < int(a.relative.size()); ++k) relative[u.parameters[k].name()] = a.relative[k];
+  json history = json::array();
+  for (const ConvergencePoint& c : b.history) history.push_back({{"evaluations", c.evaluations}, {"best", c.best}});
+  return {{"kind", to_string(b.kind)},
+          {"value", finite_json(b.value)},
+          {"unit", is_acceleration(b.kind) ? "rad/s^2" : "1"},
+          {"lower_bound_of_true_maximum", true},
+          {"vacuous", b.vacuous},
+          {"sampled", finite_json(b.sampled)},
+          {"evaluations", b.evaluations},
+          {"sample_evaluations", b.sample_evaluations},
+          {"best_at", b.best_at},
+          {"refinement", b.refinement},
+          {"restarts", b.restarts},
+          {"history", history},
+          {"argmax", {{"t", a.t}, {"held_sample", a.sample}, {"q", vector_json(a.q)}, {"qd", vector_json(a.qd)},
+                      {"e", vector_json(a.e)}, {"edot", vector_json(a.edot)}, {"s", vector_json(a.s)},
+                      {"payload_kg", a.payload}, {"relative", relative}}}};
+}
+
+json to_json(const GainCondition& c, LemmaVariant variant, double ko) {
+  return {{"key", c.key},
+          {"label", c.label},
+          {"lower", finite_json(c.lower)},
+          {"upper", c.upper ? finite_json(*c.upper) : json(nullptr)},
+          {"unit", "rad/s^2"},
+          {"feasible", c.feasible},
+          {"contains_ko", c.contains_ko},
+          {"initial_ok", c.initial_ok},
+          {"certified", c.certified()},
+          {"vacuous", c.vacuous},
+          {"empty_because", c.empty_because},
+          {"initial_note", c.initial_note},
+          {"verdict", verdict(c, variant, ko)}};
+}
+
+json to_json(const LemmaConstants& L, double gamma) {
+  return {{"norm_A", L.norm_A},
+          {"decay_rate", L.decay_rate},
+          {"kappa", L.kappa},
+          {"kappa_chosen", L.kappa_chosen},
+          {"g", L.g},
+          {"g_attained", L.g_attained},
+          {"t_g", L.t_g},
+          {"mu", L.mu},
+          {"alpha_star", L.alpha_star},
+          {"T", L.T},
+          {"log10_epsilon", L.log10_epsilon},
+          {"log10_paper_radius", L.log10_epsilon + std::log10(gamma)},
+          {"epsilon_tight", L.epsilon_tight},
+          {"L_e", L.L_e},
+          {"L_edot", L.L_edot},
+          {"epsilon_tight_inf", L.epsilon_tight_inf},
+          {"L_e_inf", L.L_e_inf},
+          {"L_edot_inf", L.L_edot_inf},
+          {"units", {{"norm_A", "1/s"}, {"decay_rate", "1/s"}, {"kappa", "1/s"}, {"t_g", "s"}, {"T", "s"},
+                     {"L_e", "s"}, {"L_e_inf", "s"}}}};
+}
+
+json to_json(const ProposedGains& g, double rho) {
+  return {{"kv", vector_json(g.kv)}, {"kp", vector_json(g.kp)}, {"ks", g.ks},       {"ko", g.ko},
+          {"gamma", g.gamma},        {"delta", g.delta},        {"rho", rho},
+          {"units", {{"kv", "1/s"}, {"kp", "1/s^2"}, {"ks", "1/s"}, {"ko", "rad/s^2"}, {"gamma", "rad/s"},
+                     {"delta", "rad/s"}, {"rho", "1/s"}}}};
+}
+
+json neighbourhood_json(const Neighbourhood& ball, const Neighbourhood& box) {
+  json j = {{"joint_ball", ball.joint_ball}};
+  if (ball.joint_ball) j["radius_state"] = finite_json(ball.radius_state);
+  else j["radius_e_rad"] = ball.radius_e, j["radius_edot_rad_s"] = ball.radius_edot;
+  j["box_e_rad"] = finite_json(box.box_e.maxCoeff());
+  j["box_edot_rad_s"] = finite_json(box.box_edot.maxCoeff());
+  return j;
+}
+
+json to_json(const VariantAnalysis& va, const AnalysisResult& r) {
+  json conditions = json::object();
+  for (const GainCondition& c : va.conditions) conditions[c.key] = to_json(c, va.variant, r.gains.ko);
+  return {{"neighbourhood", neighbourhood_json(va.ball, va.box)},
+          {"bounds",
+           {{"N", to_json(va.N, r.uncertainty)}, {"M", to_json(va.M, r.uncertainty)},
+            {"N_inf", to_json(va.N_inf, r.uncertainty)}, {"M_inf", to_json(va.M_inf, r.uncertainty)}}},
+          {"conditions", conditions}};
+}
+
+json to_json(const TbetaAnalysis& run, const AnalysisResult& r) {
+  json variants = json::object();
+  for (const VariantAnalysis& va : run.variants) variants[to_string(va.variant)] = to_json(va, r);
+  return {{"tbeta_s", run.tbeta}, {"tbeta_ms", 1e3 * run.tbeta}, {"variants", variants}};
+}
+
+json to_json(const AnalysisResult& r) {
+  json runs = json::array();
+  for (const TbetaAnalysis& run : r.runs) runs.push_back(to_json(run, r));
+  const CheckOutcome c = check_outcome(r);
+  return {{"spec", r.spec_path},
+          {"gains", to_json(r.gains, r.rho)},
+          {"lemma", to_json(r.lemma, r.gains.gamma)},
+          {"budget", r.budget},
+          {"seed", r.seed},
+          {"paper_budget_fraction", AnalysisOptions{}.paper_budget_fraction},
+          {"note", "bounds are sampled lower bounds of the true maxima"},
+          {"runs", runs},
+          {"check", {{"certified", c.certified}, {"certified_by", c.certified_by}, {"nearest_fix", c.nearest_fix}}}};
+}
+
+const std::vector<MetricField>& metric_fields() {
+  using M = MetricField;
+  static const std::vector<MetricField> fields{
+      {"theta_max_deg", "theta_M", "deg", &RunMetrics::theta_max_deg, M::TableII},
+      {"theta_rms_deg", "theta_rms", "deg", &RunMetrics::theta_rms_deg, M::TableII},
+      {"tau_max_Nm", "tau_M", "N m", &RunMetrics::tau_max_Nm, M::TableII},
+      {"tau_rms_Nm", "tau_rms", "N m", &RunMetrics::tau_rms_Nm, M::TableII},
+      {"s_max", "max ||s||", "rad/s", &RunMetrics::s_max, M::Extra},
+      {"s_max_inf", "max ||s||_inf", "rad/s", &RunMetrics::s_max_inf, M::Extra},
+      {"x_err_max", "max ||x - x_d||", "rad, rad/s", &RunMetrics::x_err_max, M::Extra},
+      {"tau_variation_Nm", "TV(tau)", "N m", &RunMetrics::tau_variation_Nm, M::Extra},
+      {"e_max_inf_rad", "max ||e||_inf", "rad", &RunMetrics::e_max_inf, M::JsonOnly},
+      {"edot_max_inf_rad_s", "max ||e'||_inf", "rad/s", &RunMetrics::edot_max_inf, M::JsonOnly}};
+  return fields;
+}
+
+const MetricField& metric_field(const std::string& key) {
+  for (const MetricField& f : metric_fields())
+    if (key == f.key) return f;
+  throw InputError("metric", "'" + key + "' is not a metric");
+}
+
+json to_json(const RunMetrics& m) {
+  json j = json::object();
+  for (const MetricField& f : metric_fields()) j[f.key] = m.*f.member;
+  j["tau_max_per_joint_Nm"] = m.tau_max_per_joint;
+  j["samples"] = m.samples;
+  return j;
+}
+
+json to_json(const SimulationCase& c) {
+  return {{"controller", c.controller},
+          {"payload_kg", c.payload_kg},
+          {"tbeta_s", c.tbeta_s ? json(*c.tbeta_s) : json(nullptr)},
+          {"tbeta_ms", c.tbeta_s ? json(1e3 * *c.tbeta_s) : json(nullptr)},
+          {"interpolate_feedforward", c.interpolate_feedforward}};
+}
+
+}  // namespace cdcsynth

@@ -1,0 +1,27 @@
+// The torque constraint's simulations: every corner of the uncertainty set, in parallel.
+#include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/io/parallel.hpp"
+#include "cdcsynth/studies/synthesis.hpp"
+
+namespace cdcsynth {
+
+std::vector<CornerRun> simulate_corners(const Spec& spec, const ProposedGains& gains,
+                                        const std::string& controller, double tbeta,
+                                        const std::vector<PlantPoint>& corners, int threads) {
+  std::vector<CornerRun> out(corners.size());
+  parallel_for(corners.size(), threads, [&](size_t k) {
+    CornerRun& c = out[k];
+    for (double r : corners[k].relative) c.corner += r >= 0 ? '+' : '-';
+    c.point = corners[k], c.tbeta = tbeta;
+    SimulationCase run{controller, corners[k].payload, tbeta, corners[k].relative};
+    run.gains = gains;
+    try {
+      c.metrics = simulate(spec, run).metrics;
+    } catch (const NumericalError& e) {
+      c.diverged = true, c.note = e.what();
+    }
+  });
+  return out;
+}
+
+}  // namespace cdcsynth
