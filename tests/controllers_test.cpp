@@ -63,7 +63,7 @@ double run_loop(DiscreteController& ctl, RigidBodyPlant& plant, const Trajectory
     const double e = plant.q()[0] - d.q[0];
     worst = std::max(worst, std::fabs(e));
     if (e_at && k == k_at) *e_at = e;
-    const VecN tau = ctl.update(k, {plant.q(), plant.qd()});
+    const VecN tau = run_tick(ctl, k, {plant.q(), plant.qd()}, d);
     plant.advance(tau, talpha, 10);
   }
   return worst;
@@ -125,8 +125,9 @@ TEST(Controllers, CtmTorqueIsTheDelayedOne) {
     const long j = k / g;
     const long paper_source = j == 0 ? 0 : (j - 1) * g;  // [j, j+1) T_gamma from (j-1) T_gamma
     const long delay_source = k >= g ? k - g : 0;
-    EXPECT_NEAR(paper->update(k, measured(k))[0], law(paper_source)[0], 1e-12) << "k = " << k;
-    EXPECT_NEAR(delay->update(k, measured(k))[0], law(delay_source)[0], 1e-12) << "k = " << k;
+    const TrajectoryPoint d = tr->at(k * talpha);
+    EXPECT_NEAR(run_tick(*paper, k, measured(k), d)[0], law(paper_source)[0], 1e-12) << "k = " << k;
+    EXPECT_NEAR(run_tick(*delay, k, measured(k), d)[0], law(delay_source)[0], 1e-12) << "k = " << k;
   }
 }
 
@@ -160,7 +161,7 @@ TEST(Controllers, FeedforwardChangesExactlyAtMultiplesOfTbeta) {
     auto interpolated = make_proposed(model, gains, o, *tr, name);
     double previous = 0;
     for (long k = 0; k <= 400; ++k) {
-      const double tau = held->update(k, on_trajectory(k))[0];
+      const double tau = run_tick(*held, k, on_trajectory(k), tr->at(k * o.talpha))[0];
       EXPECT_NEAR(tau, inverse_dynamics(k / b), 1e-12) << name << " k = " << k;
       if (k > 0 && k % b != 0) {
         EXPECT_EQ(tau, previous) << name << " k = " << k;
@@ -171,7 +172,8 @@ TEST(Controllers, FeedforwardChangesExactlyAtMultiplesOfTbeta) {
       previous = tau;
       const double w = double(k % b) / b;
       const double lin = (1 - w) * inverse_dynamics(k / b) + w * inverse_dynamics(k / b + 1);
-      EXPECT_NEAR(interpolated->update(k, on_trajectory(k))[0], lin, 1e-12) << name << " k = " << k;
+      EXPECT_NEAR(run_tick(*interpolated, k, on_trajectory(k), tr->at(k * o.talpha))[0], lin, 1e-12)
+          << name << " k = " << k;
     }
   }
 }

@@ -106,7 +106,7 @@ TEST(Spec, NonNumericValue) {
 }
 TEST(Spec, TbetaNotAMultipleOfTalpha) {
   expect_rejected("tbeta", replace(kGood, "tbeta: [10ms, 20ms]", "tbeta: [10ms, 2.5ms]"),
-                  "13: sampling.tbeta: every T_beta must be a positive integer multiple of T_alpha");
+                  "13: sampling.tbeta: 2.5 ms is not a positive integer multiple of T_alpha = 1 ms");
 }
 TEST(Spec, MalformedUrdf) {
   const std::string dir = test::temp_dir("spec_badurdf");

@@ -20,12 +20,7 @@ void validate(const Spec& spec, const std::vector<double>& tbeta, long budget) {
   if (g.kv.size() != spec.dof() || g.kp.size() != spec.dof())
     throw InputError("gains", "kv and kp need one entry per joint");
   const double ta = spec.sampling.talpha;
-  for (double tb : tbeta) {
-    const double ratio = tb / ta;
-    if (!(tb > 0) || std::round(ratio) < 1 || std::fabs(ratio - std::round(ratio)) > 1e-9 * ratio)
-      throw InputError("tbeta", format_duration(tb) + " is not a positive integer multiple of T_alpha = " +
-                                    format_duration(ta));
-  }
+  for (double tb : tbeta) tick_period(tb, ta, "--tbeta");  // the spec's own were checked when it was loaded
   const UncertaintySet& u = spec.uncertainty;
   if (!(u.payload_min >= 0 && u.payload_max >= u.payload_min))
     throw InputError("payload", "the range must satisfy 0 <= min <= max kg");

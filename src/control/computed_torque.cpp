@@ -23,28 +23,29 @@ class ComputedTorque final : public DiscreteController {
         trajectory_(trajectory), name_(std::move(name)) {
     timing_.feedback_period = talpha;
     // T_gamma = 0 (no computation delay, used by tests): the torque of tick k uses tick k.
-    timing_.computation = gains.tgamma == 0 ? TickPeriod{0, 0.0}
-                                            : tick_period(gains.tgamma, talpha, "ctm.tgamma");
-    history_.resize(timing_.computation->ticks + 1);
+    delay_ = gains.tgamma == 0 ? TickPeriod{0, 0.0} : tick_period(gains.tgamma, talpha, "ctm.tgamma");
+    // Paper timing declares T_gamma as an event period; delay timing is a pure delay.
+    if (mode_ == CtmTiming::Paper && delay_.ticks > 0) timing_.computation = delay_;
+    history_.resize(delay_.ticks + 1);
     reset();
   }
 
-  const VecN& update(long k, const Measurement& y) override {
-    const long g = timing_.computation->ticks;
+  // Paper timing, the T_gamma event at tick k: apply what was computed from the data of the
+  // previous multiple (or of t = 0 at the start), and start computing from y.
+  void start_computation(long k, const Measurement& y) override {
+    if (k == 0) held_k_ = 0, held_ = y;
+    tau_ = torque(held_k_, held_);
+    held_k_ = k;
+    held_ = y;
+  }
+
+  const VecN& feedback(long k, const Measurement& y, const TrajectoryPoint& /*desired*/) override {
+    const long g = delay_.ticks;
     if (g == 0) {
       tau_ = torque(k, y);
       return tau_;
     }
-    if (mode_ == CtmTiming::Paper) {
-      if (k % g == 0) {
-        // Apply what was computed from the data of the previous multiple (or t = 0 at the start).
-        if (k == 0) held_k_ = 0, held_ = y;
-        tau_ = torque(held_k_, held_);
-        held_k_ = k;
-        held_ = y;
-      }
-      return tau_;
-    }
+    if (mode_ == CtmTiming::Paper) return tau_;  // held between T_gamma events
     // Delay timing: a ring buffer of the last T_gamma / T_alpha + 1 measurements.
     history_[k % history_.size()] = y;
     const long source = k >= g ? k - g : 0;
@@ -74,6 +75,7 @@ class ComputedTorque final : public DiscreteController {
   const Trajectory& trajectory_;
   std::string name_;
   ControllerTiming timing_;
+  TickPeriod delay_;                  // T_gamma in ticks
   std::vector<Measurement> history_;  // sized once, never reallocated in the loop
   Measurement held_;
   long held_k_ = 0;

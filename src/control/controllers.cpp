@@ -8,15 +8,6 @@
 
 namespace cdcsynth {
 
-TickPeriod tick_period(double period, double talpha, const std::string& what) {
-  const double ratio = period / talpha;
-  const double whole = std::round(ratio);
-  if (!(period > 0) || whole < 1 || std::fabs(ratio - whole) > 1e-9 * ratio)
-    throw InputError(what, format_duration(period) + " is not a positive integer multiple of "
-                           "T_alpha = " + format_duration(talpha));
-  return {static_cast<long>(whole), period};
-}
-
 SlidingSurface::SlidingSurface(const VecN& kv, const VecN& kp, double talpha)
     : kv_(kv), kp_tilde_(talpha * kp), integral_(VecN::Zero(kv.size())), s_(VecN::Zero(kv.size())) {}
 
@@ -32,6 +23,14 @@ const VecN& SlidingSurface::update(long k, const VecN& e, const VecN& edot) {
     integral_ += kp_tilde_.cwiseProduct(e);           // (74), K~_p = T_alpha K_p
   s_ = edot + kv_.cwiseProduct(e) + integral_;        // (75)
   return s_;
+}
+
+const VecN& run_tick(DiscreteController& controller, long k, const Measurement& y,
+                     const TrajectoryPoint& desired) {
+  const ControllerTiming& t = controller.timing();
+  if (t.feedforward && k % t.feedforward->ticks == 0) controller.latch_feedforward(k / t.feedforward->ticks);
+  if (t.computation && t.computation->ticks > 0 && k % t.computation->ticks == 0) controller.start_computation(k, y);
+  return controller.feedback(k, y, desired);
 }
 
 const std::vector<std::string>& controller_names() {

@@ -31,24 +31,22 @@ class Proposed final : public DiscreteController {
       : model_(model), data_(model.n), gains_(gains), options_(o), trajectory_(trajectory),
         name_(std::move(name)), surface_(gains.kv, gains.kp, o.talpha) {
     timing_.feedback_period = o.talpha;
-    timing_.feedforward = tick_period(o.tbeta, o.talpha, "sampling.tbeta");
+    timing_.feedforward = tick_period(o.tbeta, o.talpha, "--tbeta");  // the spec's were checked at load
     reset();
   }
 
-  const VecN& update(long k, const Measurement& y) override {
-    const long b = timing_.feedforward->ticks;
-    if (k % b == 0) {  // a T_beta event: resample the feedforward
-      const long j = k / b;
-      if (k == 0 || !options_.interpolate_feedforward)
-        sample(j, current_);
-      else
-        current_ = next_;
-      if (options_.interpolate_feedforward) sample(j + 1, next_);
-    }
-    const double w = options_.interpolate_feedforward ? double(k % b) / double(b) : 0.0;
+  void latch_feedforward(long j) override {  // the T_beta event j: resample (30)-(31)
+    if (j == 0 || !options_.interpolate_feedforward)
+      sample(j, current_);
+    else
+      current_ = next_;
+    if (options_.interpolate_feedforward) sample(j + 1, next_);
+    latched_ = j;
+  }
 
-    const double t = k * options_.talpha;
-    const TrajectoryPoint d = y.desired ? *y.desired : trajectory_.at(t);
+  const VecN& feedback(long k, const Measurement& y, const TrajectoryPoint& d) override {
+    const long b = timing_.feedforward->ticks;
+    const double w = options_.interpolate_feedforward ? double(k - latched_ * b) / double(b) : 0.0;
     const VecN e = y.q - d.q, edot = y.qd - d.qd;
     const VecN& s = surface_.update(k, e, edot);  // (74)-(75)
     const VecN u_c = -gains_.kv.cwiseProduct(edot) - gains_.kp.cwiseProduct(e) -
@@ -106,6 +104,7 @@ class Proposed final : public DiscreteController {
   ControllerTiming timing_;
   SlidingSurface surface_;
   FeedforwardSample current_, next_;
+  long latched_ = 0;  // the last T_beta event
   VecN tau_;
 };
 

@@ -1,5 +1,6 @@
 // Spec loading: YAML -> Spec. Every field, its unit and default: docs/spec.md.
 #include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/units.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -297,10 +298,8 @@ Spec load_spec(const std::string& path) {
       s.sampling.substeps = static_cast<int>(k);
     }
     for (double tb : s.sampling.tbeta) {
-      const double ratio = tb / s.sampling.talpha;
-      if (std::fabs(ratio - std::round(ratio)) > 1e-9 * ratio || std::round(ratio) < 1)
-        sm["tbeta"].fail("every T_beta must be a positive integer multiple of T_alpha (" +
-                         std::to_string(s.sampling.talpha) + " s)");
+      const std::string problem = tick_period_problem(tb, s.sampling.talpha);
+      if (!problem.empty()) sm["tbeta"].fail(problem);
     }
   }
 

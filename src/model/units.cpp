@@ -1,5 +1,7 @@
 #include "cdcsynth/model/units.hpp"
 
+#include "cdcsynth/io/errors.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -58,6 +60,20 @@ std::string format_duration(double seconds) {
   else
     std::snprintf(buf, sizeof buf, "%g s", seconds);
   return buf;
+}
+
+std::string tick_period_problem(double period, double talpha) {
+  const double ratio = period / talpha;
+  const double whole = std::round(ratio);
+  if (!(period > 0) || !(whole >= 1) || std::fabs(ratio - whole) > 1e-9 * ratio)
+    return format_duration(period) + " is not a positive integer multiple of T_alpha = " + format_duration(talpha);
+  return "";
+}
+
+TickPeriod tick_period(double period, double talpha, const std::string& option) {
+  const std::string problem = tick_period_problem(period, talpha);
+  if (!problem.empty()) throw InputError(option, problem);
+  return {static_cast<long>(std::round(period / talpha)), period};
 }
 
 }  // namespace cdcsynth

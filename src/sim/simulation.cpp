@@ -113,8 +113,7 @@ RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* ob
     y.q = plant.q();
     y.qd = plant.qd();
     const TrajectoryPoint d = trajectory->at(t);
-    y.desired = &d;
-    const VecN& tau = controller->update(k, y);
+    const VecN& tau = run_tick(*controller, k, y, d);
     const VecN e = y.q - d.q, edot = y.qd - d.qd;
     const VecN& s = surface.update(k, e, edot);
     metrics.add(e, edot, s, tau);

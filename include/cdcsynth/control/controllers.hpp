@@ -1,8 +1,8 @@
 #pragma once
 // The controllers of paper.md as discrete-time systems (Drake-style: the plant is
-// continuous, each controller declares its own periods and is only ever asked for a
-// torque at its feedback instants t_k = k T_alpha; a zero-order hold applies that torque
-// on [t_k, t_{k+1})). Every period is a whole number of feedback ticks, so no event
+// continuous, each controller declares its own periods, run_tick() runs them as events, and
+// the controller is asked for a torque at its feedback instants t_k = k T_alpha; a
+// zero-order hold applies that torque on [t_k, t_{k+1})). Every period is a whole number of feedback ticks, so no event
 // depends on floating-point accumulation of time.
 //
 //   ctm                (28) computed torque, the model computation taking T_gamma
@@ -18,46 +18,46 @@
 #include "cdcsynth/control/trajectory.hpp"
 #include "cdcsynth/dynamics/model.hpp"
 #include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
 
-/// A period expressed as a whole number of feedback ticks T_alpha.
-struct TickPeriod {
-  long ticks = 1;
-  double seconds = 0.0;
-};
-
-/// T / T_alpha as an integer; throws InputError naming `what` when T is not a positive
-/// integer multiple of T_alpha (to 1e-9 relative).
-TickPeriod tick_period(double period, double talpha, const std::string& what);
-
-/// The periods a controller runs at, explicit in its type (see each controller).
+/// The periods a controller declares. The controller never counts ticks itself: run_tick()
+/// (the simulation loop, and anything else that drives a controller) turns these periods
+/// into events, the way Drake's DeclarePeriodicDiscreteUpdateEvent does.
 struct ControllerTiming {
-  double feedback_period = 1e-3;            // T_alpha, s: torque updates at every tick
-  std::optional<TickPeriod> feedforward;    // T_beta: tau_ff and D^_d resampled (29)-(31)
-  std::optional<TickPeriod> computation;    // T_gamma: model computation delay (CTM)
+  double feedback_period = 1e-3;          // T_alpha, s: feedback() at every tick
+  std::optional<TickPeriod> feedforward;  // T_beta: latch_feedforward(j) at ticks j * T_beta/T_alpha, (29)-(31)
+  std::optional<TickPeriod> computation;  // T_gamma: start_computation(k, y) at its multiples (CTM, paper timing)
 };
 
 /// What the controller sees at t_k: the sampled joint positions and velocities.
 struct Measurement {
   VecN q, qd;  // rad, rad/s
-  /// The desired trajectory at this tick, when the caller has already evaluated it (the
-  /// simulation loop does): controllers that need q_d(t_k) use it instead of evaluating
-  /// the trajectory again. Null: they evaluate it themselves.
-  const TrajectoryPoint* desired = nullptr;
 };
 
 class DiscreteController {
  public:
   virtual ~DiscreteController() = default;
-  /// Called at every tick k = 0, 1, 2, ... in order, with the measurement at t_k = k T_alpha.
-  /// Returns the torque (N m) the zero-order hold applies on [t_k, t_{k+1}).
-  virtual const VecN& update(long k, const Measurement& y) = 0;
+  /// The declared periods (fixed when the controller is made).
+  virtual const ControllerTiming& timing() const = 0;
+  /// The T_beta event j: latch the feedforward of the desired trajectory at t = j T_beta.
+  virtual void latch_feedforward(long /*j*/) {}
+  /// The T_gamma event at tick k: a model computation starts from the measurement y.
+  virtual void start_computation(long /*k*/, const Measurement& /*y*/) {}
+  /// Every tick k = 0, 1, 2, ... in order, after the events due at k: the torque (N m) the
+  /// zero-order hold applies on [t_k, t_{k+1}), from the measurement and the desired
+  /// trajectory at t_k = k T_alpha.
+  virtual const VecN& feedback(long k, const Measurement& y, const TrajectoryPoint& desired) = 0;
   /// Back to the state before tick 0 (integral reset, hold buffers cleared).
   virtual void reset() = 0;
-  virtual const ControllerTiming& timing() const = 0;
   virtual const std::string& name() const = 0;
 };
+
+/// Runs tick k of the controller's declared schedule: the T_beta and T_gamma events due at
+/// k (in that order), then the feedback. Returns the torque on [t_k, t_{k+1}), N m.
+const VecN& run_tick(DiscreteController& controller, long k, const Measurement& y,
+                     const TrajectoryPoint& desired);
 
 /// The sliding vector (4) in the sampled form (74)-(75):
 ///   int(0) = 0,  int(k) = int(k-1) + T_alpha K_p e(k)  (k >= 1),

@@ -18,6 +18,22 @@ std::optional<double> parse_real(const std::string& text);
 /// "0.4,-0.1,0.2" -> {0.4, -0.1, 0.2}; nullopt on any malformed element.
 std::optional<std::vector<double>> parse_real_list(const std::string& text);
 
+/// A period of the multi-rate schedule (T_beta, T_gamma, a duration) as a whole number of
+/// feedback ticks T_alpha.
+struct TickPeriod {
+  long ticks = 1;
+  double seconds = 0.0;
+};
+
+/// What is wrong with `period` as a positive integer multiple of T_alpha (to 1e-9
+/// relative), or "" when nothing is: the one wording of this check, whichever option or
+/// spec field the period came from.
+std::string tick_period_problem(double period, double talpha);
+
+/// T / T_alpha as an integer; throws InputError naming `option` (the spec field or the
+/// command-line option the period came from) when tick_period_problem() finds a problem.
+TickPeriod tick_period(double period, double talpha, const std::string& option);
+
 /// Formats seconds with a readable unit: 0.01 -> "10 ms", 2 -> "2 s".
 std::string format_duration(double seconds);
 
