@@ -31,7 +31,7 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 # {analysis, sim} <- studies <- report. The command-line front end (src/cli) is the executable.
 set(CDCSYNTH_LIB_SOURCES
   src/io/errors.cpp src/io/output.cpp src/io/parallel.cpp
-  src/model/robot.cpp src/model/spec.cpp src/model/units.cpp src/model/urdf.cpp src/model/yaml_reader.cpp
+  src/model/controller_kinds.cpp src/model/robot.cpp src/model/spec.cpp src/model/units.cpp src/model/urdf.cpp src/model/yaml_reader.cpp
   src/dynamics/algorithms.cpp src/dynamics/evaluate.cpp src/dynamics/forward_kernel.cpp
   src/control/computed_torque.cpp src/control/controllers.cpp src/control/proposed.cpp src/control/trajectory.cpp
   src/analysis/analysis.cpp src/analysis/bounds.cpp src/analysis/conditions.cpp src/analysis/disturbance.cpp

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "cdcsynth/control/trajectory.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/io/output.hpp"
 
 namespace cdcsynth {
@@ -30,6 +31,26 @@ void initial_requirements(GainCondition& c, bool infinity, double gamma, LemmaVa
 }
 
 }  // namespace
+
+const std::array<ResultInfo, 4>& result_infos() {
+  static const std::array<ResultInfo, 4> infos{{
+      {Result::Theorem1, "theorem1", "Theorem 1 (39)", false, true, "theorem1"},
+      {Result::Corollary1, "corollary1", "Corollary 1 (48)", false, false, "theorem1"},
+      {Result::Theorem2, "theorem2", "Theorem 2 (60)", true, true, "theorem2"},
+      {Result::Corollary2, "corollary2", "Corollary 2 (69)", true, false, "theorem2"}}};
+  return infos;
+}
+
+const ResultInfo& result_info(Result r) { return result_infos()[static_cast<size_t>(r)]; }
+
+Result parse_result(const std::string& key, const std::string& option) {
+  std::string list;
+  for (const ResultInfo& r : result_infos()) {
+    if (key == r.key) return r.result;
+    list += (list.empty() ? "" : ", ") + std::string(r.key);
+  }
+  throw InputError(option, "'" + key + "' is not one of " + list);
+}
 
 InitialState initial_state(const Spec& spec) {
   const auto traj = make_trajectory(spec.trajectory, spec.dof());
@@ -62,16 +83,15 @@ std::array<GainCondition, 4> gain_conditions(double N, double M, double N_inf, d
     if (!c.feasible) c.empty_because = "needs M < 1, M = " + num(m);
     c.contains_ko = c.feasible && g.ko > c.lower;
   };
-  out[0].key = "theorem1", out[0].label = "Theorem 1 (39)";
-  out[1].key = "corollary1", out[1].label = "Corollary 1 (48)";
-  out[2].key = "theorem2", out[2].label = "Theorem 2 (60)";
-  out[3].key = "corollary2", out[3].label = "Corollary 2 (69)";
-  theorem(out[0], N, M);
-  corollary(out[1], N, M);
-  theorem(out[2], N_inf, M_inf);
-  corollary(out[3], N_inf, M_inf);
   for (int i = 0; i < 4; ++i) {
-    const bool infinity = i >= 2;
+    const ResultInfo& r = result_info(i);
+    out[i].key = r.key, out[i].label = r.label;
+    const double n = r.infinity_norm ? N_inf : N, m = r.infinity_norm ? M_inf : M;
+    if (r.theorem) theorem(out[i], n, m);
+    else corollary(out[i], n, m);
+  }
+  for (int i = 0; i < 4; ++i) {
+    const bool infinity = result_info(i).infinity_norm;
     initial_requirements(out[i], infinity, g.gamma, variant, infinity ? box : ball, start);
     out[i].vacuous = N_vacuous;
   }

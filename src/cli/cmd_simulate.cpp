@@ -36,8 +36,8 @@ std::vector<double> tbeta_list(const std::string& text) {
 int run(const std::vector<std::string>& args) {
   po::options_description opts("Options");
   opts.add_options()
-    ("controller", po::value<std::string>(), "controllers to run, comma-separated: ctm, ctm-delay, "
-     "theorem1, theorem2, theorem1-combined, theorem2-combined (default: the spec's)")
+    ("controller", po::value<std::string>(), ("controllers to run, comma-separated: " + controller_name_list() +
+     " (default: the spec's)").c_str())
     ("payload", po::value<std::string>(), "payloads, kg, comma-separated (default: the spec's)")
     ("tbeta", po::value<std::string>(), "feedforward periods T_beta, e.g. 10ms,50ms (default: the spec's)")
     ("interpolate-feedforward", "interpolate tau_ff and D^_d linearly between T_beta samples")
@@ -61,13 +61,7 @@ int run(const std::vector<std::string>& args) {
   const Spec spec = load_spec(spec_path);
   const std::vector<std::string> controllers =
       vm.count("controller") ? split_names(vm["controller"].as<std::string>()) : std::vector<std::string>{};
-  for (const std::string& name : controllers) {
-    bool known = false;
-    for (const std::string& k : controller_names()) known |= k == name;
-    if (!known)
-      throw InputError("--controller", "'" + name + "' is not a controller; use ctm, ctm-delay, "
-                       "theorem1, theorem2, theorem1-combined or theorem2-combined");
-  }
+  for (const std::string& name : controllers) controller_info(name);  // InputError for an unknown name
   std::vector<double> payloads;
   if (vm.count("payload")) payloads = list_option("--payload", vm["payload"].as<std::string>());
   for (double m : payloads)

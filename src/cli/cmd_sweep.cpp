@@ -5,6 +5,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/report/sha256.hpp"
@@ -22,7 +23,7 @@ std::vector<std::string> names(const std::string& text) {
   return out;
 }
 
-bool proposed(const std::string& name) { return name.rfind("theorem", 0) == 0; }
+bool proposed(const std::string& name) { return !controller_info(name).ctm; }
 
 int run(const std::vector<std::string>& args) {
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
@@ -31,8 +32,8 @@ int run(const std::vector<std::string>& args) {
     ("tbeta", po::value<std::string>()->default_value("5ms:100ms:5ms"),
      "T_beta points: FIRST:LAST:STEP (LAST included) or a list 10ms,50ms")
     ("payload", po::value<std::string>(), "payloads to simulate at each point, kg, comma-separated (default: the spec's)")
-    ("controller", po::value<std::string>(), "proposed controllers to simulate: theorem1, theorem2, theorem1-combined, "
-     "theorem2-combined (default: the spec's proposed controllers)")
+    ("controller", po::value<std::string>(), ("proposed controllers to simulate: " + controller_name_list(true) +
+     " (default: the spec's proposed controllers)").c_str())
     ("budget", po::value<long>(), "evaluations per bound and point (default: the spec's analysis.budget)")
     ("seed", po::value<unsigned>(), "seed of the bounds' sampling (default: the spec's analysis.seed)")
     ("jobs,j", po::value<int>()->default_value(static_cast<int>(cores)), "points computed at once (worker processes)")
@@ -57,9 +58,9 @@ int run(const std::vector<std::string>& args) {
     if (proposed(c) || vm.count("controller")) o.controllers.push_back(c);
   if (o.controllers.empty()) o.controllers = {"theorem1", "theorem2"};
   for (const std::string& c : o.controllers)
-    if (c != "theorem1" && c != "theorem2" && c != "theorem1-combined" && c != "theorem2-combined")
-      throw InputError("--controller", "'" + c + "' is not a proposed controller (theorem1, theorem2, theorem1-combined, "
-                                       "theorem2-combined); CTM does not depend on T_beta");
+    if (!proposed(c))
+      throw InputError("--controller", "'" + c + "' is not a proposed controller (" + controller_name_list(true) +
+                                       "); CTM does not depend on T_beta");
   o.budget = vm.count("budget") ? vm["budget"].as<long>() : spec.analysis.budget;
   o.seed = vm.count("seed") ? vm["seed"].as<unsigned>() : spec.analysis.seed;
   if (vm.count("shard")) std::tie(o.shard_index, o.shard_count) = parse_shard(vm["shard"].as<std::string>());

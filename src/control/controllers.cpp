@@ -33,37 +33,24 @@ const VecN& run_tick(DiscreteController& controller, long k, const Measurement& 
   return controller.feedback(k, y, desired);
 }
 
-const std::vector<std::string>& controller_names() {
-  static const std::vector<std::string> names{"ctm",      "ctm-delay",         "theorem1",
-                                              "theorem2", "theorem1-combined", "theorem2-combined"};
-  return names;
-}
 
-bool is_ctm(const std::string& name) { return name == "ctm" || name == "ctm-delay"; }
 
 std::unique_ptr<DiscreteController> make_controller(const std::string& name, const Spec& spec,
                                                     const ProposedGains& gains,
                                                     const Trajectory& trajectory,
                                                     std::optional<double> tbeta,
                                                     bool interpolate_feedforward) {
+  const ControllerInfo& info = controller_info(name);
   const Model model = build_model(spec.robot);
   const double talpha = spec.sampling.talpha;
-  if (is_ctm(name)) {
+  if (info.ctm) {
     const CtmTiming timing =
-        (name == "ctm-delay" || spec.ctm.timing == "delay") ? CtmTiming::Delay : CtmTiming::Paper;
+        (info.kind == ControllerKind::CtmDelay || spec.ctm.timing == "delay") ? CtmTiming::Delay : CtmTiming::Paper;
     return make_computed_torque(model, spec.ctm, timing, talpha, trajectory, name);
   }
   ProposedOptions o;
-  if (name == "theorem1" || name == "theorem1-combined")
-    o.saturation = Saturation::VectorNorm;
-  else if (name == "theorem2" || name == "theorem2-combined")
-    o.saturation = Saturation::PerJoint;
-  else
-    throw InputError("--controller", "'" + name + "' is not a controller; use one of ctm, "
-                                     "ctm-delay, theorem1, theorem2, theorem1-combined, "
-                                     "theorem2-combined");
-  o.placement = name.find("combined") != std::string::npos ? ModelPlacement::Measured
-                                                             : ModelPlacement::SampledDesired;
+  o.saturation = info.infinity_norm ? Saturation::PerJoint : Saturation::VectorNorm;  // (53) : (32)
+  o.placement = info.combined ? ModelPlacement::Measured : ModelPlacement::SampledDesired;
   if (!tbeta) throw InputError("--tbeta", name + " needs a feedforward period T_beta");
   o.talpha = talpha;
   o.tbeta = *tbeta;

@@ -1,4 +1,5 @@
 // Spec loading: YAML -> Spec. Every field, its unit and default: docs/spec.md.
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/model/units.hpp"
 
@@ -256,8 +257,7 @@ Spec load_spec(const std::string& path) {
     const Field c = root["controllers"];
     if (!c.is_sequence()) c.fail("expected a list, e.g. [ctm, theorem1, theorem2]");
     for (size_t i = 0; i < c.size(); ++i)
-      s.controllers.push_back(c.at(i).choice(
-          {"ctm", "ctm-delay", "theorem1", "theorem2", "theorem1-combined", "theorem2-combined"}));
+      s.controllers.push_back(c.at(i).choice(controller_names()));
   }
 
   s.ctm.kp = VecN::Constant(n, 100.0);

@@ -90,6 +90,16 @@ std::string Field::choice(std::initializer_list<const char*> allowed) const {
   fail("'" + t + "' is not allowed; use one of: " + list);
 }
 
+std::string Field::choice(const std::vector<std::string>& allowed) const {
+  const std::string t = text();
+  std::string list;
+  for (const std::string& a : allowed) {
+    if (t == a) return t;
+    list += (list.empty() ? "" : ", ") + a;
+  }
+  fail("'" + t + "' is not allowed; use one of: " + list);
+}
+
 double Field::duration() const {
   const std::string t = text();
   auto v = parse_duration(t);

@@ -48,6 +48,7 @@ class Field {
   std::string text() const;
   std::string text_or(const std::string& fallback) const { return defined() ? text() : fallback; }
   std::string choice(std::initializer_list<const char*> allowed) const;
+  std::string choice(const std::vector<std::string>& allowed) const;
   double duration() const;  // "10ms", "0.01 s", 0.01
   std::vector<double> reals() const;            // a sequence of numbers
   std::vector<double> reals(size_t n) const;    // exactly n numbers

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/io/output.hpp"
@@ -74,7 +75,7 @@ json simulation_section(const Spec& spec, std::vector<RunSeries>& series) {
       run["diverged"] = e.what();
     }
     if (c.tbeta_s) {  // the theorem's claim: ||s|| <= gamma (Theorem 1) or ||s||_inf <= gamma (Theorem 2)
-      const bool inf = c.controller.rfind("theorem2", 0) == 0;
+      const bool inf = controller_info(c.controller).infinity_norm;
       run["s_claim"] = inf ? "s_max_inf" : "s_max";
       run["within_gamma"] = !run["metrics"].is_null() && run["metrics"][inf ? "s_max_inf" : "s_max"].get<double>() <= spec.gains.gamma;
       ++proposed;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/report/plot.hpp"
 #include "report_internal.hpp"
 
@@ -88,7 +89,7 @@ json s_figure(const std::string& dir, const std::vector<std::vector<const RunSer
   PlotFigure f{"||s(t)|| against γ (Theorem 1 bounds the 2-norm, Theorem 2 the ∞-norm)", rows, cols, 1100,
                360 * rows + 90, {}, true};
   for (const auto& g : proposed) {
-    const bool inf = g[0]->c.controller.rfind("theorem2", 0) == 0;
+    const bool inf = controller_info(g[0]->c.controller).infinity_norm;
     PlotPanel p{controller_title(g[0]->c), "t [s]", inf ? "||s||_{∞} [rad/s]" : "||s|| [rad/s]", true, 1e-5, {}, {}, {},
                 "bottom right"};
     for (const RunSeries* r : g) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/report/encode.hpp"
 #include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/report/table2.hpp"
@@ -53,9 +54,11 @@ std::string simulation_table_text(const std::vector<RunResult>& runs, double gam
         const double value = run ? run->metrics.*rows[r].member : 0.0;
         std::string text = run ? cell(value) : "-";
         // ||s|| <= gamma is the claim of Theorem 1 (2-norm) and Theorem 2 (inf-norm).
-        const bool thm2 = run && g.columns[c].controller.rfind("theorem2", 0) == 0;
-        const bool thm1 = run && g.columns[c].controller.rfind("theorem1", 0) == 0;
-        if (run && ((key == "s_max" && thm1) || (key == "s_max_inf" && thm2)) && value > gamma) text += " >gamma";
+        if (run) {
+          const ControllerInfo& info = controller_info(g.columns[c].controller);
+          const bool claim = !info.ctm && key == (info.infinity_norm ? "s_max_inf" : "s_max");
+          if (claim && value > gamma) text += " >gamma";
+        }
         printf_to(o, " %22s", text.c_str());
       }
       o += "\n";

@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/report/plot.hpp"
 #include "cdcsynth/report/sweep.hpp"
 
@@ -88,11 +89,12 @@ void sweep_plots(const std::string& dir, const std::string& text) {
       char tag[64];
       const std::string shown = name == "theorem1" ? "Thm 1" : name == "theorem2" ? "Thm 2" : name;
       std::snprintf(tag, sizeof tag, "%s, %g kg", shown.c_str(), first["payload_kg"].get<double>());
-      const char* s_key = name.rfind("theorem2", 0) == 0 ? "s_max_inf" : "s_max";
+      const bool inf = controller_info(name).infinity_norm;
+      const char* s_key = inf ? "s_max_inf" : "s_max";
       int colour = 0;  // one colour per payload, in the order of the records
       for (size_t q = 0; q < r; ++q)
         if (points[0]["simulation"][q]["controller"] == first["controller"]) ++colour;
-      const int dash = name.rfind("theorem2", 0) == 0 ? 2 : 1;
+      const int dash = inf ? 2 : 1;
       PlotSeries t{tag, ms, {}, "linespoints", dash, 2, colour}, s{tag, ms, {}, "linespoints", dash, 2, colour};
       for (const json& p : points) {
         const json& m = p["simulation"][r]["metrics"];

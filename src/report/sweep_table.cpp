@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/report/sweep.hpp"
@@ -44,7 +45,7 @@ std::vector<json> parsed(const std::vector<std::string>& records) {
 // The claim each proposed controller's theorem makes about s: ||s|| <= gamma (Theorem 1,
 // 2-norm) or ||s||_inf <= gamma (Theorem 2).
 const char* s_metric(const std::string& controller) {
-  return controller.rfind("theorem2", 0) == 0 ? "s_max_inf" : "s_max";
+  return controller_info(controller).infinity_norm ? "s_max_inf" : "s_max";
 }
 
 // Largest T_beta, and the end of the run of passing points from the smallest T_beta.

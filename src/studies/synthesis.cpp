@@ -20,7 +20,6 @@
 namespace cdcsynth {
 namespace synth {
 
-const char* const kResultKeys[4] = {"theorem1", "corollary1", "theorem2", "corollary2"};
 
 namespace {
 
@@ -49,10 +48,7 @@ double round_sig(double v, int digits, int direction) {
 Searcher::Searcher(const Spec& spec, const SynthesisOptions& o) : spec_(spec), o_(o) {
   tbeta_ = o.tbeta.empty() ? spec.sampling.tbeta : o.tbeta;
   for (const std::string& key : o.results) {
-    const auto it = std::find(std::begin(kResultKeys), std::end(kResultKeys), key);
-    if (it == std::end(kResultKeys))
-      throw InputError("--result", "'" + key + "' is not one of theorem1, corollary1, theorem2, corollary2");
-    allowed_[it - std::begin(kResultKeys)] = true;
+    allowed_[static_cast<size_t>(parse_result(key, "--result"))] = true;
   }
   for (Gain g : {Gain::Kv, Gain::Kp, Gain::Ks, Gain::Gamma})
     if (o.vary[static_cast<int>(g)]) outer_.push_back(g);
@@ -176,7 +172,7 @@ std::array<ResultBounds, 4> Searcher::result_bounds(const std::vector<RawBounds>
   std::array<ResultBounds, 4> b;
   for (const RawBounds& r : raw)
     for (int i = 0; i < 4; ++i) {
-      const int base = i >= 2 ? 2 : 0;  // theorem2/corollary2 use N_inf, M_inf
+      const int base = result_info(i).infinity_norm ? 2 : 0;  // RawBounds: N, M, N_inf, M_inf
       b[i].N.push_back(r[base] * inflation_N_);
       b[i].M.push_back(r[base + 1] * inflation_M_);
     }
@@ -185,7 +181,7 @@ std::array<ResultBounds, 4> Searcher::result_bounds(const std::vector<RawBounds>
 
 InnerProblem Searcher::inner_problem(int result, const ProposedGains& g, double stretch) const {
   InnerProblem p;
-  p.theorem = result == 0 || result == 2;
+  p.theorem = result_info(result).theorem;
   p.gamma = g.gamma, p.ks = g.ks, p.rho = spec_.analysis.rho, p.talpha = spec_.sampling.talpha;
   p.margin = o_.margin, p.ko_factor = o_.ko_factor;
   p.delta_range = o_.range[static_cast<int>(Gain::Delta)];
@@ -219,7 +215,7 @@ const LemmaConstants& Searcher::lemma_for(const VecN& kv, const VecN& kp) const 
 double Searcher::analysis_objective(int result, const ProposedGains& g, const InnerChoice& c) const {
   if (o_.objective == SynthObjective::Bound) {
     const LemmaConstants& lemma = lemma_for(g.kv, g.kp);
-    return guaranteed_bound(neighbourhood(lemma, o_.variant, result >= 2, g.gamma)).state;
+    return guaranteed_bound(neighbourhood(lemma, o_.variant, result_info(result).infinity_norm, g.gamma)).state;
   }
   return std::isfinite(c.ko) ? c.ko : 1e30;  // ko, and the torque objective's ranking proxy
 }
@@ -252,7 +248,7 @@ Evaluation Searcher::assess(const Outer& x, const std::vector<RawBounds>& raw, b
 }
 
 void Searcher::check_torque(Evaluation& e, const std::vector<int>& which) {
-  const std::string controller = e.result >= 2 ? "theorem2" : "theorem1";
+  const std::string controller = result_info(e.result).controller;
   std::vector<PlantPoint> points;
   for (int i : which) points.push_back(corners_[i]);
   e.torque_checked = true;

@@ -10,7 +10,6 @@
 
 namespace cdcsynth::synth {
 
-extern const char* const kResultKeys[4];  // theorem1, corollary1, theorem2, corollary2
 
 /// v rounded to `digits` significant digits: direction > 0 up, < 0 down, 0 nearest.
 double round_sig(double v, int digits, int direction);
@@ -30,7 +29,7 @@ struct Evaluation {
   Outer x;
   ProposedGains gains;  // with the inner choice of Delta, k_o
   std::vector<RawBounds> raw;
-  int result = -1;      // index into kResultKeys
+  int result = -1;      // index into result_infos(); -1: none
   InnerChoice choice;
   double objective = INFINITY, violation = INFINITY;
   std::string blocking;

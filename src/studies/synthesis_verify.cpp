@@ -82,7 +82,7 @@ std::vector<CornerRun> simulate_all(const Spec& spec, const SynthesisOptions& o,
                                     const ProposedGains& g, int result) {
   std::vector<CornerRun> all;
   for (double tb : s.tbeta()) {
-    std::vector<CornerRun> runs = simulate_corners(spec, g, result >= 2 ? "theorem2" : "theorem1", tb, s.corners(), o.threads);
+    std::vector<CornerRun> runs = simulate_corners(spec, g, result_info(result).controller, tb, s.corners(), o.threads);
     all.insert(all.end(), runs.begin(), runs.end());
   }
   return all;
@@ -91,7 +91,7 @@ std::vector<CornerRun> simulate_all(const Spec& spec, const SynthesisOptions& o,
 // What the best infeasible candidate would need, in the bounds' own terms.
 std::string what_would_help(const Evaluation& e, const Spec& spec, const SynthesisOptions& o) {
   if (e.result < 0 || e.raw.empty()) return "";
-  const bool inf = e.result >= 2, theorem = e.result == 0 || e.result == 2;
+  const bool inf = result_info(e.result).infinity_norm, theorem = result_info(e.result).theorem;
   double N = 0, M = 0;
   for (const RawBounds& r : e.raw) N = std::max(N, r[inf ? 2 : 0]), M = std::max(M, r[inf ? 3 : 1]);
   const double K = o.margin / spec.sampling.talpha - e.gains.ks;
@@ -190,12 +190,15 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
     for (const TbetaAnalysis& run : out.verification.runs)
       out.certified = out.certified && run.variants.front().conditions[ev.result].certified();
     out.gains = g;
-    out.result_key = kResultKeys[ev.result];
+    out.result_key = result_info(ev.result).key;
     out.result_label = out.verification.runs.front().variants.front().conditions[ev.result].label;
     out.choice = choice;
-    for (const RawBounds& r : full) out.N.push_back(r[ev.result >= 2 ? 2 : 0]), out.M.push_back(r[ev.result >= 2 ? 3 : 1]);
+    for (const RawBounds& r : full) {
+      const bool inf = result_info(ev.result).infinity_norm;  // RawBounds: N, M, N_inf, M_inf
+      out.N.push_back(r[inf ? 2 : 0]), out.M.push_back(r[inf ? 3 : 1]);
+    }
     const LemmaConstants lemma = compute_lemma(g.kv, g.kp, spec.analysis.kappa);
-    out.bound = guaranteed_bound(neighbourhood(lemma, o.variant, ev.result >= 2, g.gamma));
+    out.bound = guaranteed_bound(neighbourhood(lemma, o.variant, result_info(ev.result).infinity_norm, g.gamma));
     out.objective = o.objective == SynthObjective::Bound ? out.bound.state : g.ko;
     if (o.simulate) {
       const auto ts = Clock::now();
@@ -238,13 +241,15 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
   if (!out.feasible && out.blocking.empty()) {
     const Evaluation& best = *s.best();
     out.gains = best.result >= 0 ? best.gains : spec.gains;
-    out.result_key = best.result >= 0 ? kResultKeys[best.result] : "";
+    out.result_key = best.result >= 0 ? result_info(best.result).key : "";
     out.choice = best.choice;
     out.blocking = best.blocking.empty() ? "no candidate was feasible" : best.blocking;
     const std::string help = what_would_help(best, spec, o);
     if (!help.empty()) out.blocking += "; " + help;
-    for (const RawBounds& r : best.raw)
-      out.N.push_back(r[best.result >= 2 ? 2 : 0]), out.M.push_back(r[best.result >= 2 ? 3 : 1]);
+    for (const RawBounds& r : best.raw) {
+      const bool inf = best.result >= 0 && result_info(best.result).infinity_norm;  // RawBounds: N, M, N_inf, M_inf
+      out.N.push_back(r[inf ? 2 : 0]), out.M.push_back(r[inf ? 3 : 1]);
+    }
   }
   out.objective_unit = o.objective == SynthObjective::Bound ? "(rad, rad/s)" : o.objective == SynthObjective::Torque ? "N m" : "rad/s^2";
   out.candidates = s.candidates();
@@ -264,7 +269,7 @@ std::string Searcher::progress_line(const std::string& stage, const Evaluation& 
     o << " " << to_string(g) << "=" << v;
   }
   if (e.result >= 0) {
-    o << " -> " << kResultKeys[e.result] << " delta=" << e.gains.delta << " ko=" << e.gains.ko;
+    o << " -> " << result_info(e.result).key << " delta=" << e.gains.delta << " ko=" << e.gains.ko;
     if (e.feasible()) o << " feasible, objective " << e.objective;
     else o << " infeasible (violation " << e.violation << ")";
   }

@@ -139,7 +139,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
       ControllerCheck check;
       check.controller = name;
       check.tbeta_s = tb;
-      check.infinity_norm = name.rfind("theorem2", 0) == 0;
+      check.infinity_norm = controller_info(name).infinity_norm;
       std::vector<Neighbourhood> at_gamma, unit;
       for (LemmaVariant v : variants) {
         at_gamma.push_back(neighbourhood(report.lemma, v, check.infinity_norm, report.gamma));

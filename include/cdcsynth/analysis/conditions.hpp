@@ -16,6 +16,23 @@ struct InitialState {
 };
 InitialState initial_state(const Spec& spec);
 
+/// The four results on k_o, in the order of every array of them (gain_conditions(),
+/// VariantAnalysis::conditions), with what the other layers need to know of each.
+enum class Result { Theorem1, Corollary1, Theorem2, Corollary2 };
+struct ResultInfo {
+  Result result;
+  const char* key;      // "theorem1": JSON keys, --result
+  const char* label;    // "Theorem 1 (39)"
+  bool infinity_norm;   // (60), (69): N_inf, M_inf and the per-joint box; else N, M and the 2-norm set
+  bool theorem;         // (39), (60): k_o has an upper side; else a corollary, k_o > lower only
+  const char* controller;  // the controller it certifies: "theorem1" | "theorem2"
+};
+const std::array<ResultInfo, 4>& result_infos();
+const ResultInfo& result_info(Result r);
+inline const ResultInfo& result_info(int index) { return result_infos().at(static_cast<size_t>(index)); }
+/// The result with this key; throws InputError naming `option` and listing the keys.
+Result parse_result(const std::string& key, const std::string& option);
+
 struct GainCondition {
   std::string key;    // theorem1 | corollary1 | theorem2 | corollary2
   std::string label;  // "Theorem 1 (39)"

@@ -17,6 +17,7 @@
 
 #include "cdcsynth/control/trajectory.hpp"
 #include "cdcsynth/dynamics/model.hpp"
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/model/units.hpp"
 
@@ -100,9 +101,6 @@ std::unique_ptr<DiscreteController> make_controller(const std::string& name, con
                                                     std::optional<double> tbeta,
                                                     bool interpolate_feedforward = false);
 
-/// The controller names make_controller accepts, in Table II order.
-const std::vector<std::string>& controller_names();
-bool is_ctm(const std::string& name);
 
 /// Lower-level constructors (tests build controllers on hand-made models with these).
 std::unique_ptr<DiscreteController> make_computed_torque(const Model& model, const CtmSpec& gains,
