@@ -21,6 +21,25 @@ endif()
 # Aggregates initialised with their leading members only (the rest default) are intended.
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
+# Robustness builds (docs/robustness.md; scripts/test --full, scripts/fuzz), with clang:
+#   CDCSYNTH_SANITIZE  everything under AddressSanitizer + UndefinedBehaviorSanitizer,
+#                      float-cast-overflow included (out-of-range double -> integer), any
+#                      report fatal;
+#   CDCSYNTH_FUZZ      also the libFuzzer targets of tests/fuzz/ (the code is compiled with
+#                      coverage instrumentation, so one build serves the tests and the fuzzers).
+option(CDCSYNTH_SANITIZE "Build with -fsanitize=address,undefined,float-cast-overflow" OFF)
+option(CDCSYNTH_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; implies CDCSYNTH_SANITIZE)" OFF)
+if(CDCSYNTH_FUZZ)
+  set(CDCSYNTH_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(CDCSYNTH_SANITIZE)
+  set(CDCSYNTH_SAN_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+      -fno-omit-frame-pointer)
+  add_compile_options(${CDCSYNTH_SAN_FLAGS} -g)
+  add_link_options(${CDCSYNTH_SAN_FLAGS})
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -50,6 +69,22 @@ target_link_libraries(cdcsynth_lib PUBLIC Eigen3::Eigen
   PRIVATE NLopt::nlopt PkgConfig::IPOPT yaml-cpp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES})
 
 file(GLOB_RECURSE CDCSYNTH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
+if(CDCSYNTH_FUZZ)
+  # One target per tests/fuzz/fuzz_*.cpp; the CLI's option parsing (src/cli/options.cpp) is
+  # linked into the one that fuzzes it.
+  file(GLOB CDCSYNTH_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
+  foreach(src ${CDCSYNTH_FUZZ_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(${name} PRIVATE cdcsynth_lib nlohmann_json::nlohmann_json Boost::program_options)
+    target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src/cli ${CMAKE_SOURCE_DIR}/src/report)
+    target_compile_definitions(${name} PRIVATE CDCSYNTH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    if(name STREQUAL "fuzz_cli_args")
+      target_sources(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/options.cpp)
+    endif()
+  endforeach()
+endif()
 add_executable(cdcsynth ${CDCSYNTH_CLI_SOURCES})
 target_link_libraries(cdcsynth PRIVATE cdcsynth_lib Boost::program_options nlohmann_json::nlohmann_json)
 

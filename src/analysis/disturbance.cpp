@@ -4,12 +4,14 @@
 
 #include "cdcsynth/dynamics/algorithms.hpp"
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 
 namespace cdcsynth {
 
 int DisturbanceProblem::sample_index(double t) const {
-  const int k = static_cast<int>(std::floor(t / tbeta + 1e-9));
-  return std::clamp(k, 0, samples() - 1);
+  // Clamped as a double first: t / tbeta may exceed every int (a point far outside the span).
+  const double k = std::clamp(std::floor(t / tbeta + 1e-9), 0.0, static_cast<double>(samples() - 1));
+  return static_cast<int>(k);
 }
 
 DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGains& gains,
@@ -27,7 +29,8 @@ DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGain
   pr.duration = pr.trajectory->duration();
   // (30)-(31): the feedforward terms are computed at q_d(k T_beta) and held.
   Data data(pr.n);
-  const int K = static_cast<int>(std::floor(pr.duration / tbeta + 1e-9)) + 1;
+  const int K = static_cast<int>(checked_count(pr.duration / tbeta + 1e-9 + 1, limits::kMaxFeedforwardSamples, "tbeta",
+                                              "the number of held feedforward samples (duration / T_beta + 1)"));
   for (int k = 0; k < K; ++k) {
     const TrajectoryPoint d = pr.trajectory->at(k * tbeta);
     pr.qbar.push_back(d.q), pr.qdbar.push_back(d.qd), pr.qddbar.push_back(d.qdd);

@@ -11,6 +11,7 @@
 
 #include "matrix2.hpp"
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 
 namespace cdcsynth {
 namespace {
@@ -162,7 +163,8 @@ void impulse_norms(LemmaConstants& L) {
   }
   // About 2000 steps per radian of the fastest mode: the trapezoidal error stays near 1e-7.
   const double dt = 1.0 / (2000.0 * omega);
-  const long steps = static_cast<long>(std::ceil(tail_time / dt));
+  const long steps = checked_count(tail_time / dt, limits::kMaxLemmaSteps, "gains",
+                                   "the lemma integral's step count (K_v, K_p too far apart)", 'c');
   for (int i = 0; i < n; ++i) step[i] = blocks[i].exp(dt);
   VecN ie = VecN::Zero(n), iedot = VecN::Zero(n), ijoint = VecN::Zero(n);
   double i_tight = 0, i_e = 0, i_edot = 0;

@@ -5,6 +5,7 @@
 
 #include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/report/output.hpp"
 #include "command.hpp"
@@ -16,7 +17,7 @@ void add_common_options(po::options_description& opts) {
   opts.add_options()
     ("tbeta", po::value<std::string>(), "feedforward period(s), e.g. 10ms or 10ms,50ms (default: the spec's)")
     ("lemma", po::value<std::string>()->default_value("all"), "paper | tight | split | all")
-    ("seed", po::value<unsigned>(), "seed of the quasi-random sampling (default: the spec's)")
+    ("seed", po::value<long>(), "seed of the quasi-random sampling (default: the spec's)")
     ("budget", po::value<long>(), "evaluations per bound (default: the spec's, >= 100)")
     ("kappa", po::value<double>(), "fix kappa of (8), 1/s, in (0, decay rate) (default: minimise epsilon)")
     ("ko", po::value<double>(), "override k_o, rad/s^2")
@@ -26,7 +27,7 @@ void add_common_options(po::options_description& opts) {
     ("kv", po::value<std::string>(), "override K_v, 1/s: one value or one per joint")
     ("kp", po::value<std::string>(), "override K_p, 1/s^2: one value or one per joint")
     ("payload", po::value<std::string>(), "override the payload range, kg, MIN:MAX (e.g. 0:0.5)")
-    ("threads", po::value<int>()->default_value(2), "worker threads for the bounds")
+    ("threads", po::value<long>()->default_value(2), "worker threads for the bounds")
     ("json", po::value<std::string>(), "also write every number to this JSON file");
 }
 
@@ -64,10 +65,10 @@ AnalysisOptions apply_options(const po::variables_map& vm, Spec& spec) {
   }
   const std::string lemma = vm["lemma"].as<std::string>();
   if (lemma != "all") opt.variants = {parse_variant(lemma)};
-  if (vm.count("seed")) opt.seed = vm["seed"].as<unsigned>();
-  if (vm.count("budget")) opt.budget = vm["budget"].as<long>();
+  if (vm.count("seed")) opt.seed = seed_option(vm);
+  if (vm.count("budget")) opt.budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
   if (vm.count("kappa")) opt.kappa = vm["kappa"].as<double>();
-  opt.threads = std::max(1, vm["threads"].as<int>());
+  opt.threads = static_cast<int>(ranged_option(vm, "threads", 1, limits::kMaxThreads));
   return opt;
 }
 
@@ -79,6 +80,7 @@ int run_common(const std::string& command, const std::vector<std::string>& args)
   if (!parse_options(command, "SPEC [--tbeta 10ms] [--lemma paper|tight|split|all] [overrides] [--json FILE]",
                      opts, args, vm, &spec_path))
     return 0;
+  if (vm.count("json")) check_output_file("--json", vm["json"].as<std::string>());
   Spec spec = load_spec(spec_path);
   const AnalysisOptions opt = apply_options(vm, spec);
   const AnalysisResult result = run_analysis(spec, opt);

@@ -38,6 +38,7 @@ int run(const std::vector<std::string>& args) {
   if (!parse_options("dynamics", "SPEC [--q ...] [--qd ...] [--qdd ...] [options]", opts, args, vm,
                      &spec_path))
     return 0;
+  if (vm.count("json")) check_output_file("--json", vm["json"].as<std::string>());
   const Spec spec = load_spec(spec_path);
   const int n = spec.dof();
   const VecN q = vec_option(vm, "q", n), qd = vec_option(vm, "qd", n), qdd = vec_option(vm, "qdd", n);

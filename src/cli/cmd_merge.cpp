@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/report/output.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "command.hpp"
 
@@ -32,6 +33,7 @@ int run(const std::vector<std::string>& args) {
   }
   if (!vm.count("out")) throw InputError("--out", "give the folder for the merged sweep");
   if (!vm.count("dirs")) throw InputError("cdcsynth merge", "give the shard folders to merge");
+  check_output_folder("--out", vm["out"].as<std::string>());
   const SweepOutcome out = merge_sweeps(vm["dirs"].as<std::vector<std::string>>(), vm["out"].as<std::string>(),
                                         !vm.count("no-plots"), &std::cerr);
   std::cout << out.summary;

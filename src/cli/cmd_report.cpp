@@ -5,8 +5,11 @@
 #include <iostream>
 
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/report/output.hpp"
 #include "cdcsynth/report/report.hpp"
+#include "cdcsynth/report/sweep.hpp"
 #include "cdcsynth/report/sha256.hpp"
 #include "command.hpp"
 
@@ -25,8 +28,8 @@ int run(const std::vector<std::string>& args) {
   opts.add_options()
     ("out,o", po::value<std::string>(), "output folder (default: report-<spec name>)")
     ("budget", po::value<long>(), "evaluations per bound (default: the spec's analysis.budget)")
-    ("seed", po::value<unsigned>(), "seed of the bounds' sampling (default: the spec's analysis.seed)")
-    ("threads", po::value<int>()->default_value(2), "threads for the bounds")
+    ("seed", po::value<long>(), "seed of the bounds' sampling (default: the spec's analysis.seed)")
+    ("threads", po::value<long>()->default_value(2), "threads for the bounds")
     ("sweep", po::value<std::string>(), "a finished sweep folder (cdcsynth sweep --out) to summarise in the report")
     ("no-plots", "skip the SVG plots");
   po::variables_map vm;
@@ -35,21 +38,23 @@ int run(const std::vector<std::string>& args) {
     return 0;
   const Spec spec = load_spec(spec_path);
   ReportOptions o;
-  if (vm.count("budget")) o.budget = vm["budget"].as<long>();
-  if (vm.count("seed")) o.seed = vm["seed"].as<unsigned>();
-  o.threads = vm["threads"].as<int>();
-  if (o.threads < 1) throw InputError("--threads", "must be at least 1");
+  if (vm.count("budget")) o.budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
+  if (vm.count("seed")) o.seed = seed_option(vm);
+  o.threads = static_cast<int>(ranged_option(vm, "threads", 1, limits::kMaxThreads));
   o.command_line = "cdcsynth report";
   for (const std::string& a : args) o.command_line += " " + a;
   o.date = utc_now();
   o.spec_sha256 = sha256_file(spec_path);
   o.plots = !vm.count("no-plots");
   const std::string dir = vm.count("out") ? vm["out"].as<std::string>() : "report-" + spec.name;
+  // Everything that can be refused is refused before any work or any folder is made.
+  check_output_folder("--out", dir);
   if (vm.count("sweep")) {
     o.sweep_dir = vm["sweep"].as<std::string>();
-    std::filesystem::create_directories(dir);
-    o.sweep_link = std::filesystem::relative(o.sweep_dir, dir).string();
+    check_sweep_for_report(o.sweep_dir, o.spec_sha256);
   }
+  std::filesystem::create_directories(dir);
+  if (vm.count("sweep")) o.sweep_link = std::filesystem::relative(o.sweep_dir, dir).string();
   write_report(spec, o, dir);
   std::cout << "wrote " << dir << "/report.md, report.json" << (o.plots ? " and the SVG plots" : "") << "\n";
   return 0;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/report/output.hpp"
@@ -170,10 +171,10 @@ int run(const std::vector<std::string>& args) {
     ("table2-md", po::value<std::string>(), "write the Table II grid as Markdown to this file")
     ("reference", po::value<std::string>(), "with --table2-md: reference values to compare with")
     ("title", po::value<std::string>(), "with --table2-md: the section title")
-    ("jobs", po::value<int>()->default_value(2), "runs simulated at once (threads)")
+    ("jobs", po::value<long>()->default_value(2), "runs simulated at once (threads)")
     ("validate", "run the proposed controllers over the uncertainty set and compare with the analysis")
-    ("samples", po::value<int>()->default_value(200), "with --validate: random points of the set")
-    ("seed", po::value<unsigned>(), "with --validate: random seed (default: the spec's analysis.seed)")
+    ("samples", po::value<long>()->default_value(200), "with --validate: random points of the set")
+    ("seed", po::value<long>(), "with --validate: random seed (default: the spec's analysis.seed)")
     ("budget", po::value<long>(), "with --validate: evaluations per bound of the analysis that says "
      "which claims are certified (default: the spec's analysis.budget)")
     ("no-analysis", "with --validate: skip the analysis (no claim counts as certified)");
@@ -182,6 +183,8 @@ int run(const std::vector<std::string>& args) {
   if (!parse_options("simulate", "SPEC [--controller NAME] [--payload KG] [--tbeta T] [--csv FILE] "
                      "[--json FILE] [--validate [--samples N]]", opts, args, vm, &spec_path))
     return 0;
+  for (const char* o : {"csv", "json", "table2-md"})
+    if (vm.count(o)) check_output_file(std::string("--") + o, vm[o].as<std::string>());
   const Spec spec = load_spec(spec_path);
   const std::vector<std::string> controllers =
       vm.count("controller") ? split_names(vm["controller"].as<std::string>()) : std::vector<std::string>{};
@@ -199,18 +202,16 @@ int run(const std::vector<std::string>& args) {
   const std::vector<double> tbetas =
       vm.count("tbeta") ? tbeta_list(vm["tbeta"].as<std::string>()) : std::vector<double>{};
   const SamplingFlag flag = sampling_flag(spec);
-  if (vm["jobs"].as<int>() < 1 || vm["jobs"].as<int>() > 64)
-    throw InputError("--jobs", "must be an integer in 1..64");
+  const int jobs = static_cast<int>(ranged_option(vm, "jobs", 1, 64));
 
   if (vm.count("validate")) {
     ValidationOptions o;
     o.controllers = controllers;
     o.tbetas = tbetas;
-    o.samples = vm["samples"].as<int>();
-    if (o.samples < 0) throw InputError("--samples", "must be >= 0");
-    o.seed = vm.count("seed") ? vm["seed"].as<unsigned>() : spec.analysis.seed;
+    o.samples = static_cast<int>(ranged_option(vm, "samples", 0, limits::kMaxSamples));
+    o.seed = vm.count("seed") ? seed_option(vm) : spec.analysis.seed;
     o.use_analysis = !vm.count("no-analysis");
-    if (vm.count("budget")) o.analysis_budget = vm["budget"].as<long>();
+    if (vm.count("budget")) o.analysis_budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
     const ValidationReport report = validate(spec, o);
     std::cout << format_validation(report, spec);
     if (flag.level != "ok") std::cerr << "note: " << flag.message << "\n";
@@ -231,7 +232,7 @@ int run(const std::vector<std::string>& args) {
     runs.push_back(simulate(spec, cases.front(), &recorder));
     csv = recorder.text();
   } else {
-    runs = simulate_all(spec, cases, vm["jobs"].as<int>());
+    runs = simulate_all(spec, cases, jobs);
   }
 
   std::cout << "cdcsynth simulate " << spec_path << "   " << spec.dof() << " joints, "

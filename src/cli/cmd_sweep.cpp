@@ -6,7 +6,9 @@
 #include <unistd.h>
 
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/report/output.hpp"
 #include "cdcsynth/report/sha256.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "command.hpp"
@@ -34,8 +36,8 @@ int run(const std::vector<std::string>& args) {
     ("controller", po::value<std::string>(), "proposed controllers to simulate: theorem1, theorem2, theorem1-combined, "
      "theorem2-combined (default: the spec's proposed controllers)")
     ("budget", po::value<long>(), "evaluations per bound and point (default: the spec's analysis.budget)")
-    ("seed", po::value<unsigned>(), "seed of the bounds' sampling (default: the spec's analysis.seed)")
-    ("jobs,j", po::value<int>()->default_value(static_cast<int>(cores)), "points computed at once (worker processes)")
+    ("seed", po::value<long>(), "seed of the bounds' sampling (default: the spec's analysis.seed)")
+    ("jobs,j", po::value<long>()->default_value(static_cast<long>(cores)), "points computed at once (worker processes)")
     ("out,o", po::value<std::string>(), "output folder (default: sweep-<spec name>)")
     ("resume", "keep the points already in --out and compute the rest")
     ("force", "replace what --out holds, even another sweep")
@@ -60,18 +62,19 @@ int run(const std::vector<std::string>& args) {
     if (c != "theorem1" && c != "theorem2" && c != "theorem1-combined" && c != "theorem2-combined")
       throw InputError("--controller", "'" + c + "' is not a proposed controller (theorem1, theorem2, theorem1-combined, "
                                        "theorem2-combined); CTM does not depend on T_beta");
-  o.budget = vm.count("budget") ? vm["budget"].as<long>() : spec.analysis.budget;
-  o.seed = vm.count("seed") ? vm["seed"].as<unsigned>() : spec.analysis.seed;
+  o.budget = vm.count("budget") ? ranged_option(vm, "budget", 100, limits::kMaxBudget) : spec.analysis.budget;
+  o.seed = vm.count("seed") ? seed_option(vm) : spec.analysis.seed;
   if (vm.count("shard")) std::tie(o.shard_index, o.shard_count) = parse_shard(vm["shard"].as<std::string>());
   SweepRun run;
-  run.jobs = vm["jobs"].as<int>();
-  if (run.jobs < 1) throw InputError("--jobs", "must be at least 1");
+  run.jobs = static_cast<int>(ranged_option(vm, "jobs", 1, limits::kMaxThreads));
   run.resume = vm.count("resume") > 0;
   run.force = vm.count("force") > 0;
   run.plots = !vm.count("no-plots");
   run.progress = &std::cerr;
   run.progress_tty = ::isatty(2);
   const std::string dir = vm.count("out") ? vm["out"].as<std::string>() : "sweep-" + spec.name;
+  check_output_folder("--out", dir);
+  check_sweep_options(spec, o);
 
   std::cerr << "sweep " << spec_path << ": " << shard_points(o).size() << " of " << o.tbeta.size() << " points"
             << (o.shard_count > 1 ? " (shard " + vm["shard"].as<std::string>() + ")" : "") << ", budget " << o.budget
@@ -79,7 +82,8 @@ int run(const std::vector<std::string>& args) {
   const SweepOutcome out = run_sweep(spec, sha256_file(spec_path), o, dir, run);
   std::cout << out.summary;
   std::cerr << "sweep: " << out.computed << " points computed, " << out.resumed << " resumed, in " << out.seconds
-            << " s; wrote " << dir << "/sweep.csv, sweep.json" << (run.plots ? ", sweep_*.svg" : "") << "\n";
+            << " s; wrote " << dir << "/sweep.csv, sweep.json" << (out.plotted ? ", sweep_*.svg" : "")
+            << (run.plots && !out.plotted ? " (no plots: this shard has no point)" : "") << "\n";
   return 0;
 }
 

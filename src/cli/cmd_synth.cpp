@@ -9,6 +9,7 @@
 
 #include "cdcsynth/analysis/synthesis.hpp"
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/report/output.hpp"
 #include "cdcsynth/sim/simulation.hpp"
@@ -86,10 +87,10 @@ int run_synth(const std::vector<std::string>& args) {
     ("payload", po::value<std::string>(), "override the payload range, kg, MIN:MAX (also written by --write-spec)")
     ("search-budget", po::value<long>()->default_value(1500), "evaluations per bound inside the search (>= 100)")
     ("budget", po::value<long>(), "evaluations per bound of the final verification (default: the spec's)")
-    ("evaluations", po::value<int>(), "COBYLA evaluations (default 15 per outer gain + 10)")
-    ("digits", po::value<int>()->default_value(5), "significant digits of the reported gains (0: unrounded)")
+    ("evaluations", po::value<long>(), "COBYLA evaluations (default 15 per outer gain + 10)")
+    ("digits", po::value<long>()->default_value(5), "significant digits of the reported gains (0: unrounded)")
     ("no-simulation", "skip the torque limits (no corner simulations)")
-    ("threads", po::value<int>()->default_value(2), "worker threads")
+    ("threads", po::value<long>()->default_value(2), "worker threads")
     ("json", po::value<std::string>(), "write every number to this JSON file")
     ("markdown", po::value<std::string>(), "write a Markdown report to this file")
     ("write-spec", po::value<std::string>(), "write the spec with the synthesized gains to this YAML file")
@@ -100,6 +101,8 @@ int run_synth(const std::vector<std::string>& args) {
                      "[--tbeta 50ms] [--margin 1] [--json FILE] [--markdown FILE] [--write-spec OUT.yaml]",
                      opts, args, vm, &spec_path))
     return 0;
+  for (const char* opt : {"json", "markdown", "write-spec"})
+    if (vm.count(opt)) check_output_file(std::string("--") + opt, vm[opt].as<std::string>());
   Spec spec = load_spec(spec_path);
   SynthesisOptions o;
   o.vary.fill(false);
@@ -130,12 +133,11 @@ int run_synth(const std::vector<std::string>& args) {
     if (!lo || !hi || *lo < 0 || *hi < *lo) throw InputError("--payload", "'" + text + "' is not MIN:MAX in kg with 0 <= MIN <= MAX");
     spec.uncertainty.payload_min = *lo, spec.uncertainty.payload_max = *hi;
   }
-  o.search_budget = vm["search-budget"].as<long>();
-  if (o.search_budget < 100) throw InputError("--search-budget", "must be at least 100 evaluations");
-  if (vm.count("budget")) o.final_budget = vm["budget"].as<long>();
-  if (vm.count("evaluations")) o.local_evaluations = std::max(1, vm["evaluations"].as<int>());
-  o.round_digits = std::max(0, vm["digits"].as<int>());
-  o.threads = std::max(1, vm["threads"].as<int>());
+  o.search_budget = ranged_option(vm, "search-budget", 100, limits::kMaxBudget);
+  if (vm.count("budget")) o.final_budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
+  if (vm.count("evaluations")) o.local_evaluations = static_cast<int>(ranged_option(vm, "evaluations", 1, 100000));
+  o.round_digits = static_cast<int>(ranged_option(vm, "digits", 0, 17));
+  o.threads = static_cast<int>(ranged_option(vm, "threads", 1, limits::kMaxThreads));
   if (!vm.count("no-simulation")) o.simulator = corner_simulator(o.threads);
   else if (o.objective == SynthObjective::Torque) throw InputError("--no-simulation", "the torque objective needs the simulation");
   if (!vm.count("quiet")) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };

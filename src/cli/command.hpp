@@ -29,6 +29,12 @@ bool parse_options(const std::string& command, const std::string& usage,
                    po::options_description& options, const std::vector<std::string>& args,
                    po::variables_map& vm, std::string* spec);
 
+/// vm[name] (declared as po::value<long>) when it lies in lo..hi; otherwise InputError
+/// naming --name and the range (limits: cdcsynth/model/limits.hpp).
+long ranged_option(const po::variables_map& vm, const std::string& name, long lo, long hi);
+/// --seed: 0..4294967295 (a negative seed is refused, not wrapped).
+unsigned seed_option(const po::variables_map& vm);
+
 /// Parses a duration option ("10ms", "0.01s", "0.01"); throws InputError naming the option.
 double duration_option(const std::string& option, const std::string& text);
 /// Parses a comma-separated list of reals of length n (n = 0: any length).

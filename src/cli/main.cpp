@@ -4,65 +4,8 @@
 #include <iostream>
 
 #include "cdcsynth/model/errors.hpp"
-#include "cdcsynth/model/units.hpp"
+#include "cdcsynth/report/output.hpp"
 #include "command.hpp"
-
-namespace cdcsynth::cli {
-
-std::vector<Command>& registry() {
-  static std::vector<Command> commands;
-  return commands;
-}
-
-bool parse_options(const std::string& command, const std::string& usage,
-                   po::options_description& options, const std::vector<std::string>& args,
-                   po::variables_map& vm, std::string* spec) {
-  options.add_options()("help,h", "show this help");
-  po::options_description all;
-  all.add(options);
-  po::positional_options_description pos;
-  if (spec) {
-    all.add_options()("spec", po::value<std::string>(), "spec file");
-    pos.add("spec", 1);
-  }
-  try {
-    po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    throw InputError("cdcsynth " + command, std::string(e.what()) +
-                                                " (see cdcsynth " + command + " --help)");
-  }
-  if (vm.count("help")) {
-    std::cout << "Usage: cdcsynth " << command << " " << usage << "\n\n" << options << "\n";
-    return false;
-  }
-  if (spec) {
-    if (!vm.count("spec"))
-      throw InputError("cdcsynth " + command, "missing SPEC (a robot spec file, e.g. "
-                                              "specs/paper3dof.yaml); see cdcsynth " +
-                                                  command + " --help");
-    *spec = vm["spec"].as<std::string>();
-  }
-  return true;
-}
-
-double duration_option(const std::string& option, const std::string& text) {
-  auto v = parse_duration(text);
-  if (!v || !(*v > 0))
-    throw InputError(option, "'" + text + "' is not a positive duration; write e.g. 10ms, 0.05s");
-  return *v;
-}
-
-std::vector<double> list_option(const std::string& option, const std::string& text, size_t n) {
-  auto v = parse_real_list(text);
-  if (!v) throw InputError(option, "'" + text + "' is not a comma-separated list of numbers");
-  if (n && v->size() != n)
-    throw InputError(option, "expected " + std::to_string(n) + " comma-separated numbers, got " +
-                                 std::to_string(v->size()));
-  return *v;
-}
-
-}  // namespace cdcsynth::cli
 
 namespace {
 
@@ -85,30 +28,46 @@ void print_help() {
 
 }  // namespace
 
+namespace {
+
+// The command's exit code, unless standard output could not be written (a full disk, a
+// closed descriptor): then 2 and the reason, since the user did not get the result.
+int finish(int code) {
+  std::string why;
+  if (!cdcsynth::flush_stdout(&why)) {
+    std::cerr << "error: writing standard output failed: " << why << "\n";
+    return code == 0 || code == 1 ? 2 : code;
+  }
+  return code;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace cdcsynth;
+  install_signal_cleanup();  // SIGINT/SIGTERM: no temporary file stays, exit 128 + signo
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     print_help();
-    return args.empty() ? 2 : 0;
+    return finish(args.empty() ? 2 : 0);
   }
   if (args[0] == "--version") {
     std::cout << "cdcsynth " << CDCSYNTH_VERSION << "\n";
-    return 0;
+    return finish(0);
   }
   for (const auto& c : cli::registry()) {
     if (c.name != args[0]) continue;
     try {
-      return c.run(std::vector<std::string>(args.begin() + 1, args.end()));
+      return finish(c.run(std::vector<std::string>(args.begin() + 1, args.end())));
     } catch (const InputError& e) {
       std::cerr << "error: " << e.what() << "\n";
-      return 2;
+      return finish(2);
     } catch (const NumericalError& e) {
       std::cerr << "numerical failure: " << e.what() << "\n";
-      return 3;
+      return finish(3);
     } catch (const std::exception& e) {
       std::cerr << "internal error: " << e.what() << "\n";
-      return 3;
+      return finish(3);
     }
   }
   std::cerr << "error: unknown command '" << args[0] << "'; run cdcsynth --help\n";

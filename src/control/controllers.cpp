@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
@@ -14,7 +15,8 @@ TickPeriod tick_period(double period, double talpha, const std::string& what) {
   if (!(period > 0) || whole < 1 || std::fabs(ratio - whole) > 1e-9 * ratio)
     throw InputError(what, format_duration(period) + " is not a positive integer multiple of "
                            "T_alpha = " + format_duration(talpha));
-  return {static_cast<long>(whole), period};
+  return {checked_count(ratio, limits::kMaxTicks, what, "the number of T_alpha ticks in " + format_duration(period), 'r'),
+          period};
 }
 
 SlidingSurface::SlidingSurface(const VecN& kv, const VecN& kp, double talpha)

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <limits>
 
+#include "cdcsynth/model/limits.hpp"
+#include "cdcsynth/model/units.hpp"
 #include "yaml_reader.hpp"
 
 namespace cdcsynth {
@@ -13,6 +15,15 @@ namespace {
 
 using yaml::Field;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// checked_count() with the spec's file and line in the message.
+long count_at(const Field& f, double value, long max, const std::string& what, char rounding = 'f') {
+  try {
+    return checked_count(value, max, f.path(), what, rounding);
+  } catch (const InputError& e) {
+    f.fail(e.message());
+  }
+}
 
 Transform read_transform(const Field& f) {
   if (!f.defined()) return Transform{};
@@ -112,6 +123,9 @@ void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& r
     read_dh_links(f["links"], kin == "dh_modified", base, tool, robot);
   }
   robot.gravity = f["gravity"].defined() ? f["gravity"].vec3() : Vec3(0, 0, -9.81);
+  // 100 g: beyond that no manipulator model here is meaningful, and 1e300 overflows D, h.
+  if (!(robot.gravity.norm() <= 1000.0))
+    f["gravity"].fail("|gravity| must be at most 1000 m/s^2 (about 100 g)");
   if (f["torque_limits"].defined()) {
     const std::vector<double> t = f["torque_limits"].reals(robot.bodies.size());
     for (size_t i = 0; i < t.size(); ++i) {
@@ -193,7 +207,8 @@ void read_trajectory(const Field& f, const std::string& spec_dir, int n, Traject
     f["file"].require();
     std::filesystem::path p(f["file"].text());
     if (p.is_relative()) p = std::filesystem::path(spec_dir) / p;
-    if (!std::filesystem::exists(p)) f["file"].fail("file " + p.string() + " does not exist");
+    std::error_code ec;  // a name too long or otherwise unusable is "does not exist" too, not an exception
+    if (!std::filesystem::is_regular_file(p, ec)) f["file"].fail("file " + p.string() + " does not exist (or is no file)");
     t.file = p.string();
   } else {
     f["q_init"].require();
@@ -232,6 +247,12 @@ Spec load_spec(const std::string& path) {
   s.path = path;
   const std::string dir = std::filesystem::path(path).parent_path().string();
   s.name = root["name"].text_or(std::filesystem::path(path).stem().string());
+  // The name becomes a default folder (report-NAME, sweep-NAME): it must stay one name.
+  for (const char c : s.name)
+    if (c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      root["name"].fail("must not contain '/', '\\' or control characters (it names the report-NAME folder)");
+  if (s.name.empty() || s.name.find("..") != std::string::npos || s.name.front() == '.' || s.name.size() > 200)
+    root["name"].fail("must be 1..200 characters, not start with '.' nor contain '..' (it names the report-NAME folder)");
   s.robot.name = s.name;
   read_robot(root["robot"], dir, s.robot);
   const int n = s.dof();
@@ -241,6 +262,7 @@ Spec load_spec(const std::string& path) {
   if (root["payloads"].defined()) {
     const Field p = root["payloads"];
     s.payloads = p.is_scalar() ? std::vector<double>{p.non_negative()} : p.reals();
+    if (s.payloads.empty()) p.fail("expected at least one payload in kg, e.g. [0, 0.5]");
     for (double m : s.payloads)
       if (m < 0) p.fail("payloads must be >= 0 kg");
   }
@@ -253,7 +275,8 @@ Spec load_spec(const std::string& path) {
 
   if (root["controllers"].defined()) {
     const Field c = root["controllers"];
-    if (!c.is_sequence()) c.fail("expected a list, e.g. [ctm, theorem1, theorem2]");
+    if (!c.is_sequence() || c.size() == 0)
+      c.fail("expected a non-empty list, e.g. [ctm, theorem1, theorem2]");
     for (size_t i = 0; i < c.size(); ++i)
       s.controllers.push_back(c.at(i).choice(
           {"ctm", "ctm-delay", "theorem1", "theorem2", "theorem1-combined", "theorem2-combined"}));
@@ -293,7 +316,8 @@ Spec load_spec(const std::string& path) {
     if (sm["tbeta"].defined()) s.sampling.tbeta = sm["tbeta"].durations();
     if (sm["substeps"].defined()) {
       const long k = sm["substeps"].integer();
-      if (k < 1 || k > 10000) sm["substeps"].fail("must be an integer in 1..10000");
+      if (k < 1 || k > limits::kMaxSubsteps)
+        sm["substeps"].fail("must be an integer in 1.." + std::to_string(limits::kMaxSubsteps));
       s.sampling.substeps = static_cast<int>(k);
     }
     for (double tb : s.sampling.tbeta) {
@@ -314,11 +338,30 @@ Spec load_spec(const std::string& path) {
     }
     if (a["budget"].defined()) {
       s.analysis.budget = a["budget"].integer();
-      if (s.analysis.budget < 100) a["budget"].fail("must be at least 100 evaluations");
+      if (s.analysis.budget < 100 || s.analysis.budget > limits::kMaxBudget)
+        a["budget"].fail("must be an integer in 100.." + std::to_string(limits::kMaxBudget) + " evaluations");
     }
     if (a["kappa"].defined() && a["kappa"].text() != "auto") s.analysis.kappa = a["kappa"].positive();
     if (a["rho"].defined()) s.analysis.rho = a["rho"].non_negative();
   }
+
+  // Counts (docs/robustness.md). A csv trajectory's own span is checked where the file
+  // is used (tick_period, make_disturbance_problem); its `duration` key here all the same.
+  {
+    const Field where = root["trajectory"]["duration"].defined() ? root["trajectory"]["duration"]
+                        : root["sampling"]["talpha"].defined()   ? root["sampling"]["talpha"]
+                                                                 : root["trajectory"];
+    const std::string T = format_duration(s.trajectory.duration);
+    count_at(where, s.trajectory.duration / s.sampling.talpha, limits::kMaxTicks,
+             "the number of simulation ticks (trajectory.duration / sampling.talpha = " + T + " / " +
+                 format_duration(s.sampling.talpha) + ")", 'r');
+    for (double tb : s.sampling.tbeta)
+      count_at(where, s.trajectory.duration / tb + 1, limits::kMaxFeedforwardSamples,
+               "the number of held feedforward samples (trajectory.duration / sampling.tbeta + 1 = " + T + " / " +
+                   format_duration(tb) + " + 1)");
+  }
+  count_at(root["ctm"]["tgamma"].defined() ? root["ctm"]["tgamma"] : root["ctm"], s.ctm.tgamma / s.sampling.talpha,
+           limits::kMaxTicks, "T_gamma / T_alpha", 'r');
 
   if (root["initial_state"].defined()) {
     const Field is = root["initial_state"];

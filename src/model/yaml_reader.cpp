@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "cdcsynth/model/units.hpp"
@@ -20,7 +21,7 @@ void Field::fail(const std::string& message) const {
 
 Field Field::operator[](const std::string& key) const {
   const std::string child_path = path_.empty() ? key : path_ + "." + key;
-  if (!node_.IsMap()) return Field(file_, YAML::Node(YAML::NodeType::Undefined), child_path, line());
+  if (!is_map()) return Field(file_, YAML::Node(YAML::NodeType::Undefined), child_path, line());
   YAML::Node child = node_[key];
   return Field(file_, child, child_path, line());
 }
@@ -34,9 +35,9 @@ void Field::require() const {
 }
 
 void Field::expect_keys(std::initializer_list<const char*> allowed) const {
-  if (!node_.IsMap()) fail("expected a map of key: value");
+  if (!is_map()) fail("expected a map of key: value");
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    const std::string key = it->first.Scalar();  // scalar: load_file() checked every key
     bool ok = false;
     for (const char* a : allowed) ok = ok || key == a;
     if (!ok) {
@@ -51,7 +52,7 @@ void Field::expect_keys(std::initializer_list<const char*> allowed) const {
 
 std::string Field::text() const {
   require();
-  if (!node_.IsScalar()) fail("expected a single value");
+  if (!is_scalar()) fail("expected a single value");
   return node_.Scalar();
 }
 
@@ -172,14 +173,75 @@ Mat3 Field::inertia() const {
   return I;
 }
 
+namespace {
+
+// Every map key is a scalar and appears once (yaml-cpp keeps duplicates and its lookup
+// returns the first: two `gains:` maps would silently drop the second). Aliased nodes are
+// visited each time they are used, so `visited` caps the work an alias bomb can cause.
+void check_keys(const std::string& file, const YAML::Node& node, const std::string& path, long& visited) {
+  if (++visited > kMaxNodes)
+    throw InputError(file, node.Mark().line + 1, path,
+                     "more than " + std::to_string(kMaxNodes) + " YAML nodes (aliases included); a spec is much smaller");
+  if (node.IsSequence()) {
+    for (size_t i = 0; i < node.size(); ++i) check_keys(file, node[i], path + "[" + std::to_string(i) + "]", visited);
+  } else if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const int line = it->first.Mark().line + 1;
+      if (!it->first.IsScalar())
+        throw InputError(file, line, path, "a key must be a plain name (a scalar), not a list or a map");
+      const std::string key = it->first.Scalar();
+      const std::string where = path.empty() ? key : path + "." + key;
+      if (!seen.insert(key).second)
+        throw InputError(file, line, where, "duplicate key; each key may appear once in a map");
+      check_keys(file, it->second, where, visited);
+    }
+  }
+}
+
+// yaml-cpp parses flow collections recursively: `[[[[...` a million deep overflows the
+// stack. Every [ and { is counted before parsing, quoted or not (an over-count only
+// refuses a spec whose text holds dozens of unbalanced brackets).
+void check_nesting(const std::string& file, const std::string& text) {
+  int depth = 0, line = 1;
+  size_t prefix = 0;  // block nesting: indentation and `- `, `? `, `: ` indicators opening the line
+  bool in_prefix = true;
+  for (const char c : text) {
+    if (c == '\n') ++line, prefix = 0, in_prefix = true;
+    else if (in_prefix && (c == ' ' || c == '\t' || c == '-' || c == '?' || c == ':')) {
+      if (++prefix > kMaxIndent)
+        throw InputError(file, line, "", "indented or nested deeper than " + std::to_string(kMaxIndent) + " columns");
+    } else {
+      in_prefix = false;
+    }
+    if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth)
+        throw InputError(file, line, "", "lists and maps nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+}  // namespace
+
 Field load_file(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "", "cannot open the file");
   std::stringstream ss;
   ss << in.rdbuf();
+  if (ss.str().size() > kMaxFileBytes)
+    throw InputError(path, 0, "", "larger than " + std::to_string(kMaxFileBytes / 1000000) + " MB; not a spec");
+  return parse_text(path, ss.str());
+}
+
+Field parse_text(const std::string& path, const std::string& text) {
+  check_nesting(path, text);
   try {
-    YAML::Node root = YAML::Load(ss.str());
+    YAML::Node root = YAML::Load(text);
     if (!root.IsMap()) throw InputError(path, 1, "", "a spec must be a YAML map of key: value");
+    long visited = 0;
+    check_keys(path, root, "", visited);
     return Field(path, root, "", 1);
   } catch (const YAML::Exception& e) {
     throw InputError(path, e.mark.line + 1, "", "YAML syntax error: " + e.msg);

@@ -23,9 +23,10 @@ class Field {
   const std::string& file() const { return file_; }
   int line() const;  // 1-based
   bool defined() const { return node_.IsDefined() && !node_.IsNull(); }
-  bool is_map() const { return node_.IsMap(); }
-  bool is_sequence() const { return node_.IsSequence(); }
-  bool is_scalar() const { return node_.IsScalar(); }
+  // A missing key gives an invalid yaml-cpp node, on which every other call throws.
+  bool is_map() const { return node_.IsDefined() && node_.IsMap(); }
+  bool is_sequence() const { return node_.IsDefined() && node_.IsSequence(); }
+  bool is_scalar() const { return node_.IsDefined() && node_.IsScalar(); }
   const YAML::Node& node() const { return node_; }
 
   [[noreturn]] void fail(const std::string& message) const;
@@ -34,7 +35,7 @@ class Field {
   Field operator[](const std::string& key) const;
   /// Element of a sequence.
   Field at(size_t i) const;
-  size_t size() const { return node_.size(); }
+  size_t size() const { return node_.IsDefined() ? node_.size() : 0; }
 
   /// Rejects keys not in `allowed` (naming the allowed ones), and requires a map.
   void expect_keys(std::initializer_list<const char*> allowed) const;
@@ -63,7 +64,16 @@ class Field {
   int fallback_line_;
 };
 
-/// Parses a YAML file; a syntax error becomes an InputError with its line.
+/// A spec's YAML nodes (aliases counted each time used) and bytes, at most.
+constexpr long kMaxNodes = 1'000'000;
+constexpr size_t kMaxFileBytes = 16'000'000;
+constexpr int kMaxDepth = 64;       // [ and { nested
+constexpr size_t kMaxIndent = 1000;  // a line's leading blanks and - ? : indicators
+
+/// Parses a YAML file; a syntax error, a non-scalar or duplicate key becomes an InputError
+/// with its line.
 Field load_file(const std::string& path);
+/// The same for text already read (`path` names it in messages).
+Field parse_text(const std::string& path, const std::string& text);
 
 }  // namespace cdcsynth::yaml

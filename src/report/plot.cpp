@@ -1,15 +1,21 @@
 #include "cdcsynth/report/plot.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
+#include <sys/statvfs.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/report/output.hpp"
 
 namespace cdcsynth {
 namespace {
@@ -21,6 +27,13 @@ std::string gp_string(const std::string& text) {  // gnuplot double-quoted strin
     out.push_back(c);
   }
   return out + "\"";
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream all;
+  all << in.rdbuf();
+  return all.str();
 }
 
 // Labels in gnuplot's enhanced text (x_{i}, UTF-8 Greek); '~' is its overprint operator.
@@ -137,47 +150,67 @@ std::string gnuplot_script(const PlotFigure& f, const std::string& svg_path) {
   return o.str();
 }
 
+namespace {
+
+// Runs `gnuplot script` with stdout and stderr into `log`; its wait status. The child is
+// registered so that SIGINT/SIGTERM of cdcsynth ends it before the temporaries go.
+int run_gnuplot(const std::string& script, const std::string& log) {
+  std::cout.flush(), std::cerr.flush();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw InputError("gnuplot", std::string("cannot start gnuplot: ") + std::strerror(errno));
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    if (fd >= 0) ::dup2(fd, 1), ::dup2(fd, 2);
+    ::execlp("gnuplot", "gnuplot", script.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  set_running_child(pid);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  set_running_child(0);
+  return status;
+}
+
+// Why a folder cannot take a file: "No space left on device" when it is full.
+std::string space_note(const std::string& dir) {
+  struct statvfs v {};
+  if (::statvfs(dir.c_str(), &v) == 0 && (v.f_bavail == 0 || v.f_favail == 0)) return std::strerror(ENOSPC);
+  return "";
+}
+
+}  // namespace
+
 void render_svg(const PlotFigure& figure, const std::string& svg_path) {
   namespace fs = std::filesystem;
-  const fs::path target(svg_path);
-  const fs::path script = target.parent_path() / ("." + target.filename().string() + ".gp." + std::to_string(::getpid()));
-  const fs::path log = script.string() + ".log";
-  const fs::path partial = target.parent_path() / ("." + target.filename().string() + ".partial." + std::to_string(::getpid()));
-  {
-    std::ofstream out(script);
-    if (!out) throw InputError("output", "cannot write " + script.string());
-    out << gnuplot_script(figure, partial.string());
+  const std::string target = resolve_output(svg_path);
+  std::string dir = fs::path(target).parent_path().string();
+  if (dir.empty()) dir = ".";
+  // Every temporary is removed on return, on an exception and on SIGINT/SIGTERM.
+  TempFile script(temp_path_for(target, "gp")), log(script.path() + ".log"), partial(temp_path_for(target, "partial"));
+  write_file_atomic(script.path(), gnuplot_script(figure, partial.path()));
+  const int status = run_gnuplot(script.path(), log.path());
+  const std::string message = read_all(log.path());
+  std::string svg = read_all(partial.path());
+  // gnuplot may exit 0 after a failed write: the SVG must end with its closing tag.
+  const bool whole = svg.find("</svg>") != std::string::npos;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !whole) {
+    const std::string full = space_note(dir);
+    std::string why = !full.empty() ? full
+                      : WIFEXITED(status) && WEXITSTATUS(status) == 127 ? "gnuplot is not installed (Debian: gnuplot-nox)"
+                      : !whole && WIFEXITED(status) && WEXITSTATUS(status) == 0 ? "gnuplot wrote an incomplete SVG"
+                                                                                 : "gnuplot failed";
+    throw InputError("output", "drawing " + svg_path + " failed: " + why + (message.empty() ? "" : ": " + message));
   }
-  const std::string command = "gnuplot " + script.string() + " >" + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::ifstream err(log);
-  std::ostringstream message;
-  message << err.rdbuf();
-  std::error_code ec;
-  fs::remove(log, ec);
-  if (status != 0 || !fs::exists(partial)) {
-    fs::remove(partial, ec);
-    throw InputError("gnuplot", "drawing " + svg_path + " failed (script kept in " + script.string() +
-                                    "; is gnuplot installed?): " + message.str());
-  }
-  fs::remove(script, ec);
   // gnuplot writes a sub/superscript and the text after it as sibling tspans; without
   // xml:space="preserve" renderers drop the space between them ("T_β= 10 ms").
-  std::string svg;
-  {
-    std::ifstream in(partial, std::ios::binary);
-    std::ostringstream all;
-    all << in.rdbuf();
-    svg = all.str();
-  }
   const size_t tag = svg.find("<svg ");
   if (tag != std::string::npos) svg.insert(tag + 5, "xml:space=\"preserve\" ");
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    out << svg;
+  try {
+    write_file_atomic(target, svg);
+  } catch (const InputError& e) {
+    throw InputError("output", "drawing " + svg_path + " failed: " + e.message());
   }
-  fs::rename(partial, target, ec);
-  if (ec) throw InputError("output", "cannot move the finished plot into " + svg_path);
 }
 
 bool has_data(const PlotFigure& figure) {

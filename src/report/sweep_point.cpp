@@ -5,6 +5,7 @@
 
 #include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "cdcsynth/sim/simulation.hpp"
@@ -61,8 +62,8 @@ std::vector<double> parse_tbeta_range(const std::string& option, const std::stri
   if (parts.size() != 3) throw InputError(option, "a range is FIRST:LAST:STEP, e.g. 5ms:100ms:5ms");
   const double first = duration(parts[0]), last = duration(parts[1]), step = duration(parts[2]);
   if (last < first) throw InputError(option, "LAST must not be below FIRST in " + text);
-  const long count = static_cast<long>(std::floor((last - first) / step + 1e-9)) + 1;
-  if (count > 100000) throw InputError(option, "more than 100000 points in " + text);
+  const long count = checked_count((last - first) / step + 1e-9 + 1, limits::kMaxSweepPoints, option,
+                                   "the number of points in " + text);
   // Each point from its index (no accumulated round-off), rounded to the nanosecond.
   for (long k = 0; k < count; ++k) out.push_back(std::round((first + k * step) * 1e9) / 1e9);
   return out;

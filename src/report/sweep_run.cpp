@@ -21,7 +21,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "cdcsynth/control/controllers.hpp"
 #include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/report/output.hpp"
 #include "cdcsynth/report/sweep.hpp"
@@ -35,7 +37,8 @@ namespace {
 
 // What DIR may hold before this run starts; clears it when the run starts over.
 void prepare_folder(const std::string& dir, const std::string& manifest, const SweepRun& run) {
-  fs::create_directories(dir);
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw InputError("--out", dir + " exists and is not a folder; name a new or an empty folder");
   const json mine = json::parse(manifest);
   const std::optional<json> theirs = sweep_files::read_manifest(dir);
   const bool has_points = fs::exists(fs::path(dir) / "points.jsonl");
@@ -54,6 +57,7 @@ void prepare_folder(const std::string& dir, const std::string& manifest, const S
   } else if (has_points && !run.force) {
     throw InputError("--out", dir + " has points.jsonl but no manifest.json; use another --out or --force");
   }
+  fs::create_directories(dir);  // only now: a refused sweep leaves no folder behind
   if (start_over) sweep_files::remove_outputs(dir);
   // Worker files of an interrupted run are never trusted: their points run again.
   for (const auto& entry : fs::directory_iterator(dir))
@@ -89,7 +93,11 @@ class Progress {
 
 struct Sink {  // the two append-only files
   int jsonl = -1, csv = -1;
-  void add(const std::string& record) {
+  std::string sweep_id;  // identity_hash() of the manifest, stamped on each record
+  void add(const std::string& computed) {
+    json r = json::parse(computed);
+    r["sweep_id"] = sweep_id;
+    const std::string record = r.dump();
     sweep_files::append_line(jsonl, record + "\n", "points.jsonl");
     sweep_files::append_line(csv, sweep_csv_row(record), "sweep.csv");
   }
@@ -170,13 +178,31 @@ void run_in_processes(const Spec& spec, const SweepOptions& o, const std::string
 
 }  // namespace
 
+void check_sweep_options(const Spec& spec, const SweepOptions& o) {
+  if (o.tbeta.empty()) throw InputError("--tbeta", "no points to sweep");
+  if (o.tbeta.size() > static_cast<size_t>(limits::kMaxSweepPoints))
+    throw InputError("--tbeta", "more than " + std::to_string(limits::kMaxSweepPoints) + " points");
+  for (double tb : o.tbeta) {
+    tick_period(tb, spec.sampling.talpha, "--tbeta");  // a positive multiple of T_alpha, a count in range
+    checked_count(spec.trajectory.type == "csv" ? 0.0 : spec.trajectory.duration / tb + 1,
+                  limits::kMaxFeedforwardSamples, "--tbeta", "the number of held feedforward samples at " + format_duration(tb));
+  }
+  if (o.payloads.empty()) throw InputError("--payload", "give at least one payload (kg)");
+  for (double m : o.payloads)
+    if (!(m >= 0 && std::isfinite(m))) throw InputError("--payload", "payloads must be finite and >= 0 kg");
+  if (o.controllers.empty()) throw InputError("--controller", "give at least one proposed controller");
+  check_range(o.budget, 100, limits::kMaxBudget, "--budget");
+  if (o.shard_count < 1 || o.shard_index < 1 || o.shard_index > o.shard_count)
+    throw InputError("--shard", "needs 1 <= K <= N");
+}
+
 SweepOutcome run_sweep(const Spec& spec, const std::string& spec_sha256, const SweepOptions& o, const std::string& dir,
                        const SweepRun& run) {
-  if (o.tbeta.empty()) throw InputError("--tbeta", "no points to sweep");
+  check_sweep_options(spec, o);
   const std::string manifest = sweep_manifest(spec, spec_sha256, o);
   prepare_folder(dir, manifest, run);
   std::string note;
-  std::vector<std::string> records = run.resume ? recover_points(dir, &note) : std::vector<std::string>{};
+  std::vector<std::string> records = run.resume ? recover_points(dir, manifest, &note) : std::vector<std::string>{};
   if (!note.empty() && run.progress) *run.progress << "note: " << note << "\n";
   std::set<size_t> done;
   for (const std::string& r : records) done.insert(json::parse(r)["index"].get<size_t>());
@@ -193,6 +219,7 @@ SweepOutcome run_sweep(const Spec& spec, const std::string& spec_sha256, const S
   Progress progress(run.progress, mine.size(), out.resumed, run.progress_tty);
   {
     Sink sink;
+    sink.sweep_id = sweep_files::identity_hash(json::parse(manifest)["sweep"]);
     sink.jsonl = sweep_files::open_append(fs::path(dir) / "points.jsonl");
     sink.csv = sweep_files::open_append(fs::path(dir) / "sweep.csv");
     if (run.jobs <= 1) {
@@ -207,8 +234,9 @@ SweepOutcome run_sweep(const Spec& spec, const std::string& spec_sha256, const S
   progress.end();
   out.computed = todo.size();
   out.seconds = progress.seconds();
-  records = recover_points(dir);
+  records = recover_points(dir, manifest);
   finish_sweep(dir, manifest, records, run.plots);
+  out.plotted = run.plots && !records.empty();
   out.complete = o.shard_count == 1 && records.size() >= o.tbeta.size();
   out.summary = sweep_summary(sweep_files::read_text(fs::path(dir) / "sweep.json"));
   if (o.shard_count > 1)

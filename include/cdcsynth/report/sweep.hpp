@@ -58,10 +58,13 @@ std::string sweep_json(const std::string& manifest, const std::vector<std::strin
 /// result still certifies the spec's gains, and where simulation keeps ||s|| <= gamma.
 std::string sweep_summary(const std::string& sweep_json_text);
 
-/// Reads DIR/points.jsonl: complete records, keyed by point index. A last line cut short
-/// by a crash (no newline, or not valid JSON) is dropped and the file truncated to the
-/// last complete record; `note` says so.
-std::vector<std::string> recover_points(const std::string& dir, std::string* note = nullptr);
+/// Reads DIR/points.jsonl: the records of the sweep `manifest` (JSON text) describes, one
+/// per point in the order first seen. A last line cut short by a crash (no newline) is
+/// dropped and the file truncated to the last complete line; a line that is not JSON, not a
+/// whole record, another sweep's (its sweep_id differs), outside the sweep's points or a
+/// repeat of a point is skipped, costing that line only. `note` says what was dropped.
+std::vector<std::string> recover_points(const std::string& dir, const std::string& manifest,
+                                        std::string* note = nullptr);
 
 struct SweepRun {
   int jobs = 1;
@@ -77,7 +80,13 @@ struct SweepOutcome {
   double seconds = 0;
   std::string summary;  // sweep_summary() of the finished sweep, or the shard's progress
   bool complete = false;  // every point of the whole sweep is in DIR (not just this shard's)
+  bool plotted = false;   // the sweep_*.svg were drawn (not when --no-plots, nor with no point)
 };
+
+/// Throws InputError (exit 2) for options no point could run with: no T_beta, a T_beta that is
+/// no positive multiple of T_alpha or holds too many samples, no payload, a budget out of
+/// range. run_sweep() calls it before it creates any folder.
+void check_sweep_options(const Spec& spec, const SweepOptions& options);
 
 /// Runs (or resumes) a sweep into `dir`. With jobs > 1 the points run in forked worker
 /// processes, one point per process: Ipopt 3.11 + MUMPS is not thread-safe and the
@@ -96,6 +105,11 @@ void finish_sweep(const std::string& dir, const std::string& manifest, std::vect
 /// or is missing, a point is missing).
 SweepOutcome merge_sweeps(const std::vector<std::string>& dirs, const std::string& out, bool plots,
                           std::ostream* progress);
+
+/// Throws InputError (--sweep) unless `dir` holds a finished sweep of the spec whose SHA-256
+/// is given: a valid manifest and sweep.json (every key checked), not a single shard, one
+/// record for each of its points, the same spec file.
+void check_sweep_for_report(const std::string& dir, const std::string& spec_sha256);
 
 /// Draws sweep_bounds.svg, sweep_ko.svg and sweep_error.svg from sweep.json's text.
 void sweep_plots(const std::string& dir, const std::string& sweep_json_text);

@@ -1,0 +1,81 @@
+// Argument handling shared by every command: the registry, parsing with one positional
+// SPEC, and checked numeric options (ranges from cdcsynth/model/limits.hpp). Kept apart
+// from main() so that tests/fuzz/fuzz_cli_args.cpp can drive it.
+#include <cmath>
+#include <iostream>
+
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
+#include "cdcsynth/model/units.hpp"
+#include "command.hpp"
+
+namespace cdcsynth::cli {
+
+std::vector<Command>& registry() {
+  static std::vector<Command> commands;
+  return commands;
+}
+
+bool parse_options(const std::string& command, const std::string& usage,
+                   po::options_description& options, const std::vector<std::string>& args,
+                   po::variables_map& vm, std::string* spec) {
+  options.add_options()("help,h", "show this help");
+  po::options_description all;
+  all.add(options);
+  po::positional_options_description pos;
+  if (spec) {
+    all.add_options()("spec", po::value<std::string>(), "spec file");
+    pos.add("spec", 1);
+  }
+  try {
+    po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw InputError("cdcsynth " + command, std::string(e.what()) +
+                                                " (see cdcsynth " + command + " --help)");
+  }
+  // boost reads "nan" and "inf" as doubles; no option of ours means them.
+  for (const auto& [name, value] : vm)
+    if (const double* d = boost::any_cast<double>(&value.value()); d && !std::isfinite(*d))
+      throw InputError("--" + name, "must be a finite number");
+  if (vm.count("help")) {
+    std::cout << "Usage: cdcsynth " << command << " " << usage << "\n\n" << options << "\n";
+    return false;
+  }
+  if (spec) {
+    if (!vm.count("spec"))
+      throw InputError("cdcsynth " + command, "missing SPEC (a robot spec file, e.g. "
+                                              "specs/paper3dof.yaml); see cdcsynth " +
+                                                  command + " --help");
+    *spec = vm["spec"].as<std::string>();
+  }
+  return true;
+}
+
+long ranged_option(const po::variables_map& vm, const std::string& name, long lo, long hi) {
+  const long v = vm[name].as<long>();
+  check_range(v, lo, hi, "--" + name);
+  return v;
+}
+
+unsigned seed_option(const po::variables_map& vm) {
+  return static_cast<unsigned>(ranged_option(vm, "seed", 0, 4294967295L));
+}
+
+double duration_option(const std::string& option, const std::string& text) {
+  auto v = parse_duration(text);
+  if (!v || !(*v > 0))
+    throw InputError(option, "'" + text + "' is not a positive duration; write e.g. 10ms, 0.05s");
+  return *v;
+}
+
+std::vector<double> list_option(const std::string& option, const std::string& text, size_t n) {
+  auto v = parse_real_list(text);
+  if (!v) throw InputError(option, "'" + text + "' is not a comma-separated list of numbers");
+  if (n && v->size() != n)
+    throw InputError(option, "expected " + std::to_string(n) + " comma-separated numbers, got " +
+                                 std::to_string(v->size()));
+  return *v;
+}
+
+}  // namespace cdcsynth::cli
