@@ -12,6 +12,7 @@
 #include <functional>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "cdcsynth/model/errors.hpp"
@@ -19,6 +20,8 @@
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/report/output.hpp"
 #include "cdcsynth/report/plot.hpp"
+#include "cdcsynth/report/progress.hpp"
+#include "cdcsynth/sim/simulation.hpp"
 #include "test_util.hpp"
 
 namespace cdcsynth {
@@ -160,6 +163,10 @@ TEST(Robustness, SymlinksAndFifosAreWrittenThroughNeverReplaced) {
   write_file_atomic(dir + "/link.json", "new");
   EXPECT_TRUE(fs::is_symlink(dir + "/link.json"));
   EXPECT_EQ(test::read_file(dir + "/real/out.json"), "new");
+  fs::create_symlink("real/later.json", dir + "/dangling.json");  // its target is created
+  write_file_atomic(dir + "/dangling.json", "made");
+  EXPECT_TRUE(fs::is_symlink(dir + "/dangling.json"));
+  EXPECT_EQ(test::read_file(dir + "/real/later.json"), "made");
   ASSERT_EQ(::mkfifo((dir + "/fifo").c_str(), 0600), 0);
   std::string got;
   std::thread reader([&] { got = test::read_file(dir + "/fifo"); });
@@ -225,6 +232,35 @@ TEST(Robustness, SigtermRemovesLiveTemporariesAndExits143) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
   EXPECT_FALSE(fs::exists(tmp));
+}
+
+TEST(Robustness, LongWorkShowsProgressShortWorkIsSilent) {
+  using namespace std::chrono_literals;
+  std::ostringstream quiet;
+  {
+    TickProgress p(quiet, "simulate", 100, 10s);
+    p.add(100);
+  }
+  EXPECT_EQ(quiet.str(), "");  // done before the first period: no line
+  std::ostringstream loud;
+  {
+    TickProgress p(loud, "simulate", 1000, 20ms);
+    p.add(250);
+    std::this_thread::sleep_for(400ms);
+    p.add(750);
+  }
+  EXPECT_NE(loud.str().find("simulate: 25 % (250 of 1000 ticks)"), std::string::npos) << loud.str();
+  EXPECT_NE(loud.str().find("simulate: 100 % (1000 of 1000 ticks)"), std::string::npos) << loud.str();
+  // The observer counts every tick of a run: K + 1 of them.
+  const Spec spec = load_spec(test::source_path("specs/planar2.yaml"));
+  std::ostringstream none;
+  TickProgress p(none, "simulate", run_ticks(spec));
+  {
+    ProgressObserver o(p);
+    const RunResult r = simulate(spec, SimulationCase{"theorem1", 0.0, 0.01, spec.true_plant.relative}, &o);
+    EXPECT_EQ(r.metrics.samples, run_ticks(spec));
+  }
+  EXPECT_EQ(p.done(), run_ticks(spec));
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "cdcsynth/sim/recorder.hpp"
 #include "cdcsynth/sim/table.hpp"
 #include "cdcsynth/sim/validation.hpp"
+#include "cdcsynth/report/progress.hpp"
 #include "command.hpp"
 
 namespace cdcsynth::cli {
@@ -229,10 +230,14 @@ int run(const std::vector<std::string>& args) {
   std::string csv;
   if (vm.count("csv")) {
     CsvRecorder recorder(spec.dof());
-    runs.push_back(simulate(spec, cases.front(), &recorder));
+    {
+      TickProgress progress(std::cerr, "simulate", run_ticks(spec));
+      ProgressObserver observer(progress, &recorder);
+      runs.push_back(simulate(spec, cases.front(), &observer));
+    }
     csv = recorder.text();
   } else {
-    runs = simulate_all(spec, cases, jobs);
+    runs = simulate_with_progress(spec, cases, jobs, std::cerr);  // silent unless it takes > 5 s
   }
 
   std::cout << "cdcsynth simulate " << spec_path << "   " << spec.dof() << " joints, "

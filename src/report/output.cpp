@@ -107,13 +107,17 @@ std::string temp_path_for(const std::string& target, const std::string& tag) {
 }
 
 std::string resolve_output(const std::string& path) {
-  std::error_code ec;
-  const fs::file_status link = fs::symlink_status(path, ec);
-  if (ec || !fs::is_symlink(link)) return path;
-  // Through the symlink: the file it names is replaced, the link stays.
-  const fs::path target = fs::weakly_canonical(fs::path(path), ec);
-  if (ec) throw InputError("output", path + " is a symlink that cannot be resolved: " + ec.message());
-  return target.string();
+  // Through every symlink (a dangling one too: its target is created), at most 40 deep as
+  // the kernel allows; the file it names is replaced, the links stay.
+  fs::path p(path);
+  for (int depth = 0;; ++depth) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(p, ec)) || ec) return p.string();
+    if (depth == 40) throw InputError("output", path + ": too many levels of symbolic links");
+    const fs::path target = fs::read_symlink(p, ec);
+    if (ec) throw InputError("output", path + " is a symlink that cannot be read: " + ec.message());
+    p = target.is_absolute() ? target : p.parent_path() / target;
+  }
 }
 
 void check_output_file(const std::string& option, const std::string& path) {

@@ -1,0 +1,77 @@
+#include "cdcsynth/report/progress.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <optional>
+
+#include "cdcsynth/control/trajectory.hpp"
+
+namespace cdcsynth {
+
+TickProgress::TickProgress(std::ostream& out, std::string what, long total_ticks, std::chrono::milliseconds period)
+    : out_(out), what_(std::move(what)), total_(std::max(1L, total_ticks)), period_(period),
+      start_(std::chrono::steady_clock::now()), printer_([this] { loop(); }) {}
+
+TickProgress::~TickProgress() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  printer_.join();
+}
+
+void TickProgress::loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stop_) {
+    wake_.wait_for(lock, period_, [this] { return stop_; });
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (stop_ && !printed_) break;
+    const long done = std::min(done_.load(std::memory_order_relaxed), total_);
+    const double rate = done / std::max(elapsed, 1e-9);
+    char line[200];
+    std::snprintf(line, sizeof line, "%s: %.0f %% (%ld of %ld ticks), %.0f s, ETA %.0f s (Ctrl-C stops)",
+                  what_.c_str(), 100.0 * done / total_, done, total_, elapsed,
+                  rate > 0 ? (total_ - done) / rate : NAN);
+    out_ << line << "\n" << std::flush;
+    printed_ = true;
+  }
+}
+
+long run_ticks(const Spec& spec) {
+  // A csv trajectory's span is the file's, not the spec's duration key.
+  const double duration = make_trajectory(spec.trajectory, spec.dof())->duration();
+  return std::lround(duration / spec.sampling.talpha) + 1;
+}
+
+std::vector<RunResult> simulate_with_progress(const Spec& spec, const std::vector<SimulationCase>& cases, int threads,
+                                              std::ostream& out) {
+  const long per_run = run_ticks(spec);
+  TickProgress progress(out, "simulate", per_run * static_cast<long>(cases.size()));
+  std::vector<std::optional<RunResult>> results(cases.size());
+  std::vector<std::exception_ptr> errors(cases.size());
+  auto work = [&](size_t first, size_t stride) {
+    for (size_t i = first; i < cases.size(); i += stride) {
+      try {
+        ProgressObserver observer(progress);
+        results[i] = simulate(spec, cases[i], &observer);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  const size_t n = std::max<size_t>(1, std::min<size_t>(threads, cases.size()));
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < n; ++t) pool.emplace_back(work, t, n);
+  work(0, n);
+  for (std::thread& t : pool) t.join();
+  std::vector<RunResult> runs;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    if (errors[i]) std::rethrow_exception(errors[i]);
+    runs.push_back(std::move(*results[i]));
+  }
+  return runs;
+}
+
+}  // namespace cdcsynth
