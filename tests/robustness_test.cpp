@@ -15,10 +15,10 @@
 #include <sstream>
 #include <thread>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/spec.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/plot.hpp"
 #include "cdcsynth/report/progress.hpp"
 #include "cdcsynth/sim/simulation.hpp"

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/report/sha256.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "test_util.hpp"

@@ -4,10 +4,11 @@
 #include <sstream>
 
 #include "cdcsynth/analysis/analysis.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/report/printouts.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "command.hpp"
 
 namespace cdcsynth::cli {

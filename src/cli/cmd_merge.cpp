@@ -2,8 +2,8 @@
 // unsharded sweep writes.
 #include <iostream>
 
-#include "cdcsynth/model/errors.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "command.hpp"
 

@@ -4,10 +4,10 @@
 #include <filesystem>
 #include <iostream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/spec.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/report.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "cdcsynth/report/sha256.hpp"

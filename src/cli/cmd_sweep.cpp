@@ -5,10 +5,10 @@
 #include <thread>
 #include <unistd.h>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/spec.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/sha256.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "command.hpp"

@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <iostream>
 
-#include "cdcsynth/model/errors.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/model/units.hpp"
+#include "cdcsynth/io/output.hpp"
 #include "command.hpp"
 
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <iostream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "command.hpp"

@@ -14,8 +14,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "cdcsynth/model/errors.hpp"
-#include "cdcsynth/report/output.hpp"
+#include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/io/output.hpp"
 
 namespace cdcsynth {
 namespace {

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "fuzz_util.hpp"
 #include "sweep_store.hpp"

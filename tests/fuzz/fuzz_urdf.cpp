@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "fuzz_util.hpp"
 
