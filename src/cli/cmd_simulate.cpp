@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/io/output.hpp"
@@ -13,6 +14,7 @@
 #include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/report/table2.hpp"
 #include "cdcsynth/studies/validation.hpp"
+#include "cdcsynth/report/progress.hpp"
 #include "command.hpp"
 
 namespace cdcsynth::cli {
@@ -46,10 +48,10 @@ int run(const std::vector<std::string>& args) {
     ("table2-md", po::value<std::string>(), "write the Table II grid as Markdown to this file")
     ("reference", po::value<std::string>(), "with --table2-md: reference values to compare with")
     ("title", po::value<std::string>(), "with --table2-md: the section title")
-    ("jobs", po::value<int>()->default_value(2), "runs simulated at once (threads; with --validate also the bounds)")
+    ("jobs", po::value<long>()->default_value(2), "runs simulated at once (threads; with --validate also the bounds)")
     ("validate", "run the proposed controllers over the uncertainty set and compare with the analysis")
-    ("samples", po::value<int>()->default_value(200), "with --validate: random points of the set")
-    ("seed", po::value<unsigned>(), "with --validate: random seed (default: the spec's analysis.seed)")
+    ("samples", po::value<long>()->default_value(200), "with --validate: random points of the set")
+    ("seed", po::value<long>(), "with --validate: random seed (default: the spec's analysis.seed)")
     ("budget", po::value<long>(), "with --validate: evaluations per bound of the analysis that says "
      "which claims are certified (default: the spec's analysis.budget)")
     ("no-analysis", "with --validate: skip the analysis (no claim counts as certified)");
@@ -58,6 +60,8 @@ int run(const std::vector<std::string>& args) {
   if (!parse_options("simulate", "SPEC [--controller NAME] [--payload KG] [--tbeta T] [--csv FILE] "
                      "[--json FILE] [--validate [--samples N]]", opts, args, vm, &spec_path))
     return 0;
+  for (const char* o : {"csv", "json", "table2-md"})
+    if (vm.count(o)) check_output_file(std::string("--") + o, vm[o].as<std::string>());
   const Spec spec = load_spec(spec_path);
   const std::vector<std::string> controllers =
       vm.count("controller") ? split_names(vm["controller"].as<std::string>()) : std::vector<std::string>{};
@@ -69,19 +73,17 @@ int run(const std::vector<std::string>& args) {
   const std::vector<double> tbetas =
       vm.count("tbeta") ? tbeta_list(vm["tbeta"].as<std::string>()) : std::vector<double>{};
   const SamplingFlag flag = sampling_flag(spec);
-  if (vm["jobs"].as<int>() < 1 || vm["jobs"].as<int>() > 64)
-    throw InputError("--jobs", "must be an integer in 1..64");
+  const int jobs = static_cast<int>(ranged_option(vm, "jobs", 1, 64));
 
   if (vm.count("validate")) {
     ValidationOptions o;
     o.controllers = controllers;
     o.tbetas = tbetas;
-    o.samples = vm["samples"].as<int>();
-    if (o.samples < 0) throw InputError("--samples", "must be >= 0");
-    o.seed = vm.count("seed") ? vm["seed"].as<unsigned>() : spec.analysis.seed;
+    o.samples = static_cast<int>(ranged_option(vm, "samples", 0, limits::kMaxSamples));
+    o.seed = vm.count("seed") ? seed_option(vm) : spec.analysis.seed;
     o.use_analysis = !vm.count("no-analysis");
-    if (vm.count("budget")) o.analysis_budget = vm["budget"].as<long>();
-    o.threads = vm["jobs"].as<int>();
+    if (vm.count("budget")) o.analysis_budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
+    o.threads = jobs;
     const ValidationReport report = validate(spec, o);
     std::cout << format_validation(report, spec);
     if (flag.level != "ok") std::cerr << "note: " << flag.message << "\n";
@@ -99,10 +101,14 @@ int run(const std::vector<std::string>& args) {
   std::string csv;
   if (vm.count("csv")) {
     CsvRecorder recorder(spec.dof());
-    runs.push_back(simulate(spec, cases.front(), &recorder));
+    {
+      TickProgress progress(std::cerr, "simulate", run_ticks(spec));
+      ProgressObserver observer(progress, &recorder);
+      runs.push_back(simulate(spec, cases.front(), &observer));
+    }
     csv = recorder.text();
   } else {
-    runs = simulate_all(spec, cases, vm["jobs"].as<int>());
+    runs = simulate_with_progress(spec, cases, jobs, std::cerr);  // silent unless it takes > 5 s
   }
 
   std::cout << "cdcsynth simulate " << spec_path << "   " << spec.dof() << " joints, "

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
