@@ -28,6 +28,10 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(urdfdom REQUIRED)
+# The URDF loader reads the XML itself too (lines, raw values) with TinyXML, the parser
+# urdfdom uses, and routes urdfdom's console_bridge messages into its own errors.
+pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
+pkg_check_modules(CONSOLE_BRIDGE REQUIRED IMPORTED_TARGET console_bridge)
 find_package(Boost REQUIRED COMPONENTS program_options)
 
 # The library: every source under src/ except the command-line front end.
@@ -47,7 +51,8 @@ target_include_directories(cdcsynth_lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_include_directories(cdcsynth_lib SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(cdcsynth_lib PUBLIC CDCSYNTH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(cdcsynth_lib PUBLIC Eigen3::Eigen
-  PRIVATE NLopt::nlopt PkgConfig::IPOPT yaml-cpp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES})
+  PRIVATE NLopt::nlopt PkgConfig::IPOPT yaml-cpp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES}
+  PkgConfig::TINYXML PkgConfig::CONSOLE_BRIDGE)
 
 file(GLOB_RECURSE CDCSYNTH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(cdcsynth ${CDCSYNTH_CLI_SOURCES})

@@ -61,9 +61,15 @@ TEST(SimulateCli, DivergenceExitsThree) {
   ASSERT_NE(spec.find(from), std::string::npos);
   spec.replace(spec.find(from), from.size(), "gains: {kv: 20, kp: 100, ks: 3000,");
   std::ofstream(dir + "/unstable.yaml") << spec;
-  const auto r = test::run_cli("simulate " + dir + "/unstable.yaml --controller theorem1 --payload 0 --tbeta 10ms");
+  // Unsaturated: the drives' torque limits would otherwise keep the sampled loop bounded.
+  const auto r = test::run_cli("simulate " + dir + "/unstable.yaml --controller theorem1 --payload 0 "
+                               "--tbeta 10ms --no-saturation");
   EXPECT_EQ(r.exit_code, 3) << r.out;
   EXPECT_NE(r.out.find("diverged at t ="), std::string::npos) << r.out;
+  // Saturated (the default), the same loop stays bounded and says how often it saturated.
+  const auto sat = test::run_cli("simulate " + dir + "/unstable.yaml --controller theorem1 --payload 0 --tbeta 10ms");
+  EXPECT_EQ(sat.exit_code, 0) << sat.out;
+  EXPECT_NE(sat.out.find("% of the ticks (saturated to the limit)"), std::string::npos) << sat.out;
 }
 
 // A one-link arm with a 2-parameter uncertainty set keeps --validate fast.

@@ -98,8 +98,10 @@ TEST(Simulation, StartsOnTheTrajectoryAndSamplesBothEnds) {
 TEST(Simulation, DivergenceIsANumericalErrorNamingTimeAndJoint) {
   Spec s = paper3dof();
   s.gains.ks = 3000;
+  SimulationCase c = paper_case("theorem1", 0.0, 0.01);
+  c.saturate = false;  // saturated at the torque limits, the loop stays bounded
   try {
-    simulate(s, paper_case("theorem1", 0.0, 0.01));
+    simulate(s, c);
     FAIL() << "expected divergence";
   } catch (const NumericalError& e) {
     const std::string what = e.what();

@@ -3,14 +3,18 @@
      for where the numbers come from), described with z-up link frames instead of DH.
      Waist about z; shoulder and elbow about -y (the same sense as the DH z1 = -y0 axis);
      each arm link a uniform rod of 0.782 kg and 0.23 m along its z axis; the arm is straight
-     up at zero angles; the "tip" link marks the end of link 3 (the tool frame). -->
+     up at zero angles; the "tip" link marks the end of link 3 (the tool frame).
+     The paper gives the waist only its inertia about the vertical axis, 0.0213 kg m^2; its
+     Ixx = Iyy = 0.0213/2 (a flat disc) make the tensor one a rigid body can have (the
+     triangle inequality Ixx + Iyy >= Izz) and change no torque: the waist turns about the
+     fixed vertical axis only, so only its Izz enters the dynamics. -->
 <robot name="paper3dof-rods">
   <link name="base"/>
   <link name="waist">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0"/>
-      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0.0213"/>
+      <inertia ixx="0.01065" ixy="0" ixz="0" iyy="0.01065" iyz="0" izz="0.0213"/>
     </inertial>
   </link>
   <link name="upper_arm">

@@ -38,8 +38,10 @@ DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGain
     const Body& b = spec.robot.bodies[i];
     pr.mass[i] = b.mass, pr.com[i] = b.com, pr.inertia_com[i] = b.inertia;
     pr.placement_p[i] = b.placement.p;
+    pr.armature[i] = b.armature, pr.viscous[i] = b.viscous, pr.coulomb[i] = b.coulomb;
   }
   pr.tool_p = spec.robot.tool.p;
+  pr.tool_R = spec.robot.tool.R;
   return pr;
 }
 
@@ -56,6 +58,7 @@ void DisturbanceEvaluator::set_plant(const double* relative, double payload) {
   std::array<double, kMaxDof> m = pr_.mass;
   std::array<Vec3, kMaxDof> c = pr_.com, pp = pr_.placement_p;
   std::array<Mat3, kMaxDof> I = pr_.inertia_com;
+  std::array<double, kMaxDof> arm = pr_.armature, vis = pr_.viscous, cou = pr_.coulomb;
   Vec3 tool = pr_.tool_p;
   for (int k = 0; k < pr_.p; ++k) {
     const UncertainParameter& par = pr_.uncertainty.parameters[k];
@@ -63,23 +66,24 @@ void DisturbanceEvaluator::set_plant(const double* relative, double payload) {
     switch (par.kind) {
       case ParameterKind::Mass: m[par.body] *= f; break;
       case ParameterKind::Inertia: I[par.body] *= f; break;
+      // The drive train enters D (armature, so dD of (35)) and h (friction, so n of (34)).
+      case ParameterKind::Armature: arm[par.body] *= f; break;
+      case ParameterKind::Viscous: vis[par.body] *= f; break;
+      case ParameterKind::Coulomb: cou[par.body] *= f; break;
       case ParameterKind::Length:
         c[par.body] *= f;
         if (par.body + 1 < n) pp[par.body + 1] *= f; else tool *= f;
         break;
     }
   }
-  if (payload > 0) {  // add_point_mass: a point mass at the tool frame of the last body
-    const int b = n - 1;
-    const double m0 = m[b], mt = m0 + payload;
-    const Vec3 cn = (m0 * c[b] + payload * tool) / mt;
-    auto shift = [](double mm, const Vec3& d) {
-      return Mat3(mm * (d.squaredNorm() * Mat3::Identity() - d * d.transpose()));
-    };
-    I[b] += shift(m0, c[b] - cn) + shift(payload, tool - cn);
-    c[b] = cn, m[b] = mt;
+  if (payload > 0) {  // add_payload: the payload body at the (perturbed) tool frame
+    const UncertaintySet& u = pr_.uncertainty;
+    const double share = u.payload_max > 0.0 ? payload / u.payload_max : 0.0;
+    merge_rigid(m[n - 1], c[n - 1], I[n - 1], payload, pr_.tool_R * u.payload_com + tool,
+                share * (pr_.tool_R * u.payload_inertia * pr_.tool_R.transpose()));
   }
   for (int i = 0; i < n; ++i) {
+    plant_.armature[i] = arm[i], plant_.viscous[i] = vis[i], plant_.coulomb[i] = cou[i];
     plant_.p_placement[i] = pp[i];
     plant_.mass[i] = m[i];
     plant_.com[i] = c[i];

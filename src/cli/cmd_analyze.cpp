@@ -83,6 +83,10 @@ int run_common(const std::string& command, const std::vector<std::string>& args)
   const AnalysisOptions opt = apply_options(vm, spec);
   const AnalysisResult result = run_analysis(spec, opt);
   std::cout << format_analysis(result);
+  if (!spec.robot.load_notes.empty()) {  // what the URDF loader merged (docs/spec.md)
+    std::cout << "\nrobot: as loaded from the URDF:\n";
+    for (const std::string& n : spec.robot.load_notes) std::cout << "  " << n << "\n";
+  }
   const CheckOutcome outcome = check_outcome(result);
   if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), analysis_json(result));
   if (command != "check") return 0;

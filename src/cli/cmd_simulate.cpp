@@ -73,7 +73,10 @@ nlohmann::json metrics_json(const RunMetrics& m) {
           {"s_max", m.s_max},                     {"s_max_inf", m.s_max_inf},
           {"x_err_max", m.x_err_max},             {"e_max_inf_rad", m.e_max_inf},
           {"edot_max_inf_rad_s", m.edot_max_inf}, {"tau_variation_Nm", m.tau_variation_Nm},
-          {"tau_max_per_joint_Nm", m.tau_max_per_joint}, {"samples", m.samples}};
+          {"tau_max_per_joint_Nm", m.tau_max_per_joint}, {"samples", m.samples},
+          {"saturated_fraction_per_joint", m.saturated_fraction},
+          {"qd_max_per_joint_rad_s", m.qd_max_per_joint},
+          {"velocity_exceeded_fraction_per_joint", m.velocity_exceeded_fraction}};
 }
 
 nlohmann::json runs_json(const Spec& spec, const std::string& path, const std::vector<RunResult>& runs,
@@ -153,7 +156,15 @@ void warn_torque_limits(const Spec& spec, const std::vector<RunResult>& runs) {
       if (r.metrics.tau_max_per_joint[i] > limit)
         std::cerr << "warning: " << r.c.controller << " (payload " << r.c.payload_kg
                   << " kg): joint " << i + 1 << " needs " << r.metrics.tau_max_per_joint[i]
-                  << " N m, above its limit " << limit << " N m (the simulation does not saturate)\n";
+                  << " N m, above its limit " << limit << " N m, at "
+                  << 100 * r.metrics.saturated_fraction[i] << " % of the ticks ("
+                  << (r.c.saturate ? "saturated to the limit" : "not saturated: --no-saturation") << ")\n";
+      const double vlimit = i < int(spec.robot.qd_limit.size()) ? spec.robot.qd_limit[i] : INFINITY;
+      if (r.metrics.qd_max_per_joint[i] > vlimit)
+        std::cerr << "warning: " << r.c.controller << " (payload " << r.c.payload_kg
+                  << " kg): joint " << i + 1 << " reaches " << r.metrics.qd_max_per_joint[i]
+                  << " rad/s, above its velocity limit " << vlimit << " rad/s, at "
+                  << 100 * r.metrics.velocity_exceeded_fraction[i] << " % of the ticks\n";
     }
 }
 
@@ -165,6 +176,8 @@ int run(const std::vector<std::string>& args) {
     ("payload", po::value<std::string>(), "payloads, kg, comma-separated (default: the spec's)")
     ("tbeta", po::value<std::string>(), "feedforward periods T_beta, e.g. 10ms,50ms (default: the spec's)")
     ("interpolate-feedforward", "interpolate tau_ff and D^_d linearly between T_beta samples")
+    ("no-saturation", "apply the commanded torques even past the joints' torque limits "
+     "(default: clip them to the limits)")
     ("csv", po::value<std::string>(), "write the time series of the (single) run to this CSV file")
     ("json", po::value<std::string>(), "write every run and its metrics to this JSON file")
     ("table2-md", po::value<std::string>(), "write the Table II grid as Markdown to this file")
@@ -221,6 +234,8 @@ int run(const std::vector<std::string>& args) {
   std::vector<SimulationCase> cases = table_cases(spec, controllers, payloads, tbetas);
   if (vm.count("interpolate-feedforward"))
     for (SimulationCase& c : cases) c.interpolate_feedforward = true;
+  if (vm.count("no-saturation"))
+    for (SimulationCase& c : cases) c.saturate = false;
   if (vm.count("csv") && cases.size() != 1)
     throw InputError("--csv", "needs exactly one run; " + std::to_string(cases.size()) +
                      " selected (narrow with --controller, --payload, --tbeta)");

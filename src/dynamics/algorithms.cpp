@@ -33,6 +33,13 @@ Model build_model(const RobotDescription& robot) {
     m.inertia_origin[i] =
         b.inertia + b.mass * (b.com.squaredNorm() * Mat3::Identity() - b.com * b.com.transpose());
   }
+  m.drive_train = robot.has_drive_train();
+  for (int i = 0; i < m.n; ++i) {
+    m.armature[i] = robot.bodies[i].armature;
+    m.viscous[i] = robot.bodies[i].viscous;
+    m.coulomb[i] = robot.bodies[i].coulomb;
+  }
+  m.coulomb_velocity = robot.coulomb_velocity;
   m.gravity = robot.gravity;
   m.R_tool = robot.tool.R;
   m.p_tool = robot.tool.p;

@@ -144,6 +144,10 @@ class KernelN final : public ForwardKernel::Impl {
       h_[i] = v3(Rb.transpose() * m.first_moment[i]);
       I_[i] = sym3(Rb.transpose() * m.inertia_origin[i] * Rb);
     }
+    drive_train_ = m.drive_train;
+    for (int i = 0; i < N; ++i)
+      armature_[i] = m.armature[i], viscous_[i] = m.viscous[i], coulomb_[i] = m.coulomb[i];
+    vs2_ = m.coulomb_velocity * m.coulomb_velocity;
     p1_zero_ = N > 1 && p_[1].x == 0.0 && p_[1].y == 0.0 && p_[1].z == 0.0;
     // R_0 = R_placement_0 Rz(beta_0) Rz(q_0): acc_0 = -R_0^T g = -Rz(q_0 + beta_0)^T g0.
     g0_ = v3(Mat3(m.R_placement[0]).transpose() * m.gravity);
@@ -214,6 +218,11 @@ class KernelN final : public ForwardKernel::Impl {
                          double* qdd) const {
     double b[N];
     bias<P1Zero>(st.c, st.s, qd, b);
+    if (drive_train_) {  // joint friction, as detail::friction_torque (algorithms.hxx)
+      CDC_UNROLL
+      for (int i = 0; i < N; ++i)
+        b[i] += viscous_[i] * qd[i] + coulomb_[i] * (qd[i] / std::sqrt(qd[i] * qd[i] + vs2_));
+    }
     CDC_UNROLL
     for (int i = 0; i < N; ++i) qdd[i] = tau[i] - b[i];
     substitute(st.L, st.inv, qdd);
@@ -424,6 +433,10 @@ class KernelN final : public ForwardKernel::Impl {
         }
       });
     }
+    if (drive_train_) {  // the rotors' reflected inertia: D's diagonal only
+      CDC_UNROLL
+      for (int i = 0; i < N; ++i) D[i][i] += armature_[i];
+    }
   }
 
   /// D = L diag(d) L^T (unit lower L); inv = 1 / d.
@@ -466,6 +479,8 @@ class KernelN final : public ForwardKernel::Impl {
   }
 
   double offset_[N], ca_[N], sa_[N], mass_[N];
+  bool drive_train_ = false;
+  double armature_[N], viscous_[N], coulomb_[N], vs2_ = 0.0;
   enum class Twist : unsigned char { none, plus90, half_turn, general };
   bool p1_zero_ = false;
   Twist twist_[N];

@@ -45,25 +45,49 @@ const char* to_string(ParameterKind kind) {
     case ParameterKind::Mass: return "mass";
     case ParameterKind::Length: return "length";
     case ParameterKind::Inertia: return "inertia";
+    case ParameterKind::Armature: return "armature";
+    case ParameterKind::Viscous: return "viscous";
+    case ParameterKind::Coulomb: return "coulomb";
   }
   return "?";
 }
 
 std::string UncertainParameter::name() const {
-  return "link" + std::to_string(body + 1) + "." + to_string(kind);
+  const bool joint = kind == ParameterKind::Armature || kind == ParameterKind::Viscous ||
+                     kind == ParameterKind::Coulomb;
+  return (joint ? "joint" : "link") + std::to_string(body + 1) + "." + to_string(kind);
 }
 
-void add_point_mass(Body& b, double mass, const Vec3& p) {
-  if (mass <= 0.0) return;
-  const double m0 = b.mass, m = m0 + mass;
-  const Vec3 c = (m0 * b.com + mass * p) / m;
+bool RobotDescription::has_drive_train() const {
+  for (const Body& b : bodies)
+    if (b.armature != 0.0 || b.viscous != 0.0 || b.coulomb != 0.0) return true;
+  return false;
+}
+
+void merge_rigid(double& mass, Vec3& com, Mat3& inertia, double m, const Vec3& c, const Mat3& I) {
+  if (m <= 0.0 && I.isZero(0.0)) return;
+  const double mt = mass + m;
+  const Vec3 ct = mt > 0.0 ? Vec3((mass * com + m * c) / mt) : com;
   // Inertia about the new centre of mass: shift each part's inertia (parallel axis).
   auto shift = [](double mm, const Vec3& d) {
     return Mat3(mm * (d.squaredNorm() * Mat3::Identity() - d * d.transpose()));
   };
-  b.inertia = b.inertia + shift(m0, b.com - c) + shift(mass, p - c);
-  b.com = c;
-  b.mass = m;
+  inertia = inertia + shift(mass, com - ct) + I + shift(m, c - ct);
+  com = ct;
+  mass = mt;
+}
+
+void add_point_mass(Body& b, double mass, const Vec3& p) {
+  if (mass <= 0.0) return;
+  merge_rigid(b, mass, p, Mat3::Zero());
+}
+
+void add_payload(RobotDescription& r, const UncertaintySet& set, double mass) {
+  if (mass <= 0.0) return;
+  const Transform& t = r.tool;
+  const double share = set.payload_max > 0.0 ? mass / set.payload_max : 0.0;
+  merge_rigid(r.bodies.back(), mass, t.R * set.payload_com + t.p,
+              share * (t.R * set.payload_inertia * t.R.transpose()));
 }
 
 RobotDescription perturbed(const RobotDescription& nominal, const UncertaintySet& set,
@@ -85,6 +109,9 @@ RobotDescription perturbed(const RobotDescription& nominal, const UncertaintySet
     switch (par.kind) {
       case ParameterKind::Mass: b.mass *= 1.0 + d; break;
       case ParameterKind::Inertia: b.inertia *= 1.0 + d; break;
+      case ParameterKind::Armature: b.armature *= 1.0 + d; break;
+      case ParameterKind::Viscous: b.viscous *= 1.0 + d; break;
+      case ParameterKind::Coulomb: b.coulomb *= 1.0 + d; break;
       case ParameterKind::Length:
         b.com *= 1.0 + d;
         if (par.body + 1 < n)
@@ -96,7 +123,7 @@ RobotDescription perturbed(const RobotDescription& nominal, const UncertaintySet
   }
   if (point.payload < 0.0)
     throw InputError("payload", "must be >= 0 kg, got " + std::to_string(point.payload));
-  add_point_mass(r.bodies.back(), point.payload, r.tool.p);
+  add_payload(r, set, point.payload);
   return r;
 }
 

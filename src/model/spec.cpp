@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iostream>
+#include <sstream>
 #include <limits>
 
 #include "yaml_reader.hpp"
@@ -87,9 +89,51 @@ void read_dh_links(const Field& links, bool modified, const Transform& base,
   robot.tool = post * tool;
 }
 
+// robot.tip and robot.locked: which part of a URDF's tree is the arm.
+UrdfOptions read_urdf_options(const Field& f) {
+  UrdfOptions o;
+  o.spec_file = f.file();
+  o.tip_line = f["urdf"].line();
+  if (f["tip"].defined()) o.tip = f["tip"].text(), o.tip_line = f["tip"].line();
+  const Field locked = f["locked"];
+  if (locked.defined()) {
+    if (!locked.is_map()) locked.fail("expected a map {joint name: value (rad, or m if prismatic)}");
+    for (auto it = locked.node().begin(); it != locked.node().end(); ++it) {
+      if (!it->first.IsScalar()) locked.fail("every key must be a joint name");
+      const std::string name = it->first.as<std::string>();
+      const Field v = locked[name];
+      o.locked.push_back({name, v.real(), v.line()});
+    }
+  }
+  return o;
+}
+
+// robot.drive_train: per-joint armature, viscous and Coulomb friction (a number for every
+// joint or a list), replacing what the URDF gives; and v_s of the smoothed Coulomb term.
+void read_drive_train(const Field& f, RobotDescription& robot) {
+  if (!f.defined()) return;
+  f.expect_keys({"armature", "viscous", "coulomb", "coulomb_velocity"});
+  const int n = robot.dof();
+  auto read = [&](const char* key, double Body::*member, const char* unit) {
+    const Field k = f[key];
+    if (!k.defined()) return;
+    const VecN v = k.vec_n(n);
+    for (int i = 0; i < n; ++i) {
+      if (!(v[i] >= 0 && std::isfinite(v[i])))
+        k.fail(std::string("every value must be a finite number >= 0 ") + unit);
+      robot.bodies[i].*member = v[i];
+    }
+  };
+  read("armature", &Body::armature, "kg m^2 (the reflected rotor inertia J_m G^2)");
+  read("viscous", &Body::viscous, "N m s/rad");
+  read("coulomb", &Body::coulomb, "N m");
+  if (f["coulomb_velocity"].defined()) robot.coulomb_velocity = f["coulomb_velocity"].positive();
+}
+
 void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& robot) {
   f.require();
-  f.expect_keys({"kinematics", "urdf", "gravity", "base", "tool", "links", "torque_limits"});
+  f.expect_keys({"kinematics", "urdf", "tip", "locked", "gravity", "base", "tool", "links",
+                 "torque_limits", "drive_train"});
   const std::string kin = f["kinematics"].defined()
                               ? f["kinematics"].choice({"dh_standard", "dh_modified", "urdf"})
                               : (f["urdf"].defined() ? "urdf" : "dh_standard");
@@ -101,7 +145,7 @@ void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& r
     if (f["links"].defined()) f["links"].fail("not allowed with kinematics: urdf (the URDF gives the links)");
     std::filesystem::path p(u.text());
     if (p.is_relative()) p = std::filesystem::path(spec_dir) / p;
-    const RobotDescription fromfile = load_urdf(p.string(), u.file(), u.line());
+    const RobotDescription fromfile = load_urdf(p.string(), u.file(), u.line(), read_urdf_options(f));
     const std::string name = robot.name;
     robot = fromfile;
     robot.name = name;
@@ -109,8 +153,15 @@ void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& r
     robot.tool = robot.tool * tool;
   } else {
     if (f["urdf"].defined()) f["urdf"].fail("only allowed with kinematics: urdf");
+    for (const char* k : {"tip", "locked"})
+      if (f[k].defined()) f[k].fail("only allowed with kinematics: urdf");
     read_dh_links(f["links"], kin == "dh_modified", base, tool, robot);
+    for (int i = 0; i < robot.dof(); ++i) {
+      robot.joint_names.push_back("joint" + std::to_string(i + 1));
+      robot.qd_limit.push_back(kInf);
+    }
   }
+  read_drive_train(f["drive_train"], robot);
   robot.gravity = f["gravity"].defined() ? f["gravity"].vec3() : Vec3(0, 0, -9.81);
   if (f["torque_limits"].defined()) {
     const std::vector<double> t = f["torque_limits"].reals(robot.bodies.size());
@@ -121,15 +172,43 @@ void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& r
   }
 }
 
+// The payload: [min, max] kg, one number (max), or a body {mass, com, inertia}.
+void read_payload(const Field& p, UncertaintySet& set) {
+  if (!p.defined()) return;
+  if (p.is_map()) {
+    p.expect_keys({"mass", "com", "inertia"});
+    p["mass"].require();
+    read_payload(p["mass"], set);
+    if (p["com"].defined()) set.payload_com = p["com"].vec3();
+    if (p["inertia"].defined()) {
+      set.payload_inertia = p["inertia"].inertia();
+      const std::string bad = urdf_detail::inertia_problem(set.payload_inertia);
+      if (!bad.empty()) p["inertia"].fail("the payload's inertia " + bad);
+      if (!(set.payload_max > 0)) p["inertia"].fail("needs a payload mass range with max > 0 kg");
+    }
+    return;
+  }
+  if (p.is_scalar()) {
+    set.payload_min = 0.0;
+    set.payload_max = p.non_negative();
+  } else {
+    const std::vector<double> r = p.reals(2);
+    if (r[0] < 0 || r[1] < r[0]) p.fail("expected [min, max] in kg with 0 <= min <= max");
+    set.payload_min = r[0];
+    set.payload_max = r[1];
+  }
+}
+
 void read_uncertainty(const Field& f, const RobotDescription& robot, UncertaintySet& set) {
   const int n = robot.dof();
-  std::vector<std::array<double, 3>> bounds(n, {0.0, 0.0, 0.0});
+  static const char* const kKeys[6] = {"mass", "length", "inertia", "armature", "viscous", "coulomb"};
+  std::vector<std::array<double, 6>> bounds(n, {0.0, 0.0, 0.0, 0.0, 0.0, 0.0});
   if (f.defined()) {
-    f.expect_keys({"mass", "length", "inertia", "payload", "links"});
-    const double m = f["mass"].defined() ? f["mass"].non_negative() : 0.0;
-    const double l = f["length"].defined() ? f["length"].non_negative() : 0.0;
-    const double in = f["inertia"].defined() ? f["inertia"].non_negative() : 0.0;
-    for (auto& b : bounds) b = {m, l, in};
+    f.expect_keys({"mass", "length", "inertia", "armature", "viscous", "coulomb", "payload", "links"});
+    for (int k = 0; k < 6; ++k) {
+      const double v = f[kKeys[k]].defined() ? f[kKeys[k]].non_negative() : 0.0;
+      for (auto& b : bounds) b[k] = v;
+    }
     if (f["links"].defined()) {
       const Field links = f["links"];
       if (!links.is_sequence() || links.size() != static_cast<size_t>(n))
@@ -137,27 +216,15 @@ void read_uncertainty(const Field& f, const RobotDescription& robot, Uncertainty
       for (int i = 0; i < n; ++i) {
         const Field li = links.at(i);
         if (!li.defined()) continue;
-        li.expect_keys({"mass", "length", "inertia"});
-        if (li["mass"].defined()) bounds[i][0] = li["mass"].non_negative();
-        if (li["length"].defined()) bounds[i][1] = li["length"].non_negative();
-        if (li["inertia"].defined()) bounds[i][2] = li["inertia"].non_negative();
+        li.expect_keys({"mass", "length", "inertia", "armature", "viscous", "coulomb"});
+        for (int k = 0; k < 6; ++k)
+          if (li[kKeys[k]].defined()) bounds[i][k] = li[kKeys[k]].non_negative();
       }
     }
     for (auto& b : bounds)
       for (double v : b)
         if (v >= 1.0) f.fail("relative bounds must be below 1 (100 %)");
-    if (f["payload"].defined()) {
-      const Field p = f["payload"];
-      if (p.is_scalar()) {
-        set.payload_min = 0.0;
-        set.payload_max = p.non_negative();
-      } else {
-        const std::vector<double> r = p.reals(2);
-        if (r[0] < 0 || r[1] < r[0]) p.fail("expected [min, max] in kg with 0 <= min <= max");
-        set.payload_min = r[0];
-        set.payload_max = r[1];
-      }
-    }
+    read_payload(f["payload"], set);
   }
   set.parameters = active_parameters(robot, bounds);
 }
@@ -204,20 +271,60 @@ void read_trajectory(const Field& f, const std::string& spec_dir, int n, Traject
   if (f["duration"].defined()) t.duration = f["duration"].duration();
 }
 
+std::string g6(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+// A posture the robot cannot take is an input error, before any analysis. Cycloidal and
+// quintic rest-to-rest profiles are monotone in each joint, so their end points bound them;
+// a CSV trajectory is checked row by row where it is read.
+void check_limits_at_input(const Field& root, const Spec& s) {
+  const RobotDescription& r = s.robot;
+  auto check = [&](const VecN& q, const Field& where, const std::string& when) {
+    for (int i = 0; i < s.dof(); ++i) {
+      const double lo = i < int(r.q_min.size()) ? r.q_min[i] : -kInf;
+      const double hi = i < int(r.q_max.size()) ? r.q_max[i] : kInf;
+      if (q[i] >= lo && q[i] <= hi) continue;
+      const std::string name = i < int(r.joint_names.size()) ? r.joint_names[i] : "joint" + std::to_string(i + 1);
+      where.fail("joint " + std::to_string(i + 1) + " (" + name + ") at " + when + ": q = " +
+                 g6(q[i]) + " rad is outside its limits [" + g6(lo) + ", " + g6(hi) +
+                 "] rad; the robot cannot take this posture");
+    }
+  };
+  const Field t = root["trajectory"];
+  if (s.trajectory.type != "csv") {
+    const std::string T = g6(s.trajectory.duration) + " s";
+    if (t.defined()) {
+      check(s.trajectory.q_init, t["q_init"], "t = 0 s (trajectory start)");
+      check(s.trajectory.q_final, t["q_final"], "t = " + T + " (trajectory end)");
+    } else {
+      check(s.trajectory.q_init, root["robot"],
+            "t = 0 s (no trajectory given: the default is to stand still at q = 0; give a "
+            "trajectory inside the limits)");
+    }
+  }
+  if (s.initial_q) check(*s.initial_q, root["initial_state"]["q"], "t = 0 s (initial_state)");
+}
+
 }  // namespace
 
 std::vector<UncertainParameter> active_parameters(
-    const RobotDescription& robot, const std::vector<std::array<double, 3>>& bounds) {
+    const RobotDescription& robot, const std::vector<std::array<double, 6>>& bounds) {
   std::vector<UncertainParameter> out;
   const int n = robot.dof();
   for (int i = 0; i < n; ++i) {
     const Body& b = robot.bodies[i];
     const Vec3 next = i + 1 < n ? robot.bodies[i + 1].placement.p : robot.tool.p;
-    const bool has[3] = {b.mass > 0.0, next.norm() > 0.0 || b.com.norm() > 0.0,
-                         b.inertia.norm() > 0.0};
-    const ParameterKind kinds[3] = {ParameterKind::Mass, ParameterKind::Length,
-                                    ParameterKind::Inertia};
-    for (int k = 0; k < 3; ++k)
+    const bool has[6] = {b.mass > 0.0, next.norm() > 0.0 || b.com.norm() > 0.0,
+                         b.inertia.norm() > 0.0, b.armature > 0.0, b.viscous > 0.0,
+                         b.coulomb > 0.0};
+    const ParameterKind kinds[6] = {ParameterKind::Mass, ParameterKind::Length,
+                                    ParameterKind::Inertia, ParameterKind::Armature,
+                                    ParameterKind::Viscous, ParameterKind::Coulomb};
+    for (int k = 0; k < 6; ++k)
       if (bounds[i][k] > 0.0 && has[k]) out.push_back({i, kinds[k], bounds[i][k]});
   }
   return out;
@@ -234,6 +341,7 @@ Spec load_spec(const std::string& path) {
   s.name = root["name"].text_or(std::filesystem::path(path).stem().string());
   s.robot.name = s.name;
   read_robot(root["robot"], dir, s.robot);
+  for (const std::string& w : s.robot.warnings) std::cerr << "cdcsynth: warning: " << w << "\n";
   const int n = s.dof();
   read_uncertainty(root["uncertainty"], s.robot, s.uncertainty);
   read_true_plant(root["true_plant"], s.uncertainty, s.true_plant);
@@ -326,6 +434,7 @@ Spec load_spec(const std::string& path) {
     if (is["q"].defined()) s.initial_q = is["q"].vec_n(n);
     if (is["qd"].defined()) s.initial_qd = is["qd"].vec_n(n);
   }
+  check_limits_at_input(root, s);
   return s;
 }
 

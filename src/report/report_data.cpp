@@ -37,10 +37,13 @@ json robot_json(const Spec& spec) {
                       {"placement_m", vec3(b.placement.p)},
                       {"torque_limit_Nm", i < int(r.torque_limit.size()) ? finite(r.torque_limit[i]) : json(nullptr)},
                       {"q_min_rad", i < int(r.q_min.size()) ? finite(r.q_min[i]) : json(nullptr)},
-                      {"q_max_rad", i < int(r.q_max.size()) ? finite(r.q_max[i]) : json(nullptr)}});
+                      {"q_max_rad", i < int(r.q_max.size()) ? finite(r.q_max[i]) : json(nullptr)},
+                      {"qd_limit_rad_s", i < int(r.qd_limit.size()) ? finite(r.qd_limit[i]) : json(nullptr)},
+                      {"armature_kgm2", b.armature}, {"viscous_Nms_rad", b.viscous}, {"coulomb_Nm", b.coulomb}});
   }
   return {{"name", r.name}, {"dof", r.dof()}, {"gravity_m_s2", vec3(r.gravity)}, {"bodies", bodies},
-          {"tool_m", vec3(r.tool.p)}};
+          {"tool_m", vec3(r.tool.p)}, {"load_notes", r.load_notes},
+          {"coulomb_velocity_rad_s", r.coulomb_velocity}};
 }
 
 json uncertainty_json(const Spec& spec) {

@@ -125,6 +125,20 @@ void model_tables(std::ostringstream& o, const json& j) {
     row(o, {num(b["joint"]), b["name"].get<std::string>(), num(b["mass_kg"]), list(b["com_m"]),
             list(b["inertia_diag_kgm2"]), list(b["placement_m"]), num(b["torque_limit_Nm"], "none"),
             "[" + num(b["q_min_rad"], "-∞") + ", " + num(b["q_max_rad"], "∞") + "]"});
+  if (j["robot"].contains("load_notes") && !j["robot"]["load_notes"].empty()) {
+    o << "\nAs loaded from the URDF:\n\n";
+    for (const json& n : j["robot"]["load_notes"]) o << "- " << n.get<std::string>() << "\n";
+  }
+  bool drive = false;
+  for (const json& b : j["robot"]["bodies"])
+    drive = drive || b.value("armature_kgm2", 0.0) != 0 || b.value("viscous_Nms_rad", 0.0) != 0 ||
+            b.value("coulomb_Nm", 0.0) != 0;
+  if (drive) {
+    o << "\nDrive train (docs/spec.md): armature added to D's diagonal, friction to h.\n\n";
+    table_head(o, {"joint", "armature [kg m²]", "viscous [N m s/rad]", "Coulomb [N m]"});
+    for (const json& b : j["robot"]["bodies"])
+      row(o, {num(b["joint"]), num(b["armature_kgm2"]), num(b["viscous_Nms_rad"]), num(b["coulomb_Nm"])});
+  }
   const json& u = j["uncertainty"];
   o << "\nUncertainty set: each relative parameter error independently within ± its bound; payload "
     << num(u["payload_min_kg"]) << " to " << num(u["payload_max_kg"]) << " kg at the tool frame. The simulated "

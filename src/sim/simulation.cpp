@@ -20,7 +20,17 @@ class MetricsAccumulator {
  public:
   explicit MetricsAccumulator(int n)
       : e_max_(VecN::Zero(n)), e_sq_(VecN::Zero(n)), tau_max_(VecN::Zero(n)),
-        tau_sq_(VecN::Zero(n)), tau_prev_(VecN::Zero(n)) {}
+        tau_sq_(VecN::Zero(n)), tau_prev_(VecN::Zero(n)), qd_max_(VecN::Zero(n)),
+        saturated_(n, 0), fast_(n, 0) {}
+
+  /// Limits: joint i's torque command was past its limit; its speed past its limit.
+  void add_limits(const VecN& qd, const std::vector<bool>& saturated, const RobotDescription& r) {
+    qd_max_ = qd_max_.cwiseMax(qd.cwiseAbs());
+    for (int i = 0; i < qd.size(); ++i) {
+      saturated_[i] += saturated[i];
+      fast_[i] += i < int(r.qd_limit.size()) && std::fabs(qd[i]) > r.qd_limit[i];
+    }
+  }
 
   void add(const VecN& e, const VecN& edot, const VecN& s, const VecN& tau) {
     e_max_ = e_max_.cwiseMax(e.cwiseAbs());
@@ -44,12 +54,18 @@ class MetricsAccumulator {
     m_.tau_max_Nm = tau_max_.sum();
     m_.tau_rms_Nm = (tau_sq_ / n).cwiseSqrt().sum();
     m_.tau_max_per_joint.assign(tau_max_.data(), tau_max_.data() + tau_max_.size());
+    m_.qd_max_per_joint.assign(qd_max_.data(), qd_max_.data() + qd_max_.size());
+    for (size_t i = 0; i < saturated_.size(); ++i) {
+      m_.saturated_fraction.push_back(saturated_[i] / n);
+      m_.velocity_exceeded_fraction.push_back(fast_[i] / n);
+    }
     m_.samples = count_;
     return m_;
   }
 
  private:
-  VecN e_max_, e_sq_, tau_max_, tau_sq_, tau_prev_;
+  VecN e_max_, e_sq_, tau_max_, tau_sq_, tau_prev_, qd_max_;
+  std::vector<long> saturated_, fast_;
   long count_ = 0;
   RunMetrics m_;
 };
@@ -105,17 +121,28 @@ RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* ob
   SlidingSurface surface(spec.gains.kv, spec.gains.kp, talpha);  // the metric's s, (74)-(75)
   MetricsAccumulator metrics(n);
   Measurement y{plant.q(), plant.qd()};
+  std::vector<bool> saturated(n, false);
   for (long k = 0; k <= K; ++k) {
     const double t = k * talpha;
     y.q = plant.q();
     y.qd = plant.qd();
     const TrajectoryPoint d = trajectory->at(t);
     y.desired = &d;
-    const VecN& tau = controller->update(k, y);
+    const VecN& command = controller->update(k, y);
+    // Torque saturation: the drives deliver at most their limit.
+    VecN tau = command;
+    for (int i = 0; i < n; ++i) {
+      const double lim = i < int(truth.torque_limit.size()) ? truth.torque_limit[i] : INFINITY;
+      saturated[i] = std::fabs(command[i]) > lim;
+      if (c.saturate && saturated[i]) tau[i] = std::copysign(lim, command[i]);
+    }
+    metrics.add_limits(y.qd, saturated, truth);
     const VecN e = y.q - d.q, edot = y.qd - d.qd;
     const VecN& s = surface.update(k, e, edot);
-    metrics.add(e, edot, s, tau);
-    if (observer) observer->on_sample({k, t, y, d, e, edot, s, tau});
+    // The torque metrics and observers see the command (what the controller needs, to
+    // compare with the limits); the plant gets tau, saturated.
+    metrics.add(e, edot, s, command);
+    if (observer) observer->on_sample({k, t, y, d, e, edot, s, command});
     if (k == K) break;
     try {
       plant.advance(tau, talpha, spec.sampling.substeps);

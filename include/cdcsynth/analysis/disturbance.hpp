@@ -37,6 +37,8 @@ struct DisturbanceProblem {
   std::array<Vec3, kMaxDof> com, placement_p;
   std::array<Mat3, kMaxDof> inertia_com;
   Vec3 tool_p = Vec3::Zero();
+  Mat3 tool_R = Mat3::Identity();
+  std::array<double, kMaxDof> armature{}, viscous{}, coulomb{};  // the drive train's nominal
 
   int dimension() const { return 3 * n + p + 2; }
   int sample_index(double t) const;  // k with t in [k T_beta, (k+1) T_beta), clamped

@@ -7,6 +7,7 @@
 namespace cdcsynth {
 
 /// Recursive Newton-Euler: tau = D(q) a + h(q, v), gravity included. Result in data.tau.
+/// With a drive train, D includes the armature and h the joint friction (model.hpp).
 template <class S>
 const VecNT<S>& rnea(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q,
                      const VecNT<S>& v, const VecNT<S>& a);

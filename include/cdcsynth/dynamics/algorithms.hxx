@@ -37,6 +37,16 @@ inline void update_rotations(const ModelTpl<S>& model, DataTpl<S>& data, const V
   for (int i = 0; i < model.n; ++i) joint_rotation(model.R_placement[i], q[i], data.R[i]);
 }
 
+/// Joint i's friction torque at q'_i = qd: viscous plus Coulomb, the sign function
+/// smoothed as qd / sqrt(qd^2 + v_s^2) (odd, |.| < 1, within 1 % of sign(qd) beyond
+/// 7 v_s; sqrt rather than tanh so that every scalar type the engine runs on has it).
+template <class S>
+inline S friction_torque(const ModelTpl<S>& model, int i, const S& qd) {
+  using std::sqrt;
+  const S& vs = model.coulomb_velocity;
+  return model.viscous[i] * qd + model.coulomb[i] * (qd / sqrt(qd * qd + vs * vs));
+}
+
 /// Newton-Euler with optional velocity and gravity terms; data.R must be up to date.
 template <class S>
 void rnea_passes(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>* v,
@@ -81,6 +91,11 @@ void rnea_passes(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>* v,
     }
     data.tau[i] = data.n[i].z();
   }
+  if (model.drive_train)
+    for (int i = 0; i < n; ++i) {
+      if (a) data.tau[i] += model.armature[i] * (*a)[i];
+      if (v) data.tau[i] += friction_torque(model, i, (*v)[i]);
+    }
 }
 
 }  // namespace detail
@@ -152,6 +167,9 @@ void crba_passes(const ModelTpl<S>& model, DataTpl<S>& data) {
       data.D(i, j - 1) = m.z();
     }
   }
+  // The rotors' reflected inertia J_m G^2 turns with the joint only: D's diagonal.
+  if (model.drive_train)
+    for (int i = 0; i < n; ++i) data.D(i, i) += model.armature[i];
 }
 
 }  // namespace detail

@@ -32,6 +32,13 @@ struct ModelTpl {
   Vec3T<S> gravity;                              // base frame, m/s^2
   Mat3T<S> R_tool;                               // last body -> tool
   Vec3T<S> p_tool;
+  // Drive train (docs/spec.md): when `drive_train` is false all of it is zero and the
+  // algorithms skip it. Joint i then needs, beyond the rigid bodies,
+  //   armature_i q''_i + viscous_i q'_i + coulomb_i q'_i / sqrt(q'_i^2 + v_s^2):
+  // the armature adds to D's diagonal, the friction to h(q, q').
+  bool drive_train = false;
+  std::array<S, kMaxDof> armature{}, viscous{}, coulomb{};  // kg m^2, N m s/rad, N m
+  S coulomb_velocity = S(0.01);                             // v_s, rad/s
 
   template <class T>
   ModelTpl<T> cast() const {
@@ -48,6 +55,13 @@ struct ModelTpl {
     m.gravity = gravity.template cast<T>();
     m.R_tool = R_tool.template cast<T>();
     m.p_tool = p_tool.template cast<T>();
+    m.drive_train = drive_train;
+    for (int i = 0; i < n; ++i) {
+      m.armature[i] = T(armature[i]);
+      m.viscous[i] = T(viscous[i]);
+      m.coulomb[i] = T(coulomb[i]);
+    }
+    m.coulomb_velocity = T(coulomb_velocity);
     return m;
   }
 };

@@ -38,6 +38,10 @@ struct Body {
   double mass = 0.0;         // kg
   Vec3 com = Vec3::Zero();   // m, in the body frame, from the joint-axis origin
   Mat3 inertia = Mat3::Zero();  // kg m^2, about the centre of mass, body-frame axes
+  // Drive train of the joint that turns this body (docs/spec.md, "Drive train"):
+  double armature = 0.0;  // kg m^2, reflected rotor inertia J_m G^2, added to D's diagonal
+  double viscous = 0.0;   // N m s/rad, friction torque viscous * q'
+  double coulomb = 0.0;   // N m, friction torque coulomb * q' / sqrt(q'^2 + v_s^2)
 };
 
 struct RobotDescription {
@@ -47,6 +51,16 @@ struct RobotDescription {
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);     // m/s^2, gravitational acceleration, base frame
   std::vector<double> torque_limit;         // N m per joint (+inf when not given)
   std::vector<double> q_min, q_max;         // rad per joint (+-inf when not given)
+  std::vector<double> qd_limit;             // rad/s per joint (+inf when not given)
+  double coulomb_velocity = 0.01;           // rad/s, v_s of the smoothed Coulomb friction
+  /// Joint names (the URDF's; "joint1".. for DH), one per body.
+  std::vector<std::string> joint_names;
+  /// What the loader did to the file's tree (fixed joints merged, locked joints, links off
+  /// the chain merged where they attach), one line each, for `analyze` and the report.
+  std::vector<std::string> load_notes;
+  /// Warnings about implausible but accepted values (printed by the command line).
+  std::vector<std::string> warnings;
+  bool has_drive_train() const;
   int dof() const { return static_cast<int>(bodies.size()); }
 };
 
@@ -54,7 +68,8 @@ struct RobotDescription {
 /// [-bound, +bound]. "Length" scales the body's centre of mass and the translation from
 /// its frame to the next joint (or to the tool frame for the last body) together, so a
 /// point mass at the link's end moves with it. "Inertia" scales the tensor as given.
-enum class ParameterKind { Mass, Length, Inertia };
+/// "Armature", "Viscous", "Coulomb" scale the joint's drive-train coefficients.
+enum class ParameterKind { Mass, Length, Inertia, Armature, Viscous, Coulomb };
 const char* to_string(ParameterKind kind);
 
 struct UncertainParameter {
@@ -68,6 +83,11 @@ struct UncertaintySet {
   std::vector<UncertainParameter> parameters;  // only parameters that change the dynamics
   double payload_min = 0.0;                    // kg
   double payload_max = 0.0;                    // kg
+  /// The payload as a body: its centre of mass in the tool frame (m) and its inertia
+  /// about that centre in tool-frame axes (kg m^2) at payload_max; a payload of m kg has
+  /// m / payload_max of it (the same shape). Zero: a point mass at the tool origin.
+  Vec3 payload_com = Vec3::Zero();
+  Mat3 payload_inertia = Mat3::Zero();
   int size() const { return static_cast<int>(parameters.size()); }
 };
 
@@ -87,6 +107,18 @@ RobotDescription perturbed(const RobotDescription& nominal, const UncertaintySet
 /// Adds a point mass at position `p` (last-body frame) to body `b`, keeping its inertia
 /// about the new centre of mass consistent (parallel-axis theorem).
 void add_point_mass(Body& b, double mass, const Vec3& p);
+
+/// Adds a payload of `mass` kg, shaped as the set says, to the last body of `r`.
+void add_payload(RobotDescription& r, const UncertaintySet& set, double mass);
+
+/// Merges a rigid body (mass m, centre c, inertia I about c; c and I in the frame of
+/// (mass, com, inertia)) into (mass, com, inertia): the total mass, the combined centre
+/// and the inertia about it by the parallel-axis theorem. The one function every merge
+/// (fixed joints, links off the chain, payload) goes through.
+void merge_rigid(double& mass, Vec3& com, Mat3& inertia, double m, const Vec3& c, const Mat3& I);
+inline void merge_rigid(Body& b, double m, const Vec3& c, const Mat3& I) {
+  merge_rigid(b.mass, b.com, b.inertia, m, c, I);
+}
 
 /// "+-+" -> the corner with relative errors (+bound, -bound, +bound). Throws InputError
 /// naming the allowed form when the string has the wrong length or other characters.

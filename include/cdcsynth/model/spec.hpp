@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cdcsynth/model/robot.hpp"
+#include "cdcsynth/model/urdf.hpp"
 
 namespace cdcsynth {
 
@@ -69,17 +70,11 @@ struct Spec {
 /// missing field, unknown key, wrong type, wrong vector length or physically invalid value.
 Spec load_spec(const std::string& path);
 
-/// Loads a URDF file into a description (kinematics, inertias, limits). `tool` is
-/// appended to the last link's frame. Throws InputError naming `origin` (the spec file and
-/// line that referenced it) when the URDF is malformed or not a serial revolute chain.
-RobotDescription load_urdf(const std::string& urdf_path, const std::string& origin_file,
-                           int origin_line);
-
 /// The uncertain parameters a description has, given per-body relative bounds
-/// (rows: bodies; columns: mass, length, inertia). A parameter is kept only when its bound
-/// is positive and it changes the dynamics (non-zero mass, non-zero length, non-zero inertia).
+/// (rows: bodies; columns: mass, length, inertia, armature, viscous, coulomb). A parameter
+/// is kept only when its bound is positive and it changes the dynamics (a non-zero value).
 std::vector<UncertainParameter> active_parameters(const RobotDescription& robot,
-                                                  const std::vector<std::array<double, 3>>& bounds);
+                                                  const std::vector<std::array<double, 6>>& bounds);
 
 }  // namespace cdcsynth
 

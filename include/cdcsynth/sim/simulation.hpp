@@ -22,9 +22,13 @@ struct SimulationCase {
   std::vector<double> relative;        // the plant's parameter errors
   bool interpolate_feedforward = false;
   PlantEngine engine = PlantEngine::kernel;  // generic: the reference engine (tests, benches)
+  /// Clip each commanded torque to the joint's torque limit before it reaches the plant
+  /// (joints without a limit are never clipped); false: apply the command as computed.
+  bool saturate = true;
 };
 
-/// Metrics over the samples k = 0..K (both ends included). Per joint, then summed over the
+/// Metrics over the samples k = 0..K (both ends included). Torques are the controller's
+/// commands (before saturation). Per joint, then summed over the
 /// joints: max |e_i| and rms(e_i) = sqrt(mean of e_i^2) in degrees, the same of tau_i in
 /// N m. Norms are Euclidean unless named _inf.
 struct RunMetrics {
@@ -37,6 +41,12 @@ struct RunMetrics {
   double edot_max_inf = 0;     // max_k ||e'||_inf, rad/s
   double tau_variation_Nm = 0; // sum_k sum_i |tau_i(k) - tau_i(k-1)|: chattering measure
   std::vector<double> tau_max_per_joint;  // N m, to compare with torque limits
+  /// Per joint, the fraction of ticks whose commanded torque exceeded the torque limit
+  /// (clipped to it when the case saturates); 0 for joints without a limit.
+  std::vector<double> saturated_fraction;
+  std::vector<double> qd_max_per_joint;        // rad/s, max_k |q'_i(t_k)|
+  /// Per joint, the fraction of ticks with |q'_i| above the velocity limit (0 without one).
+  std::vector<double> velocity_exceeded_fraction;
   long samples = 0;            // K + 1
 };
 

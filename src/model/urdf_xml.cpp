@@ -1,0 +1,186 @@
+// The URDF's XML read directly (TinyXML, the parser urdfdom itself uses): line numbers
+// for every error, the raw numbers urdfdom would silently drop (a NaN mass makes it skip
+// the whole inertial), and Drake's actuator data (drake:rotor_inertia, drake:gear_ratio)
+// that urdfdom does not keep.
+#include <tinyxml.h>
+
+#include <Eigen/Eigenvalues>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/model/urdf.hpp"
+
+namespace cdcsynth::urdf_detail {
+
+namespace {
+
+std::string g(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string path) : path_(std::move(path)) {}
+
+  [[noreturn]] void fail(const TiXmlElement* e, const std::string& field,
+                         const std::string& msg) const {
+    throw InputError(path_, e ? e->Row() : 0, field, msg);
+  }
+
+  /// Attribute `name` of `e` as a finite number; `fallback` when absent.
+  double number(const TiXmlElement* e, const char* name, const std::string& field,
+                double fallback) const {
+    const char* text = e->Attribute(name);
+    if (!text) return fallback;
+    errno = 0;
+    char* end = nullptr;
+    const double v = std::strtod(text, &end);
+    while (end && (*end == ' ' || *end == '\t')) ++end;
+    if (end == text || (end && *end) || errno == ERANGE || !std::isfinite(v))
+      fail(e, field + " " + name, "'" + std::string(text) + "' is not a finite number");
+    return v;
+  }
+  double non_negative(const TiXmlElement* e, const char* name, const std::string& field,
+                      double fallback, const char* unit) const {
+    const double v = number(e, name, field, fallback);
+    if (v < 0) fail(e, field + " " + name, g(v) + " " + unit + " is negative; it must be >= 0");
+    return v;
+  }
+
+  void link(const TiXmlElement* e, const std::string& name, XmlLink& out) const {
+    const TiXmlElement* in = e->FirstChildElement("inertial");
+    if (!in) return;
+    out.inertial_line = in->Row();
+    const std::string where = "link '" + name + "' inertial";
+    const TiXmlElement* mass = in->FirstChildElement("mass");
+    if (!mass) fail(in, where, "has no <mass value=\"...\"/> (kg)");
+    if (!mass->Attribute("value")) fail(mass, where + " mass", "has no value attribute (kg)");
+    non_negative(mass, "value", where + " mass", 0.0, "kg");
+    const TiXmlElement* ie = in->FirstChildElement("inertia");
+    if (!ie) return;  // urdfdom reads a missing inertia as zero
+    const std::string f = where + " inertia";
+    const double ixx = number(ie, "ixx", f, 0), iyy = number(ie, "iyy", f, 0),
+                 izz = number(ie, "izz", f, 0), ixy = number(ie, "ixy", f, 0),
+                 ixz = number(ie, "ixz", f, 0), iyz = number(ie, "iyz", f, 0);
+    Mat3 I;
+    I << ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz;
+    const std::string bad = inertia_problem(I);
+    if (!bad.empty()) fail(ie, f, bad);
+  }
+
+  void joint(const TiXmlElement* e, const std::string& name, XmlJoint& out) const {
+    const std::string where = "joint '" + name + "'";
+    if (const TiXmlElement* m = e->FirstChildElement("mimic")) out.mimic_line = m->Row();
+    if (const TiXmlElement* l = e->FirstChildElement("limit")) {
+      const double lo = number(l, "lower", where + " limit", 0.0);
+      const double hi = number(l, "upper", where + " limit", 0.0);
+      if (lo > hi)
+        fail(l, where + " limit", "lower " + g(lo) + " > upper " + g(hi) +
+                                      "; the limits must satisfy lower <= upper");
+      non_negative(l, "effort", where + " limit", 0.0, "N m");
+      non_negative(l, "velocity", where + " limit", 0.0, "rad/s");
+    }
+    if (const TiXmlElement* d = e->FirstChildElement("dynamics")) {
+      non_negative(d, "damping", where + " dynamics", 0.0, "N m s/rad");
+      non_negative(d, "friction", where + " dynamics", 0.0, "N m");
+    }
+  }
+
+  /// <transmission><joint name="J"/>...<actuator>...<drake:rotor_inertia value/>
+  /// <drake:gear_ratio value/></actuator></transmission>; the prefix may be any.
+  void transmission(const TiXmlElement* t, XmlIndex& index) const {
+    const TiXmlElement* je = t->FirstChildElement("joint");
+    if (!je || !je->Attribute("name")) return;
+    XmlJoint* j = nullptr;
+    for (auto& [n, x] : index.joints)
+      if (n == je->Attribute("name")) j = &x;
+    if (!j) return;
+    const std::string where = std::string("transmission '") +
+                              (t->Attribute("name") ? t->Attribute("name") : "") + "'";
+    for (const TiXmlElement* a = t->FirstChildElement(); a; a = a->NextSiblingElement())
+      for (const TiXmlElement* x = a->FirstChildElement(); x; x = x->NextSiblingElement()) {
+        const std::string tag = x->ValueStr();
+        const std::string local = tag.substr(tag.find(':') == std::string::npos ? 0 : tag.find(':') + 1);
+        if (tag.find(':') == std::string::npos) continue;  // only namespaced extensions
+        if (local == "rotor_inertia") {
+          j->rotor_inertia = non_negative(x, "value", where + " " + tag, 0.0, "kg m^2");
+          j->has_rotor = true;
+        } else if (local == "gear_ratio") {
+          j->gear_ratio = number(x, "value", where + " " + tag, 1.0);
+          if (j->gear_ratio == 0.0) fail(x, where + " " + tag, "a gear ratio must not be 0");
+        }
+      }
+  }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+const XmlLink* XmlIndex::link(const std::string& name) const {
+  for (const auto& [n, x] : links)
+    if (n == name) return &x;
+  return nullptr;
+}
+
+const XmlJoint* XmlIndex::joint(const std::string& name) const {
+  for (const auto& [n, x] : joints)
+    if (n == name) return &x;
+  return nullptr;
+}
+
+std::string inertia_problem(const Mat3& I) {
+  Eigen::SelfAdjointEigenSolver<Mat3> es(I, Eigen::EigenvaluesOnly);
+  const Vec3 l = es.eigenvalues();  // ascending
+  const double tol = 1e-9 * std::abs(I.trace()) + 1e-15;
+  std::ostringstream o;
+  o << "principal moments " << g(l[0]) << ", " << g(l[1]) << ", " << g(l[2]) << " kg m^2";
+  if (l[0] < -tol)
+    return "is not positive semi-definite (" + o.str() +
+           "); an inertia about the centre of mass has eigenvalues >= 0";
+  if (l[2] > l[0] + l[1] + tol)
+    return "breaks the triangle inequality (" + o.str() + ": the largest exceeds the sum of "
+           "the other two by " + g(l[2] - l[0] - l[1]) + " kg m^2); no rigid body has such an inertia";
+  return "";
+}
+
+XmlIndex read_urdf_xml(const std::string& text, const std::string& path) {
+  TiXmlDocument doc;
+  doc.Parse(text.c_str(), nullptr, TIXML_ENCODING_UTF8);
+  if (doc.Error())
+    throw InputError(path, doc.ErrorRow(), "XML", std::string(doc.ErrorDesc()) +
+                                                      " (the file is not well-formed XML)");
+  const TiXmlElement* robot = doc.RootElement();
+  if (!robot || robot->ValueStr() != "robot")
+    throw InputError(path, robot ? robot->Row() : 1, "XML",
+                     "the root element must be <robot>");
+  Reader rd(path);
+  XmlIndex index;
+  for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link")) {
+    const std::string name = e->Attribute("name") ? e->Attribute("name") : "";
+    XmlLink l;
+    l.line = e->Row();
+    rd.link(e, name, l);
+    index.links.emplace_back(name, l);
+  }
+  for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
+    const std::string name = e->Attribute("name") ? e->Attribute("name") : "";
+    XmlJoint j;
+    j.line = e->Row();
+    rd.joint(e, name, j);
+    index.joints.emplace_back(name, j);
+  }
+  for (const TiXmlElement* t = robot->FirstChildElement("transmission"); t;
+       t = t->NextSiblingElement("transmission"))
+    rd.transmission(t, index);
+  return index;
+}
+
+}  // namespace cdcsynth::urdf_detail
