@@ -37,6 +37,10 @@ BENCHMARK_CAPTURE(disturbance_evaluations, paper3dof, "paper3dof");
 BENCHMARK_CAPTURE(disturbance_evaluations, puma560, "puma560");
 BENCHMARK_CAPTURE(full_analyze, paper3dof, "paper3dof")->Unit(benchmark::kSecond)->Iterations(3);
 BENCHMARK_CAPTURE(full_analyze, puma560, "puma560")->Unit(benchmark::kSecond)->Iterations(1);
+// Published URDFs (issue 12's target: the 7-joint Panda in <= 5 s).
+BENCHMARK_CAPTURE(disturbance_evaluations, panda, "panda");
+BENCHMARK_CAPTURE(full_analyze, ur5, "ur5")->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(full_analyze, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "cdcsynth/sim/simulation.hpp"
+#include "cdcsynth/sim/validation.hpp"
 
 using namespace cdcsynth;
 
@@ -39,6 +40,17 @@ void table2_two_threads(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(simulate_all(s, cases, 2).size());
 }
 
+// `simulate --validate --samples 10` on Drake's Panda (issue 12's target: <= 20 s): the
+// corners of the uncertainty set (a seeded subset of 256) and 10 random points, the
+// analysis included.
+void panda_validate10(benchmark::State& state) {
+  const Spec s = load_spec(std::string(CDCSYNTH_SOURCE_DIR) + "/specs/panda.yaml");
+  ValidationOptions o;
+  o.samples = 10;
+  o.seed = s.analysis.seed;
+  for (auto _ : state) benchmark::DoNotOptimize(validate(s, o).exit_code());
+}
+
 }  // namespace
 
 // The plant on the simulation's kernel (what `simulate` runs) and, as the baseline in the
@@ -53,4 +65,5 @@ BENCHMARK_CAPTURE(theorem1_run, puma560_generic_engine, "puma560", PlantEngine::
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(table2)->Unit(benchmark::kMillisecond);
 BENCHMARK(table2_two_threads)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(panda_validate10)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK_MAIN();

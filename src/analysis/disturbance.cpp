@@ -19,7 +19,8 @@ DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGain
   pr.n = spec.dof();
   pr.uncertainty = spec.uncertainty;
   pr.p = pr.uncertainty.size();
-  if (pr.p > kMaxParameters) throw InputError("uncertainty", "too many uncertain parameters");
+  if (pr.p > kMaxParameters)
+    throw InputError("uncertainty", "at most " + std::to_string(kMaxParameters) + " uncertain parameters");
   pr.tbeta = tbeta;
   pr.kv = gains.kv, pr.kp = gains.kp, pr.ks = gains.ks;
   pr.model = build_model(spec.robot);

@@ -17,7 +17,7 @@
 
 namespace cdcsynth {
 
-constexpr int kMaxParameters = 3 * kMaxDof;
+constexpr int kMaxParameters = 6 * kMaxDof;  // mass, length, inertia, armature, viscous, Coulomb
 
 /// Everything the evaluation needs, fixed for one (spec, gains, T_beta, payload range).
 /// Variables x (the full layout): [t, e (n), e' (n), s (n), relative errors (p), payload].
