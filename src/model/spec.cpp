@@ -7,6 +7,7 @@
 #include <sstream>
 #include <limits>
 
+#include "spec_robot.hpp"
 #include "yaml_reader.hpp"
 
 namespace cdcsynth {
@@ -89,47 +90,6 @@ void read_dh_links(const Field& links, bool modified, const Transform& base,
   robot.tool = post * tool;
 }
 
-// robot.tip and robot.locked: which part of a URDF's tree is the arm.
-UrdfOptions read_urdf_options(const Field& f) {
-  UrdfOptions o;
-  o.spec_file = f.file();
-  o.tip_line = f["urdf"].line();
-  if (f["tip"].defined()) o.tip = f["tip"].text(), o.tip_line = f["tip"].line();
-  const Field locked = f["locked"];
-  if (locked.defined()) {
-    if (!locked.is_map()) locked.fail("expected a map {joint name: value (rad, or m if prismatic)}");
-    for (auto it = locked.node().begin(); it != locked.node().end(); ++it) {
-      if (!it->first.IsScalar()) locked.fail("every key must be a joint name");
-      const std::string name = it->first.as<std::string>();
-      const Field v = locked[name];
-      o.locked.push_back({name, v.real(), v.line()});
-    }
-  }
-  return o;
-}
-
-// robot.drive_train: per-joint armature, viscous and Coulomb friction (a number for every
-// joint or a list), replacing what the URDF gives; and v_s of the smoothed Coulomb term.
-void read_drive_train(const Field& f, RobotDescription& robot) {
-  if (!f.defined()) return;
-  f.expect_keys({"armature", "viscous", "coulomb", "coulomb_velocity"});
-  const int n = robot.dof();
-  auto read = [&](const char* key, double Body::*member, const char* unit) {
-    const Field k = f[key];
-    if (!k.defined()) return;
-    const VecN v = k.vec_n(n);
-    for (int i = 0; i < n; ++i) {
-      if (!(v[i] >= 0 && std::isfinite(v[i])))
-        k.fail(std::string("every value must be a finite number >= 0 ") + unit);
-      robot.bodies[i].*member = v[i];
-    }
-  };
-  read("armature", &Body::armature, "kg m^2 (the reflected rotor inertia J_m G^2)");
-  read("viscous", &Body::viscous, "N m s/rad");
-  read("coulomb", &Body::coulomb, "N m");
-  if (f["coulomb_velocity"].defined()) robot.coulomb_velocity = f["coulomb_velocity"].positive();
-}
-
 void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& robot) {
   f.require();
   f.expect_keys({"kinematics", "urdf", "tip", "locked", "gravity", "base", "tool", "links",
@@ -139,6 +99,7 @@ void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& r
                               : (f["urdf"].defined() ? "urdf" : "dh_standard");
   const Transform base = read_transform(f["base"]);
   const Transform tool = read_transform(f["tool"]);
+  using namespace spec_detail;
   if (kin == "urdf") {
     const Field u = f["urdf"];
     u.require();
@@ -172,33 +133,6 @@ void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& r
   }
 }
 
-// The payload: [min, max] kg, one number (max), or a body {mass, com, inertia}.
-void read_payload(const Field& p, UncertaintySet& set) {
-  if (!p.defined()) return;
-  if (p.is_map()) {
-    p.expect_keys({"mass", "com", "inertia"});
-    p["mass"].require();
-    read_payload(p["mass"], set);
-    if (p["com"].defined()) set.payload_com = p["com"].vec3();
-    if (p["inertia"].defined()) {
-      set.payload_inertia = p["inertia"].inertia();
-      const std::string bad = urdf_detail::inertia_problem(set.payload_inertia);
-      if (!bad.empty()) p["inertia"].fail("the payload's inertia " + bad);
-      if (!(set.payload_max > 0)) p["inertia"].fail("needs a payload mass range with max > 0 kg");
-    }
-    return;
-  }
-  if (p.is_scalar()) {
-    set.payload_min = 0.0;
-    set.payload_max = p.non_negative();
-  } else {
-    const std::vector<double> r = p.reals(2);
-    if (r[0] < 0 || r[1] < r[0]) p.fail("expected [min, max] in kg with 0 <= min <= max");
-    set.payload_min = r[0];
-    set.payload_max = r[1];
-  }
-}
-
 void read_uncertainty(const Field& f, const RobotDescription& robot, UncertaintySet& set) {
   const int n = robot.dof();
   static const char* const kKeys[6] = {"mass", "length", "inertia", "armature", "viscous", "coulomb"};
@@ -224,7 +158,7 @@ void read_uncertainty(const Field& f, const RobotDescription& robot, Uncertainty
     for (auto& b : bounds)
       for (double v : b)
         if (v >= 1.0) f.fail("relative bounds must be below 1 (100 %)");
-    read_payload(f["payload"], set);
+    spec_detail::read_payload(f["payload"], set);
   }
   set.parameters = active_parameters(robot, bounds);
 }
@@ -269,44 +203,6 @@ void read_trajectory(const Field& f, const std::string& spec_dir, int n, Traject
     t.q_final = f["q_final"].vec_n(n);
   }
   if (f["duration"].defined()) t.duration = f["duration"].duration();
-}
-
-std::string g6(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
-
-// A posture the robot cannot take is an input error, before any analysis. Cycloidal and
-// quintic rest-to-rest profiles are monotone in each joint, so their end points bound them;
-// a CSV trajectory is checked row by row where it is read.
-void check_limits_at_input(const Field& root, const Spec& s) {
-  const RobotDescription& r = s.robot;
-  auto check = [&](const VecN& q, const Field& where, const std::string& when) {
-    for (int i = 0; i < s.dof(); ++i) {
-      const double lo = i < int(r.q_min.size()) ? r.q_min[i] : -kInf;
-      const double hi = i < int(r.q_max.size()) ? r.q_max[i] : kInf;
-      if (q[i] >= lo && q[i] <= hi) continue;
-      const std::string name = i < int(r.joint_names.size()) ? r.joint_names[i] : "joint" + std::to_string(i + 1);
-      where.fail("joint " + std::to_string(i + 1) + " (" + name + ") at " + when + ": q = " +
-                 g6(q[i]) + " rad is outside its limits [" + g6(lo) + ", " + g6(hi) +
-                 "] rad; the robot cannot take this posture");
-    }
-  };
-  const Field t = root["trajectory"];
-  if (s.trajectory.type != "csv") {
-    const std::string T = g6(s.trajectory.duration) + " s";
-    if (t.defined()) {
-      check(s.trajectory.q_init, t["q_init"], "t = 0 s (trajectory start)");
-      check(s.trajectory.q_final, t["q_final"], "t = " + T + " (trajectory end)");
-    } else {
-      check(s.trajectory.q_init, root["robot"],
-            "t = 0 s (no trajectory given: the default is to stand still at q = 0; give a "
-            "trajectory inside the limits)");
-    }
-  }
-  if (s.initial_q) check(*s.initial_q, root["initial_state"]["q"], "t = 0 s (initial_state)");
 }
 
 }  // namespace
@@ -434,7 +330,7 @@ Spec load_spec(const std::string& path) {
     if (is["q"].defined()) s.initial_q = is["q"].vec_n(n);
     if (is["qd"].defined()) s.initial_qd = is["qd"].vec_n(n);
   }
-  check_limits_at_input(root, s);
+  spec_detail::check_limits_at_input(root, s);
   return s;
 }
 
