@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/sim/simulation.hpp"
@@ -63,6 +64,18 @@ TEST(Saturation, SpeedsPastTheVelocityLimitAreCounted) {
   EXPECT_NEAR(m.qd_max_per_joint[0], 0.5, 0.01);
   EXPECT_GT(m.velocity_exceeded_fraction[0], 0.1);
   EXPECT_EQ(m.velocity_exceeded_fraction[1], 0.0);
+}
+
+TEST(Saturation, PayloadsOutsideTheUncertaintySetAreAWarning) {
+  const std::string dir = test::temp_dir("payload_outside");
+  std::string text = test::read_file(test::source_path("specs/planar2.yaml"));
+  text += "payloads: [0, 2]\n";  // the set's payload range is [0, 0.5] kg
+  std::ofstream(dir + "/p.yaml") << text;
+  const auto r = test::run_cli("dynamics " + dir + "/p.yaml");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("payloads: 2 kg lies outside the uncertainty set's payload range [0, 0.5] kg"),
+            std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("payloads: 0 kg"), std::string::npos) << r.out;
 }
 
 }  // namespace

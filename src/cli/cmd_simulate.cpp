@@ -223,6 +223,7 @@ int run(const std::vector<std::string>& args) {
     if (o.samples < 0) throw InputError("--samples", "must be >= 0");
     o.seed = vm.count("seed") ? vm["seed"].as<unsigned>() : spec.analysis.seed;
     o.use_analysis = !vm.count("no-analysis");
+    o.saturate = !vm.count("no-saturation");
     if (vm.count("budget")) o.analysis_budget = vm["budget"].as<long>();
     const ValidationReport report = validate(spec, o);
     std::cout << format_validation(report, spec);

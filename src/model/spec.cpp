@@ -247,6 +247,7 @@ Spec load_spec(const std::string& path) {
     s.payloads = p.is_scalar() ? std::vector<double>{p.non_negative()} : p.reals();
     for (double m : s.payloads)
       if (m < 0) p.fail("payloads must be >= 0 kg");
+    spec_detail::warn_payloads_outside_set(p, s);
   }
   if (root["trajectory"].defined()) {
     read_trajectory(root["trajectory"], dir, n, s.trajectory);

@@ -2,6 +2,7 @@
 #include "spec_robot.hpp"
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <sstream>
 
@@ -118,5 +119,15 @@ void check_limits_at_input(const Field& root, const Spec& s) {
   if (s.initial_q) check(*s.initial_q, root["initial_state"]["q"], "t = 0 s (initial_state)");
 }
 
+
+void warn_payloads_outside_set(const Field& payloads, const Spec& s) {
+  const UncertaintySet& u = s.uncertainty;
+  for (double m : s.payloads)
+    if (m < u.payload_min || m > u.payload_max)
+      std::cerr << "cdcsynth: warning: " << payloads.file() << ":" << payloads.line()
+                << ": payloads: " << g6(m) << " kg lies outside the uncertainty set's payload range ["
+                << g6(u.payload_min) << ", " << g6(u.payload_max)
+                << "] kg; its runs test a plant the analysis does not cover\n";
+}
 
 }  // namespace cdcsynth::spec_detail

@@ -11,5 +11,8 @@ UrdfOptions read_urdf_options(const yaml::Field& robot);
 void read_drive_train(const yaml::Field& f, RobotDescription& robot);
 void read_payload(const yaml::Field& p, UncertaintySet& set);
 void check_limits_at_input(const yaml::Field& root, const Spec& s);
+/// A warning on stderr for each payload to simulate outside uncertainty.payload: those
+/// runs test a plant no analysis covered.
+void warn_payloads_outside_set(const yaml::Field& payloads, const Spec& s);
 
 }  // namespace cdcsynth::spec_detail

@@ -156,6 +156,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
         for (size_t i = first; i < points.size(); i += stride) {
           const PlantPoint& pt = points[i];
           SimulationCase c{name, pt.payload, tb, pt.relative, false};
+          c.saturate = o.saturate;
           ClaimObserver obs(at_gamma, unit, report.gamma, check.infinity_norm);
           PointResult& r = results[i];
           try {

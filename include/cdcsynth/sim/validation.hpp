@@ -30,6 +30,7 @@ struct ValidationOptions {
   double lemma_tolerance = 0.02;         // relative slack for sampling (s seen at ticks only)
   bool use_analysis = true;              // run the analysis to know which claims are certified
   std::optional<long> analysis_budget;   // evaluations per bound (unset: the spec's)
+  bool saturate = true;                  // torques clipped to the limits (SimulationCase)
 };
 
 /// The worst case of one ratio over all points and ticks, and where it happened.
