@@ -315,6 +315,14 @@ TEST(Urdf, PostureOutsideTheJointLimitsIsAnInputError) {
             std::string::npos) << m2;
   const auto r = test::run_cli("analyze " + dir + "/b.yaml");
   EXPECT_EQ(r.exit_code, 2) << r.out;
+  // A CSV trajectory whose middle row leaves joint 6's range.
+  std::ofstream(dir + "/t.csv") << "t,q1,q2,q3,q4,q5,q6,q7\n0,0,0,0,-1,0,1,0\n1,0,0,0,-1,0,3.9,0\n"
+                                   "2,0,0,0,-1,0,1,0\n";
+  std::ofstream(dir + "/c.yaml") << "name: c\nrobot:\n  urdf: " << panda
+                                 << "\ntrajectory:\n  type: csv\n  file: t.csv\n";
+  const std::string m3 = message_of(dir + "/c.yaml");
+  EXPECT_NE(m3.find("c.yaml:6: trajectory.file: joint 6 (panda_joint6) at t = "), std::string::npos) << m3;
+  EXPECT_NE(m3.find("s (CSV trajectory): q = "), std::string::npos) << m3;
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // The spec's robot sections beyond the links: spec_robot.hpp.
 #include "spec_robot.hpp"
 
+#include "cdcsynth/control/trajectory.hpp"
+
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -90,7 +92,7 @@ static std::string g6(double v) {
 
 // A posture the robot cannot take is an input error, before any analysis. Cycloidal and
 // quintic rest-to-rest profiles are monotone in each joint, so their end points bound them;
-// a CSV trajectory is checked row by row where it is read.
+// a CSV trajectory's spline is checked at every T_alpha.
 void check_limits_at_input(const Field& root, const Spec& s) {
   const RobotDescription& r = s.robot;
   auto check = [&](const VecN& q, const Field& where, const std::string& when) {
@@ -115,6 +117,15 @@ void check_limits_at_input(const Field& root, const Spec& s) {
             "t = 0 s (no trajectory given: the default is to stand still at q = 0; give a "
             "trajectory inside the limits)");
     }
+  }
+  if (s.trajectory.type == "csv") {
+    // The spline between the rows may overshoot them: check it at every T_alpha (at most
+    // a million points), where the controllers will read it.
+    const auto traj = make_trajectory(s.trajectory, s.dof());
+    const double T = traj->duration();
+    const double step = std::max(s.sampling.talpha, T / 1e6);
+    for (long k = 0; k * step <= T + 1e-12; ++k)
+      check(traj->at(k * step).q, t["file"], "t = " + g6(k * step) + " s (CSV trajectory)");
   }
   if (s.initial_q) check(*s.initial_q, root["initial_state"]["q"], "t = 0 s (initial_state)");
 }
