@@ -325,4 +325,22 @@ TEST(Urdf, PostureOutsideTheJointLimitsIsAnInputError) {
   EXPECT_NE(m3.find("s (CSV trajectory): q = "), std::string::npos) << m3;
 }
 
+TEST(Urdf, DrakeIiwaAsPublished) {
+  // Drake's iiwa14: fixed base and end frames (two on link 7: a branch, so the default tip
+  // is iiwa_link_7), <dynamics damping="0.5"/> on every joint, rotor inertias x gear 160^2.
+  const RobotDescription d =
+      load_urdf(test::source_path("specs/urdf/iiwa14_no_collision.urdf"), "spec", 1);
+  ASSERT_EQ(d.dof(), 7);
+  EXPECT_EQ(d.bodies.back().name, "iiwa_link_7");
+  EXPECT_EQ(d.bodies[0].armature, 0.0001321 * 160.0 * 160.0);
+  EXPECT_EQ(d.bodies[6].armature, 0.0000454 * 160.0 * 160.0);
+  for (const Body& b : d.bodies) EXPECT_EQ(b.viscous, 0.5);
+  EXPECT_EQ(d.torque_limit[0], 320.0);
+  EXPECT_NEAR(d.qd_limit[6], 2.356194490192345, 1e-15);
+  UrdfOptions o;
+  o.tip = "iiwa_link_ee";
+  EXPECT_NEAR(load_urdf(test::source_path("specs/urdf/iiwa14_no_collision.urdf"), "spec", 1, o).tool.p.norm(),
+              0.045, 1e-15);
+}
+
 }  // namespace
