@@ -6,7 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "cdcsynth/sim/simulation.hpp"
-#include "cdcsynth/sim/validation.hpp"
+#include "cdcsynth/studies/validation.hpp"
 
 using namespace cdcsynth;
 

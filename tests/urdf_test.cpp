@@ -8,7 +8,7 @@
 #include <random>
 
 #include "cdcsynth/dynamics/algorithms.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "test_util.hpp"
 
@@ -322,7 +322,7 @@ TEST(Urdf, PostureOutsideTheJointLimitsIsAnInputError) {
                                  << "\ntrajectory:\n  type: csv\n  file: t.csv\n";
   const std::string m3 = message_of(dir + "/c.yaml");
   EXPECT_NE(m3.find("c.yaml:6: trajectory.file: joint 6 (panda_joint6) at t = "), std::string::npos) << m3;
-  EXPECT_NE(m3.find("s (CSV trajectory): q = "), std::string::npos) << m3;
+  EXPECT_NE(m3.find("t = 1 s (CSV trajectory row): q = 3.9 rad"), std::string::npos) << m3;
 }
 
 TEST(Urdf, DrakeIiwaAsPublished) {

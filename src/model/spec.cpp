@@ -1,5 +1,7 @@
 // Spec loading: YAML -> Spec. Every field, its unit and default: docs/spec.md.
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/units.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -260,8 +262,7 @@ Spec load_spec(const std::string& path) {
     const Field c = root["controllers"];
     if (!c.is_sequence()) c.fail("expected a list, e.g. [ctm, theorem1, theorem2]");
     for (size_t i = 0; i < c.size(); ++i)
-      s.controllers.push_back(c.at(i).choice(
-          {"ctm", "ctm-delay", "theorem1", "theorem2", "theorem1-combined", "theorem2-combined"}));
+      s.controllers.push_back(c.at(i).choice(controller_names()));
   }
 
   s.ctm.kp = VecN::Constant(n, 100.0);
@@ -302,10 +303,8 @@ Spec load_spec(const std::string& path) {
       s.sampling.substeps = static_cast<int>(k);
     }
     for (double tb : s.sampling.tbeta) {
-      const double ratio = tb / s.sampling.talpha;
-      if (std::fabs(ratio - std::round(ratio)) > 1e-9 * ratio || std::round(ratio) < 1)
-        sm["tbeta"].fail("every T_beta must be a positive integer multiple of T_alpha (" +
-                         std::to_string(s.sampling.talpha) + " s)");
+      const std::string problem = tick_period_problem(tb, s.sampling.talpha);
+      if (!problem.empty()) sm["tbeta"].fail(problem);
     }
   }
 

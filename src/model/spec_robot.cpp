@@ -1,9 +1,8 @@
 // The spec's robot sections beyond the links: spec_robot.hpp.
 #include "spec_robot.hpp"
 
-#include "cdcsynth/control/trajectory.hpp"
-
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <sstream>
@@ -92,7 +91,7 @@ static std::string g6(double v) {
 
 // A posture the robot cannot take is an input error, before any analysis. Cycloidal and
 // quintic rest-to-rest profiles are monotone in each joint, so their end points bound them;
-// a CSV trajectory's spline is checked at every T_alpha.
+// a CSV trajectory is checked at every row.
 void check_limits_at_input(const Field& root, const Spec& s) {
   const RobotDescription& r = s.robot;
   auto check = [&](const VecN& q, const Field& where, const std::string& when) {
@@ -119,13 +118,21 @@ void check_limits_at_input(const Field& root, const Spec& s) {
     }
   }
   if (s.trajectory.type == "csv") {
-    // The spline between the rows may overshoot them: check it at every T_alpha (at most
-    // a million points), where the controllers will read it.
-    const auto traj = make_trajectory(s.trajectory, s.dof());
-    const double T = traj->duration();
-    const double step = std::max(s.sampling.talpha, T / 1e6);
-    for (long k = 0; k * step <= T + 1e-12; ++k)
-      check(traj->at(k * step).q, t["file"], "t = " + g6(k * step) + " s (CSV trajectory)");
+    // Every row t, q_1..q_n (the spline between rows is the trajectory's business, a layer
+    // up; rows that do not parse are left to its reader's errors).
+    std::ifstream in(s.trajectory.file);
+    std::string line;
+    while (std::getline(in, line)) {
+      for (char& ch : line)
+        if (ch == ',') ch = ' ';
+      std::istringstream row(line);
+      double time = 0;
+      VecN q(s.dof());
+      if (!(row >> time)) continue;  // a header
+      bool ok = true;
+      for (int i = 0; i < s.dof() && ok; ++i) ok = static_cast<bool>(row >> q[i]);
+      if (ok) check(q, t["file"], "t = " + g6(time) + " s (CSV trajectory row)");
+    }
   }
   if (s.initial_q) check(*s.initial_q, root["initial_state"]["q"], "t = 0 s (initial_state)");
 }

@@ -15,7 +15,7 @@
 #include <map>
 #include <sstream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/urdf.hpp"
 
 namespace cdcsynth {

@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/urdf.hpp"
 
 namespace cdcsynth::urdf_detail {

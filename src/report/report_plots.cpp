@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/report/plot.hpp"
 #include "report_internal.hpp"
 
@@ -45,8 +46,8 @@ json convergence_figure(const std::string& dir, const json& run) {
       if (!b["value"].is_number() || b["value"].get<double>() == 0) continue;
       PlotSeries s{variant, {}, {}, "steps", 1, 2, variant == "paper" ? 0 : variant == "tight" ? 1 : 2};
       for (const json& h : b["history"]) {
-        s.x.push_back(h[0].get<double>());
-        s.y.push_back(h[1].get<double>() / b["value"].get<double>());
+        s.x.push_back(h.at("evaluations").get<double>());
+        s.y.push_back(h.at("best").get<double>() / b.at("value").get<double>());
       }
       p.series.push_back(s);
     }
@@ -88,7 +89,7 @@ json s_figure(const std::string& dir, const std::vector<std::vector<const RunSer
   PlotFigure f{"||s(t)|| against γ (Theorem 1 bounds the 2-norm, Theorem 2 the ∞-norm)", rows, cols, 1100,
                360 * rows + 90, {}, true};
   for (const auto& g : proposed) {
-    const bool inf = g[0]->c.controller.rfind("theorem2", 0) == 0;
+    const bool inf = controller_info(g[0]->c.controller).infinity_norm;
     PlotPanel p{controller_title(g[0]->c), "t [s]", inf ? "||s||_{∞} [rad/s]" : "||s|| [rad/s]", true, 1e-5, {}, {}, {},
                 "bottom right"};
     for (const RunSeries* r : g) {

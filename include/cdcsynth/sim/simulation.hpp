@@ -25,6 +25,7 @@ struct SimulationCase {
   /// Clip each commanded torque to the joint's torque limit before it reaches the plant
   /// (joints without a limit are never clipped); false: apply the command as computed.
   bool saturate = true;
+  std::optional<ProposedGains> gains;  // the proposed controllers' gains; unset: the spec's
 };
 
 /// Metrics over the samples k = 0..K (both ends included). Torques are the controller's

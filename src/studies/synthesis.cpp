@@ -12,15 +12,14 @@
 #include <random>
 #include <sstream>
 
-#include "cdcsynth/analysis/synthesis.hpp"
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/studies/synthesis.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "synthesis_search.hpp"
 
 namespace cdcsynth {
 namespace synth {
 
-const char* const kResultKeys[4] = {"theorem1", "corollary1", "theorem2", "corollary2"};
 
 namespace {
 
@@ -49,10 +48,7 @@ double round_sig(double v, int digits, int direction) {
 Searcher::Searcher(const Spec& spec, const SynthesisOptions& o) : spec_(spec), o_(o) {
   tbeta_ = o.tbeta.empty() ? spec.sampling.tbeta : o.tbeta;
   for (const std::string& key : o.results) {
-    const auto it = std::find(std::begin(kResultKeys), std::end(kResultKeys), key);
-    if (it == std::end(kResultKeys))
-      throw InputError("--result", "'" + key + "' is not one of theorem1, corollary1, theorem2, corollary2");
-    allowed_[it - std::begin(kResultKeys)] = true;
+    allowed_[static_cast<size_t>(parse_result(key, "--result"))] = true;
   }
   for (Gain g : {Gain::Kv, Gain::Kp, Gain::Ks, Gain::Gamma})
     if (o.vary[static_cast<int>(g)]) outer_.push_back(g);
@@ -176,7 +172,7 @@ std::array<ResultBounds, 4> Searcher::result_bounds(const std::vector<RawBounds>
   std::array<ResultBounds, 4> b;
   for (const RawBounds& r : raw)
     for (int i = 0; i < 4; ++i) {
-      const int base = i >= 2 ? 2 : 0;  // theorem2/corollary2 use N_inf, M_inf
+      const int base = result_info(i).infinity_norm ? 2 : 0;  // RawBounds: N, M, N_inf, M_inf
       b[i].N.push_back(r[base] * inflation_N_);
       b[i].M.push_back(r[base + 1] * inflation_M_);
     }
@@ -185,7 +181,7 @@ std::array<ResultBounds, 4> Searcher::result_bounds(const std::vector<RawBounds>
 
 InnerProblem Searcher::inner_problem(int result, const ProposedGains& g, double stretch) const {
   InnerProblem p;
-  p.theorem = result == 0 || result == 2;
+  p.theorem = result_info(result).theorem;
   p.gamma = g.gamma, p.ks = g.ks, p.rho = spec_.analysis.rho, p.talpha = spec_.sampling.talpha;
   p.margin = o_.margin, p.ko_factor = o_.ko_factor;
   p.delta_range = o_.range[static_cast<int>(Gain::Delta)];
@@ -219,7 +215,7 @@ const LemmaConstants& Searcher::lemma_for(const VecN& kv, const VecN& kp) const 
 double Searcher::analysis_objective(int result, const ProposedGains& g, const InnerChoice& c) const {
   if (o_.objective == SynthObjective::Bound) {
     const LemmaConstants& lemma = lemma_for(g.kv, g.kp);
-    return guaranteed_bound(neighbourhood(lemma, o_.variant, result >= 2, g.gamma)).state;
+    return guaranteed_bound(neighbourhood(lemma, o_.variant, result_info(result).infinity_norm, g.gamma)).state;
   }
   return std::isfinite(c.ko) ? c.ko : 1e30;  // ko, and the torque objective's ranking proxy
 }
@@ -242,7 +238,7 @@ Evaluation Searcher::assess(const Outer& x, const std::vector<RawBounds>& raw, b
   }
   e.violation = e.choice.violation;
   e.blocking = e.choice.blocking;
-  if (e.choice.feasible && simulate && o_.simulator) {
+  if (e.choice.feasible && simulate && o_.simulate) {
     check_torque(e, active_);
     if (o_.objective == SynthObjective::Torque) e.objective = e.torque_peak;
   } else if (o_.objective == SynthObjective::Torque) {
@@ -252,28 +248,29 @@ Evaluation Searcher::assess(const Outer& x, const std::vector<RawBounds>& raw, b
 }
 
 void Searcher::check_torque(Evaluation& e, const std::vector<int>& which) {
-  const std::string controller = e.result >= 2 ? "theorem2" : "theorem1";
+  const std::string controller = result_info(e.result).controller;
   std::vector<PlantPoint> points;
   for (int i : which) points.push_back(corners_[i]);
   e.torque_checked = true;
   e.torque_peak = 0;
   double worst = 0;
   for (double tb : tbeta_) {
-    const std::vector<CornerRun> runs = o_.simulator(spec_, e.gains, controller, tb, points);
+    const std::vector<CornerRun> runs = simulate_corners(spec_, e.gains, controller, tb, points, o_.threads);
     for (size_t k = 0; k < runs.size(); ++k) {
       const CornerRun& run = runs[k];
       double ratio = run.diverged ? 1e3 : 0;
-      for (size_t i = 0; i < run.tau_peak.size(); ++i) {
-        ratio = std::max(ratio, run.tau_peak[i] / spec_.robot.torque_limit[i]);
-        e.torque_peak = std::max(e.torque_peak, run.tau_peak[i]);
+      const std::vector<double>& peak = run.metrics.tau_max_per_joint;
+      for (size_t i = 0; i < peak.size(); ++i) {
+        ratio = std::max(ratio, peak[i] / spec_.robot.torque_limit[i]);
+        e.torque_peak = std::max(e.torque_peak, peak[i]);
       }
       if (ratio > worst) {
         worst = ratio;
         std::ostringstream o;
         o.precision(4);
-        if (run.diverged) o << "the simulation diverged at corner " << run.corner << ", " << run.payload << " kg: " << run.note;
+        if (run.diverged) o << "the simulation diverged at corner " << run.corner << ", " << run.point.payload << " kg: " << run.note;
         else o << "torque limits: a peak torque reaches " << ratio << " x its limit at corner " << run.corner << ", "
-               << run.payload << " kg, T_beta = " << format_duration(tb);
+               << run.point.payload << " kg, T_beta = " << format_duration(tb);
         e.torque_note = o.str();
       }
       corner_ratio_[which[k]] = std::max(corner_ratio_[which[k]], ratio);
@@ -307,7 +304,7 @@ Evaluation Searcher::evaluate(const std::vector<double>& u, const std::string& s
     return e;
   }
   const std::vector<RawBounds>& raw = *found;
-  if (active_.empty() && o_.simulator) {  // the first feasible candidate picks the active corners
+  if (active_.empty() && o_.simulate) {  // the first feasible candidate picks the active corners
     Evaluation probe = assess(x, raw, false);
     if (probe.choice.feasible) choose_active_corners(probe);
   }
