@@ -44,14 +44,18 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(urdfdom REQUIRED)
+# The URDF loader reads the XML itself too (lines, raw values) with TinyXML, the parser
+# urdfdom uses, and routes urdfdom's console_bridge messages into its own errors.
+pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
+pkg_check_modules(CONSOLE_BRIDGE REQUIRED IMPORTED_TARGET console_bridge)
 find_package(Boost REQUIRED COMPONENTS program_options)
 
 # The library, layer by layer (docs/architecture.md): io <- model <- dynamics <- control <-
 # {analysis, sim} <- studies <- report. The command-line front end (src/cli) is the executable.
 set(CDCSYNTH_LIB_SOURCES
   src/io/errors.cpp src/io/output.cpp src/io/parallel.cpp
-  src/model/controller_kinds.cpp src/model/limits.cpp src/model/robot.cpp src/model/spec.cpp src/model/units.cpp
-  src/model/urdf.cpp src/model/yaml_reader.cpp
+  src/model/controller_kinds.cpp src/model/limits.cpp src/model/robot.cpp src/model/spec.cpp src/model/spec_robot.cpp
+  src/model/units.cpp src/model/urdf.cpp src/model/urdf_xml.cpp src/model/yaml_reader.cpp
   src/dynamics/algorithms.cpp src/dynamics/evaluate.cpp src/dynamics/forward_kernel.cpp
   src/control/computed_torque.cpp src/control/controllers.cpp src/control/proposed.cpp src/control/trajectory.cpp
   src/analysis/analysis.cpp src/analysis/bounds.cpp src/analysis/conditions.cpp src/analysis/disturbance.cpp
@@ -88,7 +92,8 @@ if(CDCSYNTH_NATIVE)
   target_compile_options(cdcsynth_lib INTERFACE -march=native)
 endif()
 target_link_libraries(cdcsynth_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE NLopt::nlopt PkgConfig::IPOPT yaml-cpp ${urdfdom_LIBRARIES})
+  PRIVATE NLopt::nlopt PkgConfig::IPOPT yaml-cpp ${urdfdom_LIBRARIES}
+  PkgConfig::TINYXML PkgConfig::CONSOLE_BRIDGE)
 
 add_executable(cdcsynth src/cli/cmd_analyze.cpp src/cli/cmd_dynamics.cpp src/cli/cmd_merge.cpp
   src/cli/cmd_report.cpp src/cli/cmd_simulate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_synth.cpp src/cli/main.cpp
@@ -131,7 +136,8 @@ if(BUILD_TESTING)
     tests/independent_paper3dof_test.cpp tests/json_schema_test.cpp tests/layering_test.cpp tests/lemma_test.cpp
     tests/report_test.cpp tests/robot_test.cpp tests/robustness_cli_test.cpp tests/robustness_test.cpp tests/simulate_cli_test.cpp tests/simulation_test.cpp
     tests/spec_test.cpp tests/sweep_foreign_test.cpp tests/sweep_kill_test.cpp tests/sweep_test.cpp tests/synth_cli_test.cpp
-    tests/synthesis_test.cpp tests/trajectory_test.cpp)
+    tests/synthesis_test.cpp tests/trajectory_test.cpp tests/urdf_test.cpp tests/urdf_dynamics_test.cpp
+    tests/drive_train_test.cpp tests/saturation_test.cpp)
   target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main)
   target_compile_definitions(cdcsynth_tests PRIVATE
     CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDCSYNTH_EXE="$<TARGET_FILE:cdcsynth>")

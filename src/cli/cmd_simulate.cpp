@@ -43,6 +43,8 @@ int run(const std::vector<std::string>& args) {
     ("payload", po::value<std::string>(), "payloads, kg, comma-separated (default: the spec's)")
     ("tbeta", po::value<std::string>(), "feedforward periods T_beta, e.g. 10ms,50ms (default: the spec's)")
     ("interpolate-feedforward", "interpolate tau_ff and D^_d linearly between T_beta samples")
+    ("no-saturation", "apply the commanded torques even past the joints' torque limits "
+     "(default: clip them to the limits)")
     ("csv", po::value<std::string>(), "write the time series of the (single) run to this CSV file")
     ("json", po::value<std::string>(), "write every run and its metrics to this JSON file")
     ("table2-md", po::value<std::string>(), "write the Table II grid as Markdown to this file")
@@ -82,6 +84,7 @@ int run(const std::vector<std::string>& args) {
     o.samples = static_cast<int>(ranged_option(vm, "samples", 0, limits::kMaxSamples));
     o.seed = vm.count("seed") ? seed_option(vm) : spec.analysis.seed;
     o.use_analysis = !vm.count("no-analysis");
+    o.saturate = !vm.count("no-saturation");
     if (vm.count("budget")) o.analysis_budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
     o.threads = jobs;
     const ValidationReport report = validate(spec, o);
@@ -94,6 +97,8 @@ int run(const std::vector<std::string>& args) {
   std::vector<SimulationCase> cases = table_cases(spec, controllers, payloads, tbetas);
   if (vm.count("interpolate-feedforward"))
     for (SimulationCase& c : cases) c.interpolate_feedforward = true;
+  if (vm.count("no-saturation"))
+    for (SimulationCase& c : cases) c.saturate = false;
   if (vm.count("csv") && cases.size() != 1)
     throw InputError("--csv", "needs exactly one run; " + std::to_string(cases.size()) +
                      " selected (narrow with --controller, --payload, --tbeta)");

@@ -5,10 +5,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iostream>
+#include <sstream>
 #include <limits>
 
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
+#include "spec_robot.hpp"
 #include "yaml_reader.hpp"
 
 namespace cdcsynth {
@@ -102,19 +105,21 @@ void read_dh_links(const Field& links, bool modified, const Transform& base,
 
 void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& robot) {
   f.require();
-  f.expect_keys({"kinematics", "urdf", "gravity", "base", "tool", "links", "torque_limits"});
+  f.expect_keys({"kinematics", "urdf", "tip", "locked", "gravity", "base", "tool", "links",
+                 "torque_limits", "drive_train"});
   const std::string kin = f["kinematics"].defined()
                               ? f["kinematics"].choice({"dh_standard", "dh_modified", "urdf"})
                               : (f["urdf"].defined() ? "urdf" : "dh_standard");
   const Transform base = read_transform(f["base"]);
   const Transform tool = read_transform(f["tool"]);
+  using namespace spec_detail;
   if (kin == "urdf") {
     const Field u = f["urdf"];
     u.require();
     if (f["links"].defined()) f["links"].fail("not allowed with kinematics: urdf (the URDF gives the links)");
     std::filesystem::path p(u.text());
     if (p.is_relative()) p = std::filesystem::path(spec_dir) / p;
-    const RobotDescription fromfile = load_urdf(p.string(), u.file(), u.line());
+    const RobotDescription fromfile = load_urdf(p.string(), u.file(), u.line(), read_urdf_options(f));
     const std::string name = robot.name;
     robot = fromfile;
     robot.name = name;
@@ -122,8 +127,15 @@ void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& r
     robot.tool = robot.tool * tool;
   } else {
     if (f["urdf"].defined()) f["urdf"].fail("only allowed with kinematics: urdf");
+    for (const char* k : {"tip", "locked"})
+      if (f[k].defined()) f[k].fail("only allowed with kinematics: urdf");
     read_dh_links(f["links"], kin == "dh_modified", base, tool, robot);
+    for (int i = 0; i < robot.dof(); ++i) {
+      robot.joint_names.push_back("joint" + std::to_string(i + 1));
+      robot.qd_limit.push_back(kInf);
+    }
   }
+  read_drive_train(f["drive_train"], robot);
   robot.gravity = f["gravity"].defined() ? f["gravity"].vec3() : Vec3(0, 0, -9.81);
   // 100 g: beyond that no manipulator model here is meaningful, and 1e300 overflows D, h.
   if (!(robot.gravity.norm() <= 1000.0))
@@ -139,13 +151,14 @@ void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& r
 
 void read_uncertainty(const Field& f, const RobotDescription& robot, UncertaintySet& set) {
   const int n = robot.dof();
-  std::vector<std::array<double, 3>> bounds(n, {0.0, 0.0, 0.0});
+  static const char* const kKeys[6] = {"mass", "length", "inertia", "armature", "viscous", "coulomb"};
+  std::vector<std::array<double, 6>> bounds(n, {0.0, 0.0, 0.0, 0.0, 0.0, 0.0});
   if (f.defined()) {
-    f.expect_keys({"mass", "length", "inertia", "payload", "links"});
-    const double m = f["mass"].defined() ? f["mass"].non_negative() : 0.0;
-    const double l = f["length"].defined() ? f["length"].non_negative() : 0.0;
-    const double in = f["inertia"].defined() ? f["inertia"].non_negative() : 0.0;
-    for (auto& b : bounds) b = {m, l, in};
+    f.expect_keys({"mass", "length", "inertia", "armature", "viscous", "coulomb", "payload", "links"});
+    for (int k = 0; k < 6; ++k) {
+      const double v = f[kKeys[k]].defined() ? f[kKeys[k]].non_negative() : 0.0;
+      for (auto& b : bounds) b[k] = v;
+    }
     if (f["links"].defined()) {
       const Field links = f["links"];
       if (!links.is_sequence() || links.size() != static_cast<size_t>(n))
@@ -153,27 +166,15 @@ void read_uncertainty(const Field& f, const RobotDescription& robot, Uncertainty
       for (int i = 0; i < n; ++i) {
         const Field li = links.at(i);
         if (!li.defined()) continue;
-        li.expect_keys({"mass", "length", "inertia"});
-        if (li["mass"].defined()) bounds[i][0] = li["mass"].non_negative();
-        if (li["length"].defined()) bounds[i][1] = li["length"].non_negative();
-        if (li["inertia"].defined()) bounds[i][2] = li["inertia"].non_negative();
+        li.expect_keys({"mass", "length", "inertia", "armature", "viscous", "coulomb"});
+        for (int k = 0; k < 6; ++k)
+          if (li[kKeys[k]].defined()) bounds[i][k] = li[kKeys[k]].non_negative();
       }
     }
     for (auto& b : bounds)
       for (double v : b)
         if (v >= 1.0) f.fail("relative bounds must be below 1 (100 %)");
-    if (f["payload"].defined()) {
-      const Field p = f["payload"];
-      if (p.is_scalar()) {
-        set.payload_min = 0.0;
-        set.payload_max = p.non_negative();
-      } else {
-        const std::vector<double> r = p.reals(2);
-        if (r[0] < 0 || r[1] < r[0]) p.fail("expected [min, max] in kg with 0 <= min <= max");
-        set.payload_min = r[0];
-        set.payload_max = r[1];
-      }
-    }
+    spec_detail::read_payload(f["payload"], set);
   }
   set.parameters = active_parameters(robot, bounds);
 }
@@ -224,17 +225,19 @@ void read_trajectory(const Field& f, const std::string& spec_dir, int n, Traject
 }  // namespace
 
 std::vector<UncertainParameter> active_parameters(
-    const RobotDescription& robot, const std::vector<std::array<double, 3>>& bounds) {
+    const RobotDescription& robot, const std::vector<std::array<double, 6>>& bounds) {
   std::vector<UncertainParameter> out;
   const int n = robot.dof();
   for (int i = 0; i < n; ++i) {
     const Body& b = robot.bodies[i];
     const Vec3 next = i + 1 < n ? robot.bodies[i + 1].placement.p : robot.tool.p;
-    const bool has[3] = {b.mass > 0.0, next.norm() > 0.0 || b.com.norm() > 0.0,
-                         b.inertia.norm() > 0.0};
-    const ParameterKind kinds[3] = {ParameterKind::Mass, ParameterKind::Length,
-                                    ParameterKind::Inertia};
-    for (int k = 0; k < 3; ++k)
+    const bool has[6] = {b.mass > 0.0, next.norm() > 0.0 || b.com.norm() > 0.0,
+                         b.inertia.norm() > 0.0, b.armature > 0.0, b.viscous > 0.0,
+                         b.coulomb > 0.0};
+    const ParameterKind kinds[6] = {ParameterKind::Mass, ParameterKind::Length,
+                                    ParameterKind::Inertia, ParameterKind::Armature,
+                                    ParameterKind::Viscous, ParameterKind::Coulomb};
+    for (int k = 0; k < 6; ++k)
       if (bounds[i][k] > 0.0 && has[k]) out.push_back({i, kinds[k], bounds[i][k]});
   }
   return out;
@@ -257,6 +260,7 @@ Spec load_spec(const std::string& path) {
     root["name"].fail("must be 1..200 characters, not start with '.' nor contain '..' (it names the report-NAME folder)");
   s.robot.name = s.name;
   read_robot(root["robot"], dir, s.robot);
+  for (const std::string& w : s.robot.warnings) std::cerr << "cdcsynth: warning: " << w << "\n";
   const int n = s.dof();
   read_uncertainty(root["uncertainty"], s.robot, s.uncertainty);
   read_true_plant(root["true_plant"], s.uncertainty, s.true_plant);
@@ -267,6 +271,7 @@ Spec load_spec(const std::string& path) {
     if (s.payloads.empty()) p.fail("expected at least one payload in kg, e.g. [0, 0.5]");
     for (double m : s.payloads)
       if (m < 0) p.fail("payloads must be >= 0 kg");
+    spec_detail::warn_payloads_outside_set(p, s);
   }
   if (root["trajectory"].defined()) {
     read_trajectory(root["trajectory"], dir, n, s.trajectory);
@@ -368,6 +373,7 @@ Spec load_spec(const std::string& path) {
     if (is["q"].defined()) s.initial_q = is["q"].vec_n(n);
     if (is["qd"].defined()) s.initial_qd = is["qd"].vec_n(n);
   }
+  spec_detail::check_limits_at_input(root, s);
   return s;
 }
 

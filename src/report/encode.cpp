@@ -151,6 +151,9 @@ json to_json(const RunMetrics& m) {
   for (const MetricField& f : metric_fields()) j[f.key] = m.*f.member;
   j["tau_max_per_joint_Nm"] = m.tau_max_per_joint;
   j["samples"] = m.samples;
+  j["saturated_fraction_per_joint"] = m.saturated_fraction;
+  j["qd_max_per_joint_rad_s"] = m.qd_max_per_joint;
+  j["velocity_exceeded_fraction_per_joint"] = m.velocity_exceeded_fraction;
   return j;
 }
 

@@ -127,6 +127,20 @@ void model_tables(std::ostringstream& o, const json& j) {
     row(o, {num(b.at("joint")), b.at("name").get<std::string>(), num(b.at("mass_kg")), list(b.at("com_m")),
             list(b.at("inertia_diag_kgm2")), list(b.at("placement_m")), num(b.at("torque_limit_Nm"), "none"),
             "[" + num(b.at("q_min_rad"), "-∞") + ", " + num(b.at("q_max_rad"), "∞") + "]"});
+  if (j.at("robot").contains("load_notes") && !j.at("robot").at("load_notes").empty()) {
+    o << "\nAs loaded from the URDF:\n\n";
+    for (const json& n : j.at("robot").at("load_notes")) o << "- " << n.get<std::string>() << "\n";
+  }
+  bool drive = false;
+  for (const json& b : j.at("robot").at("bodies"))
+    drive = drive || b.value("armature_kgm2", 0.0) != 0 || b.value("viscous_Nms_rad", 0.0) != 0 ||
+            b.value("coulomb_Nm", 0.0) != 0;
+  if (drive) {
+    o << "\nDrive train (docs/spec.md): armature added to D's diagonal, friction to h.\n\n";
+    table_head(o, {"joint", "armature [kg m²]", "viscous [N m s/rad]", "Coulomb [N m]"});
+    for (const json& b : j.at("robot").at("bodies"))
+      row(o, {num(b.at("joint")), num(b.at("armature_kgm2")), num(b.at("viscous_Nms_rad")), num(b.at("coulomb_Nm"))});
+  }
   const json& u = j.at("uncertainty");
   o << "\nUncertainty set: each relative parameter error independently within ± its bound; payload "
     << num(u.at("payload_min_kg")) << " to " << num(u.at("payload_max_kg")) << " kg at the tool frame. The simulated "

@@ -92,6 +92,9 @@ nlohmann::json simulation_json(const Spec& spec, const std::vector<RunResult>& r
   nlohmann::json units = nlohmann::json::object();
   for (const MetricField& f : metric_fields()) units[f.key] = f.unit;
   units["tau_max_per_joint_Nm"] = "N m";
+  units["saturated_fraction_per_joint"] = "1";
+  units["qd_max_per_joint_rad_s"] = "rad/s";
+  units["velocity_exceeded_fraction_per_joint"] = "1";
   j["units"] = units;
   return j;
 }
@@ -133,8 +136,17 @@ std::vector<std::string> torque_limit_warnings(const Spec& spec, const std::vect
       if (r.metrics.tau_max_per_joint[i] > limit) {
         std::ostringstream o;
         o << r.c.controller << " (payload " << r.c.payload_kg << " kg): joint " << i + 1 << " needs "
-          << r.metrics.tau_max_per_joint[i] << " N m, above its limit " << limit
-          << " N m (the simulation does not saturate)";
+          << r.metrics.tau_max_per_joint[i] << " N m, above its limit " << limit << " N m, at "
+          << 100 * r.metrics.saturated_fraction[i] << " % of the ticks ("
+          << (r.c.saturate ? "saturated to the limit" : "not saturated: --no-saturation") << ")";
+        out.push_back(o.str());
+      }
+      const double vlimit = i < int(spec.robot.qd_limit.size()) ? spec.robot.qd_limit[i] : INFINITY;
+      if (r.metrics.qd_max_per_joint[i] > vlimit) {
+        std::ostringstream o;
+        o << r.c.controller << " (payload " << r.c.payload_kg << " kg): joint " << i + 1 << " reaches "
+          << r.metrics.qd_max_per_joint[i] << " rad/s, above its velocity limit " << vlimit << " rad/s, at "
+          << 100 * r.metrics.velocity_exceeded_fraction[i] << " % of the ticks";
         out.push_back(o.str());
       }
     }

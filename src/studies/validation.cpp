@@ -157,6 +157,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
       parallel_for(points.size(), o.threads, [&](size_t i) {
           const PlantPoint& pt = points[i];
           SimulationCase c{name, pt.payload, tb, pt.relative, false};
+          c.saturate = o.saturate;
           ClaimObserver obs(at_gamma, unit, report.gamma, check.infinity_norm);
           PointResult& r = results[i];
           try {

@@ -17,7 +17,7 @@
 
 namespace cdcsynth {
 
-constexpr int kMaxParameters = 3 * kMaxDof;
+constexpr int kMaxParameters = 6 * kMaxDof;  // mass, length, inertia, armature, viscous, Coulomb
 
 /// Everything the evaluation needs, fixed for one (spec, gains, T_beta, payload range).
 /// Variables x (the full layout): [t, e (n), e' (n), s (n), relative errors (p), payload].
@@ -37,6 +37,8 @@ struct DisturbanceProblem {
   std::array<Vec3, kMaxDof> com, placement_p;
   std::array<Mat3, kMaxDof> inertia_com;
   Vec3 tool_p = Vec3::Zero();
+  Mat3 tool_R = Mat3::Identity();
+  std::array<double, kMaxDof> armature{}, viscous{}, coulomb{};  // the drive train's nominal
 
   int dimension() const { return 3 * n + p + 2; }
   int sample_index(double t) const;  // k with t in [k T_beta, (k+1) T_beta), clamped
