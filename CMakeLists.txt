@@ -43,6 +43,13 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(${CMAKE_SOURCE_DIR}/src/dynamics/forward_kernel.cpp
     PROPERTIES COMPILE_OPTIONS "-fno-tree-vectorize")
 endif()
+# Interval arithmetic rounds to nearest and then steps outward (interval.hpp): a*b+c must
+# not be contracted into one fma across that step.
+file(GLOB CDCSYNTH_INTERVAL_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/src/dynamics/interval*.cpp ${CMAKE_SOURCE_DIR}/src/analysis/certify*.cpp
+  ${CMAKE_SOURCE_DIR}/tests/interval*.cpp ${CMAKE_SOURCE_DIR}/tests/certify*.cpp
+  ${CMAKE_SOURCE_DIR}/bench/certify*.cpp)
+set_source_files_properties(${CDCSYNTH_INTERVAL_SOURCES} PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 target_include_directories(cdcsynth_lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_include_directories(cdcsynth_lib SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(cdcsynth_lib PUBLIC CDCSYNTH_VERSION="${PROJECT_VERSION}")

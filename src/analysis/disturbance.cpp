@@ -24,6 +24,7 @@ DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGain
   pr.kv = gains.kv, pr.kp = gains.kp, pr.ks = gains.ks;
   pr.model = build_model(spec.robot);
   pr.trajectory = make_trajectory(spec.trajectory, pr.n);
+  pr.trajectory_spec = spec.trajectory;
   pr.duration = pr.trajectory->duration();
   // (30)-(31): the feedforward terms are computed at q_d(k T_beta) and held.
   Data data(pr.n);

@@ -29,6 +29,7 @@ struct DisturbanceProblem {
   UncertaintySet uncertainty;  // parameters and payload range
   Model model;                 // the controller's model (nominal, no payload)
   std::shared_ptr<const Trajectory> trajectory;
+  TrajectorySpec trajectory_spec;  // the same profile, for its interval enclosure (certify)
   // The held feedforward samples k = 0..K-1 at t = k T_beta.
   std::vector<VecN> qbar, qdbar, qddbar, hhat;
   std::vector<MatN> Dhat;

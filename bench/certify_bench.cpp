@@ -1,0 +1,68 @@
+// Certified bounds: boxes bounded per second (a fixed box budget, no stopping by tolerance)
+// and the wall time of one certified bound to the default 1 % tolerance, from the sampled
+// lower bound, on paper3dof (split, payload 0-0.5 kg). Medians over the repetitions.
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "cdcsynth/analysis/certify.hpp"
+#include "cdcsynth/analysis/lemma.hpp"
+#include "cdcsynth/model/spec.hpp"
+
+namespace {
+
+using namespace cdcsynth;
+
+struct Setup {
+  Spec spec;
+  LemmaConstants lemma;
+  DisturbanceProblem problem;
+  Setup(const char* name, double tbeta)
+      : spec(load_spec(std::string(CDCSYNTH_SOURCE_DIR) + "/specs/" + name + ".yaml")),
+        lemma(compute_lemma(spec.gains.kv, spec.gains.kp)),
+        problem(make_disturbance_problem(spec, spec.gains, tbeta)) {}
+  BoundTask task(BoundKind k, LemmaVariant v) const {
+    BoundTask t;
+    t.problem = &problem;
+    t.kind = k;
+    t.gamma = spec.gains.gamma;
+    t.neighbourhood = neighbourhood(lemma, v, k == BoundKind::N_inf || k == BoundKind::M_inf, t.gamma);
+    t.budget = spec.analysis.budget;
+    return t;
+  }
+};
+
+void boxes_per_second(benchmark::State& state, const char* name, BoundKind kind) {
+  const Setup s(name, 0.01);
+  const BoundTask task = s.task(kind, LemmaVariant::Split);
+  CertifyOptions opt;
+  opt.tol = 0;  // never converges: bounds exactly max_boxes boxes
+  opt.max_boxes = 2000;
+  opt.max_seconds = 1e9;
+  long boxes = 0;
+  for (auto _ : state) boxes += certify_bound(task, 0.0, opt).boxes;
+  state.SetItemsProcessed(boxes);  // items/s = boxes bounded per second
+}
+
+void time_per_bound(benchmark::State& state, const char* name, BoundKind kind) {
+  const Setup s(name, 0.01);
+  const BoundTask task = s.task(kind, LemmaVariant::Split);
+  const double lower = compute_bound(task).value;
+  CertifyOptions opt;
+  CertifiedBound last;
+  for (auto _ : state) last = certify_bound(task, lower, opt);
+  state.counters["boxes"] = static_cast<double>(last.boxes);
+  state.counters["gap_percent"] = 100 * last.gap;
+}
+
+BENCHMARK_CAPTURE(boxes_per_second, paper3dof_M, "paper3dof", BoundKind::M)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(boxes_per_second, paper3dof_N, "paper3dof", BoundKind::N)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(boxes_per_second, puma560_M, "puma560", BoundKind::M)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(time_per_bound, paper3dof_M, "paper3dof", BoundKind::M)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(time_per_bound, paper3dof_M_inf, "paper3dof", BoundKind::M_inf)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(time_per_bound, paper3dof_N, "paper3dof", BoundKind::N)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(time_per_bound, paper3dof_N_inf, "paper3dof", BoundKind::N_inf)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+
+}  // namespace
+
+BENCHMARK_MAIN();

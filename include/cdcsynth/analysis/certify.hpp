@@ -1,0 +1,46 @@
+#pragma once
+// Certified upper bounds of M (38) and M_inf (58) by interval branch and bound over exactly
+// the set the sampled search (bounds.hpp) maximises over: each held-sample cell of t, the
+// variant's neighbourhood (balls handled exactly, see docs/analysis.md "Certified bounds"),
+// the parameter box and the payload range. The upper bound is proven: every value of the
+// bound on the set is <= upper (outward-rounded interval arithmetic, rigorous sin/cos).
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cdcsynth/analysis/bounds.hpp"
+
+namespace cdcsynth {
+
+struct CertifyOptions {
+  double tol = 0.01;          // stop when upper <= (1 + tol) lower
+  long max_boxes = 400000;    // boxes bounded, per bound
+  double max_seconds = 60;    // wall-clock seconds, per bound
+};
+
+struct CertifiedBound {
+  BoundKind kind = BoundKind::M;
+  double lower = 0;  // attained: the sampled value or a better box centre
+  double upper = std::numeric_limits<double>::infinity();  // proven
+  double gap = std::numeric_limits<double>::infinity();    // (upper - lower) / lower
+  long boxes = 0;
+  double seconds = 0;
+  std::string status = "budget";  // converged | budget | unsupported
+  std::string reason;             // for unsupported: why no upper bound was attempted
+  std::vector<double> lower_x;    // full layout of the lower point when a box centre beat `lower`
+  int lower_sample = -1;
+};
+
+/// Whether this kind is certified by this version (all four).
+bool certifiable(BoundKind kind);
+
+/// One bound; `lower` is a value already attained (the sampled search's), or 0.
+CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyOptions& options);
+
+/// Many bounds on `threads` threads, results in task order (independent of the thread count
+/// except for the time budget).
+std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
+                                           const std::vector<double>& lowers,
+                                           const CertifyOptions& options, int threads = 2);
+
+}  // namespace cdcsynth

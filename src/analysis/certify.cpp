@@ -1,0 +1,425 @@
+// Best-first interval branch and bound for M (38) and M_inf (58); see certify.hpp and
+// docs/analysis.md, "Certified bounds". Built with -ffp-contract=off.
+#include "cdcsynth/analysis/certify.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <mutex>
+#include <queue>
+#include <thread>
+
+#include "cdcsynth/model/errors.hpp"
+#include "certify_eval.hpp"
+#include "certify_norm.hpp"
+#include "search_space.hpp"
+
+namespace cdcsynth {
+
+bool certifiable(BoundKind) { return true; }
+
+namespace {
+
+inline void restrict_to(Interval& x, double lo, double hi) { x = intersect(x, Interval(lo, hi)); }
+template <int K>
+void restrict_to(FirstOrder<K>& x, double lo, double hi) { x.v = intersect(x.v, Interval(lo, hi)); }
+
+template <int K>
+class Solver {
+ public:
+  using F = FirstOrder<K>;
+  Solver(const BoundTask& task, const CertifyOptions& options)
+      : pr_(*task.problem), space_(*task.problem, task.neighbourhood, task.gamma, task.kind),
+        opt_(options), fo_(pr_), iv_(pr_), ev_(pr_), m_(space_.free()) {
+    if (space_.kind == BoundKind::N) {
+      for (int j = 0; j < m_; ++j)
+        if (space_.full_index[j] > 2 * pr_.n && space_.full_index[j] <= 3 * pr_.n) s_index_.push_back(j);
+      ks_gamma_ = (Interval(pr_.ks) * Interval(space_.gamma)).hi;
+    }
+  }
+
+  CertifiedBound run(double lower);
+
+ private:
+  struct Bounded {
+    double upper;
+    int split;       // coordinate to bisect, -1 when the bound is exact on the box
+  };
+  double t_lo(int cell) const { return cell * pr_.tbeta; }
+  double t_hi(int cell) const { return std::max(t_lo(cell), std::min((cell + 1) * pr_.tbeta, pr_.duration)); }
+
+  /// z (normalised, SearchSpace's layout) -> x (full layout), as enclosures.
+  template <class S>
+  void to_full(const S* z, int cell, S* x) const {
+    const int n = pr_.n;
+    const UncertaintySet& u = pr_.uncertainty;
+    for (int f = 0; f < pr_.dimension(); ++f) x[f] = S(0.0);
+    if (!(u.payload_max > u.payload_min)) x[1 + 3 * n + pr_.p] = S(u.payload_min);
+    for (int j = 0; j < m_; ++j) {
+      const int f = space_.full_index[j];
+      if (f == 0) {
+        x[0] = S(t_lo(cell)) + z[j] * (S(t_hi(cell)) - S(t_lo(cell)));
+        restrict_to(x[0], t_lo(cell), t_hi(cell));  // the exact t lies in the cell
+      } else if (f <= n) {
+        x[f] = S(space_.scale_e[f - 1]) * z[j];
+      } else if (f <= 2 * n) {
+        x[f] = S(space_.scale_edot[f - 1 - n]) * z[j];
+      } else if (f <= 3 * n) {
+        x[f] = S(space_.gamma) * z[j];
+      } else if (f <= 3 * n + pr_.p) {
+        x[f] = S(u.parameters[f - 1 - 3 * n].bound) * z[j];
+      } else {
+        x[f] = S(u.payload_min) + z[j] * (S(u.payload_max) - S(u.payload_min));
+      }
+    }
+  }
+
+  /// Shrinks the box to the bounding box of its intersection with the balls; false when
+  /// the box misses a ball (it then holds no point of the set).
+  bool tighten(double* lo, double* hi) const {
+    for (const auto& ball : space_.balls) {
+      double minsq[4 * kMaxDof];
+      Interval total(0.0);
+      for (size_t a = 0; a < ball.size(); ++a) {
+        const int j = ball[a];
+        const Interval g(Interval(lo[j], hi[j]).mig());
+        minsq[a] = (g * g).lo;
+        total += Interval(minsq[a]);
+      }
+      if (total.lo > 1.0) return false;
+      for (size_t a = 0; a < ball.size(); ++a) {
+        Interval others(0.0);
+        for (size_t b = 0; b < ball.size(); ++b)
+          if (b != a) others += Interval(minsq[b]);
+        const double room = (Interval(1.0) - Interval(others.lo)).hi;
+        const double r = room <= 0 ? 0.0 : sqrt(Interval(room)).hi;
+        const int j = ball[a];
+        lo[j] = std::max(lo[j], -r), hi[j] = std::min(hi[j], r);
+        if (lo[j] > hi[j]) return false;
+      }
+    }
+    return true;
+  }
+
+  Bounded bound(int cell, const double* lo, const double* hi);
+  void try_lower(int cell, const double* z);
+
+  const DisturbanceProblem& pr_;
+  SearchSpace space_;
+  CertifyOptions opt_;
+  DisturbanceEnclosure<F> fo_;
+  DisturbanceEnclosure<Interval> iv_;
+  DisturbanceEvaluator ev_;
+  int m_;
+  std::vector<int> s_index_;  // N: the z indices of s, held at 0 in the boxes
+  double ks_gamma_ = 0;
+  double best_lower_ = 0;
+  std::vector<double> best_x_;
+  int best_sample_ = -1;
+};
+
+template <int K>
+void Solver<K>::try_lower(int cell, const double* zc) {
+  double z[4 * kMaxDof + kMaxParameters + 4], x[4 * kMaxDof + kMaxParameters + 4];
+  std::copy(zc, zc + m_, z);
+  if (!space_.feasible(z)) space_.project(z);
+  space_.to_full(z, t_lo(cell), t_hi(cell), x);
+  const double v = space_.value(ev_.evaluate(x, cell, space_.needs_n));
+  if (v > best_lower_) {
+    best_lower_ = v;
+    best_x_.assign(x, x + pr_.dimension());
+    best_sample_ = cell;
+  }
+}
+
+template <int K>
+typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const double* hi) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const int n = pr_.n;
+  F zf[K];
+  double c[K], r[K];
+  for (int j = 0; j < m_; ++j) {
+    zf[j] = F::variable(Interval(lo[j], hi[j]), j);
+    c[j] = std::min(hi[j], std::max(lo[j], 0.5 * lo[j] + 0.5 * hi[j]));
+    r[j] = std::max((Interval(hi[j]) - Interval(c[j])).hi, (Interval(c[j]) - Interval(lo[j])).hi);
+  }
+  F x[4 * kMaxDof + kMaxParameters + 4];
+  to_full(zf, cell, x);
+  auto widest = [&] {
+    int w = 0;
+    for (int j = 1; j < m_; ++j)
+      if (hi[j] - lo[j] > hi[w] - lo[w]) w = j;
+    return w;
+  };
+  // The centre first: its enclosure narrows D and h of the box (mean-value form) before the
+  // interval Cholesky, and serves the centred forms below.
+  Interval zc[K], xc[4 * kMaxDof + kMaxParameters + 4];
+  for (int j = 0; j < m_; ++j) zc[j] = Interval(c[j]);
+  to_full(zc, cell, xc);
+  const bool centre_ok = iv_.evaluate(xc, cell, space_.needs_n);
+  if (!fo_.evaluate(x, cell, space_.needs_n, centre_ok ? &iv_ : nullptr, r, m_)) {
+    // D not proven positive definite on the box: split where D varies most.
+    int w = -1;
+    double most = 0;
+    for (int k = 0; k < m_; ++k) {
+      double sm = 0;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) sm += fo_.D(i, j).g[k].mag() * r[k];
+      if (sm > most) most = sm, w = k;
+    }
+    return {kInf, w < 0 ? widest() : w};
+  }
+
+  // Per-entry gradient magnitudes over the box, and the smear |G_k| r_k of each coordinate.
+  double smear[K] = {};
+  double cp[K];  // the point of the centred form (centre, or a face where monotone)
+  std::copy(c, c + m_, cp);
+  double upper = kInf;
+  if (space_.kind == BoundKind::N) {
+    // n = a(y) + B(y) z_s with B = -k_s gamma dD exactly (34): the s-ball is handled by
+    // ball_affine_upper at the centre, the rest by the mean-value form in y (z_s = 0 here).
+    VecN Ra = VecN::Zero(n);
+    MatN Rd = MatN::Zero(n, n);
+    for (int i = 0; i < n; ++i) {
+      Interval acc(0.0);
+      for (int k = 0; k < m_; ++k) {
+        const Interval t = Interval(fo_.n[i].g[k].mag()) * Interval(r[k]);
+        acc += t;
+        smear[k] += t.hi;
+      }
+      Ra[i] = acc.hi;
+      for (int j = 0; j < n; ++j) {
+        Interval ad(0.0);
+        for (int k = 0; k < m_; ++k) {
+          const Interval t = Interval(fo_.dD(i, j).g[k].mag()) * Interval(r[k]);
+          ad += t;
+          smear[k] += ks_gamma_ * t.hi;
+        }
+        Rd(i, j) = ad.hi;
+      }
+    }
+    if (centre_ok) {
+      VecN a0(n), ra(n);
+      MatN B0(n, n), rb(n, n);
+      for (int i = 0; i < n; ++i) {
+        a0[i] = iv_.n[i].mid();
+        ra[i] = (Interval(Ra[i]) + Interval(iv_.n[i].rad())).hi;
+        for (int j = 0; j < n; ++j) {
+          const Interval b = -(Interval(pr_.ks) * Interval(space_.gamma)) * iv_.dD(i, j);
+          B0(i, j) = b.mid();
+          rb(i, j) = (Interval(b.rad()) + Interval(ks_gamma_) * Interval(Rd(i, j))).hi;
+        }
+      }
+      VecN zs;
+      const double core = ball_affine_upper(a0, B0, zs);
+      Interval nr(0.0);
+      for (int i = 0; i < n; ++i) nr += sqr(Interval(ra[i]));
+      upper = (Interval(core) + sqrt(nr) + Interval(spectral_upper(rb))).hi;
+      for (size_t a = 0; a < s_index_.size(); ++a) cp[s_index_[a]] = zs[a];  // the lower-bound point
+    }
+  } else if (space_.kind == BoundKind::M) {
+    // ||A(z)|| <= ||A(c)|| + || sum_k |G_k| r_k ||  (mean value theorem, entrywise)
+    MatN R = MatN::Zero(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        Interval acc(0.0);
+        for (int k = 0; k < m_; ++k) {
+          const Interval t = Interval(fo_.dD(i, j).g[k].mag()) * Interval(r[k]);
+          acc += t;
+          smear[k] += t.hi;
+        }
+        R(i, j) = acc.hi;
+      }
+    if (centre_ok) {
+      MatNT<Interval> centred(n, n), narrowed(n, n);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const Interval a = iv_.dD(i, j);
+          centred(i, j) = Interval((a - Interval(R(i, j))).lo, (a + Interval(R(i, j))).hi);
+          narrowed(i, j) = intersect(centred(i, j), fo_.dD(i, j).v);
+        }
+      upper = std::min(spectral_upper(centred), spectral_upper(narrowed));
+    }
+    MatNT<Interval> natural(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) natural(i, j) = fo_.dD(i, j).v;
+    upper = std::min(upper, spectral_upper(natural));
+  } else {
+    // M_inf, N_inf: f = sum |a_i| over the entries a of dD (58) or n (57), Lipschitz with
+    // generalised gradient in sum_i sign(a_i) G_i; where that gradient has a fixed sign on
+    // the box the maximum lies on a face, and the centred form is taken there.
+    const bool vec = space_.kind == BoundKind::N_inf;
+    const int entries = vec ? n : n * n;
+    auto fo_entry = [&](int e) -> const F& { return vec ? fo_.n[e] : fo_.dD(e % n, e / n); };
+    Interval G[K];
+    Interval natural(0.0);
+    for (int e = 0; e < entries; ++e) {
+      const Interval& a = fo_entry(e).v;
+      natural += Interval(a.mag());
+      const Interval sg = a.lo >= 0 ? Interval(1.0) : a.hi <= 0 ? Interval(-1.0) : Interval(-1.0, 1.0);
+      for (int k = 0; k < m_; ++k) G[k] += sg * fo_entry(e).g[k];
+    }
+    Interval slope(0.0);
+    for (int k = 0; k < m_; ++k) {
+      if (G[k].lo > 0) cp[k] = hi[k];  // increasing in z_k on the whole box: max on that face
+      else if (G[k].hi < 0) cp[k] = lo[k];
+      else {
+        const Interval t = Interval(G[k].mag()) * Interval(r[k]);
+        slope += t;
+        smear[k] = t.hi;
+      }
+    }
+    bool moved = false;
+    for (int j = 0; j < m_; ++j) moved = moved || cp[j] != c[j];
+    bool point_ok = centre_ok;
+    if (moved) {
+      for (int j = 0; j < m_; ++j) zc[j] = Interval(cp[j]);
+      to_full(zc, cell, xc);
+      point_ok = iv_.evaluate(xc, cell, vec);
+    }
+    if (point_ok) {
+      Interval f(0.0);
+      for (int e = 0; e < entries; ++e) f += Interval((vec ? iv_.n[e] : iv_.dD(e % n, e / n)).mag());
+      upper = (f + slope).hi;
+    }
+    upper = std::min(upper, natural.hi);
+  }
+  try_lower(cell, cp);
+  int split = -1;
+  double most = 0;
+  for (int k = 0; k < m_; ++k)
+    if (smear[k] > most) most = smear[k], split = k;
+  return {upper, split};
+}
+
+template <int K>
+CertifiedBound Solver<K>::run(double lower) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  CertifiedBound out;
+  out.kind = space_.kind;
+  best_lower_ = lower;
+  const double tol = opt_.tol;
+  // Box storage: lo then hi, m_ doubles each, in one pool with a free list.
+  std::vector<double> pool;
+  std::vector<int> cells, free_ids;
+  struct Entry {
+    double upper;
+    int id, split;
+    bool operator<(const Entry& o) const { return upper < o.upper; }
+  };
+  std::priority_queue<Entry> heap;
+  double settled = 0;  // max upper of the boxes dropped below the stopping threshold
+  auto store = [&](int cell, const double* lo, const double* hi) {
+    int id;
+    if (!free_ids.empty()) {
+      id = free_ids.back();
+      free_ids.pop_back();
+    } else {
+      id = static_cast<int>(cells.size());
+      cells.push_back(0);
+      pool.resize(pool.size() + 2 * m_);
+    }
+    cells[id] = cell;
+    std::copy(lo, lo + m_, pool.begin() + 2L * m_ * id);
+    std::copy(hi, hi + m_, pool.begin() + 2L * m_ * id + m_);
+    return id;
+  };
+  auto consider = [&](int cell, double* lo, double* hi) {
+    if (!tighten(lo, hi)) return;  // misses the ball: no point of the set
+    const Bounded b = bound(cell, lo, hi);
+    ++out.boxes;
+    if (b.upper <= (1 + tol) * best_lower_) {
+      settled = std::max(settled, b.upper);
+      return;
+    }
+    heap.push({b.upper, store(cell, lo, hi), b.split});
+  };
+  std::vector<double> lo(m_), hi(m_);
+  for (int cell = 0; cell < pr_.samples(); ++cell) {
+    for (int j = 0; j < m_; ++j) lo[j] = space_.z_lower[j], hi[j] = 1.0;
+    for (int j : s_index_) lo[j] = hi[j] = 0.0;
+    consider(cell, lo.data(), hi.data());
+  }
+  out.status = "budget";
+  while (true) {
+    if (heap.empty() || heap.top().upper <= (1 + tol) * best_lower_) {
+      out.status = "converged";
+      break;
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    if (out.boxes >= opt_.max_boxes || seconds >= opt_.max_seconds) break;
+    const Entry top = heap.top();
+    heap.pop();
+    const int cell = cells[top.id];
+    const double* box = pool.data() + 2L * m_ * top.id;
+    std::vector<double> l1(box, box + m_), h1(box + m_, box + 2 * m_);
+    free_ids.push_back(top.id);
+    int k = top.split;
+    if (k < 0) {  // exact on the box yet above the threshold: the lower bound is the problem
+      settled = std::max(settled, top.upper);
+      continue;
+    }
+    std::vector<double> l2 = l1, h2 = h1;
+    const double mid = 0.5 * l1[k] + 0.5 * h1[k];
+    h1[k] = mid, l2[k] = mid;
+    consider(cell, l1.data(), h1.data());
+    consider(cell, l2.data(), h2.data());
+  }
+  out.upper = std::max(settled, heap.empty() ? 0.0 : heap.top().upper);
+  out.lower = best_lower_;
+  out.lower_x = best_x_;
+  out.lower_sample = best_sample_;
+  out.gap = out.lower > 0 ? (out.upper - out.lower) / out.lower : std::numeric_limits<double>::infinity();
+  out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return out;
+}
+
+}  // namespace
+
+CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyOptions& options) {
+  CertifiedBound out;
+  out.kind = task.kind;
+  out.lower = lower;
+  if (!certifiable(task.kind)) {
+    out.status = "unsupported";
+    out.reason = std::string(to_string(task.kind)) + " is not certified by this version";
+    return out;
+  }
+  const SearchSpace space(*task.problem, task.neighbourhood, task.gamma, task.kind);
+  const int m = space.free();
+  if (m <= 16) return Solver<16>(task, options).run(lower);
+  if (m <= 24) return Solver<24>(task, options).run(lower);
+  if (m <= 48) return Solver<48>(task, options).run(lower);
+  out.status = "unsupported";
+  out.reason = std::to_string(m) + " free variables: at most 48 are supported";
+  return out;
+}
+
+std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
+                                           const std::vector<double>& lowers,
+                                           const CertifyOptions& options, int threads) {
+  std::vector<CertifiedBound> results(tasks.size());
+  std::atomic<size_t> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&] {
+    for (size_t i; (i = next++) < tasks.size();) {
+      try {
+        results[i] = certify_bound(tasks[i], i < lowers.size() ? lowers[i] : 0.0, options);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < std::max(1, threads); ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  return results;
+}
+
+}  // namespace cdcsynth

@@ -1,0 +1,272 @@
+// Interval evaluation of (34)-(35); see certify_eval.hpp. Built with -ffp-contract=off
+// (interval.hpp explains why).
+#include "certify_eval.hpp"
+
+#include <Eigen/LU>
+#include <type_traits>
+
+#include "cdcsynth/model/errors.hpp"
+
+namespace cdcsynth {
+
+template <class S>
+void desired_enclosure(const TrajectorySpec& spec, const S& t, VecNT<S>& q, VecNT<S>& qd,
+                       VecNT<S>& qdd) {
+  const int n = static_cast<int>(spec.q_init.size());
+  q.resize(n), qd.resize(n), qdd.resize(n);
+  const S T(spec.duration);
+  const S u = t / T;  // t lies in [0, T]: the clamp of PointToPoint::at is the identity
+  S p, dp, ddp;       // the profile and its time derivatives
+  if (spec.type == "cycloidal") {
+    const S two_pi = S(2.0) * S(pi_interval());
+    const S a = two_pi * u;
+    const S sn = sin(a), cs = cos(a);
+    p = u - sn / two_pi;
+    dp = (S(1.0) - cs) / T;
+    ddp = two_pi * sn / (T * T);
+  } else if (spec.type == "quintic") {
+    p = u * u * u * (S(10.0) - S(15.0) * u + S(6.0) * u * u);
+    dp = S(30.0) * square(u) * square(S(1.0) - u) / T;
+    ddp = S(60.0) * u * (S(1.0) - S(3.0) * u + S(2.0) * u * u) / (T * T);
+  } else {
+    throw InputError("trajectory.type", "certified bounds support the cycloidal and quintic "
+                                        "profiles, not '" + spec.type + "'");
+  }
+  for (int i = 0; i < n; ++i) {
+    const S dq = S(spec.q_final[i]) - S(spec.q_init[i]);
+    q[i] = S(spec.q_init[i]) + p * dq;
+    qd[i] = dp * dq;
+    qdd[i] = ddp * dq;
+  }
+}
+
+template <class S>
+DisturbanceEnclosure<S>::DisturbanceEnclosure(const DisturbanceProblem& problem)
+    : pr(problem), plant(problem.model.template cast<S>()), data(problem.n) {
+  const int n = pr.n;
+  D.resize(n, n), L.resize(n, n), dD.resize(n, n);
+  this->n.resize(n), q.resize(n), qd.resize(n), qdd_d.resize(n), qdes.resize(n), h.resize(n),
+      v.resize(n);
+  payload_free = pr.uncertainty.payload_max > pr.uncertainty.payload_min;
+}
+
+namespace {
+// m (|c|^2 1 - c c^T): the parallel-axis term, written per entry so that the interval
+// enclosure does not subtract two enclosures of the same square.
+template <class S>
+Mat3T<S> parallel_axis(const S& m, const Vec3T<S>& c) {
+  const S xx = square(c.x()), yy = square(c.y()), zz = square(c.z());
+  Mat3T<S> r;
+  r(0, 0) = m * (yy + zz), r(1, 1) = m * (xx + zz), r(2, 2) = m * (xx + yy);
+  r(0, 1) = r(1, 0) = -(m * (c.x() * c.y()));
+  r(0, 2) = r(2, 0) = -(m * (c.x() * c.z()));
+  r(1, 2) = r(2, 1) = -(m * (c.y() * c.z()));
+  return r;
+}
+}  // namespace
+
+// DisturbanceEvaluator::set_plant over enclosures. The payload (a point mass at the tool
+// frame) is added as a part about the body origin, I_o = I_c + m0 [c] + P [tool] with
+// first moment m0 c + P tool: the same numbers set_plant computes through the new centre
+// of mass (parallel-axis theorem both ways), without the division by m0 + P.
+template <class S>
+void DisturbanceEnclosure<S>::set_plant(const S* relative, const S& payload) {
+  const int nb = pr.n;
+  std::array<S, kMaxDof> m;
+  std::array<Vec3T<S>, kMaxDof> c, pp;
+  std::array<Mat3T<S>, kMaxDof> I;
+  for (int i = 0; i < nb; ++i) {
+    m[i] = S(pr.mass[i]);
+    c[i] = pr.com[i].template cast<S>();
+    pp[i] = pr.placement_p[i].template cast<S>();
+    I[i] = pr.inertia_com[i].template cast<S>();
+  }
+  Vec3T<S> tool = pr.tool_p.template cast<S>();
+  for (int k = 0; k < pr.p; ++k) {
+    const UncertainParameter& par = pr.uncertainty.parameters[k];
+    const S f = S(1.0) + relative[k];
+    switch (par.kind) {
+      case ParameterKind::Mass: m[par.body] = m[par.body] * f; break;
+      case ParameterKind::Inertia: I[par.body] = I[par.body] * f; break;
+      case ParameterKind::Length:
+        c[par.body] = c[par.body] * f;
+        if (par.body + 1 < nb) pp[par.body + 1] = pp[par.body + 1] * f; else tool = tool * f;
+        break;
+    }
+  }
+  const bool with_payload = payload_free || pr.uncertainty.payload_min > 0;
+  for (int i = 0; i < nb; ++i) {
+    plant.p_placement[i] = pp[i];
+    Mat3T<S> Io = I[i] + parallel_axis(m[i], c[i]);
+    Vec3T<S> h1 = m[i] * c[i];
+    S mt = m[i];
+    if (with_payload && i == nb - 1) {
+      Io += parallel_axis(payload, tool);
+      h1 += payload * tool;
+      mt = m[i] + payload;
+    }
+    plant.mass[i] = mt;
+    plant.first_moment[i] = h1;
+    plant.com[i] = c[i];  // not read by (34)-(35): mass matrix and RNEA use first_moment
+    plant.inertia_origin[i] = Io;
+  }
+  plant.p_tool = tool;
+}
+
+namespace {
+// value <- value intersected with centre + sum_k g_k [-r_k, r_k] (both enclose the function).
+inline void narrow(Interval&, const Interval&, const double*, int) {}
+template <int K>
+void narrow(FirstOrder<K>& f, const Interval& centre, const double* radius, int m) {
+  Interval mv = centre;
+  for (int k = 0; k < m; ++k) mv += f.g[k] * Interval(-radius[k], radius[k]);
+  f.v = intersect(f.v, mv);
+}
+}  // namespace
+
+bool Preconditioner::init(const MatNT<Interval>& A) {
+  const int n = static_cast<int>(A.rows());
+  MatN mid(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (!A(i, j).finite()) return false;
+      mid(i, j) = A(i, j).mid();
+    }
+  C = mid.inverse();
+  if (!C.allFinite()) return false;
+  E.resize(n, n);
+  Interval worst(0.0);
+  for (int i = 0; i < n; ++i) {
+    Interval row(0.0);
+    for (int j = 0; j < n; ++j) {
+      Interval acc(i == j ? 1.0 : 0.0);
+      for (int k = 0; k < n; ++k) acc -= Interval(C(i, k)) * A(k, j);
+      E(i, j) = acc;
+      row += Interval(acc.mag());
+    }
+    worst = Interval(std::max(worst.hi, row.hi));
+  }
+  eps = worst.hi;
+  return eps < 1.0;
+}
+
+void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
+  const int n = static_cast<int>(C.rows());
+  VecNT<Interval> y(n);
+  double ymax = 0;
+  for (int i = 0; i < n; ++i) {
+    Interval acc(0.0);
+    for (int k = 0; k < n; ++k) acc += Interval(C(i, k)) * b[k];
+    y[i] = acc;
+    ymax = std::max(ymax, acc.mag());
+  }
+  const double r = (Interval(ymax) / (Interval(1.0) - Interval(eps))).hi;
+  x.resize(n);
+  for (int i = 0; i < n; ++i) {
+    Interval acc = y[i];
+    for (int j = 0; j < n; ++j) acc += E(i, j) * Interval(-r, r);
+    x[i] = intersect(acc, Interval(-r, r));
+  }
+  // One refinement step x <- (y + E x) intersected with x.
+  VecNT<Interval> x2(n);
+  for (int i = 0; i < n; ++i) {
+    Interval acc = y[i];
+    for (int j = 0; j < n; ++j) acc += E(i, j) * x[j];
+    x2[i] = intersect(acc, x[i]);
+  }
+  x = x2;
+}
+
+template <class S>
+bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
+                                       const DisturbanceEnclosure<Interval>* centre,
+                                       const double* radius, int m) {
+  const int nn = pr.n;
+  desired_enclosure(pr.trajectory_spec, x[0], qdes, qd, qdd_d);
+  set_plant(x + 1 + 3 * nn, x[1 + 3 * nn + pr.p]);
+  for (int i = 0; i < nn; ++i) {
+    q[i] = qdes[i] + x[1 + i];
+    qd[i] = qd[i] + x[1 + nn + i];
+  }
+  D = mass_matrix(plant, data, q);
+  if (centre)
+    for (int i = 0; i < nn; ++i)
+      for (int j = 0; j < nn; ++j) narrow(D(i, j), centre->D(i, j), radius, m);
+  // D^-1 b on the box. Interval scalar: interval Cholesky (success proves D positive
+  // definite). First-order boxes with a centre: the preconditioned solve for the value and
+  // for each derivative, d(D^-1 b) = D^-1 (db - dD D^-1 b); D is positive definite at the
+  // centre (its interval Cholesky succeeded) and nonsingular on the connected box (eps < 1),
+  // so positive definite on the whole box.
+  bool preconditioned = false;
+  if constexpr (!std::is_same<S, Interval>::value) {
+    if (centre) {
+      MatNT<Interval> Dv(nn, nn);
+      for (int i = 0; i < nn; ++i)
+        for (int j = 0; j < nn; ++j) Dv(i, j) = D(i, j).v;
+      if (!pre.init(Dv)) return false;
+      preconditioned = true;
+    }
+  }
+  auto solve = [&](VecNT<S>& b) {
+    if constexpr (!std::is_same<S, Interval>::value) {
+      if (preconditioned) {
+        VecNT<Interval> bv(nn), xv(nn), rhs(nn), g(nn);
+        for (int i = 0; i < nn; ++i) bv[i] = b[i].v;
+        pre.solve(bv, xv);
+        for (int kk = 0; kk < m; ++kk) {
+          for (int i = 0; i < nn; ++i) {
+            Interval acc = b[i].g[kk];
+            for (int l = 0; l < nn; ++l) acc -= D(i, l).g[kk] * xv[l];
+            rhs[i] = acc;
+          }
+          pre.solve(rhs, g);
+          for (int i = 0; i < nn; ++i) b[i].g[kk] = g[i];
+        }
+        for (int i = 0; i < nn; ++i) {
+          b[i].v = xv[i];
+          for (int kk = m; kk < static_cast<int>(b[i].g.size()); ++kk) b[i].g[kk] = Interval(0.0);
+        }
+        return;
+      }
+    }
+    interval_cholesky_solve(L, b);
+  };
+  if (!preconditioned && !interval_cholesky(D, L)) return false;
+  // (35) as D^-1 (D^_d - D): the same matrix as D^-1 D^_d - I, with a much narrower
+  // enclosure because D^_d - D is small where the model is close to the plant.
+  for (int j = 0; j < nn; ++j) {
+    VecNT<S> col(nn);
+    for (int i = 0; i < nn; ++i) col[i] = S(pr.Dhat[k](i, j)) - D(i, j);
+    solve(col);
+    dD.col(j) = col;
+  }
+  if (!need_n) return true;
+  h = bias_torque(plant, data, q, qd);
+  if (centre)
+    for (int i = 0; i < nn; ++i) narrow(h[i], centre->h[i], radius, m);
+  // (34), corrected: dD [q''bar_d - Kv e' - Kp e - ks s] + [q''bar_d - q''_d] + D^-1 [h^_d - h]
+  for (int i = 0; i < nn; ++i)
+    v[i] = S(pr.qddbar[k][i]) - S(pr.kv[i]) * x[1 + nn + i] - S(pr.kp[i]) * x[1 + i] -
+           S(pr.ks) * x[1 + 2 * nn + i];
+  VecNT<S> r(nn);
+  for (int i = 0; i < nn; ++i) r[i] = S(pr.hhat[k][i]) - h[i];
+  solve(r);
+  for (int i = 0; i < nn; ++i) {
+    S acc = S(pr.qddbar[k][i]) - qdd_d[i] + r[i];
+    for (int j = 0; j < nn; ++j) acc += dD(i, j) * v[j];
+    n[i] = acc;
+  }
+  return true;
+}
+
+#define CDCSYNTH_CERTIFY_INSTANTIATE(S)                                                     \
+  template void desired_enclosure(const TrajectorySpec&, const S&, VecNT<S>&, VecNT<S>&,   \
+                                  VecNT<S>&);                                              \
+  template struct DisturbanceEnclosure<S>;
+CDCSYNTH_CERTIFY_INSTANTIATE(Interval)
+CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<16>)
+CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<24>)
+CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<48>)
+#undef CDCSYNTH_CERTIFY_INSTANTIATE
+
+}  // namespace cdcsynth

@@ -1,0 +1,63 @@
+#pragma once
+// Interval enclosures of n (34) and dD (35) with exactly the semantics of
+// DisturbanceEvaluator: the same perturbation of the plant (set_plant), the same held
+// sample k, the same corrected (34). Scalars: Interval (natural extension / point
+// enclosures) and FirstOrder<K> (value and gradient over a box). Internal to the library.
+#include <vector>
+
+#include "cdcsynth/analysis/disturbance.hpp"
+#include "cdcsynth/dynamics/interval_algorithms.hpp"
+
+namespace cdcsynth {
+
+/// q_d, q'_d, q''_d of a cycloidal or quintic profile over an interval of t.
+/// Throws InputError for a CSV trajectory (no interval spline yet).
+template <class S>
+void desired_enclosure(const TrajectorySpec& spec, const S& t, VecNT<S>& q, VecNT<S>& qd,
+                       VecNT<S>& qdd);
+
+/// Solutions of A x = b for every A in an interval matrix [A], by preconditioning with
+/// C ~ mid(A)^-1: with E = I - C[A] and eps = ||E||_inf < 1, every solution satisfies
+/// x = C b + E x, so ||x||_inf <= ||C b||_inf / (1 - eps) and x lies in C b + E [-r, r].
+/// Interval Cholesky fails on boxes where D is close to singular in some direction (the
+/// elbow of paper3dof) because it treats the entries as independent; this does not.
+struct Preconditioner {
+  /// False when eps >= 1: [A] is not proven to contain only nonsingular matrices.
+  bool init(const MatNT<Interval>& A);
+  void solve(const VecNT<Interval>& b, VecNT<Interval>& x) const;
+  MatN C;
+  MatNT<Interval> E;
+  double eps = 1;
+};
+
+template <class S>
+struct DisturbanceEnclosure {
+  explicit DisturbanceEnclosure(const DisturbanceProblem& problem);
+  /// x: the full layout [t, e, e', s, relative errors, payload] as enclosures; `sample`
+  /// the held sample. False when D is not proven positive definite on x (outputs unset).
+  /// For a first-order S, `centre` (an evaluation at the box centre, radii `radius` of the
+  /// m gradient variables) narrows D and h to their mean-value enclosures before the
+  /// Cholesky factorisation; ignored for Interval.
+  bool evaluate(const S* x, int sample, bool need_n,
+                const DisturbanceEnclosure<Interval>* centre = nullptr, const double* radius = nullptr,
+                int m = 0);
+
+  const DisturbanceProblem& pr;
+  ModelTpl<S> plant;
+  DataTpl<S> data;
+  MatNT<S> D, L, dD;   // (35)
+  VecNT<S> n;          // (34)
+  VecNT<S> q, qd, qdd_d, qdes, h, v;
+  bool payload_free;   // the payload range is not a point (set_plant's payload > 0 branch)
+  Preconditioner pre;  // first-order boxes: D^-1 on the box
+
+ private:
+  void set_plant(const S* relative, const S& payload);
+};
+
+extern template struct DisturbanceEnclosure<Interval>;
+extern template struct DisturbanceEnclosure<FirstOrder<16>>;
+extern template struct DisturbanceEnclosure<FirstOrder<24>>;
+extern template struct DisturbanceEnclosure<FirstOrder<48>>;
+
+}  // namespace cdcsynth

@@ -1,0 +1,167 @@
+// Soundness of the interval engine on every shipped robot: on random boxes the interval
+// RNEA, mass matrix, D^-1, and the enclosures of n (34) and dD (35) contain 1000 point
+// evaluations of the double code inside each box; the first-order (mean-value) form does too.
+// The double code's own rounding error (about 1e-15 relative) is allowed as kSlack; every
+// box is at least 1e-3 wide, so a wrong enclosure shows up far above it.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <filesystem>
+#include <random>
+
+#include "../src/analysis/certify_eval.hpp"
+#include "cdcsynth/dynamics/algorithms.hpp"
+#include "cdcsynth/model/spec.hpp"
+#include "test_util.hpp"
+
+namespace cdcsynth {
+namespace {
+
+constexpr double kSlack = 1e-11;
+
+bool inside(const Interval& I, double v) {
+  const double s = kSlack * (1 + std::fabs(v));
+  return I.lo - s <= v && v <= I.hi + s;
+}
+
+std::vector<std::string> shipped_specs() {
+  std::vector<std::string> out;
+  for (const auto& f : std::filesystem::directory_iterator(test::source_path("specs")))
+    if (f.path().extension() == ".yaml") out.push_back(f.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(IntervalDynamics, RneaMassMatrixAndInverseEncloseEveryPointOnShippedRobots) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  const auto specs = shipped_specs();
+  ASSERT_GE(specs.size(), 4u);
+  for (const std::string& path : specs) {
+    const Spec spec = load_spec(path);
+    const int n = spec.dof();
+    const Model model = build_model(spec.robot);
+    const ModelTpl<Interval> im = model.cast<Interval>();
+    Data data(n);
+    DataTpl<Interval> idata(n);
+    for (int box = 0; box < 4; ++box) {
+      const VecN q0 = test::random_vec(rng, n, 1.5), v0 = test::random_vec(rng, n, 1.0),
+                 a0 = test::random_vec(rng, n, 2.0);
+      const double wq = 0.02, wv = 0.05, wa = 0.1;
+      VecNT<Interval> Q(n), V(n), A(n);
+      for (int i = 0; i < n; ++i) {
+        Q[i] = Interval(q0[i] - wq, q0[i] + wq);
+        V[i] = Interval(v0[i] - wv, v0[i] + wv);
+        A[i] = Interval(a0[i] - wa, a0[i] + wa);
+      }
+      const VecNT<Interval> tau = rnea(im, idata, Q, V, A);
+      const MatNT<Interval> D = mass_matrix(im, idata, Q);
+      MatNT<Interval> L(n, n), Dinv(n, n);
+      ASSERT_TRUE(interval_cholesky(D, L)) << path;
+      for (int j = 0; j < n; ++j) {
+        VecNT<Interval> col = VecNT<Interval>::Zero(n);
+        for (int i = 0; i < n; ++i) col[i] = Interval(i == j ? 1.0 : 0.0);
+        interval_cholesky_solve(L, col);
+        Dinv.col(j) = col;
+      }
+      for (int p = 0; p < 1000; ++p) {
+        VecN q(n), v(n), a(n);
+        for (int i = 0; i < n; ++i) {
+          // corners of the box half of the time, where enclosures are tightest
+          q[i] = q0[i] + wq * (p % 2 ? (u(rng) < 0.5 ? -1 : 1) : 2 * u(rng) - 1);
+          v[i] = v0[i] + wv * (2 * u(rng) - 1);
+          a[i] = a0[i] + wa * (2 * u(rng) - 1);
+        }
+        const VecN t = rnea(model, data, q, v, a);
+        const MatN Dp = mass_matrix(model, data, q);
+        const MatN Di = Dp.llt().solve(MatN::Identity(n, n));
+        for (int i = 0; i < n; ++i) {
+          ASSERT_TRUE(inside(tau[i], t[i])) << path << " tau " << i << ": " << t[i] << " not in ["
+                                            << tau[i].lo << ", " << tau[i].hi << "]";
+          for (int j = 0; j < n; ++j) {
+            ASSERT_TRUE(inside(D(i, j), Dp(i, j))) << path << " D";
+            ASSERT_TRUE(inside(Dinv(i, j), Di(i, j))) << path << " D^-1";
+          }
+        }
+      }
+    }
+  }
+}
+
+// The disturbance on a box of the full layout [t, e, e', s, relative errors, payload].
+TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0, 1);
+  int naturals = 0;
+  for (const std::string& path : shipped_specs()) {
+    const Spec spec = load_spec(path);
+    const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+    const int n = pr.n, dim = pr.dimension();
+    ASSERT_LE(dim, 48);
+    DisturbanceEvaluator ev(pr);
+    DisturbanceEnclosure<Interval> iv(pr);
+    DisturbanceEnclosure<FirstOrder<48>> fo(pr);
+    DisturbanceEnclosure<Interval> centre(pr);
+    for (int box = 0; box < 3; ++box) {
+      const int k = static_cast<int>(u(rng) * (pr.samples() - 1));
+      std::vector<double> lo(dim), hi(dim);
+      lo[0] = k * pr.tbeta, hi[0] = std::min((k + 1) * pr.tbeta, pr.duration);
+      for (int i = 0; i < 3 * n; ++i) {
+        const double c = 0.02 * (2 * u(rng) - 1), w = i < n ? 0.005 : 0.05;
+        lo[1 + i] = c - w, hi[1 + i] = c + w;
+      }
+      // A fifth of each parameter's range and a tenth of the payload range: on the whole
+      // payload range the natural extension of D is too wide to prove it positive definite
+      // (the branch and bound splits such boxes).
+      for (int j = 0; j < pr.p; ++j) {
+        const double b = pr.uncertainty.parameters[j].bound, a = -b + 1.8 * b * u(rng);
+        lo[1 + 3 * n + j] = a, hi[1 + 3 * n + j] = a + 0.2 * b;
+      }
+      const double p0 = pr.uncertainty.payload_min, pw = pr.uncertainty.payload_max - p0;
+      lo[dim - 1] = p0 + 0.98 * pw * u(rng), hi[dim - 1] = lo[dim - 1] + 0.02 * pw;
+      std::vector<Interval> X(dim);
+      std::vector<FirstOrder<48>> F(dim);
+      std::vector<Interval> C(dim);
+      std::vector<double> c(dim), radius(dim);
+      for (int j = 0; j < dim; ++j) {
+        X[j] = Interval(lo[j], hi[j]);
+        F[j] = FirstOrder<48>::variable(X[j], j);
+        c[j] = 0.5 * (lo[j] + hi[j]);
+        C[j] = Interval(c[j]);
+        radius[j] = std::max(hi[j] - c[j], c[j] - lo[j]) * (1 + 1e-15);
+      }
+      // The plain natural extension may fail to prove D positive definite on puma560's
+      // boxes (wrapping over 6 rotations); it is checked where it succeeds.
+      const bool natural = iv.evaluate(X.data(), k, true);
+      naturals += natural;
+      ASSERT_TRUE(centre.evaluate(C.data(), k, true)) << path;
+      // as the branch and bound evaluates a box: D and h narrowed by their mean-value forms
+      ASSERT_TRUE(fo.evaluate(F.data(), k, true, &centre, radius.data(), dim)) << path;
+      for (int p = 0; p < 1000; ++p) {
+        std::vector<double> x(dim);
+        for (int j = 0; j < dim; ++j)
+          x[j] = p % 2 ? (u(rng) < 0.5 ? lo[j] : hi[j]) : lo[j] + (hi[j] - lo[j]) * u(rng);
+        const DisturbanceValue& v = ev.evaluate(x.data(), k, true);
+        for (int i = 0; i < n; ++i) {
+          // mean-value form: f(x) in f(c) + sum_j G_j (x_j - c_j)
+          Interval mv = centre.n[i];
+          for (int j = 0; j < dim; ++j) mv += fo.n[i].g[j] * (Interval(x[j]) - Interval(c[j]));
+          ASSERT_TRUE(!natural || inside(iv.n[i], v.n[i])) << path << " n " << i;
+          ASSERT_TRUE(inside(fo.n[i].v, v.n[i])) << path << " n (first order) " << i;
+          ASSERT_TRUE(inside(mv, v.n[i])) << path << " n (mean value) " << i;
+          for (int j = 0; j < n; ++j) {
+            Interval md = centre.dD(i, j);
+            for (int l = 0; l < dim; ++l) md += fo.dD(i, j).g[l] * (Interval(x[l]) - Interval(c[l]));
+            ASSERT_TRUE(!natural || inside(iv.dD(i, j), v.dD(i, j))) << path << " dD " << i << j;
+            ASSERT_TRUE(inside(fo.dD(i, j).v, v.dD(i, j))) << path << " dD (first order) " << i << j;
+            ASSERT_TRUE(inside(md, v.dD(i, j))) << path << " dD (mean value) " << i << j;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GE(naturals, 9);  // the natural extension was checked on most boxes
+}
+
+}  // namespace
+}  // namespace cdcsynth

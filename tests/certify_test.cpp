@@ -1,0 +1,163 @@
+// Certified bounds M, M_inf: the upper bound is >= every value the sampled search or a
+// dense random scan finds, and on the 1-DOF pendulum with an unknown payload, where
+// M = M_inf = P / (m + P) exactly, it is >= that value and within the tolerance.
+#include "cdcsynth/analysis/certify.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "cdcsynth/analysis/lemma.hpp"
+#include "cdcsynth/model/spec.hpp"
+#include "test_util.hpp"
+
+namespace cdcsynth {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::mt19937& rng_mt(int seed) {
+  static std::mt19937 r;
+  r.seed(seed);
+  return r;
+}
+
+// A point mass m at distance l; no parameter error, payload p in [0, P] at the tip:
+// D = (m + p) l^2 in every configuration, D^ = m l^2, so dD = -p / (m + p).
+Spec pendulum(double m, double l, double P) {
+  Spec s;
+  s.path = "pendulum";
+  Body b;
+  b.name = "link";
+  b.mass = m;
+  b.com = Vec3(l, 0, 0);
+  s.robot.bodies.push_back(b);
+  s.robot.tool.p = Vec3(l, 0, 0);
+  s.robot.gravity = Vec3(0, -9.81, 0);
+  s.uncertainty.payload_min = 0, s.uncertainty.payload_max = P;
+  s.trajectory.type = "cycloidal";
+  s.trajectory.q_init = VecN::Constant(1, -kPi / 2);
+  s.trajectory.q_final = VecN::Constant(1, -kPi / 4);
+  s.trajectory.duration = 0.5;
+  s.gains.kv = VecN::Constant(1, 20), s.gains.kp = VecN::Constant(1, 100);
+  s.gains.ks = 100, s.gains.gamma = 0.1;
+  return s;
+}
+
+BoundTask make_task(const DisturbanceProblem& pr, const LemmaConstants& L, LemmaVariant v,
+                    BoundKind k, double gamma) {
+  BoundTask t;
+  t.problem = &pr;
+  t.kind = k;
+  t.gamma = gamma;
+  t.neighbourhood = neighbourhood(L, v, k == BoundKind::N_inf || k == BoundKind::M_inf, gamma);
+  t.budget = 4000;
+  return t;
+}
+
+TEST(Certify, PendulumPayloadMaximumIsEnclosedWithinTolerance) {
+  const double m = 1, l = 1, P = 1, exact = P / (m + P);
+  const Spec spec = pendulum(m, l, P);
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.05);
+  CertifyOptions opt;
+  opt.tol = 1e-3;
+  for (BoundKind k : {BoundKind::M, BoundKind::M_inf}) {
+    const CertifiedBound c = certify_bound(make_task(pr, L, LemmaVariant::Split, k, 0.1), 0.0, opt);
+    EXPECT_EQ(c.status, "converged") << to_string(k);
+    EXPECT_GE(c.upper, exact) << to_string(k);
+    EXPECT_LE(c.upper, exact * (1 + opt.tol)) << to_string(k);
+    EXPECT_LE(c.lower, exact * (1 + 1e-12));
+    EXPECT_GE(c.lower, exact * (1 - opt.tol));
+  }
+}
+
+// Every value of the bound at random points of the set (and the sampled maximum) is below
+// the certified upper bound; where `converges`, the gap closes to the tolerance.
+void check_against_scan(const std::string& spec_file, LemmaVariant variant, BoundKind kind,
+                        double tbeta, double payload_max, double seconds, bool converges) {
+  Spec spec = load_spec(test::source_path(spec_file));
+  spec.uncertainty.payload_max = payload_max;
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, tbeta);
+  const BoundTask task = make_task(pr, L, variant, kind, spec.gains.gamma);
+  const BoundResult sampled = compute_bound(task);
+  CertifyOptions opt;
+  opt.max_seconds = seconds;
+  const CertifiedBound c = certify_bound(task, sampled.value, opt);
+  EXPECT_GE(c.upper, sampled.value);
+  EXPECT_TRUE(std::isfinite(c.upper));
+  if (converges) {
+    EXPECT_EQ(c.status, "converged");
+    EXPECT_LE(c.upper, (1 + opt.tol) * c.lower);
+  }
+  // A dense random scan: t anywhere, (e, e', s) on and inside the sets, parameters at
+  // corners and inside, every payload.
+  DisturbanceEvaluator ev(pr);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 1), sym(-1, 1);
+  const Neighbourhood& nb = task.neighbourhood;
+  const int n = pr.n;
+  const bool inf = kind == BoundKind::M_inf || kind == BoundKind::N_inf;
+  const bool need_n = kind == BoundKind::N || kind == BoundKind::N_inf;
+  std::vector<double> x(pr.dimension(), 0.0);
+  double scan = 0;
+  auto ball = [&](VecN& v, double radius, bool surface) {
+    v *= (surface ? 1.0 : u(rng)) * radius / v.norm();
+  };
+  for (int j = 0; j < 20000; ++j) {
+    x[0] = u(rng) * pr.duration;
+    const bool surface = j % 2;
+    VecN e = test::random_vec(rng_mt(j), n, 1.0), ed = test::random_vec(rng_mt(j + 7), n, 1.0),
+         sv = test::random_vec(rng_mt(j + 13), n, 1.0);
+    if (inf) {
+      for (int i = 0; i < n; ++i) {
+        if (surface) e[i] = e[i] > 0 ? 1 : -1, ed[i] = ed[i] > 0 ? 1 : -1, sv[i] = sv[i] > 0 ? 1 : -1;
+        e[i] *= nb.box_e[i], ed[i] *= nb.box_edot[i], sv[i] *= spec.gains.gamma;
+      }
+    } else if (nb.joint_ball) {
+      VecN z(2 * n);
+      z << e, ed;
+      ball(z, nb.radius_state, surface);
+      e = z.head(n), ed = z.tail(n);
+      ball(sv, spec.gains.gamma, surface);
+    } else {
+      ball(e, nb.radius_e, surface), ball(ed, nb.radius_edot, surface), ball(sv, spec.gains.gamma, surface);
+    }
+    for (int i = 0; i < n; ++i) x[1 + i] = e[i], x[1 + n + i] = ed[i], x[1 + 2 * n + i] = sv[i];
+    for (int k = 0; k < pr.p; ++k) {
+      const double b = pr.uncertainty.parameters[k].bound;
+      x[1 + 3 * n + k] = j % 3 ? (sym(rng) > 0 ? b : -b) : sym(rng) * b;
+    }
+    x[1 + 3 * n + pr.p] = pr.uncertainty.payload_min +
+                          (j % 2 ? 1.0 : u(rng)) * (pr.uncertainty.payload_max - pr.uncertainty.payload_min);
+    const DisturbanceValue& v = ev.evaluate(x.data(), -1, need_n);
+    const double f = kind == BoundKind::M ? v.norm_dD : kind == BoundKind::M_inf ? v.sum_dD
+                   : kind == BoundKind::N ? v.norm_n : v.sum_n;
+    scan = std::max(scan, f);
+  }
+  EXPECT_GE(c.upper, scan);
+  EXPECT_GT(scan, 0.5 * c.lower);  // the scan saw the same magnitude (the test is not vacuous)
+}
+
+TEST(Certify, Paper3dofSplitMConvergesWithoutPayload) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.0, 60, true);
+}
+TEST(Certify, Paper3dofSplitMinfConvergesWithoutPayload) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M_inf, 0.05, 0.0, 60, true);
+}
+// With the payload range 0-0.5 kg (and for N) the gap stays open within the budget; the
+// bound is still proven and must be above everything sampled.
+TEST(Certify, Paper3dofSplitMWithPayloadIsAboveEverySampledValue) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.5, 8, false);
+}
+TEST(Certify, Paper3dofSplitNIsAboveEverySampledValue) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 5, false);
+}
+TEST(Certify, Planar2TightNinfIsAboveEverySampledValue) {
+  check_against_scan("specs/planar2.yaml", LemmaVariant::Tight, BoundKind::N_inf, 0.05, 0.0, 5, false);
+}
+
+}  // namespace
+}  // namespace cdcsynth

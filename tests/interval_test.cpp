@@ -1,0 +1,163 @@
+// Interval arithmetic: every result encloses the exact real result. The checks are exact:
+// the sign of a residual such as a*b - lo is computed by one fma, which rounds once, and
+// rounding never changes a sign; so "lo <= a*b" is decided without any tolerance.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "cdcsynth/dynamics/first_order.hpp"
+#include "cdcsynth/dynamics/interval.hpp"
+
+namespace {
+
+using cdcsynth::Interval;
+
+// Exact a + b = s + e (Knuth's two-sum).
+void two_sum(double a, double b, double& s, double& e) {
+  s = a + b;
+  const double bb = s - a;
+  e = (a - (s - bb)) + (b - bb);
+}
+// sign(a + b - x) exactly, for x within a few ulp of a + b (then s - x is exact).
+int sign_sum_minus(double a, double b, double x) {
+  double s, e;
+  two_sum(a, b, s, e);
+  const double d = (s - x) + e;  // s - x exact (Sterbenz), one rounding keeps the sign
+  return (d > 0) - (d < 0);
+}
+int sign(double d) { return (d > 0) - (d < 0); }
+
+bool encloses_sum(double lo, double hi, double a, double b) {
+  return sign_sum_minus(a, b, lo) >= 0 && sign_sum_minus(a, b, hi) <= 0;
+}
+bool encloses_product(double lo, double hi, double a, double b) {
+  return sign(std::fma(a, b, -lo)) >= 0 && sign(std::fma(a, b, -hi)) <= 0;
+}
+bool encloses_quotient(double lo, double hi, double a, double b) {  // b > 0
+  return sign(std::fma(-lo, b, a)) >= 0 && sign(std::fma(-hi, b, a)) <= 0;
+}
+bool encloses_sqrt(double lo, double hi, double a) {  // lo >= 0
+  return sign(std::fma(-lo, lo, a)) >= 0 && sign(std::fma(-hi, hi, a)) <= 0;
+}
+
+double random_double(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> mant(-1.0, 1.0);
+  std::uniform_int_distribution<int> ex(-30, 30);
+  return std::ldexp(mant(rng), ex(rng));
+}
+
+TEST(Interval, OperationsEncloseTheExactResultOnRandomInputs) {
+  std::mt19937_64 rng(7);
+  for (int k = 0; k < 200000; ++k) {
+    const double a = random_double(rng), b = random_double(rng);
+    const Interval A(a), B(b);
+    const Interval s = A + B, d = A - B, p = A * B;
+    ASSERT_TRUE(encloses_sum(s.lo, s.hi, a, b)) << a << " + " << b;
+    ASSERT_TRUE(encloses_sum(d.lo, d.hi, a, -b)) << a << " - " << b;
+    ASSERT_TRUE(encloses_product(p.lo, p.hi, a, b)) << a << " * " << b;
+    const double bp = std::fabs(b) + 1e-300;
+    const Interval q = A / Interval(bp);
+    ASSERT_TRUE(encloses_quotient(q.lo, q.hi, a, bp)) << a << " / " << bp;
+    const Interval r = sqrt(Interval(std::fabs(a)));
+    ASSERT_TRUE(encloses_sqrt(r.lo, r.hi, std::fabs(a))) << "sqrt " << a;
+    // Outward but tight: at most a few ulp wide.
+    ASSERT_LE(p.hi - p.lo, 8 * std::fabs(a * b) * 0x1p-52 + 0x1p-1070);
+  }
+}
+
+TEST(Interval, EdgeInputs) {
+  const double tiny = 0x1p-1074, big = 1.7976931348623157e308;
+  EXPECT_LT((Interval(0.0) + Interval(0.0)).lo, 0.0);  // [-2^-1074, 2^-1074] around an exact 0
+  EXPECT_TRUE(encloses_product((Interval(tiny) * Interval(0.5)).lo,
+                               (Interval(tiny) * Interval(0.5)).hi, tiny, 0.5));  // underflow
+  const Interval o = Interval(big) + Interval(big);  // overflow: lower end stays finite
+  EXPECT_EQ(o.lo, big);
+  EXPECT_TRUE(std::isinf(o.hi));
+  const Interval z = Interval(1.0) / Interval(-1.0, 1.0);  // division by an interval with 0
+  EXPECT_TRUE(std::isinf(z.lo) && std::isinf(z.hi));
+  const Interval m = Interval(-2.0, 3.0) * Interval(-5.0, 4.0);
+  EXPECT_LE(m.lo, -15.0);
+  EXPECT_GE(m.hi, 12.0);
+  const Interval q = sqr(Interval(-2.0, 1.0));
+  EXPECT_EQ(q.lo, 0.0);
+  EXPECT_GE(q.hi, 4.0);
+}
+
+// The test that fails if rounding were to nearest only: each of these results is inexact,
+// so the degenerate interval [RN, RN] misses the exact value, and the checks above would
+// reject it; our intervals pass them.
+TEST(Interval, RoundToNearestAloneWouldFailTheseEnclosures) {
+  const double third = 1.0 / 3.0, s = 0.1 + 0.2, p = 0.1 * 0.1, r = std::sqrt(2.0);
+  EXPECT_FALSE(encloses_quotient(third, third, 1.0, 3.0));
+  EXPECT_FALSE(encloses_sum(s, s, 0.1, 0.2));
+  EXPECT_FALSE(encloses_product(p, p, 0.1, 0.1));
+  EXPECT_FALSE(encloses_sqrt(r, r, 2.0));
+  const Interval I3 = Interval(1.0) / Interval(3.0), Is = Interval(0.1) + Interval(0.2);
+  const Interval Ip = Interval(0.1) * Interval(0.1), Ir = sqrt(Interval(2.0));
+  EXPECT_TRUE(encloses_quotient(I3.lo, I3.hi, 1.0, 3.0));
+  EXPECT_TRUE(encloses_sum(Is.lo, Is.hi, 0.1, 0.2));
+  EXPECT_TRUE(encloses_product(Ip.lo, Ip.hi, 0.1, 0.1));
+  EXPECT_TRUE(encloses_sqrt(Ir.lo, Ir.hi, 2.0));
+}
+
+// sin, cos against long double (64-bit mantissa, error far below a double's ulp) at
+// points of the interval, and the extrema at k pi/2 computed in long double.
+void check_trig(const Interval& x) {
+  const Interval s = sin(x), c = cos(x);
+  for (int j = 0; j <= 64; ++j) {
+    const double t = j == 64 ? x.hi : x.lo + (x.hi - x.lo) * (j / 64.0);
+    if (t < x.lo || t > x.hi) continue;
+    const long double st = std::sin(static_cast<long double>(t));
+    const long double ct = std::cos(static_cast<long double>(t));
+    ASSERT_TRUE(s.lo <= st && st <= s.hi) << "sin " << t << " in [" << x.lo << ", " << x.hi << "]";
+    ASSERT_TRUE(c.lo <= ct && ct <= c.hi) << "cos " << t;
+  }
+  const long double half_pi = 1.570796326794896619231321691639751442L;
+  for (long m = static_cast<long>(std::floor(x.lo / 1.57)) - 2; m <= std::ceil(x.hi / 1.57) + 2; ++m) {
+    const long double e = m * half_pi;
+    if (e < x.lo || e > x.hi) continue;
+    const long mod4 = ((m % 4) + 4) % 4;
+    if (mod4 == 1) EXPECT_EQ(s.hi, 1.0);
+    if (mod4 == 3) EXPECT_EQ(s.lo, -1.0);
+    if (mod4 == 0) EXPECT_EQ(c.hi, 1.0);
+    if (mod4 == 2) EXPECT_EQ(c.lo, -1.0);
+  }
+}
+
+TEST(Interval, SinCosEncloseOnRandomAndEdgeIntervals) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> centre(-20.0, 20.0), lw(-12.0, 0.5);
+  for (int k = 0; k < 20000; ++k) {
+    const double c = centre(rng), w = std::pow(10.0, lw(rng));
+    check_trig(Interval(c - w, c + w));
+  }
+  const double hp = 1.5707963267948966, pi = 3.141592653589793;
+  for (double e : {0.0, hp, -hp, pi, -pi, 2 * pi, 3 * hp, 100 * pi, 1e-300})
+    for (double w : {0.0, 1e-17, 1e-15, 1e-9, 0.1}) check_trig(Interval(e - w, e + w));
+  check_trig(Interval(std::nextafter(hp, 2.0), 3.0));  // starts just past pi/2
+  EXPECT_EQ(sin(Interval(0.0, 7.0)).lo, -1.0);
+  // Tight on small intervals: no wider than the true range plus the 2 x 5 ulp of widening.
+  const Interval s = sin(Interval(0.5, 0.5001));
+  EXPECT_LT(s.hi - s.lo, std::sin(0.5001) - std::sin(0.5) + 1e-14);
+}
+
+TEST(Interval, FirstOrderGradientEnclosesTheDerivative) {
+  using F = cdcsynth::FirstOrder<2>;
+  // f(x, y) = sin(x) y / sqrt(1 + x^2) on a box; derivative by hand at points inside.
+  const Interval X(0.3, 0.4), Y(-1.0, 2.0);
+  const F x = F::variable(X, 0), y = F::variable(Y, 1);
+  const F f = sin(x) * y / sqrt(F(1.0) + x * x);
+  for (int i = 0; i <= 10; ++i)
+    for (int j = 0; j <= 12; ++j) {
+      const double a = i == 10 ? 0.4 : 0.3 + 0.01 * i, b = -1.0 + 0.25 * j;
+      const double r = std::sqrt(1 + a * a);
+      const double fx = (std::cos(a) * r - std::sin(a) * a / r) * b / (r * r);
+      const double fy = std::sin(a) / r;
+      EXPECT_TRUE(f.v.contains(std::sin(a) * b / r));
+      EXPECT_TRUE(f.g[0].contains(fx)) << a << " " << b;
+      EXPECT_TRUE(f.g[1].contains(fy));
+    }
+}
+
+}  // namespace
