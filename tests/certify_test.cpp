@@ -76,7 +76,8 @@ TEST(Certify, PendulumPayloadMaximumIsEnclosedWithinTolerance) {
 // Every value of the bound at random points of the set (and the sampled maximum) is below
 // the certified upper bound; where `converges`, the gap closes to the tolerance.
 void check_against_scan(const std::string& spec_file, LemmaVariant variant, BoundKind kind,
-                        double tbeta, double payload_max, double seconds, bool converges) {
+                        double tbeta, double payload_max, double seconds, bool converges,
+                        long boxes = 400000) {
   Spec spec = load_spec(test::source_path(spec_file));
   spec.uncertainty.payload_max = payload_max;
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
@@ -85,6 +86,7 @@ void check_against_scan(const std::string& spec_file, LemmaVariant variant, Boun
   const BoundResult sampled = compute_bound(task);
   CertifyOptions opt;
   opt.max_seconds = seconds;
+  opt.max_boxes = boxes;
   const CertifiedBound c = certify_bound(task, sampled.value, opt);
   EXPECT_GE(c.upper, sampled.value);
   EXPECT_TRUE(std::isfinite(c.upper));
@@ -150,7 +152,7 @@ TEST(Certify, Paper3dofSplitMinfConvergesWithoutPayload) {
 // With the payload range 0-0.5 kg (and for N) the gap stays open within the budget; the
 // bound is still proven and must be above everything sampled.
 TEST(Certify, Paper3dofSplitMWithPayloadIsAboveEverySampledValue) {
-  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.5, 8, false);
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.5, 1e9, false, 60000);
 }
 TEST(Certify, Paper3dofSplitNIsAboveEverySampledValue) {
   check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 5, false);

@@ -1,8 +1,10 @@
 #include "cdcsynth/analysis/bounds.hpp"
 
+#include "cdcsynth/io/parallel.hpp"
+
 #include <limits>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -27,9 +29,7 @@ const char* to_string(BoundKind k) {
   return "?";
 }
 
-namespace {
-
-BoundArgmax make_argmax(const DisturbanceProblem& pr, const std::vector<double>& x, int sample) {
+BoundArgmax argmax_of(const DisturbanceProblem& pr, const std::vector<double>& x, int sample) {
   const int n = pr.n;
   BoundArgmax a;
   a.t = x[0];
@@ -44,8 +44,6 @@ BoundArgmax make_argmax(const DisturbanceProblem& pr, const std::vector<double>&
   a.payload = x[1 + 3 * n + pr.p];
   return a;
 }
-
-}  // namespace
 
 BoundResult compute_bound(const BoundTask& task) {
   const DisturbanceProblem& pr = *task.problem;
@@ -133,7 +131,7 @@ BoundResult compute_bound(const BoundTask& task) {
   }
   r.value = best;
   r.evaluations = evaluations;
-  r.argmax = make_argmax(pr, best_x, best_sample);
+  r.argmax = argmax_of(pr, best_x, best_sample);
   if (!(best >= 0.0)) {
     // No evaluation gave a number: the neighbourhood's radius overflows double (the paper's
     // epsilon of (17) beyond 10^308 for weakly damped K_v, K_p), so n is infinite on it.
@@ -147,24 +145,7 @@ BoundResult compute_bound(const BoundTask& task) {
 
 std::vector<BoundResult> compute_bounds(const std::vector<BoundTask>& tasks, int threads) {
   std::vector<BoundResult> results(tasks.size());
-  std::atomic<size_t> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&] {
-    for (size_t i; (i = next++) < tasks.size();) {
-      try {
-        results[i] = compute_bound(tasks[i]);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < std::max(1, threads); ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  parallel_for(tasks.size(), threads, [&](size_t i) { results[i] = compute_bound(tasks[i]); });
   return results;
 }
 

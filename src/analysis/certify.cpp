@@ -10,7 +10,7 @@
 #include <queue>
 #include <thread>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "certify_eval.hpp"
 #include "certify_norm.hpp"
 #include "search_space.hpp"

@@ -5,7 +5,7 @@
 #include <Eigen/LU>
 #include <type_traits>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
 

@@ -3,19 +3,10 @@
 
 #include <cmath>
 
-#include "cdcsynth/model/errors.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
-
-TickPeriod tick_period(double period, double talpha, const std::string& what) {
-  const double ratio = period / talpha;
-  const double whole = std::round(ratio);
-  if (!(period > 0) || whole < 1 || std::fabs(ratio - whole) > 1e-9 * ratio)
-    throw InputError(what, format_duration(period) + " is not a positive integer multiple of "
-                           "T_alpha = " + format_duration(talpha));
-  return {static_cast<long>(whole), period};
-}
 
 SlidingSurface::SlidingSurface(const VecN& kv, const VecN& kp, double talpha)
     : kv_(kv), kp_tilde_(talpha * kp), integral_(VecN::Zero(kv.size())), s_(VecN::Zero(kv.size())) {}
@@ -34,6 +25,14 @@ const VecN& SlidingSurface::update(long k, const VecN& e, const VecN& edot) {
   return s_;
 }
 
+const VecN& run_tick(DiscreteController& controller, long k, const Measurement& y,
+                     const TrajectoryPoint& desired) {
+  const ControllerTiming& t = controller.timing();
+  if (t.feedforward && k % t.feedforward->ticks == 0) controller.latch_feedforward(k / t.feedforward->ticks);
+  if (t.computation && t.computation->ticks > 0 && k % t.computation->ticks == 0) controller.start_computation(k, y);
+  return controller.feedback(k, y, desired);
+}
+
 const std::vector<std::string>& controller_names() {
   static const std::vector<std::string> names{"ctm",      "ctm-delay",         "theorem1",
                                               "theorem2", "theorem1-combined", "theorem2-combined"};
@@ -43,6 +42,7 @@ const std::vector<std::string>& controller_names() {
 bool is_ctm(const std::string& name) { return name == "ctm" || name == "ctm-delay"; }
 
 std::unique_ptr<DiscreteController> make_controller(const std::string& name, const Spec& spec,
+                                                    const ProposedGains& gains,
                                                     const Trajectory& trajectory,
                                                     std::optional<double> tbeta,
                                                     bool interpolate_feedforward) {
@@ -68,7 +68,7 @@ std::unique_ptr<DiscreteController> make_controller(const std::string& name, con
   o.talpha = talpha;
   o.tbeta = *tbeta;
   o.interpolate_feedforward = interpolate_feedforward;
-  return make_proposed(model, spec.gains, o, trajectory, name);
+  return make_proposed(model, gains, o, trajectory, name);
 }
 
 }  // namespace cdcsynth

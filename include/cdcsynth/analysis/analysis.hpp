@@ -1,11 +1,13 @@
 #pragma once
 // The whole formal analysis of a spec (`cdcsynth analyze` and `check`): lemma constants,
-// disturbance bounds per T_beta and lemma variant, gain conditions, and the printouts.
+// disturbance bounds per T_beta and lemma variant, gain conditions (printed by
+// report/printouts.hpp).
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "cdcsynth/analysis/bounds.hpp"
+#include "cdcsynth/analysis/certify.hpp"
 #include "cdcsynth/analysis/conditions.hpp"
 #include "cdcsynth/analysis/lemma.hpp"
 #include "cdcsynth/model/spec.hpp"
@@ -20,13 +22,16 @@ struct AnalysisOptions {
   std::optional<double> kappa;         // 1/s; unset: the spec's (or chosen to minimise epsilon)
   int threads = 2;
   double paper_budget_fraction = 0.1;  // the paper variant's bounds are vacuous: a tenth
+  bool certify = false;                // prove upper bounds (certify.hpp); false: sampled only
+  CertifyOptions certify_options;
 };
 
 struct VariantAnalysis {
   LemmaVariant variant;
   Neighbourhood ball, box;
   BoundResult N, M, N_inf, M_inf;
-  std::array<GainCondition, 4> conditions;
+  std::array<GainCondition, 4> conditions;            // from the sampled LOWER bounds (optimistic)
+  std::array<GainCondition, 4> certified_conditions;  // from the proven UPPER bounds
 };
 
 struct TbetaAnalysis {
@@ -44,7 +49,10 @@ struct AnalysisResult {
   LemmaConstants lemma;
   InitialState start;
   std::vector<TbetaAnalysis> runs;
-  double seconds = 0;  // wall time of the bounds
+  double seconds = 0;  // wall time of the sampled bounds
+  bool certify = true;         // upper bounds were computed
+  double tol = 0.01;           // relative gap the branch and bound aimed at
+  double certify_seconds = 0;  // wall time of the certification
 };
 
 /// Throws InputError for gamma <= 0, Delta < 0, T_beta not a positive multiple of T_alpha,
@@ -52,15 +60,13 @@ struct AnalysisResult {
 /// A not Hurwitz or kappa outside (0, decay rate).
 AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& options);
 
-/// The human-readable report (units on every number).
-std::string format_analysis(const AnalysisResult& result);
-/// Every number as JSON (keys in docs/analysis.md).
-std::string analysis_json(const AnalysisResult& result);
-
 struct CheckOutcome {
-  bool certified = false;                 // every analysed T_beta has a certifying result
+  bool certified = false;                 // every analysed T_beta has a result certified by upper bounds
   std::vector<std::string> certified_by;  // "T_beta = 10 ms: Corollary 1 (48), split"
   std::string nearest_fix;                // when not certified
+  bool proven = false;                    // from proven upper bounds; false: sampled only (not proven)
+  bool sampled_pass = false;              // the same test with the sampled lower bounds passes
+  std::string plausible;                  // when not certified: what the sampled bounds say
 };
 CheckOutcome check_outcome(const AnalysisResult& result);
 

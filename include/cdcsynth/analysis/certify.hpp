@@ -15,7 +15,7 @@ namespace cdcsynth {
 struct CertifyOptions {
   double tol = 0.01;          // stop when upper <= (1 + tol) lower
   long max_boxes = 400000;    // boxes bounded, per bound
-  double max_seconds = 60;    // wall-clock seconds, per bound
+  double max_seconds = 2;     // wall-clock seconds, per bound
 };
 
 struct CertifiedBound {
