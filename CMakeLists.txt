@@ -18,6 +18,25 @@ endif()
 # Aggregates initialised with their leading members only (the rest default) are intended.
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
+# Robustness builds (docs/robustness.md; scripts/test --full, scripts/fuzz), with clang:
+#   CDCSYNTH_SANITIZE  everything under AddressSanitizer + UndefinedBehaviorSanitizer,
+#                      float-cast-overflow included (out-of-range double -> integer), any
+#                      report fatal;
+#   CDCSYNTH_FUZZ      also the libFuzzer targets of tests/fuzz/ (the code is compiled with
+#                      coverage instrumentation, so one build serves the tests and the fuzzers).
+option(CDCSYNTH_SANITIZE "Build with -fsanitize=address,undefined,float-cast-overflow" OFF)
+option(CDCSYNTH_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; implies CDCSYNTH_SANITIZE)" OFF)
+if(CDCSYNTH_FUZZ)
+  set(CDCSYNTH_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(CDCSYNTH_SANITIZE)
+  set(CDCSYNTH_SAN_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+      -fno-omit-frame-pointer)
+  add_compile_options(${CDCSYNTH_SAN_FLAGS} -g)
+  add_link_options(${CDCSYNTH_SAN_FLAGS})
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -31,7 +50,8 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 # {analysis, sim} <- studies <- report. The command-line front end (src/cli) is the executable.
 set(CDCSYNTH_LIB_SOURCES
   src/io/errors.cpp src/io/output.cpp src/io/parallel.cpp
-  src/model/robot.cpp src/model/spec.cpp src/model/units.cpp src/model/urdf.cpp src/model/yaml_reader.cpp
+  src/model/controller_kinds.cpp src/model/limits.cpp src/model/robot.cpp src/model/spec.cpp src/model/units.cpp
+  src/model/urdf.cpp src/model/yaml_reader.cpp
   src/dynamics/algorithms.cpp src/dynamics/evaluate.cpp src/dynamics/forward_kernel.cpp
   src/dynamics/interval_algorithms.cpp
   src/control/computed_torque.cpp src/control/controllers.cpp src/control/proposed.cpp src/control/trajectory.cpp
@@ -41,10 +61,10 @@ set(CDCSYNTH_LIB_SOURCES
   src/sim/plant.cpp src/sim/recorder.cpp src/sim/simulation.cpp
   src/studies/corner_runs.cpp src/studies/synthesis.cpp src/studies/synthesis_inner.cpp
   src/studies/synthesis_spec.cpp src/studies/synthesis_verify.cpp src/studies/validation.cpp
-  src/report/analysis_text.cpp src/report/encode.cpp src/report/plot.cpp src/report/report_data.cpp
+  src/report/analysis_text.cpp src/report/encode.cpp src/report/plot.cpp src/report/progress.cpp src/report/report_data.cpp
   src/report/report_markdown.cpp src/report/report_markdown_sim.cpp src/report/report_plots.cpp
   src/report/sha256.cpp src/report/simulation_text.cpp src/report/sweep_plots.cpp src/report/sweep_point.cpp
-  src/report/sweep_run.cpp src/report/sweep_store.cpp src/report/sweep_table.cpp src/report/synthesis_text.cpp
+  src/report/sweep_run.cpp src/report/sweep_store.cpp src/report/sweep_table.cpp src/report/sweep_validate.cpp src/report/synthesis_text.cpp
   src/report/table2.cpp src/report/validation_text.cpp)
 add_library(cdcsynth_lib STATIC ${CDCSYNTH_LIB_SOURCES})
 add_library(cdcsynth::cdcsynth ALIAS cdcsynth_lib)
@@ -79,9 +99,22 @@ target_link_libraries(cdcsynth_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_
   PRIVATE NLopt::nlopt PkgConfig::IPOPT yaml-cpp ${urdfdom_LIBRARIES})
 
 add_executable(cdcsynth src/cli/cmd_analyze.cpp src/cli/cmd_dynamics.cpp src/cli/cmd_merge.cpp
-  src/cli/cmd_report.cpp src/cli/cmd_simulate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_synth.cpp src/cli/main.cpp)
+  src/cli/cmd_report.cpp src/cli/cmd_simulate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_synth.cpp src/cli/main.cpp
+  src/cli/options.cpp)
 target_compile_definitions(cdcsynth PRIVATE CDCSYNTH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(cdcsynth PRIVATE cdcsynth_lib Boost::program_options)
+if(CDCSYNTH_FUZZ)
+  # One target per tests/fuzz/fuzz_*.cpp; the CLI's option parsing (src/cli/options.cpp) is
+  # linked into the one that fuzzes it.
+  foreach(name fuzz_spec fuzz_urdf fuzz_sweep_store fuzz_cli_args)
+    add_executable(${name} tests/fuzz/${name}.cpp)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(${name} PRIVATE cdcsynth_lib Boost::program_options)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/cli ${PROJECT_SOURCE_DIR}/src/report)
+    target_compile_definitions(${name} PRIVATE CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endforeach()
+  target_sources(fuzz_cli_args PRIVATE src/cli/options.cpp)
+endif()
 
 # `cmake --install build --prefix P` installs the tool, the library and its headers, and a
 # package so that another CMake project can `find_package(cdcsynth)` and link
@@ -102,10 +135,11 @@ if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_executable(cdcsynth_tests
     tests/test_util.cpp tests/algorithms_test.cpp tests/analysis_cli_test.cpp tests/autodiff_test.cpp
-    tests/bounds_test.cpp tests/certify_eval_test.cpp tests/certify_test.cpp tests/conditions_test.cpp tests/controllers_test.cpp tests/forward_kernel_test.cpp
+    tests/bounds_test.cpp tests/certify_eval_test.cpp tests/certify_test.cpp tests/conditions_test.cpp
+    tests/controllers_test.cpp tests/forward_kernel_test.cpp
     tests/independent_paper3dof_test.cpp tests/interval_test.cpp tests/json_schema_test.cpp tests/layering_test.cpp tests/lemma_test.cpp
-    tests/report_test.cpp tests/robot_test.cpp tests/simulate_cli_test.cpp tests/simulation_test.cpp
-    tests/spec_test.cpp tests/sweep_kill_test.cpp tests/sweep_test.cpp tests/synth_cli_test.cpp
+    tests/report_test.cpp tests/robot_test.cpp tests/robustness_cli_test.cpp tests/robustness_test.cpp tests/simulate_cli_test.cpp tests/simulation_test.cpp
+    tests/spec_test.cpp tests/sweep_foreign_test.cpp tests/sweep_kill_test.cpp tests/sweep_test.cpp tests/synth_cli_test.cpp
     tests/synthesis_test.cpp tests/trajectory_test.cpp)
   target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main)
   target_compile_definitions(cdcsynth_tests PRIVATE

@@ -1,6 +1,7 @@
 #include "cdcsynth/model/units.hpp"
 
 #include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/model/limits.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -73,7 +74,9 @@ std::string tick_period_problem(double period, double talpha) {
 TickPeriod tick_period(double period, double talpha, const std::string& option) {
   const std::string problem = tick_period_problem(period, talpha);
   if (!problem.empty()) throw InputError(option, problem);
-  return {static_cast<long>(std::round(period / talpha)), period};
+  return {checked_count(period / talpha, limits::kMaxTicks, option,
+                        "the number of T_alpha ticks in " + format_duration(period), 'r'),
+          period};
 }
 
 }  // namespace cdcsynth
