@@ -57,8 +57,10 @@ set(CDCSYNTH_LIB_SOURCES
   src/model/controller_kinds.cpp src/model/limits.cpp src/model/robot.cpp src/model/spec.cpp src/model/spec_robot.cpp
   src/model/units.cpp src/model/urdf.cpp src/model/urdf_xml.cpp src/model/yaml_reader.cpp
   src/dynamics/algorithms.cpp src/dynamics/evaluate.cpp src/dynamics/forward_kernel.cpp
+  src/dynamics/interval_algorithms.cpp
   src/control/computed_torque.cpp src/control/controllers.cpp src/control/proposed.cpp src/control/trajectory.cpp
-  src/analysis/analysis.cpp src/analysis/bounds.cpp src/analysis/conditions.cpp src/analysis/disturbance.cpp
+  src/analysis/analysis.cpp src/analysis/bounds.cpp src/analysis/certify.cpp src/analysis/certify_eval.cpp
+  src/analysis/certify_norm.cpp src/analysis/conditions.cpp src/analysis/disturbance.cpp
   src/analysis/lemma.cpp src/analysis/local_search.cpp src/analysis/quasi_random.cpp src/analysis/search_space.cpp
   src/sim/plant.cpp src/sim/recorder.cpp src/sim/simulation.cpp
   src/studies/corner_runs.cpp src/studies/synthesis.cpp src/studies/synthesis_inner.cpp
@@ -77,6 +79,12 @@ set_target_properties(cdcsynth_lib PROPERTIES OUTPUT_NAME cdcsynth EXPORT_NAME c
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(src/dynamics/forward_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fno-tree-vectorize")
 endif()
+# Interval arithmetic rounds to nearest and then steps outward (interval.hpp): a*b+c must
+# not be contracted into one fma across that step.
+set_source_files_properties(src/dynamics/interval_algorithms.cpp src/analysis/certify.cpp
+  src/analysis/certify_eval.cpp src/analysis/certify_norm.cpp tests/interval_test.cpp
+  tests/certify_eval_test.cpp tests/certify_test.cpp bench/certify_bench.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 target_include_directories(cdcsynth_lib PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(cdcsynth_lib SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
@@ -132,8 +140,9 @@ if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_executable(cdcsynth_tests
     tests/test_util.cpp tests/algorithms_test.cpp tests/analysis_cli_test.cpp tests/autodiff_test.cpp
-    tests/bounds_test.cpp tests/conditions_test.cpp tests/controllers_test.cpp tests/forward_kernel_test.cpp
-    tests/independent_paper3dof_test.cpp tests/json_schema_test.cpp tests/layering_test.cpp tests/lemma_test.cpp
+    tests/bounds_test.cpp tests/certify_eval_test.cpp tests/certify_test.cpp tests/conditions_test.cpp
+    tests/controllers_test.cpp tests/forward_kernel_test.cpp
+    tests/independent_paper3dof_test.cpp tests/interval_test.cpp tests/json_schema_test.cpp tests/layering_test.cpp tests/lemma_test.cpp
     tests/report_test.cpp tests/robot_test.cpp tests/robustness_cli_test.cpp tests/robustness_test.cpp tests/simulate_cli_test.cpp tests/simulation_test.cpp
     tests/spec_test.cpp tests/sweep_foreign_test.cpp tests/sweep_kill_test.cpp tests/sweep_test.cpp tests/synth_cli_test.cpp
     tests/synthesis_test.cpp tests/trajectory_test.cpp tests/urdf_test.cpp tests/urdf_dynamics_test.cpp
@@ -152,7 +161,7 @@ endif()
 
 find_package(benchmark)
 if(benchmark_FOUND)
-  foreach(name analysis_bench dynamics_bench simulation_bench)
+  foreach(name analysis_bench certify_bench dynamics_bench simulation_bench)
     add_executable(${name} bench/${name}.cpp)
     target_link_libraries(${name} PRIVATE cdcsynth_lib benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -10,6 +10,15 @@ namespace cdcsynth::test {
 namespace {
 
 const std::string kFast = " --budget 400 --tbeta 50ms";
+// The certification stopped by its box budget (not the clock), so that it is deterministic.
+const std::string kBoxes = " --certify-budget 3000 --certify-seconds 1000";
+
+// The JSON of the bounds without their wall times (the only numbers that may differ).
+std::string without_times(nlohmann::json bounds) {
+  for (auto& [v, kinds] : bounds.items())
+    for (auto& [k, b] : kinds.items()) b.erase("certify_seconds");
+  return bounds.dump();
+}
 
 nlohmann::json read_json(const std::string& path) {
   std::ifstream in(path);
@@ -19,9 +28,12 @@ nlohmann::json read_json(const std::string& path) {
 TEST(AnalysisCli, AnalyzeWritesTheIssueKeysAndIsDeterministic) {
   const std::string dir = temp_dir("analyze_json");
   const std::string spec = source_path("specs/planar2.yaml");
-  const RunResult a = run_cli("analyze " + spec + kFast + " --seed 7 --json " + dir + "/a.json");
+  const RunResult a = run_cli("analyze " + spec + kFast + kBoxes + " --seed 7 --json " + dir + "/a.json");
   ASSERT_EQ(a.exit_code, 0) << a.out;
   EXPECT_NE(a.out.find("LOWER bounds"), std::string::npos);
+  EXPECT_NE(a.out.find("proven UPPER bounds"), std::string::npos);
+  EXPECT_NE(a.out.find("CERTIFIED intervals from the upper bounds"), std::string::npos);
+  EXPECT_NE(a.out.find("SAMPLED intervals from the lower bounds"), std::string::npos);
   EXPECT_NE(a.out.find("epsilon (17) = 10^"), std::string::npos);
   const nlohmann::json j = read_json(dir + "/a.json");
   for (const char* k : {"norm_A", "kappa", "g", "log10_epsilon", "epsilon_tight", "L_e", "L_edot"})
@@ -30,16 +42,21 @@ TEST(AnalysisCli, AnalyzeWritesTheIssueKeysAndIsDeterministic) {
     for (const char* b : {"N", "M", "N_inf", "M_inf"}) {
       EXPECT_TRUE(j["bounds"][v][b].contains("value")) << v << b;
       EXPECT_TRUE(j["bounds"][v][b].contains("argmax")) << v << b;
+      for (const char* f : {"lower", "upper", "gap", "boxes", "certify_seconds", "status"})
+        EXPECT_TRUE(j["bounds"][v][b].contains(f)) << v << b << f;
+      // A proven upper bound is never below the attained lower bound.
+      if (j["bounds"][v][b]["upper"].is_number())
+        EXPECT_GE(j["bounds"][v][b]["upper"].get<double>(), j["bounds"][v][b]["lower"].get<double>()) << v << b;
     }
     for (const char* c : {"theorem1", "corollary1", "theorem2", "corollary2"})
       for (const char* f : {"lower", "upper", "feasible", "contains_ko"})
         EXPECT_TRUE(j["conditions"][v][c].contains(f)) << v << c << f;
     EXPECT_TRUE(j["conditions"][v]["corollary1"]["upper"].is_null());
   }
-  const RunResult b = run_cli("analyze " + spec + kFast + " --seed 7 --json " + dir + "/b.json");
+  const RunResult b = run_cli("analyze " + spec + kFast + kBoxes + " --seed 7 --json " + dir + "/b.json");
   ASSERT_EQ(b.exit_code, 0);
   const nlohmann::json k = read_json(dir + "/b.json");
-  EXPECT_EQ(j["bounds"].dump(), k["bounds"].dump());
+  EXPECT_EQ(without_times(j["bounds"]), without_times(k["bounds"]));
   EXPECT_EQ(j["conditions"].dump(), k["conditions"].dump());
 }
 
@@ -51,7 +68,12 @@ TEST(AnalysisCli, CheckExitCodes) {
   // A tiny payload range and 1 % errors: Corollary 1 (split) certifies a large k_o.
   const RunResult yes = run_cli("check " + spec + kFast + " --lemma split --payload 0:0 --ko 2000");
   EXPECT_EQ(yes.exit_code, 0) << yes.out;
-  EXPECT_NE(yes.out.find("CERTIFIED"), std::string::npos);
+  EXPECT_NE(yes.out.find("CERTIFIED (with proven upper bounds"), std::string::npos) << yes.out;
+  // Without upper bounds nothing is certified, even where the sampled bounds pass.
+  const RunResult sampled = run_cli("check " + spec + kFast + " --lemma split --payload 0:0 --ko 2000 --no-certify");
+  EXPECT_EQ(sampled.exit_code, 1) << sampled.out;
+  EXPECT_NE(sampled.out.find("no upper bounds were computed (--no-certify); the sampled bounds pass"),
+            std::string::npos) << sampled.out;
 }
 
 TEST(AnalysisCli, BadInputExitsTwoWithWhatIsAllowed) {
@@ -59,7 +81,8 @@ TEST(AnalysisCli, BadInputExitsTwoWithWhatIsAllowed) {
   struct Case { std::string args, message; };
   for (const Case& c : {Case{"--kv -1", "Hurwitz"}, Case{"--gamma 0", "gamma"}, Case{"--delta -0.1", "delta"},
                         Case{"--tbeta 1.5ms", "multiple of T_alpha"}, Case{"--kappa 50", "decay rate"},
-                        Case{"--payload 1:0", "min <= max"}, Case{"--lemma loose", "paper, tight, split"}}) {
+                        Case{"--payload 1:0", "min <= max"}, Case{"--lemma loose", "paper, tight, split"},
+                        Case{"--tol 0", "--tol"}, Case{"--certify-budget 0", "--certify-budget"}}) {
     const std::string tbeta = c.args.find("--tbeta") == std::string::npos ? " --tbeta 50ms " : " ";
     const RunResult r = run_cli("check " + spec + tbeta + c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.out;

@@ -43,7 +43,8 @@ TEST(JsonSchema, AnalyzeReportSweepAndSimulateAgreeKeyForKey) {
   const std::string spec = source_path("specs/paper3dof.yaml");
   const std::string same = " --budget 300 --seed 3";
   const double tbeta = 0.05;
-  ASSERT_EQ(run_cli("analyze " + spec + same + " --tbeta 50ms --json " + dir + "/analyze.json").exit_code, 0);
+  // report and sweep do not certify (yet): compare with analyze's sampled-only output.
+  ASSERT_EQ(run_cli("analyze " + spec + same + " --no-certify --tbeta 50ms --json " + dir + "/analyze.json").exit_code, 0);
   ASSERT_EQ(run_cli("report " + spec + same + " --no-plots --out " + dir + "/report").exit_code, 0);
   ASSERT_EQ(run_cli("sweep " + spec + same + " --tbeta 50ms --jobs 1 --no-plots --out " + dir + "/sweep").exit_code, 0);
   ASSERT_EQ(run_cli("simulate " + spec + " --tbeta 50ms --json " + dir + "/simulate.json").exit_code, 0);

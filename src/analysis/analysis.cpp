@@ -27,6 +27,40 @@ void validate(const Spec& spec, const std::vector<double>& tbeta, long budget) {
   if (budget < 100) throw InputError("budget", "must be at least 100 evaluations");
 }
 
+// Certified upper bounds for every bound that is not vacuous, from its sampled value; a box
+// centre that beats the sampled value replaces it (value and argmax stay an attained pair).
+void certify_results(const std::vector<BoundTask>& tasks, std::vector<BoundResult>& bounds,
+                     const AnalysisOptions& opt) {
+  std::vector<BoundTask> todo;
+  std::vector<double> lowers;
+  std::vector<size_t> index;
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    if (bounds[i].vacuous || !std::isfinite(bounds[i].value)) {
+      bounds[i].certify_status = "vacuous";
+      continue;
+    }
+    todo.push_back(tasks[i]);
+    lowers.push_back(bounds[i].value);
+    index.push_back(i);
+  }
+  const std::vector<CertifiedBound> done = certify_bounds(todo, lowers, opt.certify_options, opt.threads);
+  for (size_t j = 0; j < done.size(); ++j) {
+    BoundResult& b = bounds[index[j]];
+    const CertifiedBound& c = done[j];
+    if (c.lower > b.value && !c.lower_x.empty()) {
+      b.value = c.lower;
+      b.argmax = argmax_of(*todo[j].problem, c.lower_x, c.lower_sample);
+      b.refinement += " + certification box centre";
+    }
+    b.upper = std::max(c.upper, b.value);
+    b.gap = b.value > 0 ? (b.upper - b.value) / b.value : (b.upper > 0 ? INFINITY : 0.0);
+    b.boxes = c.boxes;
+    b.certify_seconds = c.seconds;
+    b.certify_status = c.status;
+    b.certify_note = c.reason;
+  }
+}
+
 }  // namespace
 
 AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& opt) {
@@ -71,20 +105,33 @@ AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& opt) {
     }
     r.runs.push_back(run);
   }
-  const std::vector<BoundResult> bounds = compute_bounds(tasks, opt.threads);
+  std::vector<BoundResult> bounds = compute_bounds(tasks, opt.threads);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.certify = opt.certify;
+  r.tol = opt.certify_options.tol;
+  if (opt.certify) certify_results(tasks, bounds, opt);
+  r.certify_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - r.seconds;
   size_t k = 0;
   for (TbetaAnalysis& run : r.runs)
     for (VariantAnalysis& va : run.variants) {
       va.N = bounds[k++], va.M = bounds[k++], va.N_inf = bounds[k++], va.M_inf = bounds[k++];
+      const bool vacuous = va.N.vacuous || va.N_inf.vacuous;
       va.conditions = gain_conditions(va.N.value, va.M.value, va.N_inf.value, va.M_inf.value,
-                                      va.N.vacuous || va.N_inf.vacuous, spec.gains, r.rho,
-                                      va.variant, va.ball, va.box, r.start);
+                                      vacuous, spec.gains, r.rho, va.variant, va.ball, va.box, r.start);
+      // The same intervals from the proven upper bounds (infinite where none was proven).
+      va.certified_conditions = gain_conditions(va.N.upper, va.M.upper, va.N_inf.upper, va.M_inf.upper,
+                                                vacuous, spec.gains, r.rho, va.variant, va.ball, va.box,
+                                                r.start);
     }
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
 
-CheckOutcome check_outcome(const AnalysisResult& r) {
+namespace {
+
+// The outcome of one set of conditions (certified: from the upper bounds; sampled: from the
+// lower bounds).
+CheckOutcome outcome_of(const AnalysisResult& r, std::array<GainCondition, 4> VariantAnalysis::*which) {
   CheckOutcome out;
   out.certified = true;
   double best_change = INFINITY;
@@ -94,7 +141,7 @@ CheckOutcome check_outcome(const AnalysisResult& r) {
     bool any = false;
     const std::string at = "T_beta = " + format_duration(run.tbeta);
     for (const VariantAnalysis& va : run.variants)
-      for (const GainCondition& c : va.conditions) {
+      for (const GainCondition& c : va.*which) {
         const std::string name = c.label + " (" + to_string(va.variant) + ")";
         if (c.certified()) {
           any = true;
@@ -130,6 +177,59 @@ CheckOutcome check_outcome(const AnalysisResult& r) {
     out.nearest_fix = !fix.empty() ? fix
                       : !least_bad.empty() ? least_bad
                                            : "the initial state violates every result's initial condition";
+  return out;
+}
+
+// Why a result that holds with the sampled bounds fails with the certified ones, e.g.
+// "the certified lower end N(1+Delta/gamma) = 10.3 rad/s^2 is 3 % above k_o".
+std::string plausible_because(const AnalysisResult& r) {
+  for (const TbetaAnalysis& run : r.runs)
+    for (const VariantAnalysis& va : run.variants)
+      for (size_t i = 0; i < 4; ++i) {
+        const GainCondition& s = va.conditions[i];
+        const GainCondition& c = va.certified_conditions[i];
+        if (!s.certified() || c.certified()) continue;
+        const BoundResult& n = i < 2 ? va.N : va.N_inf;
+        const BoundResult& m = i < 2 ? va.M : va.M_inf;
+        std::ostringstream o;
+        o.precision(4);
+        o << s.label << " (" << to_string(va.variant) << ") at T_beta = " << format_duration(run.tbeta)
+          << " holds with the sampled bounds; with the certified upper bounds ";
+        if (!std::isfinite(n.upper) || !std::isfinite(m.upper)) {
+          o << "it cannot be decided: no upper bound of " << (std::isfinite(n.upper) ? to_string(m.kind) : to_string(n.kind))
+            << " was proven (" << (std::isfinite(n.upper) ? m.certify_status : n.certify_status) << ")";
+        } else if (r.gains.ko <= c.lower) {
+          o << "its lower end is " << c.lower << " rad/s^2, " << 100 * (c.lower / r.gains.ko - 1)
+            << " % above k_o = " << r.gains.ko << " rad/s^2 (upper bound of " << to_string(n.kind) << " "
+            << 100 * n.gap << " % above its lower bound, of " << to_string(m.kind) << " " << 100 * m.gap << " %)";
+        } else if (c.upper && r.gains.ko >= *c.upper) {
+          o << "its upper end is " << *c.upper << " rad/s^2, below k_o = " << r.gains.ko << " rad/s^2 (upper bound of "
+            << to_string(m.kind) << " " << 100 * m.gap << " % above its lower bound)";
+        } else {
+          o << "its interval is empty: " << c.empty_because;
+        }
+        return o.str();
+      }
+  return "";
+}
+
+}  // namespace
+
+CheckOutcome check_outcome(const AnalysisResult& r) {
+  const CheckOutcome sampled = outcome_of(r, &VariantAnalysis::conditions);
+  if (!r.certify) {
+    // No upper bounds: the sampled verdict, marked as not proven (callers print it so).
+    CheckOutcome out = sampled;
+    out.proven = false;
+    out.sampled_pass = sampled.certified;
+    out.plausible = std::string("no upper bounds were computed (--no-certify); the sampled bounds ") +
+                    (sampled.certified ? "pass" : "fail too");
+    return out;
+  }
+  CheckOutcome out = outcome_of(r, &VariantAnalysis::certified_conditions);
+  out.proven = true;
+  out.sampled_pass = sampled.certified;
+  if (!out.certified && sampled.certified) out.plausible = "plausible, not certified: " + plausible_because(r);
   return out;
 }
 

@@ -29,9 +29,7 @@ const char* to_string(BoundKind k) {
   return "?";
 }
 
-namespace {
-
-BoundArgmax make_argmax(const DisturbanceProblem& pr, const std::vector<double>& x, int sample) {
+BoundArgmax argmax_of(const DisturbanceProblem& pr, const std::vector<double>& x, int sample) {
   const int n = pr.n;
   BoundArgmax a;
   a.t = x[0];
@@ -46,8 +44,6 @@ BoundArgmax make_argmax(const DisturbanceProblem& pr, const std::vector<double>&
   a.payload = x[1 + 3 * n + pr.p];
   return a;
 }
-
-}  // namespace
 
 BoundResult compute_bound(const BoundTask& task) {
   const DisturbanceProblem& pr = *task.problem;
@@ -135,7 +131,7 @@ BoundResult compute_bound(const BoundTask& task) {
   }
   r.value = best;
   r.evaluations = evaluations;
-  r.argmax = make_argmax(pr, best_x, best_sample);
+  r.argmax = argmax_of(pr, best_x, best_sample);
   if (!(best >= 0.0)) {
     // No evaluation gave a number: the neighbourhood's radius overflows double (the paper's
     // epsilon of (17) beyond 10^308 for weakly damped K_v, K_p), so n is infinite on it.

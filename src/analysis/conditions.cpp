@@ -98,18 +98,20 @@ std::array<GainCondition, 4> gain_conditions(double N, double M, double N_inf, d
   return out;
 }
 
-std::string verdict(const GainCondition& c, LemmaVariant variant, double ko) {
+std::string verdict(const GainCondition& c, LemmaVariant variant, double ko, bool proven) {
   std::ostringstream o;
   o << c.label << ", " << to_string(variant) << ": ";
+  const std::string no = proven ? "NOT certified" : "fails with the sampled bounds";
   const std::string range = "(" + num(c.lower) + ", " + (c.upper ? num(*c.upper) : "inf") + ") rad/s^2";
   if (!c.feasible) {
-    o << "NOT certified, no k_o works: " << c.empty_because;
+    o << no << ", no k_o works: " << c.empty_because;
   } else if (!c.contains_ko) {
-    o << "NOT certified: k_o = " << num(ko) << " rad/s^2 is outside " << range;
+    o << no << ": k_o = " << num(ko) << " rad/s^2 is outside " << range;
   } else if (!c.initial_ok) {
-    o << "NOT certified: k_o in " << range << " but the initial condition fails (" << c.initial_note << ")";
+    o << no << ": k_o in " << range << " but the initial condition fails (" << c.initial_note << ")";
   } else {
-    o << "certified: k_o = " << num(ko) << " rad/s^2 in " << range;
+    o << (proven ? "certified" : "holds with the sampled bounds (not proven)") << ": k_o = " << num(ko)
+      << " rad/s^2 in " << range;
   }
   if (c.vacuous) o << " [vacuous: N is a maximum over every configuration and astronomically large velocities]";
   return o.str();

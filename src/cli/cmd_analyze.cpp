@@ -29,6 +29,10 @@ void add_common_options(po::options_description& opts) {
     ("kp", po::value<std::string>(), "override K_p, 1/s^2: one value or one per joint")
     ("payload", po::value<std::string>(), "override the payload range, kg, MIN:MAX (e.g. 0:0.5)")
     ("threads", po::value<long>()->default_value(2), "worker threads for the bounds")
+    ("tol", po::value<double>()->default_value(0.01), "certified bounds: stop when upper <= (1 + tol) lower (default 1 %)")
+    ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 400000)")
+    ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default 2)")
+    ("no-certify", "sampled lower bounds only (faster); then nothing is called certified")
     ("json", po::value<std::string>(), "also write every number to this JSON file");
 }
 
@@ -70,6 +74,20 @@ AnalysisOptions apply_options(const po::variables_map& vm, Spec& spec) {
   if (vm.count("budget")) opt.budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
   if (vm.count("kappa")) opt.kappa = vm["kappa"].as<double>();
   opt.threads = static_cast<int>(ranged_option(vm, "threads", 1, limits::kMaxThreads));
+  opt.certify = !vm.count("no-certify");  // analyze and check prove upper bounds by default
+  const double tol = vm["tol"].as<double>();
+  if (!(tol > 0 && tol < 1)) throw InputError("--tol", "must be in (0, 1), e.g. 0.01 for 1 %");
+  opt.certify_options.tol = tol;
+  if (vm.count("certify-budget")) {
+    const long boxes = vm["certify-budget"].as<long>();
+    if (boxes < 1) throw InputError("--certify-budget", "must be at least 1 box");
+    opt.certify_options.max_boxes = boxes;
+  }
+  if (vm.count("certify-seconds")) {
+    const double s = vm["certify-seconds"].as<double>();
+    if (!(s > 0)) throw InputError("--certify-seconds", "must be > 0 s");
+    opt.certify_options.max_seconds = s;
+  }
   return opt;
 }
 
@@ -93,12 +111,14 @@ int run_common(const std::string& command, const std::vector<std::string>& args)
   const CheckOutcome outcome = check_outcome(result);
   if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), analysis_json(result));
   if (command != "check") return 0;
-  if (outcome.certified) {
-    std::cout << "\nCERTIFIED (from sampled lower bounds of N, M: see above) by:\n";
+  if (outcome.certified && outcome.proven) {
+    std::cout << "\nCERTIFIED (with proven upper bounds of N, M, N_inf, M_inf) by:\n";
     for (const std::string& s : outcome.certified_by) std::cout << "  " << s << "\n";
     return 0;
   }
-  std::cout << "\nNOT CERTIFIED. Nearest fix: " << outcome.nearest_fix << "\n";
+  std::cout << "\nNOT CERTIFIED.";
+  if (!outcome.plausible.empty()) std::cout << " " << outcome.plausible << ".";
+  std::cout << "\nNearest fix: " << outcome.nearest_fix << "\n";
   return 1;
 }
 

@@ -97,15 +97,39 @@ std::string format_analysis(const AnalysisResult& r) {
       name.resize(10, ' ');
       o << "  " << name << cell(va.N) << cell(va.M) << cell(va.N_inf) << cell(va.M_inf) << "\n";
     }
+    if (r.certify) {
+      o << "  and proven UPPER bounds beside them (interval branch and bound, tolerance " << num(100 * r.tol, 3)
+        << " %: lower <= true maximum <= upper):\n";
+      for (const VariantAnalysis& va : run.variants)
+        for (const BoundResult* b : {&va.N, &va.M, &va.N_inf, &va.M_inf}) {
+          const char* unit = (b->kind == BoundKind::N || b->kind == BoundKind::N_inf) ? " rad/s^2" : "";
+          o << "  " << to_string(va.variant) << " " << num(b->value, 6) << " <= " << to_string(b->kind) << " <= "
+            << (std::isfinite(b->upper) ? num(b->upper, 6) : std::string("?")) << unit << " (";
+          if (std::isfinite(b->upper)) o << "gap " << num(100 * b->gap, 3) << " %, ";
+          o << b->boxes << " boxes, " << num(b->certify_seconds, 3) << " s, " << b->certify_status;
+          if (!b->certify_note.empty()) o << ": " << b->certify_note;
+          o << ")\n";
+        }
+    } else {
+      o << "  no upper bounds were computed (--no-certify): nothing below is certified\n";
+    }
     o << "  where each maximum was attained, and how it converged:\n";
     for (const VariantAnalysis& va : run.variants)
       for (const BoundResult* b : {&va.N, &va.M, &va.N_inf, &va.M_inf}) bound_detail(o, r, va.variant, *b);
+    if (r.certify) {
+      o << "Gain conditions at T_beta = " << format_duration(run.tbeta) << " (k_o = " << num(g.ko)
+        << " rad/s^2), CERTIFIED intervals from the upper bounds:\n";
+      for (const VariantAnalysis& va : run.variants)
+        for (const GainCondition& c : va.certified_conditions) o << "  " << verdict(c, va.variant, g.ko) << "\n";
+    }
     o << "Gain conditions at T_beta = " << format_duration(run.tbeta) << " (k_o = " << num(g.ko)
-      << " rad/s^2; intervals from the lower bounds above):\n";
+      << " rad/s^2), SAMPLED intervals from the lower bounds (optimistic):\n";
     for (const VariantAnalysis& va : run.variants)
-      for (const GainCondition& c : va.conditions) o << "  " << verdict(c, va.variant, g.ko) << "\n";
+      for (const GainCondition& c : va.conditions) o << "  " << verdict(c, va.variant, g.ko, false) << "\n";
   }
-  o << "\n(bounds computed in " << num(r.seconds, 3) << " s)\n";
+  o << "\n(sampled bounds computed in " << num(r.seconds, 3) << " s";
+  if (r.certify) o << ", upper bounds in " << num(r.certify_seconds, 3) << " s";
+  o << ")\n";
   return o.str();
 }
 
@@ -122,6 +146,8 @@ std::string analysis_json(const AnalysisResult& r) {
   j["certified"] = j["check"]["certified"];
   j["certified_by"] = j["check"]["certified_by"];
   j["nearest_fix"] = j["check"]["nearest_fix"];
+  if (!r.runs.empty())
+    for (const auto& [v, va] : j["runs"][0]["variants"].items()) j["conditions_sampled"][v] = va["conditions_sampled"];
   return j.dump(2) + "\n";
 }
 

@@ -35,10 +35,18 @@ json to_json(const BoundResult& b, const UncertaintySet& u) {
           {"history", history},
           {"argmax", {{"t", a.t}, {"held_sample", a.sample}, {"q", vector_json(a.q)}, {"qd", vector_json(a.qd)},
                       {"e", vector_json(a.e)}, {"edot", vector_json(a.edot)}, {"s", vector_json(a.s)},
-                      {"payload_kg", a.payload}, {"relative", relative}}}};
+                      {"payload_kg", a.payload}, {"relative", relative}}},
+          // Certification (certify.hpp): lower = value (attained at argmax), upper proven.
+          {"lower", finite_json(b.value)},
+          {"upper", finite_json(b.upper)},
+          {"gap", finite_json(b.gap)},
+          {"boxes", b.boxes},
+          {"certify_seconds", b.certify_seconds},
+          {"status", b.certify_status},
+          {"status_note", b.certify_note}};
 }
 
-json to_json(const GainCondition& c, LemmaVariant variant, double ko) {
+json to_json(const GainCondition& c, LemmaVariant variant, double ko, bool proven) {
   return {{"key", c.key},
           {"label", c.label},
           {"lower", finite_json(c.lower)},
@@ -47,11 +55,14 @@ json to_json(const GainCondition& c, LemmaVariant variant, double ko) {
           {"feasible", c.feasible},
           {"contains_ko", c.contains_ko},
           {"initial_ok", c.initial_ok},
+          // proven: from proven upper bounds; otherwise from the sampled lower bounds (report,
+          // sweep and synth do not certify yet: their "certified" is the sampled verdict).
           {"certified", c.certified()},
+          {"from", proven ? "upper bounds" : "sampled lower bounds"},
           {"vacuous", c.vacuous},
           {"empty_because", c.empty_because},
           {"initial_note", c.initial_note},
-          {"verdict", verdict(c, variant, ko)}};
+          {"verdict", verdict(c, variant, ko, proven)}};
 }
 
 json to_json(const LemmaConstants& L, double gamma) {
@@ -94,13 +105,18 @@ json neighbourhood_json(const Neighbourhood& ball, const Neighbourhood& box) {
 }
 
 json to_json(const VariantAnalysis& va, const AnalysisResult& r) {
-  json conditions = json::object();
-  for (const GainCondition& c : va.conditions) conditions[c.key] = to_json(c, va.variant, r.gains.ko);
+  // "conditions": from the proven upper bounds when they were computed, else from the sampled
+  // lower bounds (marked by "from"); "conditions_sampled" always the latter.
+  json conditions = json::object(), sampled = json::object();
+  for (const GainCondition& c : r.certify ? va.certified_conditions : va.conditions)
+    conditions[c.key] = to_json(c, va.variant, r.gains.ko, r.certify);
+  for (const GainCondition& c : va.conditions) sampled[c.key] = to_json(c, va.variant, r.gains.ko, false);
   return {{"neighbourhood", neighbourhood_json(va.ball, va.box)},
           {"bounds",
            {{"N", to_json(va.N, r.uncertainty)}, {"M", to_json(va.M, r.uncertainty)},
             {"N_inf", to_json(va.N_inf, r.uncertainty)}, {"M_inf", to_json(va.M_inf, r.uncertainty)}}},
-          {"conditions", conditions}};
+          {"conditions", conditions},
+          {"conditions_sampled", sampled}};
 }
 
 json to_json(const TbetaAnalysis& run, const AnalysisResult& r) {
@@ -119,9 +135,14 @@ json to_json(const AnalysisResult& r) {
           {"budget", r.budget},
           {"seed", r.seed},
           {"paper_budget_fraction", AnalysisOptions{}.paper_budget_fraction},
-          {"note", "bounds are sampled lower bounds of the true maxima"},
+          {"note", r.certify ? "bounds: lower (= value, attained) and upper (proven); conditions from the upper bounds"
+                             : "bounds are sampled lower bounds of the true maxima (no upper bounds: nothing certified)"},
+          {"certify", r.certify},
+          {"tol", r.tol},
+          {"certify_seconds", r.certify_seconds},
           {"runs", runs},
-          {"check", {{"certified", c.certified}, {"certified_by", c.certified_by}, {"nearest_fix", c.nearest_fix}}}};
+          {"check", {{"certified", c.certified && c.proven}, {"certified_by", c.certified_by},
+                     {"nearest_fix", c.nearest_fix}, {"sampled_pass", c.sampled_pass}, {"plausible", c.plausible}}}};
 }
 
 const std::vector<MetricField>& metric_fields() {

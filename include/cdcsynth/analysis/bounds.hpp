@@ -5,6 +5,7 @@
 // Quasi-random sampling (scrambled Halton, seeded) then local refinement from the best
 // samples: NLopt BOBYQA on the boxes, Ipopt on the ball-constrained problems. Every value
 // is attained at a feasible point, so each is a LOWER bound of the true maximum.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,14 @@ struct BoundResult {
   std::vector<double> restarts;           // value each local start reached
   std::string refinement;                 // "ipopt" | "nlopt-bobyqa"
   bool vacuous = false;  // the set contains every configuration with astronomically large velocities
+  // Certification (certify.hpp): `value` above is the attained LOWER bound (with its argmax),
+  // `upper` a proven upper bound of the true maximum (infinite when none was proven).
+  double upper = std::numeric_limits<double>::infinity();
+  double gap = std::numeric_limits<double>::infinity();  // (upper - value) / value
+  long boxes = 0;
+  double certify_seconds = 0;
+  std::string certify_status = "not run";  // converged | budget | vacuous | unsupported | not run
+  std::string certify_note;
 };
 
 struct BoundTask {
@@ -51,6 +60,9 @@ struct BoundTask {
   unsigned seed = 1;
   int max_starts = 16;          // BOBYQA starts at most, from the best samples in distinct cells
 };
+
+/// The argmax record of a point x (full layout) with held sample `sample`.
+BoundArgmax argmax_of(const DisturbanceProblem& problem, const std::vector<double>& x, int sample);
 
 /// One bound, single-threaded (Ipopt calls behind the global Ipopt mutex).
 BoundResult compute_bound(const BoundTask& task);

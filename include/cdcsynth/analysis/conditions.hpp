@@ -54,6 +54,8 @@ std::array<GainCondition, 4> gain_conditions(double N, double M, double N_inf, d
                                              const Neighbourhood& box, const InitialState& start);
 
 /// "Corollary 1 (48), tight: certified: k_o = 10 rad/s^2 > 5.1 rad/s^2" and similar.
-std::string verdict(const GainCondition& c, LemmaVariant variant, double ko);
+/// `proven` = false for conditions from the sampled lower bounds: "holds with the sampled
+/// bounds" / "fails with the sampled bounds" instead of "certified" / "NOT certified".
+std::string verdict(const GainCondition& c, LemmaVariant variant, double ko, bool proven = true);
 
 }  // namespace cdcsynth

@@ -18,8 +18,9 @@ nlohmann::json vector_json(const VecN& v);
 /// A disturbance bound: value, unit, how it was found, where it was attained. The relative
 /// parameter errors of the argmax are keyed by the uncertainty set's parameter names.
 nlohmann::json to_json(const BoundResult& b, const UncertaintySet& u);
-/// A gain condition on k_o, with its verdict for the gains' k_o.
-nlohmann::json to_json(const GainCondition& c, LemmaVariant variant, double ko);
+/// A gain condition on k_o, with its verdict for the gains' k_o; `proven` = false for one
+/// from the sampled lower bounds ("from" says which, the verdict does not say "certified").
+nlohmann::json to_json(const GainCondition& c, LemmaVariant variant, double ko, bool proven = true);
 nlohmann::json to_json(const LemmaConstants& L, double gamma);
 nlohmann::json to_json(const ProposedGains& g, double rho);
 /// A variant's two neighbourhoods: the 2-norm set (Theorem 1) and the per-joint box (Theorem 2).
