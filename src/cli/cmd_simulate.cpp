@@ -14,8 +14,6 @@
 #include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/report/table2.hpp"
 #include "cdcsynth/studies/validation.hpp"
-#include "cdcsynth/sim/table.hpp"
-#include "cdcsynth/sim/validation.hpp"
 #include "cdcsynth/report/progress.hpp"
 #include "command.hpp"
 

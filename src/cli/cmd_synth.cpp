@@ -10,7 +10,6 @@
 #include "cdcsynth/studies/synthesis.hpp"
 #include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/io/errors.hpp"
-#include "cdcsynth/analysis/synthesis.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/io/output.hpp"

@@ -106,8 +106,9 @@ void check_record_(const json& r, const json& id, const std::string& hash) {
         need_number(run, "payload_kg", sp) != payloads[k / controllers.size()].get<double>())
       throw Bad{sp, "is not the run of this sweep's controller and payload"};
     const json& m = need(run, "metrics", sp, "an object or null", [](const json& v) { return v.is_object() || v.is_null(); });
+    // A run that did not diverge has every metric (the CSV, sweep.json and the plots read them).
     if (m.is_object())
-      for (const char* metric : kMetrics) need_number_or_null(m, metric, sp + ".metrics");
+      for (const char* metric : kMetrics) need_number(m, metric, sp + ".metrics");
   }
 }
 
