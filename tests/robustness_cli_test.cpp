@@ -125,6 +125,15 @@ TEST(RobustnessCli, AFailedWriteToStandardOutputIsAnError) {
   EXPECT_EQ(run_shell(exe + " --version >/dev/null").exit_code, 0);
 }
 
+// Found by fuzz_cli_args: boost's error message for an unknown option that holds one of
+// its own placeholders looped forever.
+TEST(RobustnessCli, AnOptionHoldingBoostsPlaceholderIsRefusedNotHung) {
+  const RunResult r = run_shell("timeout 20 " + std::string(CDCSYNTH_EXE) + " analyze " + kPlanar +
+                                " --sa%original_token%1. 2>&1");
+  EXPECT_EQ(r.exit_code, 2) << r.out;  // 124: timeout killed it
+  EXPECT_NE(r.out.find("cannot parse the argument '--sa%original_token%1.'"), std::string::npos) << r.out;
+}
+
 TEST(RobustnessCli, JsonThroughASymlinkOrDeviceKeepsIt) {
   const std::string dir = temp_dir("robust_cli_link");
   std::ofstream(dir + "/target.json") << "old";

@@ -31,6 +31,13 @@ bool parse_options(const std::string& command, const std::string& usage,
     po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
     po::notify(vm);
   } catch (const po::error& e) {
+    // Boost 1.74 formats its message by replacing %original_token% (and the like) with the
+    // argument; an argument that itself holds such a token makes what() loop forever
+    // (found by tests/fuzz/fuzz_cli_args). Such an argument is named without boost's text.
+    for (const std::string& a : args)
+      if (a.find('%') != std::string::npos)
+        throw InputError("cdcsynth " + command, "cannot parse the argument '" + a +
+                                                    "' (see cdcsynth " + command + " --help)");
     throw InputError("cdcsynth " + command, std::string(e.what()) +
                                                 " (see cdcsynth " + command + " --help)");
   }
