@@ -24,10 +24,13 @@ bool inside(const Interval& I, double v) {
   return I.lo - s <= v && v <= I.hi + s;
 }
 
+// The shipped robots the interval evaluation supports: those without a drive train (for the
+// others certify_bound() answers "unsupported", checked in certify_test.cpp).
 std::vector<std::string> shipped_specs() {
   std::vector<std::string> out;
   for (const auto& f : std::filesystem::directory_iterator(test::source_path("specs")))
-    if (f.path().extension() == ".yaml") out.push_back(f.path().string());
+    if (f.path().extension() == ".yaml" && !load_spec(f.path().string()).robot.has_drive_train())
+      out.push_back(f.path().string());
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -163,3 +163,23 @@ TEST(Certify, Planar2TightNinfIsAboveEverySampledValue) {
 
 }  // namespace
 }  // namespace cdcsynth
+
+namespace {
+// The interval evaluation does not enclose the drive train yet: a robot with one (the
+// shipped Panda: armature and friction from its URDF) gets no upper bound, and says why.
+TEST(Certify, ARobotWithADriveTrainIsRefusedNotCertified) {
+  const cdcsynth::Spec spec = cdcsynth::load_spec(cdcsynth::test::source_path("specs/panda.yaml"));
+  ASSERT_TRUE(spec.robot.has_drive_train());
+  const cdcsynth::LemmaConstants L = cdcsynth::compute_lemma(spec.gains.kv, spec.gains.kp);
+  const cdcsynth::DisturbanceProblem pr = cdcsynth::make_disturbance_problem(spec, spec.gains, 0.01);
+  cdcsynth::BoundTask task;
+  task.problem = &pr;
+  task.neighbourhood = cdcsynth::neighbourhood(L, cdcsynth::LemmaVariant::Split, false, spec.gains.gamma);
+  task.gamma = spec.gains.gamma;
+  task.kind = cdcsynth::BoundKind::M;
+  const cdcsynth::CertifiedBound c = cdcsynth::certify_bound(task, 0.5, cdcsynth::CertifyOptions{});
+  EXPECT_EQ(c.status, "unsupported");
+  EXPECT_FALSE(std::isfinite(c.upper));
+  EXPECT_NE(c.reason.find("drive-train"), std::string::npos) << c.reason;
+}
+}  // namespace

@@ -387,6 +387,22 @@ CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyO
     out.reason = std::string(to_string(task.kind)) + " is not certified by this version";
     return out;
   }
+  // The interval evaluation (certify_eval.cpp) does not yet enclose the drive-train terms
+  // (armature, viscous and Coulomb friction, and their uncertain parameters) soundly: refuse
+  // rather than certify a function other than the plant's (tests/certify_eval_test.cpp).
+  const DisturbanceProblem& pr = *task.problem;
+  bool drive_train = false;
+  for (int i = 0; i < pr.n; ++i)
+    drive_train = drive_train || pr.model.armature[i] != 0 || pr.model.viscous[i] != 0 || pr.model.coulomb[i] != 0;
+  for (const UncertainParameter& u : pr.uncertainty.parameters)
+    drive_train = drive_train || u.kind == ParameterKind::Armature || u.kind == ParameterKind::Viscous ||
+                  u.kind == ParameterKind::Coulomb;
+  if (drive_train) {
+    out.status = "unsupported";
+    out.reason = "the robot has drive-train terms (armature, friction), which the interval evaluation does not "
+                 "enclose yet";
+    return out;
+  }
   const SearchSpace space(*task.problem, task.neighbourhood, task.gamma, task.kind);
   const int m = space.free();
   if (m <= 16) return Solver<16>(task, options).run(lower);
