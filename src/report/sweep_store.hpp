@@ -8,6 +8,12 @@
 
 namespace cdcsynth {
 
+// The keys of a sweep record (docs/json.md) that the sweep's table, plots and checks read.
+inline const char* const kVariants[] = {"paper", "tight", "split"};
+inline const char* const kBounds[] = {"N", "M", "N_inf", "M_inf"};
+inline const char* const kConditions[] = {"theorem1", "corollary1", "theorem2", "corollary2"};
+inline const char* const kMetrics[] = {"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm", "s_max", "s_max_inf"};
+
 namespace sweep_files {
 std::string read_text(const std::filesystem::path& path);
 /// DIR/manifest.json parsed and checked (check_manifest); nullopt when absent; InputError

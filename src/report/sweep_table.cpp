@@ -10,16 +10,13 @@
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/report/sweep.hpp"
+#include "sweep_store.hpp"
 
 namespace cdcsynth {
 namespace {
 
 using nlohmann::json;
 
-const char* kVariants[] = {"paper", "tight", "split"};
-const char* kBounds[] = {"N", "M", "N_inf", "M_inf"};
-const char* kConditions[] = {"theorem1", "corollary1", "theorem2", "corollary2"};
-const char* kMetrics[] = {"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm", "s_max", "s_max_inf"};
 
 // null stands for +infinity in interval ends (no upper side, or an empty corollary).
 std::string cell(const json& v, const char* null_text) {

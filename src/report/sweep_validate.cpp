@@ -16,10 +16,6 @@ namespace {
 
 using nlohmann::json;
 
-const char* kVariants[] = {"paper", "tight", "split"};
-const char* kBounds[] = {"N", "M", "N_inf", "M_inf"};
-const char* kConditions[] = {"theorem1", "corollary1", "theorem2", "corollary2"};
-const char* kMetrics[] = {"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm", "s_max", "s_max_inf"};
 
 // A problem found at `path` (a dotted key path inside the file).
 struct Bad {
