@@ -71,9 +71,7 @@ void read_dh_links(const Field& links, bool modified, const Transform& base,
                       "torque_limit", "q_limits"});
     const double a = link["a"].real_or(0.0), alpha = link["alpha"].real_or(0.0);
     const double d = link["d"].real_or(0.0), offset = link["offset"].real_or(0.0);
-    if (link["a"].defined() && a < 0.0 && !modified) {
-      // Negative a is legal in DH; nothing to check.
-    }
+    // A negative a is legal in DH (standard and modified): nothing to check.
     link["mass"].require();
     Body b;
     b.name = link["name"].text_or("link" + std::to_string(i + 1));

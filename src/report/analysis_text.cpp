@@ -85,7 +85,7 @@ std::string format_analysis(const AnalysisResult& r) {
   for (const TbetaAnalysis& run : r.runs) {
     o << "\nDisturbance bounds at T_beta = " << format_duration(run.tbeta)
       << ": sampled LOWER bounds of the true maxima (quasi-random sampling + local refinement;\n"
-         "  a gain range computed from them is optimistic, only interval arithmetic would certify it)\n"
+         "  a gain range computed from them alone is optimistic; the proven upper bounds follow unless --no-certify)\n"
       << "  variant   N [rad/s^2]     M [-]        N_inf [rad/s^2]  M_inf [-]\n";
     for (const VariantAnalysis& va : run.variants) {
       auto cell = [&](const BoundResult& b) {
