@@ -30,8 +30,8 @@ void add_common_options(po::options_description& opts) {
     ("payload", po::value<std::string>(), "override the payload range, kg, MIN:MAX (e.g. 0:0.5)")
     ("threads", po::value<long>()->default_value(2), "worker threads for the bounds")
     ("tol", po::value<double>()->default_value(0.01), "certified bounds: stop when upper <= (1 + tol) lower (default 1 %)")
-    ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 400000)")
-    ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default 2)")
+    ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 40000)")
+    ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit, so results do not depend on the load)")
     ("no-certify", "sampled lower bounds only (faster); then nothing is called certified")
     ("json", po::value<std::string>(), "also write every number to this JSON file");
 }

@@ -14,8 +14,10 @@ namespace cdcsynth {
 
 struct CertifyOptions {
   double tol = 0.01;          // stop when upper <= (1 + tol) lower
-  long max_boxes = 400000;    // boxes bounded, per bound
-  double max_seconds = 2;     // wall-clock seconds, per bound
+  // The default stop is a box count, so a result does not depend on the machine's load
+  // (about 2 s per bound on paper3dof here); a wall-clock limit is optional.
+  long max_boxes = 40000;     // boxes bounded, per bound
+  double max_seconds = std::numeric_limits<double>::infinity();  // wall-clock seconds, per bound
 };
 
 struct CertifiedBound {
