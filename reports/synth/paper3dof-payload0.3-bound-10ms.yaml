@@ -40,6 +40,6 @@ trajectory:
   duration: 2s
 controllers: [ctm, theorem1, theorem2]
 ctm: {kp: 100, kv: 100, tgamma: 10ms, timing: paper}
-gains: {kv: 20, kp: 100, ks: 1.0013, ko: 2983.5, gamma: 0.089344, delta: 2.986500000000001}
+gains: {kv: 20, kp: 100, ks: 1, ko: 501.71, gamma: 0.10772, delta: 0.5022199999999998}
 sampling: {talpha: 0.001, tbeta: [0.01], substeps: 10}
 analysis: {seed: 1, budget: 20000, kappa: auto}

@@ -40,6 +40,6 @@ trajectory:
   duration: 2s
 controllers: [ctm, theorem1, theorem2]
 ctm: {kp: 100, kv: 100, tgamma: 10ms, timing: paper}
-gains: {kv: 20, kp: 100, ks: 1, ko: 2552.6, gamma: 0.089857, delta: 2.555200000000003}
+gains: {kv: 20, kp: 100, ks: 1.1081, ko: 2734.5, gamma: 0.089657, delta: 2.7376000000000045}
 sampling: {talpha: 0.001, tbeta: [0.05], substeps: 10}
 analysis: {seed: 1, budget: 20000, kappa: auto}

@@ -40,6 +40,6 @@ trajectory:
   duration: 2s
 controllers: [ctm, theorem1, theorem2]
 ctm: {kp: 100, kv: 100, tgamma: 10ms, timing: paper}
-gains: {kv: 20, kp: 100, ks: 147.37, ko: 56.721, gamma: 0.22546, delta: 0.066525}
+gains: {kv: 20, kp: 100, ks: 145.44, ko: 63.136, gamma: 0.27223, delta: 0.073882}
 sampling: {talpha: 0.001, tbeta: [0.01], substeps: 10}
 analysis: {seed: 1, budget: 20000, kappa: auto}

@@ -40,6 +40,6 @@ trajectory:
   duration: 2s
 controllers: [ctm, theorem1, theorem2]
 ctm: {kp: 100, kv: 100, tgamma: 10ms, timing: paper}
-gains: {kv: 20, kp: 100, ks: 128.41, ko: 81.116, gamma: 0.41983, delta: 0.093067}
+gains: {kv: 20, kp: 100, ks: 157.17, ko: 61.619, gamma: 0.22806, delta: 0.07311}
 sampling: {talpha: 0.001, tbeta: [0.05], substeps: 10}
 analysis: {seed: 1, budget: 20000, kappa: auto}

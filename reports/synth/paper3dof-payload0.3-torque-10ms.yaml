@@ -40,6 +40,6 @@ trajectory:
   duration: 2s
 controllers: [ctm, theorem1, theorem2]
 ctm: {kp: 100, kv: 100, tgamma: 10ms, timing: paper}
-gains: {kv: 20, kp: 100, ks: 1, ko: 166.46, gamma: 0.51652, delta: 0.16663}
+gains: {kv: 20, kp: 100, ks: 1.3522, ko: 167.15, gamma: 0.51392, delta: 0.16752}
 sampling: {talpha: 0.001, tbeta: [0.01], substeps: 10}
 analysis: {seed: 1, budget: 20000, kappa: auto}

@@ -40,6 +40,6 @@ trajectory:
   duration: 2s
 controllers: [ctm, theorem1, theorem2]
 ctm: {kp: 100, kv: 100, tgamma: 10ms, timing: paper}
-gains: {kv: 20, kp: 100, ks: 8.8355, ko: 2497.1, gamma: 1.0024, delta: 9.4256}
+gains: {kv: 20, kp: 100, ks: 8.8366, ko: 2485.8, gamma: 0.99188, delta: 9.4203}
 sampling: {talpha: 0.001, tbeta: [0.05], substeps: 10}
 analysis: {seed: 1, budget: 20000, kappa: auto}
