@@ -92,6 +92,11 @@ void DisturbanceEnclosure<S>::set_plant(const S* relative, const S& payload) {
         c[par.body] = c[par.body] * f;
         if (par.body + 1 < nb) pp[par.body + 1] = pp[par.body + 1] * f; else tool = tool * f;
         break;
+      case ParameterKind::Armature:
+      case ParameterKind::Viscous:
+      case ParameterKind::Coulomb:
+        // Not enclosed yet: certify_bound refuses a problem with drive-train terms.
+        throw std::logic_error("certify_eval: drive-train parameters are not enclosed");
     }
   }
   const bool with_payload = payload_free || pr.uncertainty.payload_min > 0;
