@@ -20,24 +20,7 @@ constexpr double kPi = 3.14159265358979323846;
 // With no parameter error and a payload p in [0, P] at the tip, D = (m + p) l^2,
 // h = (m + p) g l cos q, so at the rest point q_d = -pi/2 (q''_d = 0, h^_d = 0):
 //   n = c (K_v e' + K_p e + k_s s) - (g/l) sin e,  c = p / (m + p),  dD = -c.
-Spec pendulum(double m, double l, double P) {
-  Spec s;
-  s.path = "pendulum";
-  Body b;
-  b.name = "link";
-  b.mass = m;
-  b.com = Vec3(l, 0, 0);
-  s.robot.bodies.push_back(b);
-  s.robot.tool.p = Vec3(l, 0, 0);
-  s.robot.gravity = Vec3(0, -9.81, 0);
-  s.uncertainty.payload_min = 0, s.uncertainty.payload_max = P;
-  s.trajectory.type = "cycloidal";
-  s.trajectory.q_init = s.trajectory.q_final = VecN::Constant(1, -kPi / 2);
-  s.trajectory.duration = 2.0;
-  s.gains.kv = VecN::Constant(1, 20), s.gains.kp = VecN::Constant(1, 100);
-  s.gains.ks = 100, s.gains.gamma = 0.1;
-  return s;
-}
+Spec pendulum(double m, double l, double P) { return test::point_mass_pendulum(m, l, P); }
 
 BoundTask task(const DisturbanceProblem& pr, const LemmaConstants& L, LemmaVariant v, BoundKind k,
                long budget) {

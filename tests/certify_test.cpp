@@ -26,22 +26,9 @@ std::mt19937& rng_mt(int seed) {
 // A point mass m at distance l; no parameter error, payload p in [0, P] at the tip:
 // D = (m + p) l^2 in every configuration, D^ = m l^2, so dD = -p / (m + p).
 Spec pendulum(double m, double l, double P) {
-  Spec s;
-  s.path = "pendulum";
-  Body b;
-  b.name = "link";
-  b.mass = m;
-  b.com = Vec3(l, 0, 0);
-  s.robot.bodies.push_back(b);
-  s.robot.tool.p = Vec3(l, 0, 0);
-  s.robot.gravity = Vec3(0, -9.81, 0);
-  s.uncertainty.payload_min = 0, s.uncertainty.payload_max = P;
-  s.trajectory.type = "cycloidal";
-  s.trajectory.q_init = VecN::Constant(1, -kPi / 2);
-  s.trajectory.q_final = VecN::Constant(1, -kPi / 4);
+  Spec s = test::point_mass_pendulum(m, l, P);
+  s.trajectory.q_final = VecN::Constant(1, -kPi / 4);  // moving: t matters
   s.trajectory.duration = 0.5;
-  s.gains.kv = VecN::Constant(1, 20), s.gains.kp = VecN::Constant(1, 100);
-  s.gains.ks = 100, s.gains.gamma = 0.1;
   return s;
 }
 

@@ -27,6 +27,25 @@ RunResult run_cli(const std::string& args) {
   return r;
 }
 
+Spec point_mass_pendulum(double m, double l, double P) {
+  Spec s;
+  s.path = "pendulum";
+  Body b;
+  b.name = "link";
+  b.mass = m;
+  b.com = Vec3(l, 0, 0);
+  s.robot.bodies.push_back(b);
+  s.robot.tool.p = Vec3(l, 0, 0);
+  s.robot.gravity = Vec3(0, -9.81, 0);
+  s.uncertainty.payload_min = 0, s.uncertainty.payload_max = P;
+  s.trajectory.type = "cycloidal";
+  s.trajectory.q_init = s.trajectory.q_final = VecN::Constant(1, -3.14159265358979323846 / 2);
+  s.trajectory.duration = 2.0;
+  s.gains.kv = VecN::Constant(1, 20), s.gains.kp = VecN::Constant(1, 100);
+  s.gains.ks = 100, s.gains.gamma = 0.1;
+  return s;
+}
+
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream all;

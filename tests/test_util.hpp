@@ -4,7 +4,7 @@
 #include <random>
 #include <string>
 
-#include "cdcsynth/model/robot.hpp"
+#include "cdcsynth/model/spec.hpp"
 
 namespace cdcsynth::test {
 
@@ -30,6 +30,11 @@ RunResult run_cli(const std::string& args);
 
 /// The whole content of a file (binary), empty when it cannot be read.
 std::string read_file(const std::string& path);
+
+/// A point mass m (kg) at distance l (m) on one joint with a horizontal axis, at rest hanging at
+/// q = -pi/2 for 2 s, no parameter error, an unknown payload in [0, P] kg at the tip; K_v = 20,
+/// K_p = 100, k_s = 100, gamma = 0.1. D = (m + p) l^2 in every configuration, D^ = m l^2.
+Spec point_mass_pendulum(double m, double l, double P);
 
 /// A fresh empty directory under the build tree's temporary folder.
 std::string temp_dir(const std::string& name);
