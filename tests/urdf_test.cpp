@@ -344,3 +344,38 @@ TEST(Urdf, DrakeIiwaAsPublished) {
 }
 
 }  // namespace
+
+// fuzz_urdf found it (tests/fuzz/regressions/urdf_two_parents_leak.urdf, the Panda with one
+// child link renamed): a link with two parent joints made urdfdom leak its link tree; the
+// structure is now checked before urdfdom parses the file. Under ASan (scripts/test --full)
+// this test also fails on a leak.
+TEST(Urdf, ALinkWithTwoParentsOrALoopIsRefusedBeforeUrdfdomParsesIt) {
+  const std::string links = "<link name=\"base\"/>\n<link name=\"a\">" + inertial(1, "0 0 0", kI) +
+                            "</link>\n<link name=\"b\">" + inertial(1, "0 0 0", kI) + "</link>\n";
+  struct Case {
+    std::string name, joints, expected;
+  } cases[] = {
+      {"two_parents", joint("j1", "revolute", "base", "a", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>") +
+                          joint("j2", "revolute", "a", "b", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>") +
+                          joint("j3", "revolute", "b", "a", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>"),
+       "joint 'j3' child: link 'a' is already the child of joint 'j1'"},
+      {"loop", joint("j2", "revolute", "a", "b", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>") +
+                   joint("j3", "revolute", "b", "a", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>"),
+       "closes a loop through link"},
+      {"self", joint("j1", "revolute", "a", "a", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>"),
+       "joint 'j1': has link 'a' as both parent and child"},
+      {"missing", joint("j1", "revolute", "base", "c", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>"),
+       "joint 'j1' child: names link 'c', which the file does not define"},
+      {"twice", "<link name=\"a\"/>\n", "link 'a': is defined twice (first at line 3)"},
+  };
+  for (const Case& c : cases) {
+    const std::string msg = message_of(write_case("tree_" + c.name,
+                                                  "<robot name=\"t\">\n" + links + c.joints + "</robot>\n"));
+    EXPECT_NE(msg.find(c.expected), std::string::npos) << c.name << ": " << msg;
+    EXPECT_EQ(msg.find("urdfdom"), std::string::npos) << c.name << ": " << msg;
+  }
+  // The fuzzer's own input, as it found it.
+  const std::string found = message_of(write_case(
+      "tree_found", test::read_file(test::source_path("tests/fuzz/regressions/urdf_two_parents_leak.urdf"))));
+  EXPECT_NE(found.find("link 'panda_link2' is already the child of joint"), std::string::npos) << found;
+}

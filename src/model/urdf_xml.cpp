@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <sstream>
 
 #include "cdcsynth/io/errors.hpp"
@@ -122,6 +123,65 @@ class Reader {
   std::string path_;
 };
 
+/// The kinematic structure must be a tree before urdfdom sees it: urdfdom 3.0 builds its
+/// link tree from shared pointers, and a link with two parent joints (a loop) leaves a
+/// reference cycle that is never freed (found by fuzz_urdf), besides a model that is not a
+/// serial chain. Checked here: unique link and joint names, each joint's parent and child
+/// named and existing, a link the child of at most one joint, no joint whose child is its
+/// parent, and no closed loop (following parents from any link ends at a root).
+void check_tree(const TiXmlElement* robot, const std::string& path) {
+  auto fail = [&](const TiXmlElement* e, const std::string& field, const std::string& msg) {
+    throw InputError(path, e->Row(), field, msg);
+  };
+  std::map<std::string, int> links;  // name -> line
+  for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link")) {
+    const char* name = e->Attribute("name");
+    if (!name || !*name) fail(e, "link", "has no name; every <link> needs name=\"...\"");
+    if (!links.emplace(name, e->Row()).second)
+      fail(e, std::string("link '") + name + "'",
+           "is defined twice (first at line " + std::to_string(links[name]) +
+               "); link names must be unique");
+  }
+  std::map<std::string, int> joints;
+  std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child -> (parent, joint)
+  for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
+    const char* jn = e->Attribute("name");
+    if (!jn || !*jn) fail(e, "joint", "has no name; every <joint> needs name=\"...\"");
+    const std::string where = std::string("joint '") + jn + "'";
+    if (!joints.emplace(jn, e->Row()).second)
+      fail(e, where, "is defined twice (first at line " + std::to_string(joints[jn]) +
+                         "); joint names must be unique");
+    auto end = [&](const char* tag) {
+      const TiXmlElement* x = e->FirstChildElement(tag);
+      const char* l = x ? x->Attribute("link") : nullptr;
+      if (!l || !*l) fail(x ? x : e, where + " " + tag, std::string("has no <") + tag + " link=\"...\"/>");
+      if (!links.count(l))
+        fail(x, where + " " + tag, std::string("names link '") + l + "', which the file does not define");
+      return std::string(l);
+    };
+    const std::string parent = end("parent"), child = end("child");
+    if (parent == child)
+      fail(e, where, "has link '" + parent + "' as both parent and child");
+    const auto [it, fresh] = parent_of.emplace(child, std::make_pair(parent, std::string(jn)));
+    if (!fresh)
+      fail(e->FirstChildElement("child"), where + " child",
+           "link '" + child + "' is already the child of joint '" + it->second.second +
+               "'; each link has at most one parent joint (a URDF is a tree: closed chains are not supported)");
+  }
+  for (const auto& [start, unused] : parent_of) {
+    std::string l = start;
+    for (std::size_t steps = 0; parent_of.count(l); ++steps) {
+      if (steps > parent_of.size()) {
+        const auto& [p, j] = parent_of.at(start);
+        throw InputError(path, joints.at(j), "joint '" + j + "'",
+                         "closes a loop through link '" + start + "' (parent '" + p +
+                             "'); a URDF is a tree: closed chains are not supported");
+      }
+      l = parent_of.at(l).first;
+    }
+  }
+}
+
 }  // namespace
 
 const XmlLink* XmlIndex::link(const std::string& name) const {
@@ -180,6 +240,7 @@ XmlIndex read_urdf_xml(const std::string& text, const std::string& path) {
   for (const TiXmlElement* t = robot->FirstChildElement("transmission"); t;
        t = t->NextSiblingElement("transmission"))
     rd.transmission(t, index);
+  check_tree(robot, path);
   return index;
 }
 
