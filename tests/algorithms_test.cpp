@@ -120,7 +120,7 @@ TEST(Algorithms, DdotMinusTwoCIsSkew) {
             C(i, j) += 0.5 * (dD[kk](i, j) + dD[j](i, kk) - dD[i](j, kk)) * v[kk];
       const MatN N = Ddot - 2 * C;
       EXPECT_LT((N + N.transpose()).cwiseAbs().maxCoeff(), 1e-7) << spec;
-      const VecN h = bias_torque(model, data, q, v);  // copy: the next call reuses data.tau
+      const VecN h = bias_torque(model, data, q, v);
       const VecN coriolis = h - gravity_torque(model, data, q);
       EXPECT_LT((C * v - coriolis).cwiseAbs().maxCoeff(), 1e-7) << spec;
     }
@@ -218,3 +218,40 @@ TEST(Algorithms, Paper3dofGravityClosedForm) {
 }
 
 }  // namespace
+
+// Each algorithm writes its own result field: a later call of another algorithm on the
+// same data leaves an earlier result as it was (the review's F8: rnea, bias_torque and
+// gravity_torque all wrote data.tau, so one call overwrote the last).
+TEST(Algorithms, EachResultHasItsOwnFieldAndSizesAreChecked) {
+  const Model model = load_model("puma560.yaml");
+  Data data(model.n);
+  std::mt19937 rng(3);
+  const VecN q = random_vec(rng, model.n, 1.0), v = random_vec(rng, model.n, 1.0),
+             a = random_vec(rng, model.n, 1.0);
+  const VecN& tau = rnea(model, data, q, v, a);
+  const VecN& h = bias_torque(model, data, q, v);
+  const VecN& g = gravity_torque(model, data, q);
+  const MatN& D = mass_matrix(model, data, q);
+  Data fresh(model.n);
+  EXPECT_EQ(tau, rnea(model, fresh, q, v, a));
+  EXPECT_EQ(h, bias_torque(model, fresh, q, v));
+  EXPECT_EQ(g, gravity_torque(model, fresh, q));
+  EXPECT_LT((tau - (D * a + h)).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_NE(&tau, &h);
+  EXPECT_NE(&h, &g);
+  // forward_dynamics inverts rnea (the one Cholesky, Eigen's LLT).
+  EXPECT_LT((forward_dynamics(model, data, q, v, tau) - a).cwiseAbs().maxCoeff(), 1e-9);
+
+  const VecN short_q = q.head(model.n - 1);
+  try {
+    rnea(model, data, short_q, v, a);
+    FAIL() << "rnea accepted a q of " << short_q.size() << " entries";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "rnea: q has 5 entries; the model has 6 joints");
+  }
+  EXPECT_THROW(bias_torque(model, data, q, short_q), std::invalid_argument);
+  EXPECT_THROW(gravity_torque(model, data, short_q), std::invalid_argument);
+  EXPECT_THROW(mass_matrix(model, data, short_q), std::invalid_argument);
+  EXPECT_THROW(forward_dynamics(model, data, q, v, short_q), std::invalid_argument);
+  EXPECT_THROW(forward_kinematics(model, data, short_q), std::invalid_argument);
+}

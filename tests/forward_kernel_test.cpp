@@ -69,8 +69,6 @@ Model random_chain(std::mt19937& rng, int n, int kind) {
         Ic + m.mass[i] * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
   }
   m.gravity = Vec3(0.3, -0.5, -9.81);
-  m.R_tool.setIdentity();
-  m.p_tool.setZero();
   return m;
 }
 

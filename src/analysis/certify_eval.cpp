@@ -115,7 +115,6 @@ void DisturbanceEnclosure<S>::set_plant(const S* relative, const S& payload) {
     plant.com[i] = c[i];  // not read by (34)-(35): mass matrix and RNEA use first_moment
     plant.inertia_origin[i] = Io;
   }
-  plant.p_tool = tool;
 }
 
 namespace {

@@ -95,7 +95,6 @@ void DisturbanceEvaluator::set_plant(const double* relative, double payload) {
     plant_.first_moment[i] = m[i] * c[i];
     plant_.inertia_origin[i] = I[i] + m[i] * (c[i].squaredNorm() * Mat3::Identity() - c[i] * c[i].transpose());
   }
-  plant_.p_tool = tool;
 }
 
 const DisturbanceValue& DisturbanceEvaluator::evaluate(const double* x, int sample, bool need_n) {

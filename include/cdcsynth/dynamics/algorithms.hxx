@@ -1,15 +1,31 @@
 #pragma once
-// Definitions of the templated rigid-body algorithms (see algorithms.hpp). The notation
-// follows Featherstone / RBDL in 3-vector form: body i's frame has its origin on joint
-// axis i, the joint turns about the body z axis, R[i] maps body-i coordinates to the
-// parent's, p_placement[i] is body i's origin in the parent frame.
+// Definitions of the templated rigid-body algorithms (see algorithms.hpp). The inverse
+// dynamics is the recursive Newton-Euler of Luh, Walker and Paul (1980) in 3-vector form,
+// as in Craig's "Introduction to Robotics" ch. 6 (not Featherstone's spatial-vector form):
+// body i's frame has its origin on joint axis i, the joint turns about the body z axis,
+// R[i] maps body-i coordinates to the parent's, p_placement[i] is body i's origin in the
+// parent frame; forces and moments are taken about body origins, so each body enters by
+// its mass, first moment m c and inertia about its origin. The mass matrix is Walker and
+// Orin's composite-rigid-body method (1982) in the same 3-vector form.
 #include <Eigen/Geometry>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "cdcsynth/dynamics/algorithms.hpp"
 
 namespace cdcsynth {
 namespace detail {
+
+/// Argument size check at every public entry (as Pinocchio's PINOCCHIO_CHECK_ARGUMENT_SIZE):
+/// a vector of the wrong length is a programming error, reported, never read past its end.
+template <class V>
+inline void check_size(const char* function, const char* argument, const V& x, int n) {
+  if (x.size() != n)
+    throw std::invalid_argument(std::string(function) + ": " + argument + " has " +
+                                std::to_string(x.size()) + " entries; the model has " +
+                                std::to_string(n) + " joints");
+}
 
 using std::cos;
 using std::sin;
@@ -47,11 +63,13 @@ inline S friction_torque(const ModelTpl<S>& model, int i, const S& qd) {
   return model.viscous[i] * qd + model.coulomb[i] * (qd / sqrt(qd * qd + vs * vs));
 }
 
-/// Newton-Euler with optional velocity and gravity terms; data.R must be up to date.
+/// Newton-Euler passes on up-to-date data.R, with optional velocity and acceleration (null:
+/// zero); gravity always acts. The joint torques are written to `out` (model.n entries).
 template <class S>
 void rnea_passes(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>* v,
-                 const VecNT<S>* a, bool gravity) {
+                 const VecNT<S>* a, VecNT<S>& out) {
   const int n = model.n;
+  out.resize(n);
   const Vec3T<S> z(S(0), S(0), S(1));
   // Forward pass: velocities and accelerations from the base out. The base "accelerates"
   // at -g so that gravity reaches every body without a separate term.
@@ -63,7 +81,7 @@ void rnea_passes(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>* v,
     if (i == 0) {
       data.omega[0] = z * qd;
       data.domega[0] = z * qdd;
-      data.acc[0] = gravity ? Vec3T<S>(-(R.transpose() * model.gravity)) : Vec3T<S>::Zero();
+      data.acc[0] = -(R.transpose() * model.gravity);
     } else {
       const Vec3T<S>& wp = data.omega[i - 1];
       const Vec3T<S>& dwp = data.domega[i - 1];
@@ -79,22 +97,22 @@ void rnea_passes(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>* v,
     const Mat3T<S>& I = model.inertia_origin[i];
     // Net force and moment about the body origin (Newton-Euler at a point that is not the
     // centre of mass): F = m a + dw x h + w x (w x h), N = I dw + w x I w + h x a.
-    data.f[i] = model.mass[i] * data.acc[i] + dw.cross(h) + w.cross(w.cross(h));
-    data.n[i] = I * dw + w.cross(I * w) + h.cross(data.acc[i]);
+    data.force[i] = model.mass[i] * data.acc[i] + dw.cross(h) + w.cross(w.cross(h));
+    data.moment[i] = I * dw + w.cross(I * w) + h.cross(data.acc[i]);
   }
   // Backward pass: each joint carries its body's force plus everything outboard.
   for (int i = n - 1; i >= 0; --i) {
     if (i + 1 < n) {
-      const Vec3T<S> fc = data.R[i + 1] * data.f[i + 1];
-      data.f[i] += fc;
-      data.n[i] += data.R[i + 1] * data.n[i + 1] + model.p_placement[i + 1].cross(fc);
+      const Vec3T<S> fc = data.R[i + 1] * data.force[i + 1];
+      data.force[i] += fc;
+      data.moment[i] += data.R[i + 1] * data.moment[i + 1] + model.p_placement[i + 1].cross(fc);
     }
-    data.tau[i] = data.n[i].z();
+    out[i] = data.moment[i].z();
   }
   if (model.drive_train)
     for (int i = 0; i < n; ++i) {
-      if (a) data.tau[i] += model.armature[i] * (*a)[i];
-      if (v) data.tau[i] += friction_torque(model, i, (*v)[i]);
+      if (a) out[i] += model.armature[i] * (*a)[i];
+      if (v) out[i] += friction_torque(model, i, (*v)[i]);
     }
 }
 
@@ -103,28 +121,31 @@ void rnea_passes(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>* v,
 template <class S>
 const VecNT<S>& rnea(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q,
                      const VecNT<S>& v, const VecNT<S>& a) {
-  data.tau.resize(model.n);
+  detail::check_size("rnea", "q", q, model.n);
+  detail::check_size("rnea", "v", v, model.n);
+  detail::check_size("rnea", "a", a, model.n);
   detail::update_rotations(model, data, q);
-  detail::rnea_passes(model, data, &v, &a, true);
+  detail::rnea_passes(model, data, &v, &a, data.tau);
   return data.tau;
 }
 
 template <class S>
 const VecNT<S>& bias_torque(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q,
                             const VecNT<S>& v) {
-  data.tau.resize(model.n);
+  detail::check_size("bias_torque", "q", q, model.n);
+  detail::check_size("bias_torque", "v", v, model.n);
   detail::update_rotations(model, data, q);
-  detail::rnea_passes(model, data, &v, static_cast<const VecNT<S>*>(nullptr), true);
-  return data.tau;
+  detail::rnea_passes(model, data, &v, static_cast<const VecNT<S>*>(nullptr), data.nle);
+  return data.nle;
 }
 
 template <class S>
 const VecNT<S>& gravity_torque(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
-  data.tau.resize(model.n);
+  detail::check_size("gravity_torque", "q", q, model.n);
   detail::update_rotations(model, data, q);
   detail::rnea_passes(model, data, static_cast<const VecNT<S>*>(nullptr),
-                      static_cast<const VecNT<S>*>(nullptr), true);
-  return data.tau;
+                      static_cast<const VecNT<S>*>(nullptr), data.g);
+  return data.g;
 }
 
 namespace detail {
@@ -176,6 +197,7 @@ void crba_passes(const ModelTpl<S>& model, DataTpl<S>& data) {
 
 template <class S>
 const MatNT<S>& mass_matrix(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
+  detail::check_size("mass_matrix", "q", q, model.n);
   detail::update_rotations(model, data, q);
   detail::crba_passes(model, data);
   return data.D;
@@ -183,6 +205,7 @@ const MatNT<S>& mass_matrix(const ModelTpl<S>& model, DataTpl<S>& data, const Ve
 
 template <class S>
 void forward_kinematics(const ModelTpl<S>& model, DataTpl<S>& data, const VecNT<S>& q) {
+  detail::check_size("forward_kinematics", "q", q, model.n);
   for (int i = 0; i < model.n; ++i) {
     detail::joint_rotation(model.R_placement[i], q[i], data.R[i]);
     if (i == 0) {
