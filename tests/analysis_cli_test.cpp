@@ -45,8 +45,9 @@ TEST(AnalysisCli, AnalyzeWritesTheIssueKeysAndIsDeterministic) {
       for (const char* f : {"lower", "upper", "gap", "boxes", "certify_seconds", "status"})
         EXPECT_TRUE(j["bounds"][v][b].contains(f)) << v << b << f;
       // A proven upper bound is never below the attained lower bound.
-      if (j["bounds"][v][b]["upper"].is_number())
+      if (j["bounds"][v][b]["upper"].is_number()) {
         EXPECT_GE(j["bounds"][v][b]["upper"].get<double>(), j["bounds"][v][b]["lower"].get<double>()) << v << b;
+      }
     }
     for (const char* c : {"theorem1", "corollary1", "theorem2", "corollary2"})
       for (const char* f : {"lower", "upper", "feasible", "contains_ko"})
@@ -72,6 +73,7 @@ TEST(AnalysisCli, CheckExitCodes) {
   // Without upper bounds nothing is certified, even where the sampled bounds pass.
   const RunResult sampled = run_cli("check " + spec + kFast + " --lemma split --payload 0:0 --ko 2000 --no-certify");
   EXPECT_EQ(sampled.exit_code, 1) << sampled.out;
+  EXPECT_EQ(sampled.out.rfind("cdcsynth check " + spec + "\n", 0), 0u) << sampled.out;  // its own name
   EXPECT_NE(sampled.out.find("no upper bounds were computed (--no-certify); the sampled bounds pass"),
             std::string::npos) << sampled.out;
 }

@@ -103,7 +103,7 @@ int run_common(const std::string& command, const std::vector<std::string>& args)
   Spec spec = load_spec(spec_path);
   const AnalysisOptions opt = apply_options(vm, spec);
   const AnalysisResult result = run_analysis(spec, opt);
-  std::cout << format_analysis(result);
+  std::cout << format_analysis(result, command);
   if (!spec.robot.load_notes.empty()) {  // what the URDF loader merged (docs/spec.md)
     std::cout << "\nrobot: as loaded from the URDF:\n";
     for (const std::string& n : spec.robot.load_notes) std::cout << "  " << n << "\n";

@@ -51,11 +51,11 @@ void bound_detail(std::ostringstream& o, const AnalysisResult& r, LemmaVariant v
 
 }  // namespace
 
-std::string format_analysis(const AnalysisResult& r) {
+std::string format_analysis(const AnalysisResult& r, const std::string& command) {
   const LemmaConstants& L = r.lemma;
   const ProposedGains& g = r.gains;
   std::ostringstream o;
-  o << "cdcsynth analyze " << r.spec_path << "\n"
+  o << "cdcsynth " << command << " " << r.spec_path << "\n"
     << "gains: K_v = " << format_vector(g.kv, 4) << " 1/s, K_p = " << format_vector(g.kp, 4)
     << " 1/s^2, k_s = " << num(g.ks) << " 1/s, k_o = " << num(g.ko) << " rad/s^2, gamma = " << num(g.gamma)
     << " rad/s, Delta = " << num(g.delta) << " rad/s, rho = " << num(r.rho) << " 1/s\n"

@@ -58,8 +58,7 @@ void simulation_tables(std::ostringstream& o, const json& j) {
       o << "";
       row(o, cells);
     }
-  o << "\nθ_M, θ_rms, τ_M, τ_rms are the rows of the paper's Table II (`reports/table2.md` sets them beside the "
-       "paper's values). Theorem 1 claims ‖s‖ ≤ γ = " << num(j.at("gains").at("gamma")) << " rad/s, Theorem 2 ‖s‖∞ ≤ γ. "
+  o << "\nθ_M, θ_rms, τ_M, τ_rms are the quantities of the paper's Table II. Theorem 1 claims ‖s‖ ≤ γ = " << num(j.at("gains").at("gamma")) << " rad/s, Theorem 2 ‖s‖∞ ≤ γ. "
        "TV(τ) is the torque's total variation, a measure of chattering. "
     << sim.at("sampling_flag").at("message").get<std::string>() << "\n\n";
   for (const json& p : j.at("plots"))
@@ -93,7 +92,7 @@ void sweep_and_errata(std::ostringstream& o, const json& j) {
                               {"sweep_error.svg", "simulated θ_M and max ‖s‖ against T_β, with γ"}};
     for (const auto& f : files) o << "![" << f[1] << "](" << dir << "/" << f[0] << ")\n\n*" << f[1] << ".*\n\n";
   }
-  o << "## Errata applied\n\nThe tool implements the corrected forms (`/work/shared/reference/notes.md`, re-derived):\n\n";
+  o << "## Errata applied\n\nThe tool implements these corrected forms of the paper's equations (re-derived; cdcsynth's `docs/analysis.md` and `docs/simulation.md` give the derivations):\n\n";
   table_head(o, {"where", "as printed", "as implemented", "used by"});
   for (const json& e : j.at("errata"))
     row(o, {e.at("where").get<std::string>(), "`" + e.at("printed").get<std::string>() + "`",

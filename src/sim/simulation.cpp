@@ -204,16 +204,16 @@ SamplingFlag sampling_flag(const Spec& spec) {
   o << "(k_s + k_o/Delta) T_alpha = " << f.gain_times_talpha;
   if (f.gain_times_talpha < 1) {
     f.level = "ok";
-    o << " < 1: the sampled boundary layer decays monotonically";
+    o << " < 1: inside the boundary layer the sampled feedback shrinks s monotonically (no added risk from sampling)";
   } else if (f.gain_times_talpha < 1.5) {
     f.level = "overshoot";
-    o << " is between 1 and 1.5: inside the boundary layer s changes sign every tick";
+    o << " is between 1 and 1.5: inside the boundary layer s changes sign every tick (chattering inside the layer; ||s|| stays near Delta)";
   } else if (f.gain_times_talpha < 2) {
     f.level = "near 2";
-    o << " is near 2: the sampled loop chatters although the continuous theorem holds";
+    o << " is between 1.5 and 2, near the sampled loop's stability limit 2: a risk of chattering that the continuous-time theorem does not cover";
   } else {
     f.level = "above 2";
-    o << " >= 2: the sampled boundary layer is unstable; ||s|| <= gamma cannot hold";
+    o << " >= 2: inside the boundary layer the sampled feedback is unstable (|1 - (k_s + k_o/Delta) T_alpha| > 1: ||s|| grows from tick to tick while s is inside the layer), a risk that ||s|| <= gamma fails which the continuous-time theorem does not cover; the run's max ||s|| says whether it did";
   }
   f.message = o.str();
   return f;

@@ -13,7 +13,8 @@
 namespace cdcsynth {
 
 /// `analyze` / `check`: the human-readable analysis (units on every number).
-std::string format_analysis(const AnalysisResult& result);
+/// `command` names the command in the header line ("analyze" or "check").
+std::string format_analysis(const AnalysisResult& result, const std::string& command = "analyze");
 /// `analyze --json`: to_json(result), plus the first T_beta's bounds and conditions at the top
 /// level (docs/json.md).
 std::string analysis_json(const AnalysisResult& result);
