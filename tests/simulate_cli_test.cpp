@@ -32,6 +32,30 @@ TEST(SimulateCli, JsonHasEveryRunAndMetric) {
   }
 }
 
+// The gain overrides of analyze and check, with the same checks (issue 12 §7).
+TEST(SimulateCli, TakesTheGainOverridesOfCheck) {
+  const std::string dir = test::temp_dir("simulate_gains");
+  const std::string one = " --controller theorem1 --payload 0.3 --tbeta 10ms --json ";
+  const auto base = test::run_cli("simulate " + kSpec + one + dir + "/base.json");
+  const auto over = test::run_cli("simulate " + kSpec + one + dir + "/over.json --ko 40 --ks 50 --kv 10,12,14");
+  ASSERT_EQ(base.exit_code, 0) << base.out;
+  ASSERT_EQ(over.exit_code, 0) << over.out;
+  const auto b = nlohmann::json::parse(read(dir + "/base.json")), o = nlohmann::json::parse(read(dir + "/over.json"));
+  EXPECT_EQ(b["gains"]["ko"], 10.0);
+  EXPECT_EQ(o["gains"]["ko"], 40.0);
+  EXPECT_EQ(o["gains"]["ks"], 50.0);
+  EXPECT_EQ(o["gains"]["kv"], nlohmann::json::parse("[10.0, 12.0, 14.0]"));
+  EXPECT_NE(b["runs"][0]["metrics"]["theta_max_deg"], o["runs"][0]["metrics"]["theta_max_deg"]);
+  // (k_s + k_o/Delta) T_alpha = (50 + 40/0.01) * 1e-3 = 4.05: the flag follows the overrides.
+  EXPECT_NE(over.out.find("(k_s + k_o/Delta) T_alpha = 4.05"), std::string::npos) << over.out;
+  const auto bad = test::run_cli("simulate " + kSpec + one + dir + "/bad.json --ko -1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find("--ko: must be >= 0 rad/s^2"), std::string::npos) << bad.out;
+  const auto badkv = test::run_cli("simulate " + kSpec + one + dir + "/bad.json --kv 1,2");
+  EXPECT_EQ(badkv.exit_code, 2);
+  EXPECT_NE(badkv.out.find("--kv: give one value or 3 (one per joint)"), std::string::npos) << badkv.out;
+}
+
 TEST(SimulateCli, OneRunWritesTheTimeSeries) {
   const std::string dir = test::temp_dir("simulate_csv");
   const auto r = test::run_cli("simulate " + kSpec + " --controller theorem2 --payload 0.3 --tbeta 50ms --csv " +

@@ -21,12 +21,6 @@ void add_common_options(po::options_description& opts) {
     ("seed", po::value<long>(), "seed of the quasi-random sampling (default: the spec's)")
     ("budget", po::value<long>(), "evaluations per bound (default: the spec's, >= 100)")
     ("kappa", po::value<double>(), "fix kappa of (8), 1/s, in (0, decay rate) (default: minimise epsilon)")
-    ("ko", po::value<double>(), "override k_o, rad/s^2")
-    ("ks", po::value<double>(), "override k_s, 1/s")
-    ("gamma", po::value<double>(), "override gamma, rad/s")
-    ("delta", po::value<double>(), "override Delta, rad/s")
-    ("kv", po::value<std::string>(), "override K_v, 1/s: one value or one per joint")
-    ("kp", po::value<std::string>(), "override K_p, 1/s^2: one value or one per joint")
     ("payload", po::value<std::string>(), "override the payload range, kg, MIN:MAX (e.g. 0:0.5)")
     ("threads", po::value<long>()->default_value(2), "worker threads for the bounds")
     ("tol", po::value<double>()->default_value(0.01), "certified bounds: stop when upper <= (1 + tol) lower (default 1 %)")
@@ -34,27 +28,12 @@ void add_common_options(po::options_description& opts) {
     ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit, so results do not depend on the load)")
     ("no-certify", "sampled lower bounds only (faster); then nothing is called certified")
     ("json", po::value<std::string>(), "also write every number to this JSON file");
-}
-
-VecN gain_vector(const std::string& option, const std::string& text, int n) {
-  const std::vector<double> v = list_option(option, text);
-  if (v.size() != 1 && static_cast<int>(v.size()) != n)
-    throw InputError(option, "give one value or " + std::to_string(n) + " (one per joint)");
-  VecN out(n);
-  for (int i = 0; i < n; ++i) out[i] = v.size() == 1 ? v[0] : v[i];
-  return out;
+  add_gain_options(opts);
 }
 
 // Applies the overrides to the spec and collects the options; no computation here.
 AnalysisOptions apply_options(const po::variables_map& vm, Spec& spec) {
-  const int n = spec.dof();
-  ProposedGains& g = spec.gains;
-  if (vm.count("ko")) g.ko = vm["ko"].as<double>();
-  if (vm.count("ks")) g.ks = vm["ks"].as<double>();
-  if (vm.count("gamma")) g.gamma = vm["gamma"].as<double>();
-  if (vm.count("delta")) g.delta = vm["delta"].as<double>();
-  if (vm.count("kv")) g.kv = gain_vector("--kv", vm["kv"].as<std::string>(), n);
-  if (vm.count("kp")) g.kp = gain_vector("--kp", vm["kp"].as<std::string>(), n);
+  apply_gain_options(vm, spec.dof(), spec.gains);
   if (vm.count("payload")) {
     const std::string text = vm["payload"].as<std::string>();
     const auto colon = text.find(':');

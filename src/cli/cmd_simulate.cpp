@@ -57,6 +57,7 @@ int run(const std::vector<std::string>& args) {
     ("budget", po::value<long>(), "with --validate: evaluations per bound of the analysis that says "
      "which claims are certified (default: the spec's analysis.budget)")
     ("no-analysis", "with --validate: skip the analysis (no claim counts as certified)");
+  add_gain_options(opts);  // the same overrides as analyze and check
   po::variables_map vm;
   std::string spec_path;
   if (!parse_options("simulate", "SPEC [--controller NAME] [--payload KG] [--tbeta T] [--csv FILE] "
@@ -64,7 +65,8 @@ int run(const std::vector<std::string>& args) {
     return 0;
   for (const char* o : {"csv", "json", "table2-md"})
     if (vm.count(o)) check_output_file(std::string("--") + o, vm[o].as<std::string>());
-  const Spec spec = load_spec(spec_path);
+  Spec spec = load_spec(spec_path);
+  apply_gain_options(vm, spec.dof(), spec.gains);
   const std::vector<std::string> controllers =
       vm.count("controller") ? split_names(vm["controller"].as<std::string>()) : std::vector<std::string>{};
   for (const std::string& name : controllers) controller_info(name);  // InputError for an unknown name

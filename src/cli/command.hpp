@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "cdcsynth/model/spec.hpp"
+
 namespace cdcsynth::cli {
 
 struct Command {
@@ -39,5 +41,12 @@ unsigned seed_option(const po::variables_map& vm);
 double duration_option(const std::string& option, const std::string& text);
 /// Parses a comma-separated list of reals of length n (n = 0: any length).
 std::vector<double> list_option(const std::string& option, const std::string& text, size_t n = 0);
+
+/// The proposed controllers' gain overrides, the same for every command that takes them
+/// (analyze, check, simulate): --ko --ks --gamma --delta --kv --kp.
+void add_gain_options(po::options_description& options);
+/// Applies the overrides given to `gains` (a robot of n joints); each is checked as the
+/// spec's own gains are (InputError naming the option and what is allowed).
+void apply_gain_options(const po::variables_map& vm, int n, ProposedGains& gains);
 
 }  // namespace cdcsynth::cli

@@ -85,4 +85,48 @@ std::vector<double> list_option(const std::string& option, const std::string& te
   return *v;
 }
 
+void add_gain_options(po::options_description& opts) {
+  opts.add_options()
+    ("ko", po::value<double>(), "override k_o, rad/s^2 (>= 0)")
+    ("ks", po::value<double>(), "override k_s, 1/s (> 0)")
+    ("gamma", po::value<double>(), "override gamma, rad/s (> 0)")
+    ("delta", po::value<double>(), "override Delta, rad/s (>= 0)")
+    ("kv", po::value<std::string>(), "override K_v, 1/s (> 0): one value or one per joint")
+    ("kp", po::value<std::string>(), "override K_p, 1/s^2 (> 0): one value or one per joint");
+}
+
+namespace {
+
+double gain(const po::variables_map& vm, const char* name, bool zero_allowed, const char* unit) {
+  const double v = vm[name].as<double>();
+  if (!std::isfinite(v) || v < 0 || (!zero_allowed && v == 0))
+    throw InputError(std::string("--") + name, std::string("must be ") + (zero_allowed ? ">= 0 " : "> 0 ") + unit);
+  return v;
+}
+
+VecN gain_vector(const po::variables_map& vm, const char* name, int n, const char* unit) {
+  const std::string option = std::string("--") + name;
+  const std::vector<double> v = list_option(option, vm[name].as<std::string>());
+  if (v.size() != 1 && static_cast<int>(v.size()) != n)
+    throw InputError(option, "give one value or " + std::to_string(n) + " (one per joint)");
+  VecN out(n);
+  for (int i = 0; i < n; ++i) {
+    out[i] = v.size() == 1 ? v[0] : v[i];
+    if (!std::isfinite(out[i]) || !(out[i] > 0))
+      throw InputError(option, std::string("every entry must be > 0 ") + unit + " (otherwise A of (7) is not Hurwitz)");
+  }
+  return out;
+}
+
+}  // namespace
+
+void apply_gain_options(const po::variables_map& vm, int n, ProposedGains& g) {
+  if (vm.count("ko")) g.ko = gain(vm, "ko", true, "rad/s^2");
+  if (vm.count("ks")) g.ks = gain(vm, "ks", false, "1/s");
+  if (vm.count("gamma")) g.gamma = gain(vm, "gamma", false, "rad/s (the bound on ||s|| to certify)");
+  if (vm.count("delta")) g.delta = gain(vm, "delta", true, "rad/s (the boundary-layer width)");
+  if (vm.count("kv")) g.kv = gain_vector(vm, "kv", n, "1/s");
+  if (vm.count("kp")) g.kp = gain_vector(vm, "kp", n, "1/s^2");
+}
+
 }  // namespace cdcsynth::cli

@@ -77,6 +77,9 @@ nlohmann::json simulation_json(const Spec& spec, const std::vector<RunResult>& r
   j["ctm_timing"] = spec.ctm.timing;
   j["gamma"] = spec.gains.gamma;
   j["delta"] = spec.gains.delta;
+  j["gains"] = to_json(spec.gains, 0.0);  // the proposed controllers' gains as run (overrides applied)
+  j["gains"].erase("rho");
+  j["gains"]["units"].erase("rho");
   nlohmann::json plant = nlohmann::json::object();
   for (int k = 0; k < spec.uncertainty.size(); ++k)
     plant[spec.uncertainty.parameters[k].name()] = spec.true_plant.relative[k];
