@@ -81,4 +81,37 @@ TEST(SweepKill, SigkillThenResumeEqualsAnUninterruptedSweep) {
   }
 }
 
+// An interrupted sweep leaves no worker file behind: the parent is stopped (SIGSTOP) while
+// its workers run on, so that a finished worker's .point-N.json is on disk and not yet taken
+// in; then SIGTERM and SIGCONT. The handler must remove it (and exit 128 + SIGTERM).
+TEST(SweepKill, SigtermRemovesTheWorkersFiles) {
+  const std::string dir = cdcsynth::test::temp_dir("sweep_term");
+  fs::remove_all(dir);
+  const pid_t pid = start_sweep(dir, "2", false);
+  const fs::path points = fs::path(dir) / "points.jsonl";
+  auto worker_files = [&] {
+    size_t n = 0;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+      n += e.path().filename().string().rfind(".point-", 0) == 0;
+    return n;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (lines_in(points) < 1 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_GE(lines_in(points), 1u) << "no point finished in 120 s";
+  kill(pid, SIGSTOP);
+  while (worker_files() == 0 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const size_t left = worker_files();
+  kill(pid, SIGTERM);
+  kill(pid, SIGCONT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_GE(left, 1u) << "no worker file appeared while the sweep was stopped: the test proves nothing";
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
+  EXPECT_EQ(worker_files(), 0u) << "worker files left in " << dir;
+}
+
 }  // namespace

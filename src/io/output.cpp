@@ -22,9 +22,11 @@ namespace {
 namespace fs = std::filesystem;
 
 // Temporary files alive now, for the SIGINT/SIGTERM handler: fixed storage, because a
-// signal handler may only touch async-signal-safe things (unlink, kill, _exit).
-constexpr int kSlots = 64;
-char g_temp[kSlots][4096];
+// signal handler may only touch async-signal-safe things (unlink, kill, _exit). 1024 slots:
+// a sweep registers three worker files per running worker (up to 256 workers). A path of
+// 1024 bytes or more is not registered (it is still removed by ~TempFile, only not on a signal).
+constexpr int kSlots = 1024;
+char g_temp[kSlots][1024];
 std::atomic<bool> g_claimed[kSlots];  // taken by a TempFile
 std::atomic<bool> g_used[kSlots];     // its path is complete: the handler may unlink it
 std::atomic<pid_t> g_child{0};

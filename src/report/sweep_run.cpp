@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sys/prctl.h>
@@ -126,23 +127,36 @@ fs::path worker_file(const std::string& dir, size_t index, const char* ext) {
   }
   const fs::path out = worker_file(dir, index, code ? ".err" : ".json");
   {
-    std::ofstream f(out.string() + ".tmp", std::ios::binary);
+    std::ofstream f(worker_file(dir, index, ".tmp"), std::ios::binary);
     f << text;
   }
   std::error_code ec;
-  fs::rename(out.string() + ".tmp", out, ec);
+  fs::rename(worker_file(dir, index, ".tmp"), out, ec);
   std::_Exit(code);
 }
+
+// The parent's claim on a running worker's files (.tmp, .json, .err): removed when the point
+// is taken in or fails, and by the signal handler when the sweep is interrupted, so that an
+// interrupted sweep leaves no worker file behind (io/output.hpp: TempFile).
+struct WorkerFiles {
+  TempFile tmp, ok, err;
+  WorkerFiles(const std::string& dir, size_t index)
+      : tmp(worker_file(dir, index, ".tmp").string()),
+        ok(worker_file(dir, index, ".json").string()),
+        err(worker_file(dir, index, ".err").string()) {}
+};
 
 void run_in_processes(const Spec& spec, const SweepOptions& o, const std::string& dir, const std::vector<size_t>& todo,
                       int jobs, Sink& sink, Progress& progress) {
   std::map<pid_t, size_t> running;
+  std::map<size_t, std::unique_ptr<WorkerFiles>> files;  // by point index
   size_t next = 0, computed = 0;
   std::string failure;
   int failure_code = 0;
   while (next < todo.size() || !running.empty()) {
     while (failure.empty() && next < todo.size() && static_cast<int>(running.size()) < jobs) {
       std::cout.flush(), std::cerr.flush();
+      files[todo[next]] = std::make_unique<WorkerFiles>(dir, todo[next]);
       const pid_t pid = ::fork();
       if (pid < 0) throw NumericalError("fork failed: cannot start a sweep worker");
       if (pid == 0) worker(spec, o, todo[next], dir);
@@ -166,8 +180,7 @@ void run_in_processes(const Spec& spec, const SweepOptions& o, const std::string
                 (fs::exists(bad) ? sweep_files::read_text(bad) : "worker ended abnormally (status " + std::to_string(status) + ")");
       failure_code = WIFEXITED(status) ? WEXITSTATUS(status) : 3;
     }
-    std::error_code ec;
-    fs::remove(bad, ec);
+    files.erase(index);  // removes whatever of its files is left
   }
   if (!failure.empty()) {
     progress.end();
