@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
 #include <csignal>
 #include <functional>
@@ -21,6 +22,7 @@
 #include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/plot.hpp"
 #include "cdcsynth/report/progress.hpp"
+#include "cdcsynth/studies/validation.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 #include "test_util.hpp"
 
@@ -261,6 +263,39 @@ TEST(Robustness, LongWorkShowsProgressShortWorkIsSilent) {
     EXPECT_EQ(r.metrics.samples, run_ticks(spec));
   }
   EXPECT_EQ(p.done(), run_ticks(spec));
+}
+
+// simulate --validate's progress: validate() reports every run once, from its workers, and
+// the last report is "total of total" (the CLI prints it through a TickProgress of "runs").
+TEST(Robustness, ValidationReportsEveryRunToItsProgress) {
+  const Spec spec = load_spec(test::source_path("specs/planar2.yaml"));
+  ValidationOptions o;
+  o.controllers = {"theorem1"};
+  o.tbetas = {0.01};
+  o.samples = 3;
+  o.use_analysis = false;
+  o.threads = 2;
+  std::atomic<long> calls{0}, last_total{0}, max_done{0};
+  o.progress = [&](long done, long total) {
+    ++calls;
+    last_total = total;
+    long m = max_done.load();
+    while (done > m && !max_done.compare_exchange_weak(m, done)) {}
+  };
+  const ValidationReport r = validate(spec, o);
+  const long runs = r.corners + r.random_points;  // one controller, one T_beta
+  EXPECT_GT(runs, 3);
+  EXPECT_EQ(calls.load(), runs);
+  EXPECT_EQ(last_total.load(), runs);
+  EXPECT_EQ(max_done.load(), runs);
+  std::ostringstream out;
+  {
+    TickProgress p(out, "simulate --validate", runs, std::chrono::milliseconds(20), "runs");
+    p.add(runs);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_NE(out.str().find("simulate --validate: 100 % (" + std::to_string(runs) + " of " + std::to_string(runs) + " runs)"),
+            std::string::npos) << out.str();
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <mutex>
 #include <sstream>
 
 #include "cdcsynth/io/errors.hpp"
@@ -89,7 +91,18 @@ int run(const std::vector<std::string>& args) {
     o.saturate = !vm.count("no-saturation");
     if (vm.count("budget")) o.analysis_budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
     o.threads = jobs;
+    // Progress on stderr once the runs take longer than 5 s (the analysis before them is not
+    // counted); the printer starts with the first finished run, when the total is known.
+    std::once_flag started;
+    std::unique_ptr<TickProgress> progress;
+    o.progress = [&](long, long total) {
+      std::call_once(started, [&] {
+        progress = std::make_unique<TickProgress>(std::cerr, "simulate --validate", total, std::chrono::seconds(5), "runs");
+      });
+      progress->add(1);
+    };
     const ValidationReport report = validate(spec, o);
+    progress.reset();  // its last line before the report
     std::cout << format_validation(report, spec);
     if (flag.level != "ok") std::cerr << "note: " << flag.message << "\n";
     if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), validation_json(report).dump(2) + "\n");

@@ -9,8 +9,9 @@
 
 namespace cdcsynth {
 
-TickProgress::TickProgress(std::ostream& out, std::string what, long total_ticks, std::chrono::milliseconds period)
-    : out_(out), what_(std::move(what)), total_(std::max(1L, total_ticks)), period_(period),
+TickProgress::TickProgress(std::ostream& out, std::string what, long total_ticks, std::chrono::milliseconds period,
+                           std::string unit)
+    : out_(out), what_(std::move(what)), unit_(std::move(unit)), total_(std::max(1L, total_ticks)), period_(period),
       start_(std::chrono::steady_clock::now()), printer_([this] { loop(); }) {}
 
 TickProgress::~TickProgress() {
@@ -31,8 +32,8 @@ void TickProgress::loop() {
     const long done = std::min(done_.load(std::memory_order_relaxed), total_);
     const double rate = done / std::max(elapsed, 1e-9);
     char line[200];
-    std::snprintf(line, sizeof line, "%s: %.0f %% (%ld of %ld ticks), %.0f s, ETA %.0f s (Ctrl-C stops)",
-                  what_.c_str(), 100.0 * done / total_, done, total_, elapsed,
+    std::snprintf(line, sizeof line, "%s: %.0f %% (%ld of %ld %s), %.0f s, ETA %.0f s (Ctrl-C stops)",
+                  what_.c_str(), 100.0 * done / total_, done, total_, unit_.c_str(), elapsed,
                   rate > 0 ? (total_ - done) / rate : NAN);
     out_ << line << "\n" << std::flush;
     printed_ = true;

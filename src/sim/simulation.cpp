@@ -207,7 +207,7 @@ SamplingFlag sampling_flag(const Spec& spec) {
     o << " < 1: inside the boundary layer the sampled feedback shrinks s monotonically (no added risk from sampling)";
   } else if (f.gain_times_talpha < 1.5) {
     f.level = "overshoot";
-    o << " is between 1 and 1.5: inside the boundary layer s changes sign every tick (chattering inside the layer; ||s|| stays near Delta)";
+    o << " is between 1 and 1.5: inside the boundary layer s changes sign every tick while it shrinks (an oscillation inside the layer, no risk to ||s|| <= gamma)";
   } else if (f.gain_times_talpha < 2) {
     f.level = "near 2";
     o << " is between 1.5 and 2, near the sampled loop's stability limit 2: a risk of chattering that the continuous-time theorem does not cover";

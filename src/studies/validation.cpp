@@ -1,7 +1,8 @@
 #include "cdcsynth/studies/validation.hpp"
 
-#include <cmath>
 #include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <random>
 #include <thread>
 
@@ -134,6 +135,8 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
     return std::string();
   };
 
+  const long total_runs = static_cast<long>(names.size() * tbetas.size() * points.size());
+  std::atomic<long> runs_done{0};
   for (const std::string& name : names)
     for (double tb : tbetas) {
       ControllerCheck check;
@@ -165,6 +168,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
           } catch (const NumericalError&) {
             r.diverged = true;
           }
+          if (o.progress) o.progress(++runs_done, total_runs);
           r.s_ratio = obs.s_ratio_, r.s_t = obs.s_t_;
           r.theorem = obs.theorem_, r.lemma = obs.lemma_;
           r.theorem_t = obs.theorem_t_, r.lemma_t = obs.lemma_t_;

@@ -16,11 +16,12 @@
 namespace cdcsynth {
 
 /// Counts ticks from any number of runs and prints "WHAT: P % (D of T ticks), E s, ETA R s"
-/// every `period` once the work has taken longer than that; silent for short work.
+/// every `period` once the work has taken longer than that; silent for short work. `unit`
+/// names what is counted ("ticks", or "runs" for simulate --validate).
 class TickProgress {
  public:
   TickProgress(std::ostream& out, std::string what, long total_ticks,
-               std::chrono::milliseconds period = std::chrono::seconds(5));
+               std::chrono::milliseconds period = std::chrono::seconds(5), std::string unit = "ticks");
   ~TickProgress();  // stops the printer (a line was printed: one last one)
   void add(long ticks) { done_.fetch_add(ticks, std::memory_order_relaxed); }
   long done() const { return done_.load(std::memory_order_relaxed); }
@@ -28,7 +29,7 @@ class TickProgress {
  private:
   void loop();
   std::ostream& out_;
-  std::string what_;
+  std::string what_, unit_;
   long total_;
   std::chrono::milliseconds period_;
   std::atomic<long> done_{0};

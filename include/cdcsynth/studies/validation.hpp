@@ -12,6 +12,7 @@
 //    so far. This needs no gain condition (the bounds are linear in gamma), so it must
 //    hold on every run; a violation beyond the sampling tolerance means a lemma constant
 //    was underestimated, and makes the command exit 1.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +33,9 @@ struct ValidationOptions {
   std::optional<long> analysis_budget;   // evaluations per bound (unset: the spec's)
   bool saturate = true;                  // torques clipped to the limits (SimulationCase)
   int threads = 2;                       // simulations (and bounds) computed at once
+  /// Called after each simulated run (from any worker thread: must be thread-safe) with the
+  /// runs finished so far and the total; unset: no progress.
+  std::function<void(long done, long total)> progress;
 };
 
 /// The worst case of one ratio over all points and ticks, and where it happened.
