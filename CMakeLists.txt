@@ -33,7 +33,9 @@ endif()
 if(CDCSYNTH_SANITIZE)
   set(CDCSYNTH_SAN_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
       -fno-omit-frame-pointer)
-  add_compile_options(${CDCSYNTH_SAN_FLAGS} -g)
+  # Line tables only: sanitizer and fuzzer stacks keep file:line, and a clean build is about
+  # a quarter faster than with full -g (measured per file with clang 14).
+  add_compile_options(${CDCSYNTH_SAN_FLAGS} -gline-tables-only)
   add_link_options(${CDCSYNTH_SAN_FLAGS})
 endif()
 
@@ -85,6 +87,20 @@ set_source_files_properties(src/dynamics/interval_algorithms.cpp src/analysis/ce
   src/analysis/certify_eval.cpp src/analysis/certify_norm.cpp tests/interval_test.cpp
   tests/certify_eval_test.cpp tests/certify_test.cpp bench/certify_bench.cpp
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# Precompiled standard, Eigen and JSON headers: parsing them is about half of a file's
+# compile time (measured: -fsyntax-only against -O3), and CI builds the tree twice. Off with
+# -DCDCSYNTH_PCH=OFF. The interval files are compiled without it (-ffp-contract=off must hold
+# for everything they instantiate).
+option(CDCSYNTH_PCH "Precompile the heavy library headers" ON)
+set(CDCSYNTH_PCH_HEADERS <Eigen/Core> <Eigen/Dense> <nlohmann/json.hpp> <algorithm> <functional>
+  <map> <memory> <sstream> <string> <vector>)
+if(CDCSYNTH_PCH)
+  target_precompile_headers(cdcsynth_lib PRIVATE ${CDCSYNTH_PCH_HEADERS})
+  set_source_files_properties(src/dynamics/interval_algorithms.cpp src/analysis/certify.cpp
+    src/analysis/certify_eval.cpp src/analysis/certify_norm.cpp src/dynamics/forward_kernel.cpp
+    tests/interval_test.cpp tests/certify_eval_test.cpp tests/certify_test.cpp
+    PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+endif()
 target_include_directories(cdcsynth_lib PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(cdcsynth_lib SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
@@ -148,6 +164,9 @@ if(BUILD_TESTING)
     tests/synthesis_test.cpp tests/trajectory_test.cpp tests/urdf_test.cpp tests/urdf_dynamics_test.cpp
     tests/drive_train_test.cpp tests/saturation_test.cpp)
   target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main)
+  if(CDCSYNTH_PCH)
+    target_precompile_headers(cdcsynth_tests PRIVATE ${CDCSYNTH_PCH_HEADERS} <gtest/gtest.h>)
+  endif()
   target_compile_definitions(cdcsynth_tests PRIVATE
     CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDCSYNTH_EXE="$<TARGET_FILE:cdcsynth>")
   add_dependencies(cdcsynth_tests cdcsynth)

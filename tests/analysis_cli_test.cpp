@@ -1,6 +1,7 @@
 // analyze and check through the command line: exit codes, JSON keys, determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -93,6 +94,25 @@ TEST(AnalysisCli, BadInputExitsTwoWithWhatIsAllowed) {
 }
 
 }  // namespace
+
+// --summary (issue 12 §7): the verdicts, bounds and nearest fix in under 20 lines, for any
+// robot; check keeps its exit codes.
+TEST(AnalysisCli, SummaryIsShortAndKeepsTheExitCodes) {
+  auto lines = [](const std::string& s) { return std::count(s.begin(), s.end(), '\n'); };
+  const std::string puma = source_path("specs/puma560.yaml");
+  const RunResult a = run_cli("analyze " + puma + " --budget 200 --no-certify --summary");
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  EXPECT_LT(lines(a.out), 20) << a.out;
+  EXPECT_EQ(a.out.rfind("cdcsynth analyze " + puma + " (summary", 0), 0u) << a.out;
+  for (const char* v : {"paper", "tight", "split"}) EXPECT_NE(a.out.find("  " + std::string(v) + " "), std::string::npos) << v;
+  EXPECT_NE(a.out.find("Nearest fix: "), std::string::npos) << a.out;
+  const RunResult c = run_cli("check " + puma + " --budget 200 --no-certify --summary --tbeta 10ms,50ms");
+  EXPECT_EQ(c.exit_code, 1) << c.out;
+  EXPECT_LT(lines(c.out), 20) << c.out;
+  EXPECT_NE(c.out.find("T_beta = 50 ms"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("NOT CERTIFIED."), std::string::npos) << c.out;
+}
+
 }  // namespace cdcsynth::test
 
 namespace {

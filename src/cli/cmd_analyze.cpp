@@ -27,7 +27,8 @@ void add_common_options(po::options_description& opts) {
     ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 40000)")
     ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit, so results do not depend on the load)")
     ("no-certify", "sampled lower bounds only (faster); then nothing is called certified")
-    ("json", po::value<std::string>(), "also write every number to this JSON file");
+    ("json", po::value<std::string>(), "also write every number to this JSON file")
+    ("summary", "print only the verdicts, the bounds and the nearest fix (a few lines)");
   add_gain_options(opts);
 }
 
@@ -82,6 +83,12 @@ int run_common(const std::string& command, const std::vector<std::string>& args)
   Spec spec = load_spec(spec_path);
   const AnalysisOptions opt = apply_options(vm, spec);
   const AnalysisResult result = run_analysis(spec, opt);
+  if (vm.count("summary")) {
+    std::cout << format_analysis_summary(result, command);
+    if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), analysis_json(result));
+    const CheckOutcome outcome = check_outcome(result);
+    return command == "check" && !(outcome.certified && outcome.proven) ? 1 : 0;
+  }
   std::cout << format_analysis(result, command);
   if (!spec.robot.load_notes.empty()) {  // what the URDF loader merged (docs/spec.md)
     std::cout << "\nrobot: as loaded from the URDF:\n";

@@ -133,6 +133,62 @@ std::string format_analysis(const AnalysisResult& r, const std::string& command)
   return o.str();
 }
 
+namespace {
+
+// One bound as "lower/upper" (upper "none" when none was proven, omitted with --no-certify).
+std::string bound_cell(const BoundResult& b, bool certify) {
+  if (b.vacuous) return "vacuous";
+  std::string s = num(b.value, 4);
+  if (certify) s += "/" + (std::isfinite(b.upper) ? num(b.upper, 4) : std::string("none"));
+  return s;
+}
+
+std::string padded(std::string s, size_t width) {
+  s.resize(std::max(s.size() + 1, width), ' ');
+  return s;
+}
+
+// A result's verdict in one word: CERT (holds with the proven upper bounds), sampled (holds
+// with the sampled lower bounds only), no.
+std::string result_word(const VariantAnalysis& va, size_t k, bool certify) {
+  if (certify && va.certified_conditions[k].certified()) return "CERT";
+  return va.conditions[k].certified() ? "sampled" : "no";
+}
+
+}  // namespace
+
+std::string format_analysis_summary(const AnalysisResult& r, const std::string& command) {
+  const ProposedGains& g = r.gains;
+  std::ostringstream o;
+  o << "cdcsynth " << command << " " << r.spec_path << " (summary; without --summary: every number and where it was attained)\n"
+    << "gains: k_o = " << num(g.ko) << " rad/s^2, k_s = " << num(g.ks) << " 1/s, gamma = " << num(g.gamma)
+    << " rad/s, Delta = " << num(g.delta) << " rad/s; payload " << num(r.uncertainty.payload_min) << " to "
+    << num(r.uncertainty.payload_max) << " kg, " << r.uncertainty.size() << " parameter errors\n";
+  for (const TbetaAnalysis& run : r.runs) {
+    o << padded("T_beta = " + format_duration(run.tbeta), 16) << padded("N [rad/s^2]", 17) << padded("M", 15)
+      << padded("N_inf [rad/s^2]", 17) << padded("M_inf", 15) << "Th1 / Cor1 / Th2 / Cor2\n";
+    for (const VariantAnalysis& va : run.variants) {
+      o << "  " << padded(to_string(va.variant), 14) << padded(bound_cell(va.N, r.certify), 17)
+        << padded(bound_cell(va.M, r.certify), 15) << padded(bound_cell(va.N_inf, r.certify), 17)
+        << padded(bound_cell(va.M_inf, r.certify), 15);
+      for (size_t k = 0; k < va.conditions.size(); ++k) o << (k ? " / " : "") << result_word(va, k, r.certify);
+      o << "\n";
+    }
+  }
+  o << (r.certify ? "bounds: sampled lower/proven upper; " : "bounds: sampled lower (--no-certify: no upper bounds); ")
+    << "CERT = holds with the upper bounds, sampled = only with the lower ones\n";
+  const CheckOutcome c = check_outcome(r);
+  if (c.certified && c.proven) {
+    o << "CERTIFIED by";
+    for (size_t i = 0; i < c.certified_by.size(); ++i) o << (i ? "; " : " ") << c.certified_by[i];
+    o << "\n";
+  } else {
+    o << "NOT CERTIFIED." << (c.plausible.empty() ? "" : " " + c.plausible + ".") << "\nNearest fix: " << c.nearest_fix
+      << "\n";
+  }
+  return o.str();
+}
+
 std::string analysis_json(const AnalysisResult& r) {
   nlohmann::json j = to_json(r);
   if (!r.runs.empty()) {  // the first T_beta also at the top level, as `analyze` first offered it

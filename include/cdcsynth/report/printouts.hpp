@@ -15,6 +15,10 @@ namespace cdcsynth {
 /// `analyze` / `check`: the human-readable analysis (units on every number).
 /// `command` names the command in the header line ("analyze" or "check").
 std::string format_analysis(const AnalysisResult& result, const std::string& command = "analyze");
+/// `analyze --summary`, `check --summary`: per T_beta and lemma variant the four bounds and
+/// the verdict of each result, then the overall verdict and the nearest fix; a few lines
+/// for a robot of any size (2 + 1 + 3 lines per T_beta + 2 or 3).
+std::string format_analysis_summary(const AnalysisResult& result, const std::string& command = "analyze");
 /// `analyze --json`: to_json(result), plus the first T_beta's bounds and conditions at the top
 /// level (docs/json.md).
 std::string analysis_json(const AnalysisResult& result);
