@@ -133,3 +133,50 @@ TEST(Spec, BadCommandLineValuesExitTwo) {
 }
 
 }  // namespace
+
+namespace {
+
+std::string corner_error(const UncertaintySet& set, const std::string& signs) {
+  try {
+    corner(set, signs, 0.0);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+}  // namespace
+
+// Issue 12 §7: parameters by the robot's own body names, a corner by names, and a sign
+// string of the wrong length that lists the order.
+TEST(Spec, CornerByNamesAndTheOrderInTheMessage) {
+  const Spec s = load_spec(source_path("specs/panda.yaml"));
+  const UncertaintySet& u = s.uncertainty;
+  int k3 = -1;
+  for (int k = 0; k < u.size(); ++k)
+    if (u.parameters[k].name() == "link3.mass") k3 = k;
+  ASSERT_GE(k3, 0);
+  EXPECT_EQ(u.parameters[k3].alias(), "panda_link3.mass");
+  const PlantPoint by_alias = corner(u, "panda_link3.mass=+,joint2.armature=-", 0.0);
+  const PlantPoint by_name = corner(u, "link3.mass=+,panda_link2.armature=-", 0.0);
+  EXPECT_EQ(by_alias.relative, by_name.relative);
+  int nonzero = 0;
+  for (int k = 0; k < u.size(); ++k) {
+    nonzero += by_alias.relative[k] != 0.0;
+    if (k == k3) {
+      EXPECT_EQ(by_alias.relative[k], u.parameters[k].bound);
+    }
+    if (u.parameters[k].name() == "joint2.armature") {
+      EXPECT_EQ(by_alias.relative[k], -u.parameters[k].bound);
+    }
+  }
+  EXPECT_EQ(nonzero, 2);  // the others stay nominal
+  const std::string unknown = corner_error(u, "panda_link9.mass=+");
+  EXPECT_NE(unknown.find("'panda_link9.mass' is not an uncertain parameter; the set has link1.mass (panda_link1.mass)"),
+            std::string::npos) << unknown;
+  EXPECT_NE(corner_error(u, "link3.mass=+,panda_link3.mass=-").find("given twice"), std::string::npos);
+  EXPECT_NE(corner_error(u, "link3.mass=x").find("is not NAME=+ or NAME=-"), std::string::npos);
+  const std::string length = corner_error(u, "+-");
+  EXPECT_NE(length.find("expected " + std::to_string(u.size()) + " signs (one + or - per uncertain parameter, in this "
+                        "order: link1.mass (panda_link1.mass), "), std::string::npos) << length;
+}

@@ -31,7 +31,9 @@ int run(const std::vector<std::string>& args) {
     ("qdd", po::value<std::string>(), "joint accelerations, rad/s^2 (default: 0)")
     ("payload", po::value<double>()->default_value(0.0), "payload at the tool frame, kg")
     ("plant", po::value<std::string>()->default_value("nominal"),
-     "nominal | true (the spec's true_plant) | corner:+-+... (one sign per uncertain parameter)")
+     "nominal | true (the spec's true_plant) | corner:+-+... (one sign per uncertain parameter, "
+     "in the order analyze prints) | corner:NAME=+,NAME=-,... (by name, e.g. link3.mass or the "
+     "body's own name, iiwa_link_3.mass; parameters not named stay nominal)")
     ("json", po::value<std::string>(), "also write the results to this JSON file");
   po::variables_map vm;
   std::string spec_path;

@@ -1,5 +1,7 @@
 #include "cdcsynth/model/robot.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 
 #include "cdcsynth/io/errors.hpp"
@@ -56,6 +58,19 @@ std::string UncertainParameter::name() const {
   const bool joint = kind == ParameterKind::Armature || kind == ParameterKind::Viscous ||
                      kind == ParameterKind::Coulomb;
   return (joint ? "joint" : "link") + std::to_string(body + 1) + "." + to_string(kind);
+}
+
+std::string UncertainParameter::alias() const {
+  return body_name.empty() ? std::string() : body_name + "." + to_string(kind);
+}
+
+std::string parameter_order(const UncertaintySet& set) {
+  std::string out;
+  for (const UncertainParameter& p : set.parameters) {
+    out += (out.empty() ? "" : ", ") + p.name();
+    if (!p.alias().empty() && p.alias() != p.name()) out += " (" + p.alias() + ")";
+  }
+  return out.empty() ? "none (the set has no uncertain parameter)" : out;
 }
 
 bool RobotDescription::has_drive_train() const {
@@ -128,12 +143,35 @@ RobotDescription perturbed(const RobotDescription& nominal, const UncertaintySet
 }
 
 PlantPoint corner(const UncertaintySet& set, const std::string& signs, double payload) {
-  if (static_cast<int>(signs.size()) != set.size())
-    throw InputError("corner", "expected " + std::to_string(set.size()) +
-                                   " signs (one + or - per uncertain parameter), got '" + signs +
-                                   "'");
   PlantPoint p;
   p.payload = payload;
+  if (signs.find('=') != std::string::npos) {  // by name: NAME=+,NAME=-
+    p.relative.assign(set.size(), 0.0);
+    std::vector<bool> given(set.size(), false);
+    size_t start = 0;
+    while (start <= signs.size()) {
+      const size_t end = std::min(signs.find(',', start), signs.size());
+      const std::string item = signs.substr(start, end - start);
+      const size_t eq = item.find('=');
+      const std::string name = item.substr(0, eq), sign = eq == std::string::npos ? "" : item.substr(eq + 1);
+      if (eq == std::string::npos || (sign != "+" && sign != "-"))
+        throw InputError("corner", "'" + item + "' is not NAME=+ or NAME=-");
+      int k = 0;
+      while (k < set.size() && set.parameters[k].name() != name && set.parameters[k].alias() != name) ++k;
+      if (k == set.size())
+        throw InputError("corner", "'" + name + "' is not an uncertain parameter; the set has " + parameter_order(set));
+      if (given[k]) throw InputError("corner", "'" + name + "' is given twice");
+      given[k] = true;
+      p.relative[k] = (sign == "+" ? 1.0 : -1.0) * set.parameters[k].bound;
+      start = end + 1;
+    }
+    return p;
+  }
+  if (static_cast<int>(signs.size()) != set.size())
+    throw InputError("corner", "expected " + std::to_string(set.size()) +
+                                   " signs (one + or - per uncertain parameter, in this order: " +
+                                   parameter_order(set) + "), got '" + signs +
+                                   "'; or name them: NAME=+,NAME=-");
   for (int k = 0; k < set.size(); ++k) {
     if (signs[k] != '+' && signs[k] != '-')
       throw InputError("corner", "character " + std::to_string(k + 1) + " of '" + signs +

@@ -236,7 +236,7 @@ std::vector<UncertainParameter> active_parameters(
                                     ParameterKind::Inertia, ParameterKind::Armature,
                                     ParameterKind::Viscous, ParameterKind::Coulomb};
     for (int k = 0; k < 6; ++k)
-      if (bounds[i][k] > 0.0 && has[k]) out.push_back({i, kinds[k], bounds[i][k]});
+      if (bounds[i][k] > 0.0 && has[k]) out.push_back({i, kinds[k], bounds[i][k], b.name});
   }
   return out;
 }
@@ -391,7 +391,8 @@ RobotDescription plant_description(const Spec& spec, const std::string& which, d
   } else {
     throw InputError("--plant", "'" + which + "' is not a plant; use nominal, true or corner:" +
                                     std::string(spec.uncertainty.size(), '+') + " (one sign per "
-                                    "uncertain parameter)");
+                                    "uncertain parameter, in this order: " + parameter_order(spec.uncertainty) +
+                                    ") or corner:NAME=+,NAME=-");
   }
   return perturbed(spec.robot, spec.uncertainty, p);
 }

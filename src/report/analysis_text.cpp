@@ -60,7 +60,9 @@ std::string format_analysis(const AnalysisResult& r, const std::string& command)
     << " 1/s^2, k_s = " << num(g.ks) << " 1/s, k_o = " << num(g.ko) << " rad/s^2, gamma = " << num(g.gamma)
     << " rad/s, Delta = " << num(g.delta) << " rad/s, rho = " << num(r.rho) << " 1/s\n"
     << "uncertainty: " << r.uncertainty.size() << " relative parameter errors";
-  for (const UncertainParameter& p : r.uncertainty.parameters) o << ", " << p.name() << " +-" << num(100 * p.bound, 3) << " %";
+  for (const UncertainParameter& p : r.uncertainty.parameters)
+    o << ", " << p.name() << (p.alias().empty() || p.alias() == p.name() ? "" : " (" + p.alias() + ")") << " +-"
+      << num(100 * p.bound, 3) << " %";
   o << "; payload " << num(r.uncertainty.payload_min) << " to " << num(r.uncertainty.payload_max)
     << " kg; T_alpha = " << format_duration(r.talpha) << "; budget " << r.budget << " evaluations per bound, seed "
     << r.seed << "\n"

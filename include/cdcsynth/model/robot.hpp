@@ -76,7 +76,9 @@ struct UncertainParameter {
   int body = 0;
   ParameterKind kind = ParameterKind::Mass;
   double bound = 0.0;  // relative, e.g. 0.01 for +-1 %
-  std::string name() const;  // e.g. "link2.mass"
+  std::string body_name;  // the body's own name (a URDF's link name, a DH link's name)
+  std::string name() const;   // e.g. "link2.mass": by position, the same for every robot
+  std::string alias() const;  // e.g. "iiwa_link_3.mass" (body_name.kind); "" when no body_name
 };
 
 struct UncertaintySet {
@@ -122,6 +124,12 @@ inline void merge_rigid(Body& b, double m, const Vec3& c, const Mat3& I) {
 
 /// "+-+" -> the corner with relative errors (+bound, -bound, +bound). Throws InputError
 /// naming the allowed form when the string has the wrong length or other characters.
+/// A corner of the set: `signs` is one + or - per parameter in the set's order, or a
+/// comma-separated list of NAME=+ / NAME=- by name() or alias() (e.g.
+/// "iiwa_link_3.mass=+,joint2.armature=-"); parameters not named stay nominal (0). Throws
+/// InputError naming the order (every name) when the signs do not fit.
 PlantPoint corner(const UncertaintySet& set, const std::string& signs, double payload);
+/// "link1.mass (waist.mass), link1.length (waist.length), ...": the set's order, for messages.
+std::string parameter_order(const UncertaintySet& set);
 
 }  // namespace cdcsynth
