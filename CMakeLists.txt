@@ -51,7 +51,7 @@ pkg_check_modules(CONSOLE_BRIDGE REQUIRED IMPORTED_TARGET console_bridge)
 find_package(Boost REQUIRED COMPONENTS program_options)
 
 # The library, layer by layer (docs/architecture.md): io <- model <- dynamics <- control <-
-# {analysis, sim} <- studies <- report. The command-line front end (src/cli) is the executable.
+# {analysis, sim, codegen} <- studies <- report. The command-line front end (src/cli) is the executable.
 set(CDCSYNTH_LIB_SOURCES
   src/io/errors.cpp src/io/output.cpp src/io/parallel.cpp
   src/model/controller_kinds.cpp src/model/limits.cpp src/model/robot.cpp src/model/spec.cpp src/model/spec_robot.cpp
@@ -62,10 +62,11 @@ set(CDCSYNTH_LIB_SOURCES
   src/analysis/analysis.cpp src/analysis/bounds.cpp src/analysis/certify.cpp src/analysis/certify_eval.cpp
   src/analysis/certify_norm.cpp src/analysis/conditions.cpp src/analysis/disturbance.cpp
   src/analysis/lemma.cpp src/analysis/local_search.cpp src/analysis/quasi_random.cpp src/analysis/search_space.cpp
-  src/sim/plant.cpp src/sim/recorder.cpp src/sim/simulation.cpp
+  src/sim/exported_controller.cpp src/sim/plant.cpp src/sim/recorder.cpp src/sim/simulation.cpp
+  src/codegen/c_emitter.cpp src/codegen/export.cpp src/codegen/export_readme.cpp src/codegen/export_write.cpp
   src/studies/corner_runs.cpp src/studies/synthesis.cpp src/studies/synthesis_inner.cpp
   src/studies/synthesis_spec.cpp src/studies/synthesis_verify.cpp src/studies/validation.cpp
-  src/report/analysis_text.cpp src/report/encode.cpp src/report/plot.cpp src/report/progress.cpp src/report/report_data.cpp
+  src/report/analysis_text.cpp src/report/encode.cpp src/report/export_text.cpp src/report/plot.cpp src/report/progress.cpp src/report/report_data.cpp
   src/report/report_markdown.cpp src/report/report_markdown_sim.cpp src/report/report_plots.cpp
   src/report/sha256.cpp src/report/simulation_text.cpp src/report/sweep_plots.cpp src/report/sweep_point.cpp
   src/report/sweep_run.cpp src/report/sweep_store.cpp src/report/sweep_table.cpp src/report/sweep_validate.cpp src/report/synthesis_text.cpp
@@ -101,9 +102,9 @@ if(CDCSYNTH_NATIVE)
 endif()
 target_link_libraries(cdcsynth_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE NLopt::nlopt PkgConfig::IPOPT yaml-cpp ${urdfdom_LIBRARIES}
-  PkgConfig::TINYXML PkgConfig::CONSOLE_BRIDGE)
+  PkgConfig::TINYXML PkgConfig::CONSOLE_BRIDGE ${CMAKE_DL_LIBS})
 
-add_executable(cdcsynth src/cli/cmd_analyze.cpp src/cli/cmd_dynamics.cpp src/cli/cmd_merge.cpp
+add_executable(cdcsynth src/cli/cmd_analyze.cpp src/cli/cmd_dynamics.cpp src/cli/cmd_export.cpp src/cli/cmd_merge.cpp
   src/cli/cmd_report.cpp src/cli/cmd_simulate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_synth.cpp src/cli/main.cpp
   src/cli/options.cpp)
 target_compile_definitions(cdcsynth PRIVATE CDCSYNTH_VERSION="${PROJECT_VERSION}")
@@ -146,7 +147,7 @@ if(BUILD_TESTING)
     tests/report_test.cpp tests/robot_test.cpp tests/robustness_cli_test.cpp tests/robustness_test.cpp tests/simulate_cli_test.cpp tests/simulation_test.cpp
     tests/spec_test.cpp tests/sweep_foreign_test.cpp tests/sweep_kill_test.cpp tests/sweep_test.cpp tests/synth_cli_test.cpp
     tests/synthesis_test.cpp tests/trajectory_test.cpp tests/urdf_test.cpp tests/urdf_dynamics_test.cpp
-    tests/drive_train_test.cpp tests/saturation_test.cpp)
+    tests/drive_train_test.cpp tests/saturation_test.cpp tests/export_generate_test.cpp tests/export_sil_test.cpp)
   target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main)
   target_compile_definitions(cdcsynth_tests PRIVATE
     CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDCSYNTH_EXE="$<TARGET_FILE:cdcsynth>")

@@ -19,7 +19,7 @@ namespace {
 // rank are siblings: neither may include the other.
 const std::map<std::string, int>& layer_rank() {
   static const std::map<std::string, int> rank{{"io", 0},       {"model", 1}, {"dynamics", 2},
-                                               {"control", 3},  {"analysis", 4}, {"sim", 4},
+                                               {"control", 3},  {"analysis", 4}, {"sim", 4}, {"codegen", 4},
                                                {"studies", 5},  {"report", 6},   {"cli", 7}};
   return rank;
 }

@@ -67,6 +67,16 @@ int run(const std::vector<std::string>& args) {
   const Spec spec = load_spec(spec_path);
   const std::vector<std::string> controllers =
       vm.count("controller") ? split_names(vm["controller"].as<std::string>()) : std::vector<std::string>{};
+  for (const std::string& name : controllers)
+    if (name.rfind("exported:", 0) == 0) {  // the C code of `cdcsynth export` in the loop (cmd_export.cpp)
+      if (controllers.size() != 1 || vm.count("validate") || vm.count("csv") || vm.count("json") || vm.count("table2-md"))
+        throw InputError("--controller", "exported:DIR runs alone, without --validate, --csv, --json, --table2-md: "
+                         "it is compared with the built-in controller it was exported from");
+      return simulate_exported(spec, name.substr(9),
+                               vm.count("payload") ? list_option("--payload", vm["payload"].as<std::string>())
+                                                   : std::vector<double>{},
+                               !vm.count("no-saturation"), static_cast<int>(ranged_option(vm, "jobs", 1, 64)));
+    }
   for (const std::string& name : controllers) controller_info(name);  // InputError for an unknown name
   std::vector<double> payloads;
   if (vm.count("payload")) payloads = list_option("--payload", vm["payload"].as<std::string>());

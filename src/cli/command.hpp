@@ -41,3 +41,13 @@ double duration_option(const std::string& option, const std::string& text);
 std::vector<double> list_option(const std::string& option, const std::string& text, size_t n = 0);
 
 }  // namespace cdcsynth::cli
+
+namespace cdcsynth {
+struct Spec;
+namespace cli {
+/// `simulate --controller exported:DIR` (cmd_export.cpp): the exported C code in the loop,
+/// beside the built-in controller it was exported from, at each payload (empty: the spec's).
+int simulate_exported(const Spec& spec, const std::string& dir, const std::vector<double>& payloads,
+                      bool saturate, int jobs);
+}  // namespace cli
+}  // namespace cdcsynth

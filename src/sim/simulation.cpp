@@ -11,6 +11,7 @@
 
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
+#include "cdcsynth/sim/exported.hpp"
 #include "cdcsynth/sim/plant.hpp"
 
 namespace cdcsynth {
@@ -107,8 +108,10 @@ RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* ob
   const int n = spec.dof();
   const auto trajectory = make_trajectory(spec.trajectory, n);
   const ProposedGains& gains = c.gains ? *c.gains : spec.gains;
-  const auto controller = make_controller(c.controller, spec, gains, *trajectory, c.tbeta_s,
-                                          c.interpolate_feedforward);
+  const auto controller = c.exported_dir.empty()
+                              ? make_controller(c.controller, spec, gains, *trajectory, c.tbeta_s,
+                                                c.interpolate_feedforward)
+                              : make_exported_controller(c.exported_dir, spec);
   PlantPoint point;
   point.relative = c.relative;
   point.payload = c.payload_kg;

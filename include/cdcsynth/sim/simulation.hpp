@@ -26,6 +26,9 @@ struct SimulationCase {
   /// (joints without a limit are never clipped); false: apply the command as computed.
   bool saturate = true;
   std::optional<ProposedGains> gains;  // the proposed controllers' gains; unset: the spec's
+  /// Non-empty: run the C code exported into this folder (sim/exported.hpp, `simulate
+  /// --controller exported:DIR`) in place of the built-in `controller` it was exported from.
+  std::string exported_dir;
 };
 
 /// Metrics over the samples k = 0..K (both ends included). Torques are the controller's

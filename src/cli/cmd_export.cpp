@@ -1,0 +1,117 @@
+// cdcsynth export: the proposed controller as a self-contained C99 library (issue 14).
+// Computes nothing itself: check's verdict from the analysis, the code from codegen.
+#include <iostream>
+
+#include "cdcsynth/analysis/analysis.hpp"
+#include "cdcsynth/codegen/export.hpp"
+#include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/io/output.hpp"
+#include "cdcsynth/model/limits.hpp"
+#include "cdcsynth/model/units.hpp"
+#include "cdcsynth/report/export_text.hpp"
+#include "cdcsynth/sim/exported.hpp"
+#include "command.hpp"
+
+namespace cdcsynth::cli {
+
+int simulate_exported(const Spec& spec, const std::string& dir, const std::vector<double>& payloads,
+                      bool saturate, int jobs) {
+  const ExportedInfo info = read_exported(dir);
+  std::vector<SimulationCase> builtin, exported;
+  for (double m : payloads.empty() ? spec.payloads : payloads) {
+    if (!(m >= 0)) throw InputError("--payload", "payloads must be >= 0 kg");
+    SimulationCase c;
+    c.controller = info.controller;
+    c.payload_kg = m;
+    c.tbeta_s = info.tbeta;
+    c.relative = spec.true_plant.relative;
+    c.saturate = saturate;
+    builtin.push_back(c);
+    c.exported_dir = dir;
+    exported.push_back(c);
+  }
+  const std::vector<RunResult> a = simulate_all(spec, builtin, jobs), b = simulate_all(spec, exported, jobs);
+  std::cout << exported_comparison_text(info, a, b, spec.gains.gamma);
+  return 0;
+}
+
+namespace {
+
+// check's verdict for the exported controller's family: Theorem 1 / Corollary 1 certify
+// theorem1, Theorem 2 / Corollary 2 certify theorem2 (at the exported T_beta).
+void certify(const Spec& spec, const po::variables_map& vm, ExportOptions& o) {
+  if (vm.count("no-certify")) {
+    o.certification = "--no-certify: nothing was checked";
+    return;
+  }
+  AnalysisOptions a;
+  a.tbeta = {o.tbeta ? *o.tbeta : spec.sampling.tbeta.front()};
+  a.certify = true;
+  if (vm.count("budget")) a.budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
+  a.threads = static_cast<int>(ranged_option(vm, "jobs", 1, limits::kMaxThreads));
+  const CheckOutcome out = check_outcome(run_analysis(spec, a));
+  const std::string family = o.controller.rfind("theorem1", 0) == 0 ? "1" : "2";
+  for (const std::string& s : out.certified_by)
+    if (s.find("Theorem " + family) != std::string::npos || s.find("Corollary " + family) != std::string::npos)
+      o.certified_by.push_back(s);
+  o.certified = out.proven && !o.certified_by.empty();
+  if (!o.certified)
+    o.certification = "no Theorem " + family + " or Corollary " + family + " condition holds with proven bounds" +
+                      (out.nearest_fix.empty() ? std::string() : "; nearest fix: " + out.nearest_fix);
+}
+
+int run(const std::vector<std::string>& args) {
+  po::options_description opts("Options");
+  opts.add_options()
+    ("out", po::value<std::string>(), "the folder to write cdc_controller.h/.c and README.md into (required)")
+    ("controller", po::value<std::string>()->default_value("theorem1"), "theorem1 or theorem2 (the combined "
+     "forms need the model every tick and are refused)")
+    ("scalar", po::value<std::string>()->default_value("double"), "the C scalar type: double or float")
+    ("feedforward", po::value<std::string>()->default_value("table"), "table: (30)-(31) at every T_beta sample "
+     "as a const table (online is not implemented)")
+    ("tbeta", po::value<std::string>(), "the feedforward period T_beta (default: the spec's first)")
+    ("force", "write into a folder holding other files, and export gains that check does not certify")
+    ("no-certify", "skip check (then the gains count as not certified: needs --force)")
+    ("budget", po::value<long>(), "check: evaluations per sampled bound (default: the spec's analysis.budget)")
+    ("jobs", po::value<long>()->default_value(2), "check: threads");
+  po::variables_map vm;
+  std::string spec_path;
+  if (!parse_options("export", "SPEC --out DIR [--controller theorem1|theorem2] [--scalar double|float] "
+                     "[--tbeta T] [--force] [--no-certify]", opts, args, vm, &spec_path))
+    return 0;
+  if (!vm.count("out")) throw InputError("--out", "export needs an output folder: --out DIR");
+  const std::string dir = vm["out"].as<std::string>();
+  const bool force = vm.count("force") > 0;
+  check_export_folder(dir, force);
+  if (vm["feedforward"].as<std::string>() != "table")
+    throw InputError("--feedforward", "'" + vm["feedforward"].as<std::string>() +
+                     "' is not available; allowed: table (online is not implemented yet)");
+  const Spec spec = load_spec(spec_path);
+  ExportOptions o;
+  o.controller = vm["controller"].as<std::string>();
+  o.scalar = parse_scalar(vm["scalar"].as<std::string>());
+  if (vm.count("tbeta")) o.tbeta = duration_option("--tbeta", vm["tbeta"].as<std::string>());
+  generate_export(spec, o);  // every input error before the (slow) check
+  certify(spec, vm, o);
+  if (!o.certified && !force)
+    throw InputError(spec.path, 0, "gains", o.controller + " is not certified (" + o.certification +
+                     "); add --force to export it anyway (its README then says so in its first line)");
+  const GeneratedExport g = generate_export(spec, o);
+  write_export(g, dir, force);
+  const OpCount fb = g.costs.feedback_total(), d = g.costs.desired;
+  std::cout << "cdcsynth export " << spec_path << ": " << o.controller << ", " << scalar_name(o.scalar) << ", "
+            << g.dof << " joints, T_alpha = " << format_duration(g.talpha) << ", T_beta = "
+            << format_duration(g.tbeta) << "\n"
+            << (o.certified ? "gains certified by check\n" : "gains NOT CERTIFIED (" + o.certification + ")\n")
+            << "wrote " << dir << "/{cdc_controller.h, cdc_controller.c, README.md}\n"
+            << "feedforward table: " << g.table_rows << " rows, " << g.table_bytes << " bytes\n"
+            << "cdc_step: feedback " << fb.mul << " mul, " << fb.add << " add, " << fb.div << " div, " << fb.sqrt
+            << " sqrt; q_d(t) " << d.mul << " mul, " << d.add << " add; cdc_latch: " << g.costs.latch.mul
+            << " mul, " << g.costs.latch.add << " add (a table row copied)\n";
+  return 0;
+}
+
+const Registration reg({"export", "the proposed controller as embedded C99 code (cdc_controller.h/.c)", &run, 45});
+
+}  // namespace
+}  // namespace cdcsynth::cli

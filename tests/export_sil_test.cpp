@@ -1,0 +1,171 @@
+// cdcsynth export, software in the loop: the generated C compiled with the system compiler,
+// loaded, and run on the simulation's plant. With double every Table II metric equals the
+// built-in controller's to 1e-9 relative (paper3dof, puma560, the UR5 from its URDF); float
+// is reported and stays within gamma where the built-in does; the CLI's refusals.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+
+#include "cdcsynth/codegen/export.hpp"
+#include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/report/export_text.hpp"
+#include "cdcsynth/sim/exported.hpp"
+#include "cdcsynth/sim/simulation.hpp"
+#include "test_util.hpp"
+
+namespace cdcsynth::test {
+namespace {
+
+bool have_cc() { return std::system("command -v cc >/dev/null 2>&1") == 0; }
+
+// The spec with its trajectory shortened to `seconds` (the export and both runs use it).
+Spec shortened(const std::string& file, double seconds) {
+  Spec spec = load_spec(source_path(file));
+  spec.trajectory.duration = seconds;
+  return spec;
+}
+
+struct Pair {
+  RunMetrics builtin, exported;
+};
+
+Pair run_both(const Spec& spec, const std::string& controller, ExportScalar scalar, double payload) {
+  ExportOptions o;
+  o.controller = controller;
+  o.scalar = scalar;
+  const std::string dir = temp_dir("export_sil");
+  write_export(generate_export(spec, o), dir, false);
+  SimulationCase c;
+  c.controller = controller;
+  c.payload_kg = payload;
+  c.tbeta_s = spec.sampling.tbeta.front();
+  c.relative = spec.true_plant.relative;
+  const RunMetrics a = simulate(spec, c).metrics;
+  c.exported_dir = dir;
+  return {a, simulate(spec, c).metrics};
+}
+
+void expect_equal_metrics(const Pair& p, const std::string& what) {
+  EXPECT_EQ(p.builtin.samples, p.exported.samples) << what;
+  EXPECT_LT(max_relative_difference(p.builtin, p.exported), 1e-9) << what;
+  // Per metric, so that a failure says which.
+  EXPECT_NEAR(p.exported.theta_max_deg, p.builtin.theta_max_deg, 1e-9 * p.builtin.theta_max_deg) << what;
+  EXPECT_NEAR(p.exported.theta_rms_deg, p.builtin.theta_rms_deg, 1e-9 * p.builtin.theta_rms_deg) << what;
+  EXPECT_NEAR(p.exported.tau_max_Nm, p.builtin.tau_max_Nm, 1e-9 * p.builtin.tau_max_Nm) << what;
+  EXPECT_NEAR(p.exported.tau_rms_Nm, p.builtin.tau_rms_Nm, 1e-9 * p.builtin.tau_rms_Nm) << what;
+}
+
+TEST(ExportSil, DoubleEqualsTheBuiltInControllerOnPaper3dof) {
+  if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
+  // 0.5 s crosses 50 latches at T_beta = 10 ms; the payload is one the model does not know.
+  const Spec spec = shortened("specs/paper3dof.yaml", 0.5);
+  for (const char* controller : {"theorem1", "theorem2"})
+    expect_equal_metrics(run_both(spec, controller, ExportScalar::Double, 0.3), controller);
+}
+
+TEST(ExportSil, DoubleEqualsTheBuiltInControllerOnPuma560) {
+  if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
+  const Spec spec = shortened("specs/puma560.yaml", 0.3);
+  for (const char* controller : {"theorem1", "theorem2"})
+    expect_equal_metrics(run_both(spec, controller, ExportScalar::Double, 1.0), controller);
+}
+
+TEST(ExportSil, DoubleEqualsTheBuiltInControllerOnTheUr5FromItsUrdf) {
+  if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
+  const Spec spec = shortened("specs/ur5.yaml", 0.3);
+  expect_equal_metrics(run_both(spec, "theorem2", ExportScalar::Double, 0.5), "ur5 theorem2");
+}
+
+TEST(ExportSil, TheWholeTrajectoryAndItsEndAreEqualToo) {
+  if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
+  // 2 s and T_beta = 50 ms: the last row (at rest) latched at t = 2 s.
+  Spec spec = load_spec(source_path("specs/paper3dof.yaml"));
+  spec.sampling.tbeta = {0.05};
+  expect_equal_metrics(run_both(spec, "theorem1", ExportScalar::Double, 0.5), "paper3dof 2 s");
+}
+
+TEST(ExportSil, FloatDiffersLittleAndStaysWithinGammaWhereTheBuiltInDoes) {
+  if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
+  const Spec spec = shortened("specs/paper3dof.yaml", 0.5);
+  for (const char* controller : {"theorem1", "theorem2"}) {
+    const Pair p = run_both(spec, controller, ExportScalar::Float, 0.3);
+    const double d = max_relative_difference(p.builtin, p.exported);
+    EXPECT_GT(d, 1e-12) << controller << ": float should not be bit-equal to double";
+    EXPECT_LT(d, 1e-2) << controller;
+    const bool inf = std::string(controller) == "theorem2";
+    const double gamma = spec.gains.gamma;
+    if ((inf ? p.builtin.s_max_inf : p.builtin.s_max) <= gamma)
+      EXPECT_LE(inf ? p.exported.s_max_inf : p.exported.s_max, gamma) << controller;
+  }
+}
+
+TEST(ExportSil, NoCompilerIsAClearInputError) {
+  const Spec spec = shortened("specs/paper3dof.yaml", 0.1);
+  const std::string dir = temp_dir("export_nocc");
+  write_export(generate_export(spec, ExportOptions{}), dir, false);
+  const char* old = std::getenv("CC");
+  const std::string saved = old ? old : "";
+  ::setenv("CC", "/nonexistent/cdcsynth-cc", 1);
+  try {
+    make_exported_controller(dir, spec);
+    ADD_FAILURE() << "no error without a compiler";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no C compiler: '/nonexistent/cdcsynth-cc' ($CC)"), std::string::npos)
+        << e.what();
+  }
+  if (old) ::setenv("CC", saved.c_str(), 1); else ::unsetenv("CC");
+}
+
+TEST(ExportCli, RefusesUncertifiedGainsAndOtherFilesUnlessForced) {
+  const std::string spec = source_path("specs/paper3dof.yaml");
+  const std::string dir = temp_dir("export_cli");
+  RunResult r = run_cli("export " + spec + " --out " + dir + "/a --no-certify");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("gains: theorem1 is not certified"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::ifstream(dir + "/a/README.md").good());
+  r = run_cli("export " + spec + " --out " + dir + "/a --no-certify --force");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(read_file(dir + "/a/README.md").rfind("**NOT CERTIFIED", 0), 0u);
+  // 2 s / 10 ms + 1 rows of 3 + 6 + 2 doubles.
+  EXPECT_NE(r.out.find("feedforward table: 201 rows, 17688 bytes"), std::string::npos) << r.out;
+  // Re-exporting into its own folder is fine; a folder with a foreign file is refused.
+  std::ofstream(dir + "/b.txt") << "mine\n";
+  r = run_cli("export " + spec + " --out " + dir + " --no-certify --force --scalar float");
+  EXPECT_EQ(r.exit_code, 0) << r.out;  // --force also writes beside other files
+  std::ofstream(dir + "/a/notes.txt") << "mine\n";
+  r = run_cli("export " + spec + " --out " + dir + "/a --controller theorem2 --no-certify --force");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  const std::string c = read_file(dir + "/a/cdc_controller.h");
+  EXPECT_NE(c.find("\"theorem2\""), std::string::npos);
+  r = run_cli("export " + spec + " --out " + dir + "/c --controller theorem1-combined --no-certify --force");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  r = run_cli("export " + spec + " --out " + dir + "/c --scalar half --no-certify --force");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+}
+
+TEST(ExportCli, ForeignFilesAreRefusedWithoutForce) {
+  const std::string dir = temp_dir("export_cli_foreign");
+  std::ofstream(dir + "/keep.txt") << "mine\n";
+  // The folder check comes before the analysis and the certification, and writes nothing.
+  const RunResult r = run_cli("export " + source_path("specs/paper3dof.yaml") + " --out " + dir + " --no-certify");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--out: " + dir + " holds other files than an export's (keep.txt)"), std::string::npos)
+      << r.out;
+  EXPECT_FALSE(std::ifstream(dir + "/README.md").good());
+}
+
+TEST(ExportCli, SimulateRunsTheExportBesideTheBuiltIn) {
+  if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
+  const std::string dir = temp_dir("export_cli_sim");
+  ASSERT_EQ(run_cli("export " + source_path("specs/planar2.yaml") + " --out " + dir + " --no-certify --force")
+                .exit_code, 0);
+  const RunResult r = run_cli("simulate " + source_path("specs/planar2.yaml") + " --controller exported:" + dir +
+                              " --payload 0");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("exported C"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gamma"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace cdcsynth::test
