@@ -71,7 +71,7 @@ TEST(ExportGenerate, CompilesWithoutWarningsWithGccAndClang) {
   if (compilers.size() == 3) compilers.pop_back();  // one clang is enough
   for (const char* file : {"specs/paper3dof.yaml", "specs/puma560.yaml"})
     for (const char* controller : {"theorem1", "theorem2"})
-      for (ExportScalar scalar : {ExportScalar::Double, ExportScalar::Float}) {
+      for (ExportScalar scalar : {ExportScalar::Double, ExportScalar::Float, ExportScalar::Fixed}) {
         Spec spec = load_spec(source_path(file));
         ExportOptions o;
         o.controller = controller;
@@ -95,22 +95,25 @@ TEST(ExportGenerate, FloatCompilesWithoutWarningsForAvrAndCortexM4) {
   if (!avr && !arm)
     GTEST_SKIP() << "needs avr-gcc or arm-none-eabi-gcc with newlib: scripts/deps --export installs them";
   for (const char* file : {"specs/paper3dof.yaml", "specs/puma560.yaml"})
-    for (const char* controller : {"theorem1", "theorem2"}) {
+    for (const char* controller : {"theorem1", "theorem2"})
+    for (ExportScalar scalar : {ExportScalar::Float, ExportScalar::Fixed}) {
       ExportOptions o;
       o.controller = controller;
-      o.scalar = ExportScalar::Float;
+      o.scalar = scalar;
       const std::string dir = temp_dir("export_cross");
       write_all(generate_export(load_spec(source_path(file)), o), dir);
       const std::string flags = " -Os -std=c99 -Wall -Wextra -pedantic -Werror -c " + dir + "/cdc_controller.c -o " +
                                 dir + "/cdc.o 2>" + dir + "/log";
-      if (avr)
+      if (avr) {
         EXPECT_EQ(std::system(("avr-gcc -mmcu=atmega328p" + flags).c_str()), 0)
-            << file << " " << controller << ":\n" << read_file(dir + "/log");
-      if (arm)
+            << file << " " << controller << " " << scalar_name(scalar) << ":\n" << read_file(dir + "/log");
+      }
+      if (arm) {
         EXPECT_EQ(std::system(("arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16" + flags)
                                   .c_str()),
                   0)
-            << file << " " << controller << ":\n" << read_file(dir + "/log");
+            << file << " " << controller << " " << scalar_name(scalar) << ":\n" << read_file(dir + "/log");
+      }
     }
 }
 
@@ -224,6 +227,62 @@ TEST(ExportGenerate, PrintedOpCountsEqualThoseOfTheRunningCode) {
       total << "| **cdc_step, total** | " << step.mul << " | " << step.add << " | " << step.div << " | "
             << step.sqrt << " |";
       EXPECT_NE(g.files.at(2).second.find(total.str()), std::string::npos) << total.str();
+    }
+}
+
+// Fixed point: the saturating helpers count through the generated code's CDC_COUNT hook.
+const char* kFixedCounter = R"(#include <stdio.h>
+static long cdc_count_mul, cdc_count_add, cdc_count_div, cdc_count_sqrt;
+#define CDC_COUNT(op) (++cdc_count_##op)
+#include "cdc_controller.c"
+static void print(const char *what) {
+  printf("%s %ld %ld %ld %ld\n", what, cdc_count_mul, cdc_count_add, cdc_count_div, cdc_count_sqrt);
+  cdc_count_mul = cdc_count_add = cdc_count_div = cdc_count_sqrt = 0;
+}
+int main(void) {
+  cdc_state st;
+  cdc_real q[CDC_N], qd[CDC_N], tau[CDC_N];
+  int i;
+  for (i = 0; i < CDC_N; ++i) { q[i] = (cdc_real)(i << (CDC_FRAC - 3)); qd[i] = 1 << (CDC_FRAC - 7); }
+  cdc_init(&st);
+  cdc_step(&st, q, qd, tau);
+  print("tick0");
+  cdc_step(&st, q, qd, tau);
+  print("step");
+  cdc_latch(&st, 1);
+  print("latch");
+  return 0;
+}
+)";
+
+TEST(ExportGenerate, FixedPointOpCountsEqualThoseOfTheRunningCode) {
+  if (!have("cc")) GTEST_SKIP() << "needs a C compiler (cc) to recount";
+  for (const char* file : {"specs/paper3dof.yaml", "specs/puma560.yaml"})
+    for (const char* controller : {"theorem1", "theorem2"}) {
+      ExportOptions o;
+      o.controller = controller;
+      o.scalar = ExportScalar::Fixed;
+      const GeneratedExport g = generate_export(load_spec(source_path(file)), o);
+      const std::string dir = temp_dir("export_fixed_counts");
+      write_all(g, dir);
+      std::ofstream(dir + "/counter.c") << kFixedCounter;
+      const std::string cmd = "cc -std=c99 -I" + dir + " " + dir + "/counter.c -o " + dir + "/counter 2>" + dir +
+                              "/log && " + dir + "/counter >" + dir + "/counts";
+      ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(dir + "/log");
+      std::istringstream in(read_file(dir + "/counts"));
+      std::map<std::string, Counts> counted;
+      std::string what;
+      Counts c;
+      while (in >> what >> c.mul >> c.add >> c.div >> c.sqrt) counted[what] = c;
+      OpCount step = g.costs.feedback_total();
+      step += g.costs.desired;
+      const Counts s = counted.at("step");
+      EXPECT_EQ(s.mul, step.mul) << file << " " << controller;
+      EXPECT_EQ(s.add, step.add) << file << " " << controller;
+      EXPECT_EQ(s.div, step.div) << file << " " << controller;
+      EXPECT_EQ(s.sqrt, step.sqrt) << file << " " << controller;
+      const Counts l = counted.at("latch");
+      EXPECT_EQ(l.mul + l.add + l.div + l.sqrt, 0);
     }
 }
 

@@ -4,6 +4,7 @@
 // is reported and stays within gamma where the built-in does; the CLI's refusals.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
@@ -85,19 +86,29 @@ TEST(ExportSil, TheWholeTrajectoryAndItsEndAreEqualToo) {
   expect_equal_metrics(run_both(spec, "theorem1", ExportScalar::Double, 0.5), "paper3dof 2 s");
 }
 
-TEST(ExportSil, FloatDiffersLittleAndStaysWithinGammaWhereTheBuiltInDoes) {
+// float and fixed are not double: the difference is reported (simulate prints it), and a
+// loose 1 % on Table II's four metrics says the controller is still the same one (measured:
+// about 1e-5 for float, 1e-3 for fixed, README.md). Where the built-in run keeps max ||s||
+// (or ||s||_inf) within gamma, the exported one must too.
+TEST(ExportSil, FloatAndFixedDifferLittleAndStayWithinGammaWhereTheBuiltInDoes) {
   if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
   const Spec spec = shortened("specs/paper3dof.yaml", 0.5);
-  for (const char* controller : {"theorem1", "theorem2"}) {
-    const Pair p = run_both(spec, controller, ExportScalar::Float, 0.3);
-    const double d = max_relative_difference(p.builtin, p.exported);
-    EXPECT_GT(d, 1e-12) << controller << ": float should not be bit-equal to double";
-    EXPECT_LT(d, 1e-2) << controller;
-    const bool inf = std::string(controller) == "theorem2";
-    const double gamma = spec.gains.gamma;
-    if ((inf ? p.builtin.s_max_inf : p.builtin.s_max) <= gamma)
-      EXPECT_LE(inf ? p.exported.s_max_inf : p.exported.s_max, gamma) << controller;
-  }
+  for (ExportScalar scalar : {ExportScalar::Float, ExportScalar::Fixed})
+    for (const char* controller : {"theorem1", "theorem2"}) {
+      const std::string what = std::string(controller) + " " + scalar_name(scalar);
+      const Pair p = run_both(spec, controller, scalar, 0.3);
+      EXPECT_GT(max_relative_difference(p.builtin, p.exported), 1e-12) << what << ": not bit-equal to double";
+      const auto rel = [](double a, double b) { return std::fabs(a - b) / std::fabs(a); };
+      EXPECT_LT(rel(p.builtin.theta_max_deg, p.exported.theta_max_deg), 1e-2) << what;
+      EXPECT_LT(rel(p.builtin.theta_rms_deg, p.exported.theta_rms_deg), 1e-2) << what;
+      EXPECT_LT(rel(p.builtin.tau_max_Nm, p.exported.tau_max_Nm), 1e-2) << what;
+      EXPECT_LT(rel(p.builtin.tau_rms_Nm, p.exported.tau_rms_Nm), 1e-2) << what;
+      const bool inf = std::string(controller) == "theorem2";
+      const double gamma = spec.gains.gamma;
+      if ((inf ? p.builtin.s_max_inf : p.builtin.s_max) <= gamma) {
+        EXPECT_LE(inf ? p.exported.s_max_inf : p.exported.s_max, gamma) << what;
+      }
+    }
 }
 
 TEST(ExportSil, NoCompilerIsAClearInputError) {

@@ -66,7 +66,7 @@ int run(const std::vector<std::string>& args) {
     ("out", po::value<std::string>(), "the folder to write cdc_controller.h/.c and README.md into (required)")
     ("controller", po::value<std::string>()->default_value("theorem1"), "theorem1 or theorem2 (the combined "
      "forms need the model every tick and are refused)")
-    ("scalar", po::value<std::string>()->default_value("double"), "the C scalar type: double or float")
+    ("scalar", po::value<std::string>()->default_value("double"), "the C scalar type: double, float, or fixed (int32_t in one Q format chosen from the ranges, saturating)")
     ("feedforward", po::value<std::string>()->default_value("table"), "table: (30)-(31) at every T_beta sample "
      "as a const table (online is not implemented)")
     ("tbeta", po::value<std::string>(), "the feedforward period T_beta (default: the spec's first)")
@@ -76,7 +76,7 @@ int run(const std::vector<std::string>& args) {
     ("jobs", po::value<long>()->default_value(2), "check: threads");
   po::variables_map vm;
   std::string spec_path;
-  if (!parse_options("export", "SPEC --out DIR [--controller theorem1|theorem2] [--scalar double|float] "
+  if (!parse_options("export", "SPEC --out DIR [--controller theorem1|theorem2] [--scalar double|float|fixed] "
                      "[--tbeta T] [--force] [--no-certify]", opts, args, vm, &spec_path))
     return 0;
   if (!vm.count("out")) throw InputError("--out", "export needs an output folder: --out DIR");
@@ -106,7 +106,7 @@ int run(const std::vector<std::string>& args) {
             << "wrote " << dir << "/{cdc_controller.h, cdc_controller.c, README.md}\n"
             << "feedforward table: " << g.table_rows << " rows, " << g.table_bytes << " bytes\n"
             << "cdc_step: feedback " << fb.mul << " mul, " << fb.add << " add, " << fb.div << " div, " << fb.sqrt
-            << " sqrt; q_d(t) " << d.mul << " mul, " << d.add << " add; cdc_latch: " << g.costs.latch.mul
+            << " sqrt; q_d(t) " << d.mul << " mul, " << d.add << " add, " << d.div << " div; cdc_latch: " << g.costs.latch.mul
             << " mul, " << g.costs.latch.add << " add (a table row copied)\n";
   return 0;
 }

@@ -65,7 +65,19 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
        "CDC_TICKS_PER_LATCH, so a tick that latches costs the latch and the step.\n"
     << "- No heap, no recursion, no static mutable data: all state is in `cdc_state` ("
     << (1 + n + n + n * n + (cycloidal ? 2 : 0)) << " numbers: the tick, int(k), tau_ff, D^_d"
-    << (cycloidal ? ", the phase" : "") << "). libm: " << (theorem1 ? "`sqrt` only." : "none.") << "\n"
+    << (cycloidal ? ", the phase" : "") << "). libm: " << (theorem1 && o.scalar != ExportScalar::Fixed ? "`sqrt` only." : "none.") << "\n"
+    << (o.scalar == ExportScalar::Fixed
+            ? "- Fixed point: every number is an `int32_t` in Q" + std::to_string(31 - g.frac_bits) + "." +
+                  std::to_string(g.frac_bits) + " (value = x / 2^" + std::to_string(g.frac_bits) +
+                  ", `CDC_FRAC`): range +-" + std::to_string(1L << (31 - g.frac_bits)) + ", resolution 2^-" +
+                  std::to_string(g.frac_bits) + ". The format was chosen so that twice the largest magnitude "
+                  "the code holds fits: " + std::to_string(g.q_largest) + " (" + g.q_largest_what +
+                  "), among the gains, the trajectory, every table entry, k_s + k_o/Delta and the torque "
+                  "limits. Every operation saturates (cdc_add, cdc_sub, cdc_mul, cdc_div" +
+                  (theorem1 ? std::string(", and cdc_sqrt, an integer square root: no libm") : std::string()) +
+                  "); products round to nearest, quotients truncate; the 64-bit intermediates are C99's "
+                  "`int64_t`. Inputs q, q' and the output tau are in the same format.\n"
+            : std::string())
     << "- The feedforward table: " << g.table_rows << " rows, " << g.table_bytes << " bytes of `const` data "
     << "(in flash with `PROGMEM` on an AVR).\n\n";
   r << "## Cost per call, counted from the generated code\n\n"

@@ -9,12 +9,15 @@
 
 namespace cdcsynth {
 
-const char* scalar_name(ExportScalar s) { return s == ExportScalar::Double ? "double" : "float"; }
+const char* scalar_name(ExportScalar s) {
+  return s == ExportScalar::Double ? "double" : s == ExportScalar::Float ? "float" : "fixed";
+}
 
 ExportScalar parse_scalar(const std::string& text, const std::string& option) {
   if (text == "double") return ExportScalar::Double;
   if (text == "float") return ExportScalar::Float;
-  throw InputError(option, "'" + text + "' is not a scalar type; allowed: double, float");
+  if (text == "fixed") return ExportScalar::Fixed;
+  throw InputError(option, "'" + text + "' is not a scalar type; allowed: double, float, fixed");
 }
 
 const std::vector<std::string>& export_file_names() {

@@ -26,6 +26,13 @@ namespace fs = std::filesystem;
 // share it). Written beside the generated code, never into the export folder.
 const char* kShim = R"(#include <stdlib.h>
 #include "cdc_controller.h"
+#ifdef CDC_FRAC /* fixed point: value = x / 2^CDC_FRAC */
+#define CDC_SIL_IN(x) ((cdc_real)((x) * (double)(1L << CDC_FRAC) + ((x) >= 0 ? 0.5 : -0.5)))
+#define CDC_SIL_OUT(x) ((double)(x) / (double)(1L << CDC_FRAC))
+#else
+#define CDC_SIL_IN(x) ((cdc_real)(x))
+#define CDC_SIL_OUT(x) ((double)(x))
+#endif
 void *cdc_sil_new(void) { return malloc(sizeof(cdc_state)); }
 void cdc_sil_free(void *s) { free(s); }
 void cdc_sil_init(void *s) { cdc_init((cdc_state *)s); }
@@ -34,9 +41,9 @@ int cdc_sil_dof(void) { return CDC_N; }
 void cdc_sil_step(void *s, const double *q, const double *qd, double *tau) {
   cdc_real a[CDC_N], b[CDC_N], c[CDC_N];
   int i;
-  for (i = 0; i < CDC_N; ++i) { a[i] = (cdc_real)q[i]; b[i] = (cdc_real)qd[i]; }
+  for (i = 0; i < CDC_N; ++i) { a[i] = CDC_SIL_IN(q[i]); b[i] = CDC_SIL_IN(qd[i]); }
   cdc_step((cdc_state *)s, a, b, c);
-  for (i = 0; i < CDC_N; ++i) tau[i] = (double)c[i];
+  for (i = 0; i < CDC_N; ++i) tau[i] = CDC_SIL_OUT(c[i]);
 }
 )";
 

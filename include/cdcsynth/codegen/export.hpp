@@ -21,7 +21,7 @@
 
 namespace cdcsynth {
 
-enum class ExportScalar { Double, Float };
+enum class ExportScalar { Double, Float, Fixed };
 
 /// Arithmetic operations of one piece of generated code (comparisons and sign flips are
 /// not counted: they are listed apart in the README).
@@ -67,6 +67,11 @@ struct GeneratedExport {
   long table_bytes = 0;  // the const table, bytes (rows x values per row x sizeof(scalar))
   long ticks_per_latch = 0;
   double talpha = 0, tbeta = 0;  // s
+  /// fixed: the Q format (int32_t, frac_bits fractional bits, values in +-2^(31 - frac_bits))
+  /// and the largest magnitude it was chosen to hold, with what that is.
+  int frac_bits = 0;
+  double q_largest = 0;
+  std::string q_largest_what;
   ExportCosts costs;
 };
 
@@ -87,7 +92,7 @@ void check_export_folder(const std::string& dir, bool force, const std::string& 
 /// The files an export writes: cdc_controller.h, cdc_controller.c, README.md.
 const std::vector<std::string>& export_file_names();
 
-/// "double" / "float", and back (InputError naming `option` for anything else).
+/// "double" / "float" / "fixed", and back (InputError naming `option` for anything else).
 const char* scalar_name(ExportScalar s);
 ExportScalar parse_scalar(const std::string& text, const std::string& option = "--scalar");
 
