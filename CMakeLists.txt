@@ -63,7 +63,8 @@ set(CDCSYNTH_LIB_SOURCES
   src/analysis/certify_norm.cpp src/analysis/conditions.cpp src/analysis/disturbance.cpp
   src/analysis/lemma.cpp src/analysis/local_search.cpp src/analysis/quasi_random.cpp src/analysis/search_space.cpp
   src/sim/exported_controller.cpp src/sim/plant.cpp src/sim/recorder.cpp src/sim/simulation.cpp
-  src/codegen/c_emitter.cpp src/codegen/export.cpp src/codegen/export_readme.cpp src/codegen/export_write.cpp
+  src/codegen/c_emitter.cpp src/codegen/dynamics_gen.cpp src/codegen/export.cpp src/codegen/export_readme.cpp
+  src/codegen/export_online.cpp src/codegen/export_write.cpp src/codegen/symbolic.cpp
   src/studies/corner_runs.cpp src/studies/synthesis.cpp src/studies/synthesis_inner.cpp
   src/studies/synthesis_spec.cpp src/studies/synthesis_verify.cpp src/studies/validation.cpp
   src/report/analysis_text.cpp src/report/encode.cpp src/report/export_text.cpp src/report/plot.cpp src/report/progress.cpp src/report/report_data.cpp
@@ -147,7 +148,7 @@ if(BUILD_TESTING)
     tests/report_test.cpp tests/robot_test.cpp tests/robustness_cli_test.cpp tests/robustness_test.cpp tests/simulate_cli_test.cpp tests/simulation_test.cpp
     tests/spec_test.cpp tests/sweep_foreign_test.cpp tests/sweep_kill_test.cpp tests/sweep_test.cpp tests/synth_cli_test.cpp
     tests/synthesis_test.cpp tests/trajectory_test.cpp tests/urdf_test.cpp tests/urdf_dynamics_test.cpp
-    tests/drive_train_test.cpp tests/saturation_test.cpp tests/export_generate_test.cpp tests/export_sil_test.cpp)
+    tests/drive_train_test.cpp tests/saturation_test.cpp tests/export_dynamics_test.cpp tests/export_generate_test.cpp tests/export_sil_test.cpp)
   target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main)
   target_compile_definitions(cdcsynth_tests PRIVATE
     CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDCSYNTH_EXE="$<TARGET_FILE:cdcsynth>")

@@ -76,13 +76,20 @@ TEST(ExportGenerate, CompilesWithoutWarningsWithGccAndClang) {
         ExportOptions o;
         o.controller = controller;
         o.scalar = scalar;
-        const std::string dir = temp_dir("export_warnings");
-        write_all(generate_export(spec, o), dir);
-        for (const std::string& cc : compilers) {
-          const std::string cmd = cc + " -std=c99 -Wall -Wextra -pedantic -Werror -c " + dir +
-                                  "/cdc_controller.c -o " + dir + "/cdc.o 2>" + dir + "/log";
-          EXPECT_EQ(std::system(cmd.c_str()), 0) << cc << " " << file << " " << controller << " "
-                                                 << scalar_name(scalar) << ":\n" << read_file(dir + "/log");
+        for (bool online : {false, true}) {
+          if (online && scalar == ExportScalar::Fixed) continue;  // refused: no sin, cos in Q format
+          o.online = online;
+          const std::string dir = temp_dir("export_warnings");
+          write_all(generate_export(spec, o), dir);
+          for (const std::string& cc : compilers)
+            for (const char* src : {"cdc_controller.c", "cdc_dynamics.c"}) {
+              if (!online && std::string(src) == "cdc_dynamics.c") continue;
+              const std::string cmd = cc + " -std=c99 -Wall -Wextra -pedantic -Werror -I" + dir + " -c " + dir + "/" +
+                                      src + " -o " + dir + "/cdc.o 2>" + dir + "/log";
+              EXPECT_EQ(std::system(cmd.c_str()), 0) << cc << " " << file << " " << controller << " "
+                                                     << scalar_name(scalar) << (online ? " online " : " ") << src
+                                                     << ":\n" << read_file(dir + "/log");
+            }
         }
       }
 }
@@ -165,8 +172,14 @@ bool operator>(Counted a, Counted b) { return a.v > b.v; }
 bool operator>=(Counted a, Counted b) { return a.v >= b.v; }
 Counted sqrt(Counted a) { ++Counted::sqrt; return std::sqrt(a.v); }
 Counted sqrtf(Counted a) { ++Counted::sqrt; return std::sqrt(a.v); }
+long sin_cos = 0;
+Counted sin(Counted a) { ++sin_cos; return std::sin(a.v); }
+Counted cos(Counted a) { ++sin_cos; return std::cos(a.v); }
 #define CDC_REAL_TYPE Counted
 #include "cdc_controller.c"
+#ifdef CDC_ONLINE
+#include "cdc_dynamics.c"
+#endif
 static void print(const char* what) {
   std::printf("%s %ld %ld %ld %ld\n", what, Counted::mul, Counted::add, Counted::div, Counted::sqrt);
   Counted::mul = Counted::add = Counted::div = Counted::sqrt = 0;
@@ -190,10 +203,11 @@ struct Counts {
   long mul = -1, add = -1, div = -1, sqrt = -1;
 };
 
-std::map<std::string, Counts> run_counter(const std::string& dir) {
+std::map<std::string, Counts> run_counter(const std::string& dir, bool online = false) {
   std::ofstream(dir + "/counter.cpp") << kCounter;
   const std::string exe = dir + "/counter";
-  const std::string cmd = "c++ -std=c++17 -I" + dir + " " + dir + "/counter.cpp -o " + exe + " 2>" + dir +
+  const std::string cmd = std::string("c++ -std=c++17 ") + (online ? "-DCDC_ONLINE " : "") + "-I" + dir + " " + dir +
+                          "/counter.cpp -o " + exe + " 2>" + dir +
                           "/log && " + exe + " >" + dir + "/counts";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << read_file(dir + "/log");
   std::istringstream in(read_file(dir + "/counts"));
@@ -227,6 +241,30 @@ TEST(ExportGenerate, PrintedOpCountsEqualThoseOfTheRunningCode) {
       total << "| **cdc_step, total** | " << step.mul << " | " << step.add << " | " << step.div << " | "
             << step.sqrt << " |";
       EXPECT_NE(g.files.at(2).second.find(total.str()), std::string::npos) << total.str();
+    }
+}
+
+// --feedforward online: the latch (q_d(t_j), the generated RNEA and CRBA) recounted too.
+TEST(ExportGenerate, OnlineLatchOpCountsEqualThoseOfTheRunningCode) {
+  if (!have("c++")) GTEST_SKIP() << "needs a C++ compiler (c++) to recount";
+  for (const char* file : {"specs/paper3dof.yaml", "specs/puma560.yaml"})
+    for (const char* controller : {"theorem1", "theorem2"}) {
+      ExportOptions o;
+      o.controller = controller;
+      o.online = true;
+      const GeneratedExport g = generate_export(load_spec(source_path(file)), o);
+      const std::string dir = temp_dir("export_online_counts");
+      write_all(g, dir);
+      const auto counted = run_counter(dir, true);
+      const Counts l = counted.at("latch");
+      EXPECT_EQ(l.mul, g.costs.latch.mul) << file << " " << controller;
+      EXPECT_EQ(l.add, g.costs.latch.add) << file << " " << controller;
+      EXPECT_EQ(l.div, g.costs.latch.div) << file << " " << controller;
+      EXPECT_EQ(l.sqrt, g.costs.latch.sqrt) << file << " " << controller;
+      // The paper's RNEA: 132n multiplications, 111n - 4 additions; this robot's, folded, fewer.
+      const int n = load_spec(source_path(file)).dof();
+      EXPECT_LT(g.costs.rnea.mul, 132 * n);
+      EXPECT_LT(g.costs.rnea.add, 111 * n - 4);
     }
 }
 

@@ -31,10 +31,12 @@ struct Pair {
   RunMetrics builtin, exported;
 };
 
-Pair run_both(const Spec& spec, const std::string& controller, ExportScalar scalar, double payload) {
+Pair run_both(const Spec& spec, const std::string& controller, ExportScalar scalar, double payload,
+              bool online = false) {
   ExportOptions o;
   o.controller = controller;
   o.scalar = scalar;
+  o.online = online;
   const std::string dir = temp_dir("export_sil");
   write_export(generate_export(spec, o), dir, false);
   SimulationCase c;
@@ -76,6 +78,19 @@ TEST(ExportSil, DoubleEqualsTheBuiltInControllerOnTheUr5FromItsUrdf) {
   if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
   const Spec spec = shortened("specs/ur5.yaml", 0.3);
   expect_equal_metrics(run_both(spec, "theorem2", ExportScalar::Double, 0.5), "ur5 theorem2");
+}
+
+// --feedforward online: the latch computes (30)-(31) with the generated dynamics; the runs
+// are the built-in controller's to 1e-9 as with the table.
+TEST(ExportSil, OnlineDoubleEqualsTheBuiltInController) {
+  if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
+  const Spec paper = shortened("specs/paper3dof.yaml", 0.5), puma = shortened("specs/puma560.yaml", 0.3);
+  for (const char* controller : {"theorem1", "theorem2"}) {
+    expect_equal_metrics(run_both(paper, controller, ExportScalar::Double, 0.3, true), std::string("paper3dof ") + controller);
+    expect_equal_metrics(run_both(puma, controller, ExportScalar::Double, 1.0, true), std::string("puma560 ") + controller);
+  }
+  const Spec ur5 = shortened("specs/ur5.yaml", 0.3);
+  expect_equal_metrics(run_both(ur5, "theorem1", ExportScalar::Double, 0.5, true), "ur5 theorem1");
 }
 
 TEST(ExportSil, TheWholeTrajectoryAndItsEndAreEqualToo) {

@@ -68,7 +68,7 @@ int run(const std::vector<std::string>& args) {
      "forms need the model every tick and are refused)")
     ("scalar", po::value<std::string>()->default_value("double"), "the C scalar type: double, float, or fixed (int32_t in one Q format chosen from the ranges, saturating)")
     ("feedforward", po::value<std::string>()->default_value("table"), "table: (30)-(31) at every T_beta sample "
-     "as a const table (online is not implemented)")
+     "as a const table; online: computed at each latch by generated robot-specialised dynamics (cdc_dynamics.c)")
     ("tbeta", po::value<std::string>(), "the feedforward period T_beta (default: the spec's first)")
     ("force", "write into a folder holding other files, and export gains that check does not certify")
     ("no-certify", "skip check (then the gains count as not certified: needs --force)")
@@ -83,13 +83,14 @@ int run(const std::vector<std::string>& args) {
   const std::string dir = vm["out"].as<std::string>();
   const bool force = vm.count("force") > 0;
   check_export_folder(dir, force);
-  if (vm["feedforward"].as<std::string>() != "table")
-    throw InputError("--feedforward", "'" + vm["feedforward"].as<std::string>() +
-                     "' is not available; allowed: table (online is not implemented yet)");
+  const std::string ff = vm["feedforward"].as<std::string>();
+  if (ff != "table" && ff != "online")
+    throw InputError("--feedforward", "'" + ff + "' is not a feedforward; allowed: table, online");
   const Spec spec = load_spec(spec_path);
   ExportOptions o;
   o.controller = vm["controller"].as<std::string>();
   o.scalar = parse_scalar(vm["scalar"].as<std::string>());
+  o.online = ff == "online";
   if (vm.count("tbeta")) o.tbeta = duration_option("--tbeta", vm["tbeta"].as<std::string>());
   generate_export(spec, o);  // every input error before the (slow) check
   certify(spec, vm, o);
@@ -103,11 +104,19 @@ int run(const std::vector<std::string>& args) {
             << g.dof << " joints, T_alpha = " << format_duration(g.talpha) << ", T_beta = "
             << format_duration(g.tbeta) << "\n"
             << (o.certified ? "gains certified by check\n" : "gains NOT CERTIFIED (" + o.certification + ")\n")
-            << "wrote " << dir << "/{cdc_controller.h, cdc_controller.c, README.md}\n"
-            << "feedforward table: " << g.table_rows << " rows, " << g.table_bytes << " bytes\n"
+            << "wrote " << dir << "/{cdc_controller.h, cdc_controller.c, " << (o.online ? "cdc_dynamics.c, " : "")
+            << "README.md}\n"
+            << (o.online ? "feedforward online: no table\n"
+                         : "feedforward table: " + std::to_string(g.table_rows) + " rows, " +
+                               std::to_string(g.table_bytes) + " bytes\n")
             << "cdc_step: feedback " << fb.mul << " mul, " << fb.add << " add, " << fb.div << " div, " << fb.sqrt
             << " sqrt; q_d(t) " << d.mul << " mul, " << d.add << " add, " << d.div << " div; cdc_latch: " << g.costs.latch.mul
-            << " mul, " << g.costs.latch.add << " add (a table row copied)\n";
+            << " mul, " << g.costs.latch.add << " add, " << g.costs.latch.div << " div, " << g.costs.latch.sqrt << " sqrt"
+            << (o.online ? ", " + std::to_string(g.costs.latch_sin_cos) + " sin/cos (q_d(t_j), the RNEA (" +
+                               std::to_string(g.costs.rnea.mul) + " mul, " + std::to_string(g.costs.rnea.add) +
+                               " add) and the CRBA (" + std::to_string(g.costs.crba.mul) + " mul, " +
+                               std::to_string(g.costs.crba.add) + " add))\n"
+                         : std::string(" (a table row copied)\n"));
   return 0;
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 // Between the generator's files: the README written beside the code.
+#include <ostream>
 #include <string>
 
+#include "c_emitter.hpp"
 #include "cdcsynth/codegen/export.hpp"
 
 namespace cdcsynth::codegen {
@@ -10,5 +12,9 @@ namespace cdcsynth::codegen {
 /// memory, and the operation counts beside the paper's Table I and RNEA counts.
 std::string readme_text(const Spec& spec, const ExportOptions& o, const GeneratedExport& g, bool theorem1,
                         bool cycloidal);
+
+/// --feedforward online's cdc_latch (and the constants it needs), counted into `ops`.
+void emit_online_latch(CEmitter& em, std::ostream& c, const Spec& spec, double T, long traj_ticks, bool cycloidal,
+                       OpCount& ops);
 
 }  // namespace cdcsynth::codegen

@@ -15,6 +15,13 @@ std::string row(const std::string& what, const OpCount& c) {
   return o.str();
 }
 
+std::string format_ratio(long a, long b) {
+  std::ostringstream o;
+  o.precision(3);
+  o << (b > 0 ? double(a) / double(b) : 0.0);
+  return o.str();
+}
+
 }  // namespace
 
 std::string readme_text(const Spec& spec, const ExportOptions& o, const GeneratedExport& g, bool theorem1,
@@ -46,13 +53,22 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
                  : "- the feedback (53)-(55): u_c,i = -k_v,i e'_i - k_p,i e_i - k_s s_i - k_o s_i / (|s_i| + Delta);\n")
     << "- the output (29)-(31): tau = tau_ff + D^_d u_c, with tau_ff (30) and D^_d (31) latched every T_beta "
        "from a const table.\n\n"
-    << "The table holds (30) and (31) at t_j = j T_beta, j = 0.." << g.table_rows - 1
-    << ", computed off-line by cdcsynth's recursive Newton-Euler and composite-rigid-body algorithms on the "
-       "spec's model (its robot without payload, as every cdcsynth controller). After the trajectory's duration "
-       "the last row (the robot at rest at q_final) stays latched.\n\n"
+    << (o.online
+            ? std::string("Online (`--feedforward online`): at every latch t_j = j T_beta, `cdc_latch` evaluates "
+                          "q_d, q'_d, q''_d(t_j) in closed form and computes (30) with `cdc_rnea` and (31) with "
+                          "`cdc_mass_matrix` of `cdc_dynamics.c`: cdcsynth's own recursive Newton-Euler and "
+                          "composite-rigid-body algorithms run once on a symbolic scalar, so the generated code is "
+                          "straight-line, specialised to this robot (its constant zeros and ones folded, its rigid-body "
+                          "constants premultiplied), and computes what cdcsynth's dynamics compute (to rounding: "
+                          "tests/export_dynamics_test.cpp). After the trajectory's duration the robot at rest at "
+                          "q_final is latched.\n\n")
+            : "The table holds (30) and (31) at t_j = j T_beta, j = 0.." + std::to_string(g.table_rows - 1) +
+                  ", computed off-line by cdcsynth's recursive Newton-Euler and composite-rigid-body algorithms on "
+                  "the spec's model (its robot without payload, as every cdcsynth controller). After the "
+                  "trajectory's duration the last row (the robot at rest at q_final) stays latched.\n\n")
     << "The combined forms (46)-(47) and (67)-(68) need the model at the measurement every tick; a table "
-       "cannot hold that, and `--feedforward online` (generated dynamics) is not implemented yet, so `export` "
-       "refuses them.\n\n"
+       "cannot hold that, and the online export computes the model only at the latch, so `export` refuses "
+       "them.\n\n"
     << "## Calling contract\n\n"
     << "```c\n#include \"cdc_controller.h\"\nstatic cdc_state st;\ncdc_init(&st);            /* once, at t = 0 */\n"
     << "for (;;) {                 /* every T_alpha = " << format_duration(g.talpha) << " */\n"
@@ -78,8 +94,10 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
                   "); products round to nearest, quotients truncate; the 64-bit intermediates are C99's "
                   "`int64_t`. Inputs q, q' and the output tau are in the same format.\n"
             : std::string())
-    << "- The feedforward table: " << g.table_rows << " rows, " << g.table_bytes << " bytes of `const` data "
-    << "(in flash with `PROGMEM` on an AVR).\n\n";
+    << (o.online ? std::string("- No table: libm's sin and cos are called " + std::to_string(g.costs.latch_sin_cos) +
+                               " times per latch (the phase of q_d(t_j) and the joints' rotations).\n\n")
+                 : "- The feedforward table: " + std::to_string(g.table_rows) + " rows, " +
+                       std::to_string(g.table_bytes) + " bytes of `const` data (in flash with `PROGMEM` on an AVR).\n\n");
   r << "## Cost per call, counted from the generated code\n\n"
     << "The generator writes every arithmetic operation through a counting emitter; "
        "`tests/export_generate_test.cpp` recounts by running the compiled code with a counting scalar type. "
@@ -91,8 +109,16 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
   r << row("**feedback, total** (Table I's part)", fb) << row("q_d(t_k), q'_d(t_k) (not in Table I)", g.costs.desired);
   OpCount step = fb;
   step += g.costs.desired;
-  r << row("**cdc_step, total**", step) << row("cdc_latch (one T_beta event: a table row copied)", g.costs.latch)
-    << "\n";
+  r << row("**cdc_step, total**", step);
+  if (o.online) {
+    r << row("cdc_rnea (30), in the latch", g.costs.rnea) << row("cdc_mass_matrix (31), in the latch", g.costs.crba)
+      << row("cdc_latch, total (one T_beta event: q_d(t_j), (30), (31); also " +
+                 std::to_string(g.costs.latch_sin_cos) + " sin/cos)",
+             g.costs.latch);
+  } else {
+    r << row("cdc_latch (one T_beta event: a table row copied)", g.costs.latch);
+  }
+  r << "\n";
   // The counted lines grouped: the sliding vector, the saturation factor, u_c, the output.
   OpCount sliding, sat, uc, out;
   for (const CostLine& l : g.costs.feedback) {
@@ -143,10 +169,20 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
     << "### Beside the paper's RNEA\n\n"
     << "The paper prices the model (30)-(31) at 132n multiplications and 111n - 4 additions (Recursive "
        "Newton-Euler), " << 132 * n << " and " << 111 * n - 4 << " for n = " << n << ", and puts it at T_beta. "
-    << "With `--feedforward table` the latch computes no model at all: it copies a table row ("
-    << g.costs.latch.mul << " operations); cdcsynth computed the " << g.table_rows
-    << " rows off-line, as the paper suggests. The cost moves from time to memory: " << g.table_bytes
-    << " bytes.\n";
+    << (o.online
+            ? "With `--feedforward online` the generated RNEA costs " + std::to_string(g.costs.rnea.mul) +
+                  " multiplications and " + std::to_string(g.costs.rnea.add) + " additions (" +
+                  std::to_string(g.costs.rnea.div) + " divisions, " + std::to_string(g.costs.rnea.sqrt) +
+                  " square roots), the mass matrix " + std::to_string(g.costs.crba.mul) + " and " +
+                  std::to_string(g.costs.crba.add) + ": folding this robot's constants is what makes the RNEA "
+                  "cheaper than the paper's general count; the whole latch, with q_d(t_j), costs " +
+                  std::to_string(g.costs.latch.mul) + " multiplications and " + std::to_string(g.costs.latch.add) +
+                  " additions, " + format_ratio(g.costs.latch.mul + g.costs.latch.div, step.mul + step.div) +
+                  " times cdc_step's multiplications and divisions.\n"
+            : "With `--feedforward table` the latch computes no model at all: it copies a table row (" +
+                  std::to_string(g.costs.latch.mul) + " operations); cdcsynth computed the " +
+                  std::to_string(g.table_rows) + " rows off-line, as the paper suggests. The cost moves from time "
+                  "to memory: " + std::to_string(g.table_bytes) + " bytes.\n");
   return r.str();
 }
 

@@ -21,7 +21,7 @@ ExportScalar parse_scalar(const std::string& text, const std::string& option) {
 }
 
 const std::vector<std::string>& export_file_names() {
-  static const std::vector<std::string> names{"cdc_controller.h", "cdc_controller.c", "README.md"};
+  static const std::vector<std::string> names{"cdc_controller.h", "cdc_controller.c", "cdc_dynamics.c", "README.md"};
   return names;
 }
 

@@ -154,7 +154,10 @@ class Exported final : public DiscreteController {
     std::vector<std::string> cmd = cc;
     for (const char* a : {"-std=c99", "-O2", "-fPIC", "-shared"}) cmd.push_back(a);
     cmd.insert(cmd.end(), {"-I", info_.dir, "-o", (tmp / "cdc_sil.so").string(), (tmp / "cdc_sil.c").string(),
-                           (fs::path(info_.dir) / "cdc_controller.c").string(), "-lm"});
+                           (fs::path(info_.dir) / "cdc_controller.c").string()});
+    const fs::path dynamics = fs::path(info_.dir) / "cdc_dynamics.c";  // --feedforward online
+    if (fs::exists(dynamics)) cmd.push_back(dynamics.string());
+    cmd.push_back("-lm");
     const std::string log = (tmp / "cc.log").string();
     if (run_command(cmd, log) != 0)
       throw InputError("--controller", name_ + ": the C compiler '" + cc.front() + "' failed:\n" + read_text(log));

@@ -37,6 +37,9 @@ struct ExportOptions {
   std::string controller = "theorem1";  // theorem1 | theorem2 (the combined forms are refused)
   ExportScalar scalar = ExportScalar::Double;
   std::optional<double> tbeta;          // s; unset: the spec's first T_beta
+  /// --feedforward online: cdc_latch computes (30)-(31) with the generated dynamics
+  /// (cdc_dynamics.c) instead of reading a table; double and float only.
+  bool online = false;
   /// check's verdict for these gains; when false the README's first line says the gains
   /// are not certified, and `certification` says why ("check: not certified", ...).
   bool certified = false;
@@ -52,7 +55,9 @@ struct CostLine {
 struct ExportCosts {
   std::vector<CostLine> feedback;  // Table I's part of cdc_step, line by line: (74)-(75), (32)/(53), (29)-(31)
   OpCount desired;     // cdc_step's evaluation of q_d(t_k), q'_d(t_k) (not in Table I)
-  OpCount latch;       // cdc_latch(): one T_beta event (a table row copied: no arithmetic)
+  OpCount latch;       // cdc_latch(): one T_beta event (table: a row copied, no arithmetic; online: q_d and the model)
+  long latch_sin_cos = 0;  // online: libm sin and cos calls per latch
+  OpCount rnea, crba;      // online: the generated dynamics' share of the latch
   OpCount feedback_total() const {
     OpCount t;
     for (const CostLine& l : feedback) t += l.ops;
@@ -80,6 +85,16 @@ struct GeneratedExport {
 /// (the combined forms, CSV trajectories) and for a T_beta that is not a multiple of T_alpha.
 GeneratedExport generate_export(const Spec& spec, const ExportOptions& options);
 
+/// The spec's model as robot-specialised C (--feedforward online): cdc_rnea(q, q', q'', tau)
+/// and cdc_mass_matrix(q, D), straight-line, constants folded, for a file that includes
+/// cdc_controller.h (cdc_real, CDC_N). Counts exclude sin and cos (libm), counted apart.
+struct GeneratedDynamics {
+  std::string c_text;
+  OpCount rnea, crba;
+  long rnea_sin_cos = 0, crba_sin_cos = 0;
+};
+GeneratedDynamics generate_dynamics(const RobotDescription& robot, ExportScalar scalar);
+
 /// Writes every generated file into `dir` (created when missing), each atomically. Refuses
 /// (InputError, field `option`) a folder holding files other than the export's own unless
 /// `force`; nothing is written then.
@@ -89,7 +104,7 @@ void write_export(const GeneratedExport& e, const std::string& dir, bool force,
 /// Before any work: what write_export refuses (InputError naming `option`): a folder that
 /// cannot be written, or one holding other files than export_file_names() unless `force`.
 void check_export_folder(const std::string& dir, bool force, const std::string& option = "--out");
-/// The files an export writes: cdc_controller.h, cdc_controller.c, README.md.
+/// The files an export writes: cdc_controller.h, cdc_controller.c, cdc_dynamics.c (online), README.md.
 const std::vector<std::string>& export_file_names();
 
 /// "double" / "float" / "fixed", and back (InputError naming `option` for anything else).
