@@ -64,7 +64,7 @@ set(CDCSYNTH_LIB_SOURCES
   src/analysis/lemma.cpp src/analysis/local_search.cpp src/analysis/quasi_random.cpp src/analysis/search_space.cpp
   src/sim/exported_controller.cpp src/sim/plant.cpp src/sim/recorder.cpp src/sim/simulation.cpp
   src/codegen/c_emitter.cpp src/codegen/dynamics_gen.cpp src/codegen/export.cpp src/codegen/export_readme.cpp
-  src/codegen/export_online.cpp src/codegen/export_write.cpp src/codegen/symbolic.cpp
+  src/codegen/export_header.cpp src/codegen/export_online.cpp src/codegen/export_write.cpp src/codegen/symbolic.cpp
   src/studies/corner_runs.cpp src/studies/synthesis.cpp src/studies/synthesis_inner.cpp
   src/studies/synthesis_spec.cpp src/studies/synthesis_verify.cpp src/studies/validation.cpp
   src/report/analysis_text.cpp src/report/encode.cpp src/report/export_text.cpp src/report/plot.cpp src/report/progress.cpp src/report/report_data.cpp

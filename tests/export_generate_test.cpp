@@ -42,8 +42,15 @@ TEST(ExportGenerate, RefusesTheCombinedFormsCtmAndCsvTrajectories) {
   ExportOptions o;
   for (const char* name : {"theorem1-combined", "theorem2-combined", "ctm"}) {
     o.controller = name;
-    EXPECT_THROW(generate_export(spec, o), InputError) << name;
+    EXPECT_THROW(generate_export(spec, o), InputError) << name;  // the table cannot hold the combined forms
   }
+  o.online = true;
+  o.controller = "theorem1-combined";
+  EXPECT_NO_THROW(generate_export(spec, o));
+  o.scalar = ExportScalar::Fixed;
+  EXPECT_THROW(generate_export(spec, o), InputError);  // online needs sin and cos
+  o.scalar = ExportScalar::Double;
+  o.online = false;
   o.controller = "theorem1";
   spec.trajectory.type = "csv";
   EXPECT_THROW(generate_export(spec, o), InputError);
@@ -79,6 +86,7 @@ TEST(ExportGenerate, CompilesWithoutWarningsWithGccAndClang) {
         for (bool online : {false, true}) {
           if (online && scalar == ExportScalar::Fixed) continue;  // refused: no sin, cos in Q format
           o.online = online;
+          o.controller = online && scalar == ExportScalar::Float ? std::string(controller) + "-combined" : controller;
           const std::string dir = temp_dir("export_warnings");
           write_all(generate_export(spec, o), dir);
           for (const std::string& cc : compilers)

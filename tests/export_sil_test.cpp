@@ -93,6 +93,16 @@ TEST(ExportSil, OnlineDoubleEqualsTheBuiltInController) {
   expect_equal_metrics(run_both(ur5, "theorem1", ExportScalar::Double, 0.5, true), "ur5 theorem1");
 }
 
+// The combined forms (46)-(47), (67)-(68): the generated RNEA at the measurement every tick.
+TEST(ExportSil, OnlineCombinedFormsEqualTheBuiltInController) {
+  if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
+  const Spec paper = shortened("specs/paper3dof.yaml", 0.5), puma = shortened("specs/puma560.yaml", 0.3);
+  for (const char* controller : {"theorem1-combined", "theorem2-combined"}) {
+    expect_equal_metrics(run_both(paper, controller, ExportScalar::Double, 0.3, true), std::string("paper3dof ") + controller);
+    expect_equal_metrics(run_both(puma, controller, ExportScalar::Double, 1.0, true), std::string("puma560 ") + controller);
+  }
+}
+
 TEST(ExportSil, TheWholeTrajectoryAndItsEndAreEqualToo) {
   if (!have_cc()) GTEST_SKIP() << "no C compiler (cc) on PATH";
   // 2 s and T_beta = 50 ms: the last row (at rest) latched at t = 2 s.
@@ -118,7 +128,7 @@ TEST(ExportSil, FloatAndFixedDifferLittleAndStayWithinGammaWhereTheBuiltInDoes) 
       EXPECT_LT(rel(p.builtin.theta_rms_deg, p.exported.theta_rms_deg), 1e-2) << what;
       EXPECT_LT(rel(p.builtin.tau_max_Nm, p.exported.tau_max_Nm), 1e-2) << what;
       EXPECT_LT(rel(p.builtin.tau_rms_Nm, p.exported.tau_rms_Nm), 1e-2) << what;
-      const bool inf = std::string(controller) == "theorem2";
+      const bool inf = std::string(controller).rfind("theorem2", 0) == 0;
       const double gamma = spec.gains.gamma;
       if ((inf ? p.builtin.s_max_inf : p.builtin.s_max) <= gamma) {
         EXPECT_LE(inf ? p.exported.s_max_inf : p.exported.s_max, gamma) << what;

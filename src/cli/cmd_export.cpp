@@ -64,8 +64,8 @@ int run(const std::vector<std::string>& args) {
   po::options_description opts("Options");
   opts.add_options()
     ("out", po::value<std::string>(), "the folder to write cdc_controller.h/.c and README.md into (required)")
-    ("controller", po::value<std::string>()->default_value("theorem1"), "theorem1 or theorem2 (the combined "
-     "forms need the model every tick and are refused)")
+    ("controller", po::value<std::string>()->default_value("theorem1"), "theorem1 or theorem2; theorem1-combined or "
+     "theorem2-combined with --feedforward online (the model at the measurement every tick)")
     ("scalar", po::value<std::string>()->default_value("double"), "the C scalar type: double, float, or fixed (int32_t in one Q format chosen from the ranges, saturating)")
     ("feedforward", po::value<std::string>()->default_value("table"), "table: (30)-(31) at every T_beta sample "
      "as a const table; online: computed at each latch by generated robot-specialised dynamics (cdc_dynamics.c)")
@@ -76,7 +76,8 @@ int run(const std::vector<std::string>& args) {
     ("jobs", po::value<long>()->default_value(2), "check: threads");
   po::variables_map vm;
   std::string spec_path;
-  if (!parse_options("export", "SPEC --out DIR [--controller theorem1|theorem2] [--scalar double|float|fixed] "
+  if (!parse_options("export", "SPEC --out DIR [--controller theorem1|theorem2|theorem1-combined|theorem2-combined] "
+                     "[--scalar double|float|fixed] [--feedforward table|online] "
                      "[--tbeta T] [--force] [--no-certify]", opts, args, vm, &spec_path))
     return 0;
   if (!vm.count("out")) throw InputError("--out", "export needs an output folder: --out DIR");

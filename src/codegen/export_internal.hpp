@@ -13,8 +13,11 @@ namespace cdcsynth::codegen {
 std::string readme_text(const Spec& spec, const ExportOptions& o, const GeneratedExport& g, bool theorem1,
                         bool cycloidal);
 
+/// cdc_controller.h.
+std::string header_text(const Spec& spec, const ExportOptions& o, const GeneratedExport& g, bool cycloidal);
+
 /// --feedforward online's cdc_latch (and the constants it needs), counted into `ops`.
 void emit_online_latch(CEmitter& em, std::ostream& c, const Spec& spec, double T, long traj_ticks, bool cycloidal,
-                       OpCount& ops);
+                       bool combined, OpCount& ops);
 
 }  // namespace cdcsynth::codegen

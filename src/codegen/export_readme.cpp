@@ -3,6 +3,7 @@
 // additions), line by line.
 #include <sstream>
 
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "export_internal.hpp"
 
@@ -27,6 +28,7 @@ std::string format_ratio(long a, long b) {
 std::string readme_text(const Spec& spec, const ExportOptions& o, const GeneratedExport& g, bool theorem1,
                         bool cycloidal) {
   const int n = g.dof;
+  const bool combined = controller_info(o.controller).combined;
   std::ostringstream r;
   if (!o.certified)
     r << "**NOT CERTIFIED: these gains are not certified by `cdcsynth check` (" << o.certification
@@ -66,9 +68,13 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
                   ", computed off-line by cdcsynth's recursive Newton-Euler and composite-rigid-body algorithms on "
                   "the spec's model (its robot without payload, as every cdcsynth controller). After the "
                   "trajectory's duration the last row (the robot at rest at q_final) stays latched.\n\n")
-    << "The combined forms (46)-(47) and (67)-(68) need the model at the measurement every tick; a table "
-       "cannot hold that, and the online export computes the model only at the latch, so `export` refuses "
-       "them.\n\n"
+    << (combined ? std::string("This is the combined form ") + (theorem1 ? "(46)-(47)" : "(67)-(68)") +
+                       " (with the erratum of notes.md: q''_d, k_s s): tau = D^(q) (q''_d + u_c) + h^(q, q'), "
+                       "the generated RNEA evaluated at the measurement every tick, with q''_d sampled and held "
+                       "every T_beta; the latch computes only q''_d(t_j), and the lines (29)-(31) above do not "
+                       "apply.\n\n"
+                 : std::string("The combined forms (46)-(47) and (67)-(68) need the model at the measurement every "
+                               "tick: export them with `--feedforward online`.\n\n"))
     << "## Calling contract\n\n"
     << "```c\n#include \"cdc_controller.h\"\nstatic cdc_state st;\ncdc_init(&st);            /* once, at t = 0 */\n"
     << "for (;;) {                 /* every T_alpha = " << format_duration(g.talpha) << " */\n"
@@ -112,7 +118,8 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
   r << row("**cdc_step, total**", step);
   if (o.online) {
     r << row("cdc_rnea (30), in the latch", g.costs.rnea) << row("cdc_mass_matrix (31), in the latch", g.costs.crba)
-      << row("cdc_latch, total (one T_beta event: q_d(t_j), (30), (31); also " +
+      << row(std::string(combined ? "cdc_latch, total (one T_beta event: q''_d(t_j) only; also "
+                                  : "cdc_latch, total (one T_beta event: q_d(t_j), (30), (31); also ") +
                  std::to_string(g.costs.latch_sin_cos) + " sin/cos)",
              g.costs.latch);
   } else {
@@ -122,7 +129,7 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
   // The counted lines grouped: the sliding vector, the saturation factor, u_c, the output.
   OpCount sliding, sat, uc, out;
   for (const CostLine& l : g.costs.feedback) {
-    if (l.what.rfind("(29)", 0) == 0) out += l.ops;
+    if (l.what.rfind("(29)", 0) == 0 || l.what.rfind("(46)", 0) == 0 || l.what.rfind("(67)", 0) == 0) out += l.ops;
     else if (l.what.find("u_c") != std::string::npos) uc += l.ops;
     else if (l.what.find(" g") != std::string::npos) sat += l.ops;
     else sliding += l.ops;
@@ -150,7 +157,9 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
     << uc.sqrt << " |\n"
     << "| **u_c from the measurement** (what Table I prices) | " << before_output.mul + before_output.div << " | "
     << before_output.add << " | " << before_output.sqrt << " |\n"
-    << "| the output tau = tau_ff + D^_d u_c, (29)-(31) | " << out.mul + out.div << " | " << out.add << " | "
+    << (combined ? "| the output: the RNEA at the measurement, " + std::string(theorem1 ? "(46)-(47)" : "(67)-(68)") + " | "
+                 : std::string("| the output tau = tau_ff + D^_d u_c, (29)-(31) | "))
+    << out.mul + out.div << " | " << out.add << " | "
     << out.sqrt << " |\n\n"
     << "- Table I's counts grow by " << (theorem1 ? "2" : "1")
     << " multiplication(s) per joint; the generated u_c needs "
@@ -161,9 +170,14 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
        "so Table I's figures cannot be the feedback of " << (theorem1 ? "(32)" : "(53)")
     << " with (74)-(75) as printed; they may count the sliding vector or the gain products apart, which the "
        "paper does not say.\n"
-    << "- Table I leaves the output out: tau_c = D^_d u_c (31) with a full n x n D^_d costs n^2 multiplications "
-       "and n(n - 1) additions alone, and tau_ff + tau_c (29) n more: " << out.mul << " and " << out.add
-    << " here, " << (out.mul > t1_mul ? "more than" : "against") << " Table I's whole " << t1_mul << ".\n"
+    << (combined
+            ? "- The combined form's output is the model itself, the RNEA at the measurement every tick: " +
+                  std::to_string(out.mul) + " multiplications and " + std::to_string(out.add) +
+                  " additions per T_alpha, the cost the split forms (29)-(31) move to T_beta.\n"
+            : "- Table I leaves the output out: tau_c = D^_d u_c (31) with a full n x n D^_d costs n^2 "
+              "multiplications and n(n - 1) additions alone, and tau_ff + tau_c (29) n more: " +
+                  std::to_string(out.mul) + " and " + std::to_string(out.add) + " here, " +
+                  (out.mul > t1_mul ? "more than" : "against") + " Table I's whole " + std::to_string(t1_mul) + ".\n")
     << "- Evaluating q_d(t_k) and q'_d(t_k) (" << g.costs.desired.mul << " multiplications, " << g.costs.desired.add
     << " additions here) is not in Table I either, which takes the desired trajectory as given.\n\n"
     << "### Beside the paper's RNEA\n\n"
@@ -175,7 +189,9 @@ std::string readme_text(const Spec& spec, const ExportOptions& o, const Generate
                   std::to_string(g.costs.rnea.div) + " divisions, " + std::to_string(g.costs.rnea.sqrt) +
                   " square roots), the mass matrix " + std::to_string(g.costs.crba.mul) + " and " +
                   std::to_string(g.costs.crba.add) + ": folding this robot's constants is what makes the RNEA "
-                  "cheaper than the paper's general count; the whole latch, with q_d(t_j), costs " +
+                  "cheaper than the paper's general count; the whole latch, " +
+                  (combined ? "which holds only q''_d(t_j) (the RNEA runs in cdc_step), costs "
+                            : "with q_d(t_j), costs ") +
                   std::to_string(g.costs.latch.mul) + " multiplications and " + std::to_string(g.costs.latch.add) +
                   " additions, " + format_ratio(g.costs.latch.mul + g.costs.latch.div, step.mul + step.div) +
                   " times cdc_step's multiplications and divisions.\n"

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cdcsynth/io/output.hpp"
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
@@ -36,7 +37,7 @@ double max_relative_difference(const RunMetrics& a, const RunMetrics& b) {
 std::string exported_comparison_text(const ExportedInfo& info, const std::vector<RunResult>& builtin,
                                      const std::vector<RunResult>& exported, double gamma) {
   std::ostringstream o;
-  const bool inf = info.controller == "theorem2";
+  const bool inf = controller_info(info.controller).infinity_norm;  // the Theorem 2 family claims ||s||_inf
   o << "exported:" << info.dir << ": " << info.controller << ", scalar " << info.scalar << ", T_beta = "
     << format_duration(info.tbeta) << ", compiled C in the loop, beside the built-in " << info.controller << "\n";
   for (size_t i = 0; i < exported.size(); ++i) {
