@@ -180,6 +180,31 @@ TEST(ExportCli, RefusesUncertifiedGainsAndOtherFilesUnlessForced) {
   EXPECT_EQ(r.exit_code, 2) << r.out;
 }
 
+// Gains that check certifies (those synth finds for the 1-DOF arm of synth_cli_test.cpp)
+// export without --force; the README says by what, the header says CDC_CERTIFIED 1, and the
+// loop reports max ||s|| against the certified gamma.
+TEST(ExportCli, CertifiedGainsExportWithoutForce) {
+  const std::string dir = temp_dir("export_cli_certified");
+  const std::string spec = dir + "/arm1.yaml";
+  std::ofstream(spec) << "name: arm1\nrobot:\n  kinematics: dh_standard\n  gravity: [0, -9.81, 0]\n  links:\n"
+                         "    - {name: arm, a: 0.5, alpha: 0, d: 0, mass: 1, torque_limit: 50}\n"
+                         "uncertainty: {mass: 0.2, payload: [0, 0]}\n"
+                         "trajectory: {type: cycloidal, q_init: [0], q_final: [0], duration: 1s}\n"
+                         "gains: {kv: 20, kp: 100, ks: 1.909, ko: 358.71, gamma: 0.0068739, delta: 0.3594}\n"
+                         "sampling: {talpha: 1ms, tbeta: [10ms], substeps: 4}\nanalysis: {seed: 1, budget: 400}\n";
+  const RunResult r = run_cli("export " + spec + " --out " + dir + "/ex");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("gains certified by check"), std::string::npos) << r.out;
+  const std::string readme = read_file(dir + "/ex/README.md");
+  EXPECT_EQ(readme.rfind("# cdc_controller: theorem1 for arm1", 0), 0u) << readme.substr(0, 120);
+  EXPECT_NE(readme.find("Certified by `cdcsynth check`"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/ex/cdc_controller.h").find("#define CDC_CERTIFIED 1 "), std::string::npos);
+  if (!have_cc()) return;
+  const RunResult sim = run_cli("simulate " + spec + " --controller exported:" + dir + "/ex");
+  EXPECT_EQ(sim.exit_code, 0) << sim.out;
+  EXPECT_NE(sim.out.find("<= gamma = 0.0068739 rad/s (the bound check certified)"), std::string::npos) << sim.out;
+}
+
 TEST(ExportCli, ForeignFilesAreRefusedWithoutForce) {
   const std::string dir = temp_dir("export_cli_foreign");
   std::ofstream(dir + "/keep.txt") << "mine\n";
