@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <mutex>
 #include <sstream>
 
 #include "cdcsynth/io/errors.hpp"
@@ -57,6 +59,7 @@ int run(const std::vector<std::string>& args) {
     ("budget", po::value<long>(), "with --validate: evaluations per bound of the analysis that says "
      "which claims are certified (default: the spec's analysis.budget)")
     ("no-analysis", "with --validate: skip the analysis (no claim counts as certified)");
+  add_gain_options(opts);  // the same overrides as analyze and check
   po::variables_map vm;
   std::string spec_path;
   if (!parse_options("simulate", "SPEC [--controller NAME] [--payload KG] [--tbeta T] [--csv FILE] "
@@ -64,7 +67,8 @@ int run(const std::vector<std::string>& args) {
     return 0;
   for (const char* o : {"csv", "json", "table2-md"})
     if (vm.count(o)) check_output_file(std::string("--") + o, vm[o].as<std::string>());
-  const Spec spec = load_spec(spec_path);
+  Spec spec = load_spec(spec_path);
+  apply_gain_options(vm, spec.dof(), spec.gains);
   const std::vector<std::string> controllers =
       vm.count("controller") ? split_names(vm["controller"].as<std::string>()) : std::vector<std::string>{};
   for (const std::string& name : controllers)
@@ -97,7 +101,18 @@ int run(const std::vector<std::string>& args) {
     o.saturate = !vm.count("no-saturation");
     if (vm.count("budget")) o.analysis_budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
     o.threads = jobs;
+    // Progress on stderr once the runs take longer than 5 s (the analysis before them is not
+    // counted); the printer starts with the first finished run, when the total is known.
+    std::once_flag started;
+    std::unique_ptr<TickProgress> progress;
+    o.progress = [&](long, long total) {
+      std::call_once(started, [&] {
+        progress = std::make_unique<TickProgress>(std::cerr, "simulate --validate", total, std::chrono::seconds(5), "runs");
+      });
+      progress->add(1);
+    };
     const ValidationReport report = validate(spec, o);
+    progress.reset();  // its last line before the report
     std::cout << format_validation(report, spec);
     if (flag.level != "ok") std::cerr << "note: " << flag.message << "\n";
     if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), validation_json(report).dump(2) + "\n");
