@@ -226,6 +226,11 @@ TEST(ExportCli, SimulateRunsTheExportBesideTheBuiltIn) {
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("exported C"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("gamma"), std::string::npos) << r.out;
+  // Its gains are built in: an override would compare two different controllers.
+  const RunResult o = run_cli("simulate " + source_path("specs/planar2.yaml") + " --controller exported:" + dir +
+                              " --ko 20");
+  EXPECT_EQ(o.exit_code, 2) << o.out;
+  EXPECT_NE(o.out.find("--ko: exported:DIR has its gains"), std::string::npos) << o.out;
 }
 
 }  // namespace

@@ -76,6 +76,10 @@ int run(const std::vector<std::string>& args) {
       if (controllers.size() != 1 || vm.count("validate") || vm.count("csv") || vm.count("json") || vm.count("table2-md"))
         throw InputError("--controller", "exported:DIR runs alone, without --validate, --csv, --json, --table2-md: "
                          "it is compared with the built-in controller it was exported from");
+      for (const char* o : {"ko", "ks", "gamma", "delta", "kv", "kp", "tbeta", "interpolate-feedforward"})
+        if (vm.count(o))
+          throw InputError(std::string("--") + o, "exported:DIR has its gains and T_beta built in (held, not "
+                           "interpolated); export again to change them");
       return simulate_exported(spec, name.substr(9),
                                vm.count("payload") ? list_option("--payload", vm["payload"].as<std::string>())
                                                    : std::vector<double>{},
