@@ -71,6 +71,20 @@ int run(const std::vector<std::string>& args) {
   apply_gain_options(vm, spec.dof(), spec.gains);
   const std::vector<std::string> controllers =
       vm.count("controller") ? split_names(vm["controller"].as<std::string>()) : std::vector<std::string>{};
+  for (const std::string& name : controllers)
+    if (name.rfind("exported:", 0) == 0) {  // the C code of `cdcsynth export` in the loop (cmd_export.cpp)
+      if (controllers.size() != 1 || vm.count("validate") || vm.count("csv") || vm.count("json") || vm.count("table2-md"))
+        throw InputError("--controller", "exported:DIR runs alone, without --validate, --csv, --json, --table2-md: "
+                         "it is compared with the built-in controller it was exported from");
+      for (const char* o : {"ko", "ks", "gamma", "delta", "kv", "kp", "tbeta", "interpolate-feedforward"})
+        if (vm.count(o))
+          throw InputError(std::string("--") + o, "exported:DIR has its gains and T_beta built in (held, not "
+                           "interpolated); export again to change them");
+      return simulate_exported(spec, name.substr(9),
+                               vm.count("payload") ? list_option("--payload", vm["payload"].as<std::string>())
+                                                   : std::vector<double>{},
+                               !vm.count("no-saturation"), static_cast<int>(ranged_option(vm, "jobs", 1, 64)));
+    }
   for (const std::string& name : controllers) controller_info(name);  // InputError for an unknown name
   std::vector<double> payloads;
   if (vm.count("payload")) payloads = list_option("--payload", vm["payload"].as<std::string>());

@@ -50,3 +50,13 @@ void add_gain_options(po::options_description& options);
 void apply_gain_options(const po::variables_map& vm, int n, ProposedGains& gains);
 
 }  // namespace cdcsynth::cli
+
+namespace cdcsynth {
+struct Spec;
+namespace cli {
+/// `simulate --controller exported:DIR` (cmd_export.cpp): the exported C code in the loop,
+/// beside the built-in controller it was exported from, at each payload (empty: the spec's).
+int simulate_exported(const Spec& spec, const std::string& dir, const std::vector<double>& payloads,
+                      bool saturate, int jobs);
+}  // namespace cli
+}  // namespace cdcsynth
