@@ -10,6 +10,7 @@
 #include <random>
 
 #include "../src/analysis/certify_eval.hpp"
+#include "../src/analysis/certify_norm.hpp"
 #include "cdcsynth/dynamics/algorithms.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "test_util.hpp"
@@ -140,10 +141,25 @@ TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) 
       ASSERT_TRUE(centre.evaluate(C.data(), k, true)) << path;
       // as the branch and bound evaluates a box: D and h narrowed by their mean-value forms
       ASSERT_TRUE(fo.evaluate(F.data(), k, true, &centre, radius.data(), dim)) << path;
+      // The quadratic part of n in e' (the N bounds' remainder): D^-1 Gamma(q)[w, w] for w in W.
+      VecNT<Interval> W(n), quad(n);
+      for (int i = 0; i < n; ++i) W[i] = Interval(-0.3, 0.3);
+      ASSERT_TRUE(fo.quadratic_velocity(W, quad)) << path;
       for (int p = 0; p < 1000; ++p) {
         std::vector<double> x(dim);
         for (int j = 0; j < dim; ++j)
           x[j] = p % 2 ? (u(rng) < 0.5 ? lo[j] : hi[j]) : lo[j] + (hi[j] - lo[j]) * u(rng);
+        {
+          ev.set_plant(x.data() + 1 + 3 * n, x[dim - 1]);
+          Model m = ev.plant();
+          m.gravity.setZero();
+          Data d(n);
+          VecN q = pr.trajectory->at(x[0]).q, w(n);
+          for (int i = 0; i < n; ++i) q[i] += x[1 + i], w[i] = 0.3 * (2 * u(rng) - 1);
+          const MatN Dq = mass_matrix(m, d, q);
+          const VecN g2 = Dq.llt().solve(bias_torque(m, d, q, w));
+          for (int i = 0; i < n; ++i) ASSERT_TRUE(inside(quad[i], g2[i])) << path << " D^-1 Gamma[w, w] " << i;
+        }
         const DisturbanceValue& v = ev.evaluate(x.data(), k, true);
         for (int i = 0; i < n; ++i) {
           // mean-value form: f(x) in f(c) + sum_j G_j (x_j - c_j)
@@ -164,6 +180,56 @@ TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) 
     }
   }
   EXPECT_GE(naturals, 9);  // the natural extension was checked on most boxes
+}
+
+// The dual bound of max ||a + sum_b J_b w_b|| over ||w_b|| <= 1 (the N bound's core): above
+// the maximum found by projected gradient ascent from many starts, and close to it (a linear
+// map of small blocks is nearly the first-order maximum ||a|| + sum_b ||J_b^T a|| / ||a||).
+TEST(IntervalDynamics, BlocksAffineUpperIsAboveAndCloseToTheMaximum) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0, 1);
+  std::uniform_real_distribution<double> u(0, 1);
+  int tight = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 1 + trial % 6, nb = 1 + trial % 5;
+    std::vector<int> starts{0};
+    for (int b = 0; b < nb; ++b) starts.push_back(starts.back() + 1 + (trial / 5 + b) % 3);
+    const int m = starts.back();
+    const double scale = trial % 2 ? 0.05 : 1.0;  // small blocks (nearly linear regime) or not
+    VecN a(n);
+    for (int i = 0; i < n; ++i) a[i] = g(rng);
+    Eigen::MatrixXd J(n, m);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < m; ++j) J(i, j) = scale * g(rng);
+    Eigen::VectorXd wmax;
+    const double ub = blocks_affine_upper(a, J, starts, wmax);
+    auto value = [&](const Eigen::VectorXd& w) { return (a + J * w).norm(); };
+    auto project = [&](Eigen::VectorXd& w) {
+      for (int b = 0; b < nb; ++b) {
+        auto s = w.segment(starts[b], starts[b + 1] - starts[b]);
+        if (s.norm() > 1) s /= s.norm();
+      }
+    };
+    double best = value(wmax);
+    EXPECT_LE(best, ub * (1 + 1e-12)) << trial;  // the returned maximiser is feasible
+    for (int start = 0; start < 30; ++start) {
+      Eigen::VectorXd w(m);
+      for (int j = 0; j < m; ++j) w[j] = 2 * u(rng) - 1;
+      project(w);
+      for (int it = 0; it < 200; ++it) {  // ascent on ||a + J w||^2, projected on the blocks
+        const VecN r = a + J * w;
+        w += 0.5 / (1 + J.squaredNorm()) * (J.transpose() * r);
+        project(w);
+      }
+      best = std::max(best, value(w));
+    }
+    EXPECT_GE(ub, best) << trial;
+    if (scale < 1) {
+      EXPECT_LE(ub, best * 1.01) << trial;
+      tight += ub <= best * 1.001;
+    }
+  }
+  EXPECT_GE(tight, 50);  // in the nearly linear regime the bound is mostly within 0.1 %
 }
 
 }  // namespace

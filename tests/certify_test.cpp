@@ -144,6 +144,13 @@ TEST(Certify, Paper3dofSplitMWithPayloadIsAboveEverySampledValue) {
 TEST(Certify, Paper3dofSplitNIsAboveEverySampledValue) {
   check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 5, false);
 }
+// The tight variant's joint ball [e; e'] (e' handled exactly inside it) and N_inf's boxes.
+TEST(Certify, Paper3dofTightNIsAboveEverySampledValue) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Tight, BoundKind::N, 0.05, 0.0, 3, false);
+}
+TEST(Certify, Paper3dofSplitNinfWithPayloadIsAboveEverySampledValue) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N_inf, 0.05, 0.5, 3, false);
+}
 TEST(Certify, Planar2TightNinfIsAboveEverySampledValue) {
   check_against_scan("specs/planar2.yaml", LemmaVariant::Tight, BoundKind::N_inf, 0.05, 0.0, 5, false);
 }

@@ -3,6 +3,7 @@
 #include "cdcsynth/analysis/certify.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -22,6 +23,11 @@ bool certifiable(BoundKind) { return true; }
 namespace {
 
 inline void restrict_to(Interval& x, double lo, double hi) { x = intersect(x, Interval(lo, hi)); }
+// max |x - m| over x in g, rounded up: the radius about a chosen centre m (Interval::rad() is
+// the half-width, which does not cover g about its rounded midpoint).
+inline double radius_about(const Interval& g, double m) {
+  return std::max((Interval(g.hi) - Interval(m)).hi, (Interval(m) - Interval(g.lo)).hi);
+}
 template <int K>
 void restrict_to(FirstOrder<K>& x, double lo, double hi) { x.v = intersect(x.v, Interval(lo, hi)); }
 
@@ -32,10 +38,15 @@ class Solver {
   Solver(const BoundTask& task, const CertifyOptions& options)
       : pr_(*task.problem), space_(*task.problem, task.neighbourhood, task.gamma, task.kind),
         opt_(options), fo_(pr_), iv_(pr_), ev_(pr_), m_(space_.free()) {
-    if (space_.kind == BoundKind::N) {
-      for (int j = 0; j < m_; ++j)
-        if (space_.full_index[j] > 2 * pr_.n && space_.full_index[j] <= 3 * pr_.n) s_index_.push_back(j);
-      ks_gamma_ = (Interval(pr_.ks) * Interval(space_.gamma)).hi;
+    if (space_.needs_n) {
+      for (int j = 0; j < m_; ++j) {
+        const int f = space_.full_index[j];
+        if (f > 2 * pr_.n && f <= 3 * pr_.n) s_index_.push_back(j);
+        if (f > pr_.n && f <= 2 * pr_.n) edot_index_.push_back(j);
+      }
+      analytic_.assign(m_, 0);
+      for (int j : s_index_) analytic_[j] = 1;
+      for (int j : edot_index_) analytic_[j] = 1;
     }
   }
 
@@ -112,8 +123,10 @@ class Solver {
   DisturbanceEnclosure<Interval> iv_;
   DisturbanceEvaluator ev_;
   int m_;
-  std::vector<int> s_index_;  // N: the z indices of s, held at 0 in the boxes
-  double ks_gamma_ = 0;
+  // N, N_inf: the z indices of s and e', held at 0 in the boxes and handled exactly (n is
+  // affine in s and quadratic in e' with a known quadratic part, see bound()).
+  std::vector<int> s_index_, edot_index_;
+  std::vector<char> analytic_;
   double best_lower_ = 0;
   std::vector<double> best_x_;
   int best_sample_ = -1;
@@ -177,46 +190,95 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   std::copy(c, c + m_, cp);
   double upper = kInf;
   if (space_.kind == BoundKind::N) {
-    // n = a(y) + B(y) z_s with B = -k_s gamma dD exactly (34): the s-ball is handled by
-    // ball_affine_upper at the centre, the rest by the mean-value form in y (z_s = 0 here).
-    VecN Ra = VecN::Zero(n);
-    MatN Rd = MatN::Zero(n, n);
-    for (int i = 0; i < n; ++i) {
-      Interval acc(0.0);
-      for (int k = 0; k < m_; ++k) {
-        const Interval t = Interval(fo_.n[i].g[k].mag()) * Interval(r[k]);
-        acc += t;
-        smear[k] += t.hi;
-      }
-      Ra[i] = acc.hi;
-      for (int j = 0; j < n; ++j) {
-        Interval ad(0.0);
-        for (int k = 0; k < m_; ++k) {
-          const Interval t = Interval(fo_.dD(i, j).g[k].mag()) * Interval(r[k]);
-          ad += t;
-          smear[k] += ks_gamma_ * t.hi;
-        }
-        Rd(i, j) = ad.hi;
-      }
+    // For fixed y = (t, e, parameters, payload), n is exactly
+    //   n(y, e', s) = n(y, 0, 0) + A(y) e' + B(y) s - D^-1 Gamma(q)[e', e']            (34)
+    // (h(q, q'_d + e') = h(q, q'_d) + 2 Gamma[q'_d, e'] + Gamma[e', e'], B = -k_s dD), so e'
+    // and s are held at 0 in the box and A, B are the gradient enclosures G_k over the box in
+    // y. With the mean value theorem in y from the centre c (G_k = J_k +- rad G_k):
+    //   n in a(c) + sum_y J_k (z_k - c_k) + sum_{e', s} J_k z_k + rho,
+    //   |rho_i| <= rad a_i(c) + sum_y rad G_ik r_k + ||rad G_i,e'|| rho_e' + ||rad G_i,s|| + |q_i|
+    // with q an enclosure of D^-1 Gamma[e', e'] over the box and the e'-ball's bounding box.
+    // The linear part is maximised over the blocks (box coordinates, unsplit balls, the e'- and
+    // s-balls) by the dual form (blocks_affine_upper).
+    const bool have_quad = centre_ok;
+    // The e'-ball's radius in z given the rest of its ball (tight: [e; e'] share one).
+    std::vector<int> joint_e;
+    for (const auto& ball : space_.balls)
+      if (std::find(ball.begin(), ball.end(), edot_index_[0]) != ball.end())
+        for (int j : ball)
+          if (!analytic_[j]) joint_e.push_back(j);
+    bool joint_whole = !joint_e.empty();
+    Interval used_sq(0.0);
+    for (int j : joint_e) {
+      used_sq += sqr(Interval(Interval(lo[j], hi[j]).mig()));
+      joint_whole = joint_whole && lo[j] == -1.0 && hi[j] == 1.0;
     }
-    if (centre_ok) {
+    const double rho_e = used_sq.lo >= 1.0 ? 0.0 : std::min(1.0, sqrt(Interval(1.0) - Interval(used_sq.lo)).hi);
+    MatN Jc(n, m_), Rg(n, m_);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < m_; ++k) {
+        const Interval& g = fo_.n[i].g[k];
+        Jc(i, k) = g.mid();
+        Rg(i, k) = radius_about(g, Jc(i, k));
+        if (!analytic_[k]) smear[k] += (Interval(g.mag()) * Interval(r[k])).hi;
+      }
+    VecNT<Interval> W(n), quad(n);
+    for (int a = 0; a < n; ++a) {
+      const double w = (Interval(rho_e) * Interval(space_.scale_edot[a])).hi;
+      W[a] = Interval(-w, w);
+    }
+    if (have_quad && fo_.quadratic_velocity(W, quad)) {
       VecN a0(n), ra(n);
-      MatN B0(n, n), rb(n, n);
       for (int i = 0; i < n; ++i) {
         a0[i] = iv_.n[i].mid();
-        ra[i] = (Interval(Ra[i]) + Interval(iv_.n[i].rad())).hi;
-        for (int j = 0; j < n; ++j) {
-          const Interval b = -(Interval(pr_.ks) * Interval(space_.gamma)) * iv_.dD(i, j);
-          B0(i, j) = b.mid();
-          rb(i, j) = (Interval(b.rad()) + Interval(ks_gamma_) * Interval(Rd(i, j))).hi;
+        Interval acc(radius_about(iv_.n[i], a0[i]));
+        Interval re(0.0), rs(0.0), rj(0.0);
+        for (int k = 0; k < m_; ++k) {
+          const bool in_joint = joint_whole && std::find(joint_e.begin(), joint_e.end(), k) != joint_e.end();
+          if (in_joint || (joint_whole && analytic_[k] && std::find(edot_index_.begin(), edot_index_.end(), k) != edot_index_.end()))
+            rj += sqr(Interval(Rg(i, k)));
+          else if (!analytic_[k]) acc += Interval(Rg(i, k)) * Interval(r[k]);
+          else if (std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end()) rs += sqr(Interval(Rg(i, k)));
+          else re += sqr(Interval(Rg(i, k)));
         }
+        acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad[i].mag());
+        ra[i] = acc.hi;
       }
-      VecN zs;
-      const double core = ball_affine_upper(a0, B0, zs);
+      // Blocks of the linear part; `cols` maps block columns back to z indices, `width` is
+      // the factor from a block's unit ball to z_k - c_k.
+      std::vector<int> starts{0}, cols;
+      std::vector<double> width;
+      std::vector<char> used(m_, 0);
+      Eigen::MatrixXd J(n, m_);
+      int w = 0;
+      auto add = [&](int k, double f) { J.col(w++) = Jc.col(k) * f, cols.push_back(k), width.push_back(f), used[k] = 1; };
+      if (joint_whole) {
+        for (int k : joint_e) add(k, 1.0);
+        for (int k : edot_index_) add(k, 1.0);
+        starts.push_back(w);
+      } else if (rho_e > 0) {
+        for (int k : edot_index_) add(k, rho_e);
+        starts.push_back(w);
+      }
+      for (int k : edot_index_) used[k] = 1;
+      for (int k : s_index_) add(k, 1.0);
+      starts.push_back(w);
+      for (const auto& ball : space_.balls) {  // an unsplit ball of box coordinates (split: e)
+        bool whole = true;
+        for (int j : ball) whole = whole && !used[j] && !analytic_[j] && lo[j] == -1.0 && hi[j] == 1.0;
+        if (!whole) continue;
+        for (int j : ball) add(j, 1.0);
+        starts.push_back(w);
+      }
+      for (int k = 0; k < m_; ++k)
+        if (!used[k] && r[k] > 0) add(k, r[k]), starts.push_back(w);
+      Eigen::VectorXd wmax;
+      const double core = blocks_affine_upper(a0, J.leftCols(w), starts, wmax);
       Interval nr(0.0);
       for (int i = 0; i < n; ++i) nr += sqr(Interval(ra[i]));
-      upper = (Interval(core) + sqrt(nr) + Interval(spectral_upper(rb))).hi;
-      for (size_t a = 0; a < s_index_.size(); ++a) cp[s_index_[a]] = zs[a];  // the lower-bound point
+      upper = (Interval(core) + sqrt(nr)).hi;
+      // The lower-bound point: the maximiser of the linear model.
+      for (size_t a = 0; a < cols.size(); ++a) cp[cols[a]] = c[cols[a]] + width[a] * wmax[a];
     }
   } else if (space_.kind == BoundKind::M) {
     // ||A(z)|| <= ||A(c)|| + || sum_k |G_k| r_k ||  (mean value theorem, entrywise)
@@ -252,38 +314,106 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
     const bool vec = space_.kind == BoundKind::N_inf;
     const int entries = vec ? n : n * n;
     auto fo_entry = [&](int e) -> const F& { return vec ? fo_.n[e] : fo_.dD(e % n, e / n); };
-    Interval G[K];
-    Interval natural(0.0);
-    for (int e = 0; e < entries; ++e) {
-      const Interval& a = fo_entry(e).v;
-      natural += Interval(a.mag());
-      const Interval sg = a.lo >= 0 ? Interval(1.0) : a.hi <= 0 ? Interval(-1.0) : Interval(-1.0, 1.0);
-      for (int k = 0; k < m_; ++k) G[k] += sg * fo_entry(e).g[k];
+    // Sign enumeration: sum_e |a_e| = max over signs u of sum_e u_e a_e, the sign fixed where
+    // a_e's enclosure on the box excludes 0 and enumerated where it does not (at most 2^10
+    // patterns). For each u the linear part of the mean-value form is maximised exactly
+    // (sum_k |sum_e u_e J_ek| r_k); the rest is sum_e (rad a_e(c) + sum_k rad G_ek r_k).
+    // N_inf: e' and s are held at 0 in the box (as for N): their columns enter with width 1
+    // (the whole box [-1, 1]) and the quadratic part D^-1 Gamma[e', e'] as a remainder.
+    double enum_upper = kInf;
+    double enum_cp[K];
+    double width[K];
+    for (int k = 0; k < m_; ++k) width[k] = vec && analytic_[k] ? 1.0 : r[k];
+    VecNT<Interval> quad(n);
+    bool quad_ok = !vec;
+    if (vec && centre_ok) {
+      VecNT<Interval> W(n);
+      for (int a = 0; a < n; ++a) W[a] = Interval(-space_.scale_edot[a], space_.scale_edot[a]);
+      quad_ok = fo_.quadratic_velocity(W, quad);
     }
-    Interval slope(0.0);
-    for (int k = 0; k < m_; ++k) {
-      if (G[k].lo > 0) cp[k] = hi[k];  // increasing in z_k on the whole box: max on that face
-      else if (G[k].hi < 0) cp[k] = lo[k];
-      else {
-        const Interval t = Interval(G[k].mag()) * Interval(r[k]);
-        slope += t;
-        smear[k] = t.hi;
+    if (centre_ok && quad_ok) {
+      std::vector<int> ambiguous;
+      std::vector<double> u(entries), am(entries);
+      Eigen::MatrixXd Je(entries, m_);
+      Interval remainder(0.0);
+      for (int e = 0; e < entries; ++e) {
+        const F& f = fo_entry(e);
+        const Interval& ac = vec ? iv_.n[e] : iv_.dD(e % n, e / n);
+        am[e] = ac.mid();
+        Interval acc(radius_about(ac, am[e]));
+        for (int k = 0; k < m_; ++k) {
+          const Interval& g = f.g[k];
+          Je(e, k) = g.mid();
+          const double rg = radius_about(g, Je(e, k));
+          acc += Interval(rg) * Interval(width[k]);
+          if (vec && !analytic_[k]) smear[k] += (Interval(g.mag()) * Interval(r[k])).hi;
+        }
+        if (vec) acc += Interval(quad[e].mag());
+        remainder += acc;
+        u[e] = f.v.lo >= 0 ? 1.0 : f.v.hi <= 0 ? -1.0 : 0.0;
+        if (u[e] == 0.0) ambiguous.push_back(e);
+      }
+      if (ambiguous.size() <= 10) {
+        enum_upper = -kInf;
+        const long patterns = 1L << ambiguous.size();
+        for (long p = 0; p < patterns; ++p) {
+          for (size_t a = 0; a < ambiguous.size(); ++a) u[ambiguous[a]] = (p >> a) & 1 ? 1.0 : -1.0;
+          Interval val(0.0);
+          for (int e = 0; e < entries; ++e) val += Interval(u[e]) * Interval(am[e]);
+          double sg[K];
+          for (int k = 0; k < m_; ++k) {
+            Interval d(0.0);
+            for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Je(e, k));
+            val += Interval(d.mag()) * Interval(width[k]);
+            sg[k] = d.mid() >= 0 ? 1.0 : -1.0;
+          }
+          const double ub = (val + remainder).hi;
+          if (!(enum_upper >= ub)) {  // the largest over the patterns (f is their maximum)
+            enum_upper = ub;
+            for (int k = 0; k < m_; ++k) enum_cp[k] = c[k] + sg[k] * width[k];
+          }
+        }
       }
     }
-    bool moved = false;
-    for (int j = 0; j < m_; ++j) moved = moved || cp[j] != c[j];
-    bool point_ok = centre_ok;
-    if (moved) {
-      for (int j = 0; j < m_; ++j) zc[j] = Interval(cp[j]);
-      to_full(zc, cell, xc);
-      point_ok = iv_.evaluate(xc, cell, vec);
+    // M_inf only (for N_inf the box holds e' = s = 0, so these would bound that slice only).
+    if (!vec) {
+      Interval G[K];
+      Interval natural(0.0);
+      for (int e = 0; e < entries; ++e) {
+        const Interval& a = fo_entry(e).v;
+        natural += Interval(a.mag());
+        const Interval sg = a.lo >= 0 ? Interval(1.0) : a.hi <= 0 ? Interval(-1.0) : Interval(-1.0, 1.0);
+        for (int k = 0; k < m_; ++k) G[k] += sg * fo_entry(e).g[k];
+      }
+      Interval slope(0.0);
+      for (int k = 0; k < m_; ++k) {
+        if (G[k].lo > 0) cp[k] = hi[k];  // increasing in z_k on the whole box: max on that face
+        else if (G[k].hi < 0) cp[k] = lo[k];
+        else {
+          const Interval t = Interval(G[k].mag()) * Interval(r[k]);
+          slope += t;
+          smear[k] = t.hi;
+        }
+      }
+      bool moved = false;
+      for (int j = 0; j < m_; ++j) moved = moved || cp[j] != c[j];
+      bool point_ok = centre_ok;
+      if (moved) {
+        for (int j = 0; j < m_; ++j) zc[j] = Interval(cp[j]);
+        to_full(zc, cell, xc);
+        point_ok = iv_.evaluate(xc, cell, vec);
+      }
+      if (point_ok) {
+        Interval f(0.0);
+        for (int e = 0; e < entries; ++e) f += Interval((vec ? iv_.n[e] : iv_.dD(e % n, e / n)).mag());
+        upper = (f + slope).hi;
+      }
+      upper = std::min(upper, natural.hi);
     }
-    if (point_ok) {
-      Interval f(0.0);
-      for (int e = 0; e < entries; ++e) f += Interval((vec ? iv_.n[e] : iv_.dD(e % n, e / n)).mag());
-      upper = (f + slope).hi;
+    if (enum_upper < upper) {
+      upper = enum_upper;
+      std::copy(enum_cp, enum_cp + m_, cp);
     }
-    upper = std::min(upper, natural.hi);
   }
   try_lower(cell, cp);
   int split = -1;
@@ -340,6 +470,7 @@ CertifiedBound Solver<K>::run(double lower) {
   for (int cell = 0; cell < pr_.samples(); ++cell) {
     for (int j = 0; j < m_; ++j) lo[j] = space_.z_lower[j], hi[j] = 1.0;
     for (int j : s_index_) lo[j] = hi[j] = 0.0;
+    for (int j : edot_index_) lo[j] = hi[j] = 0.0;
     consider(cell, lo.data(), hi.data());
   }
   out.status = "budget";

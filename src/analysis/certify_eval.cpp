@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "cdcsynth/io/errors.hpp"
+#include "certify_norm.hpp"
 
 namespace cdcsynth {
 
@@ -42,7 +43,9 @@ void desired_enclosure(const TrajectorySpec& spec, const S& t, VecNT<S>& q, VecN
 
 template <class S>
 DisturbanceEnclosure<S>::DisturbanceEnclosure(const DisturbanceProblem& problem)
-    : pr(problem), plant(problem.model.template cast<S>()), data(problem.n) {
+    : pr(problem), plant(problem.model.template cast<S>()), data(problem.n),
+      box_plant(problem.model.template cast<Interval>()), box_data(problem.n) {
+  box_plant.gravity = Vec3T<Interval>(Interval(0.0), Interval(0.0), Interval(0.0));
   const int n = pr.n;
   D.resize(n, n), L.resize(n, n), dD.resize(n, n);
   this->n.resize(n), q.resize(n), qd.resize(n), qdd_d.resize(n), qdes.resize(n), h.resize(n),
@@ -152,7 +155,12 @@ bool Preconditioner::init(const MatNT<Interval>& A) {
     worst = Interval(std::max(worst.hi, row.hi));
   }
   eps = worst.hi;
-  return eps < 1.0;
+  two_norm = false;
+  if (eps < 1.0) return true;
+  const double e2 = spectral_upper(E);
+  if (!(e2 < 1.0)) return false;
+  eps = e2, two_norm = true;
+  return true;
 }
 
 void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
@@ -163,8 +171,9 @@ void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
     Interval acc(0.0);
     for (int k = 0; k < n; ++k) acc += Interval(C(i, k)) * b[k];
     y[i] = acc;
-    ymax = std::max(ymax, acc.mag());
+    ymax = two_norm ? (Interval(ymax) + sqr(Interval(acc.mag()))).hi : std::max(ymax, acc.mag());
   }
+  if (two_norm) ymax = sqrt(Interval(ymax)).hi;  // ||C b||_2, rounded up
   const double r = (Interval(ymax) / (Interval(1.0) - Interval(eps))).hi;
   x.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -202,7 +211,7 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
   // for each derivative, d(D^-1 b) = D^-1 (db - dD D^-1 b); D is positive definite at the
   // centre (its interval Cholesky succeeded) and nonsingular on the connected box (eps < 1),
   // so positive definite on the whole box.
-  bool preconditioned = false;
+  preconditioned = false;
   if constexpr (!std::is_same<S, Interval>::value) {
     if (centre) {
       MatNT<Interval> Dv(nn, nn);
@@ -262,6 +271,46 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
     n[i] = acc;
   }
   return true;
+}
+
+namespace {
+inline const Interval& value_of(const Interval& x) { return x; }
+template <int K>
+const Interval& value_of(const FirstOrder<K>& x) { return x.v; }
+template <class S>
+Vec3T<Interval> value_of(const Vec3T<S>& x) {
+  return Vec3T<Interval>(value_of(x[0]), value_of(x[1]), value_of(x[2]));
+}
+template <class S>
+Mat3T<Interval> value_of(const Mat3T<S>& x) {
+  Mat3T<Interval> r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = value_of(x(i, j));
+  return r;
+}
+}  // namespace
+
+template <class S>
+bool DisturbanceEnclosure<S>::quadratic_velocity(const VecNT<Interval>& W, VecNT<Interval>& out) {
+  if constexpr (std::is_same<S, Interval>::value) {
+    return false;
+  } else {
+    if (!preconditioned) return false;
+    const int nn = pr.n;
+    VecNT<Interval> qv(nn);
+    for (int i = 0; i < nn; ++i) {
+      box_plant.p_placement[i] = value_of(plant.p_placement[i]);
+      box_plant.mass[i] = value_of(plant.mass[i]);
+      box_plant.com[i] = value_of(plant.com[i]);
+      box_plant.first_moment[i] = value_of(plant.first_moment[i]);
+      box_plant.inertia_origin[i] = value_of(plant.inertia_origin[i]);
+      qv[i] = value_of(q[i]);
+    }
+    box_plant.p_tool = value_of(plant.p_tool);
+    const VecNT<Interval> b = bias_torque(box_plant, box_data, qv, W);  // Gamma(q)[W, W]
+    pre.solve(b, out);
+    return true;
+  }
 }
 
 #define CDCSYNTH_CERTIFY_INSTANTIATE(S)                                                     \

@@ -21,6 +21,7 @@ void desired_enclosure(const TrajectorySpec& spec, const S& t, VecNT<S>& q, VecN
 /// x = C b + E x, so ||x||_inf <= ||C b||_inf / (1 - eps) and x lies in C b + E [-r, r].
 /// Interval Cholesky fails on boxes where D is close to singular in some direction (the
 /// elbow of paper3dof) because it treats the entries as independent; this does not.
+/// When ||E||_inf >= 1 the spectral norm is tried (it is smaller where C is ill-conditioned).
 struct Preconditioner {
   /// False when eps >= 1: [A] is not proven to contain only nonsingular matrices.
   bool init(const MatNT<Interval>& A);
@@ -28,6 +29,9 @@ struct Preconditioner {
   MatN C;
   MatNT<Interval> E;
   double eps = 1;
+  /// True when eps is ||E||_2 (used when ||E||_inf >= 1 but ||E||_2 < 1: the same argument in
+  /// the 2-norm, ||x||_inf <= ||x||_2 <= ||C b||_2 / (1 - eps)).
+  bool two_norm = false;
 };
 
 template <class S>
@@ -42,6 +46,12 @@ struct DisturbanceEnclosure {
                 const DisturbanceEnclosure<Interval>* centre = nullptr, const double* radius = nullptr,
                 int m = 0);
 
+  /// After evaluate() succeeded on a first-order box through the preconditioned solve: an
+  /// enclosure of D^-1 Gamma(q)[w, w] for every D and q of the box and every w in W, the part
+  /// of D^-1 h(q, q') quadratic in q' (h with gravity zero is exactly Gamma(q)[q', q'] when
+  /// there is no drive train). False otherwise (Interval scalar, or no preconditioner).
+  bool quadratic_velocity(const VecNT<Interval>& W, VecNT<Interval>& out);
+
   const DisturbanceProblem& pr;
   ModelTpl<S> plant;
   DataTpl<S> data;
@@ -50,6 +60,9 @@ struct DisturbanceEnclosure {
   VecNT<S> q, qd, qdd_d, qdes, h, v;
   bool payload_free;   // the payload range is not a point (set_plant's payload > 0 branch)
   Preconditioner pre;  // first-order boxes: D^-1 on the box
+  bool preconditioned = false;  // the last evaluate() used `pre`
+  ModelTpl<Interval> box_plant;  // the plant's value enclosure, gravity zero (quadratic_velocity)
+  DataTpl<Interval> box_data;
 
  private:
   void set_plant(const S* relative, const S& payload);

@@ -1,6 +1,7 @@
 #pragma once
 // Proven upper bounds of spectral norms (internal to the certified bounds).
 #include "cdcsynth/dynamics/interval_algorithms.hpp"
+#include <vector>
 
 namespace cdcsynth {
 
@@ -26,5 +27,23 @@ namespace cdcsynth {
 /// and the right side evaluated in interval arithmetic, with lambda I - H proven positive
 /// definite by interval Cholesky. Fallback: ||a|| + ||B||.
 double ball_affine_upper(const VecN& a, const MatN& B, VecN& argmax);
+
+}  // namespace cdcsynth
+
+namespace cdcsynth {
+
+/// An upper bound of max ||a + sum_b J_b w_b||_2 over ||w_b||_2 <= 1 for every block b, the
+/// blocks being the column ranges [starts[b], starts[b+1]) of J (a scalar block is a box
+/// coordinate scaled by its half-width, a wider one a ball). The dual form: for every unit
+/// direction u, u^T(a + J w) <= u^T a + sum_b ||J_b^T u|| and, for every lambda_b > 0,
+/// 2 ||x|| <= lambda_b + ||x||^2 / lambda_b; so with M = sum_b J_b J_b^T / lambda_b and
+/// I - M positive definite,
+///   ||a + J w||^2 = max_u (2 u^T (a + J w) - u^T u) <= sum_b lambda_b + a^T (I - M)^-1 a.
+/// The lambda_b are chosen by a fixed-point iteration (lambda_b = ||J_b^T y||, y = (I - M)^-1 a,
+/// the stationarity condition); the right side is evaluated in interval arithmetic with I - M
+/// proven positive definite by interval Cholesky. Fallback: ||a|| + sum_b ||J_b||.
+/// `argmax` (the columns' w) receives the maximiser of the linear model: w_b = J_b^T y / ||J_b^T y||.
+double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::vector<int>& starts,
+                           Eigen::VectorXd& argmax);
 
 }  // namespace cdcsynth
