@@ -46,7 +46,7 @@ TEST(SynthCli, WrittenSpecRoundTripsAndCheckCertifiesIt) {
   const RunResult r = run_cli("synth " + spec + " --vary ks,gamma,delta,ko --objective bound" + kFast + " --json " + dir +
                               "/s.json --markdown " + dir + "/s.md --write-spec " + dir + "/out.yaml");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_NE(r.out.find("SYNTHESIZED, certified by"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("SYNTHESIZED, CERTIFIED by"), std::string::npos) << r.out;  // proven upper bounds
   EXPECT_NE(r.out.find("within the guaranteed bound and the torque limits: yes"), std::string::npos) << r.out;
   std::ifstream jin(dir + "/s.json");
   const nlohmann::json j = nlohmann::json::parse(jin);

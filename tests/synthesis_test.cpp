@@ -18,7 +18,7 @@ namespace {
 //   n = (d/(1+d)) (K_v e' + K_p e + k_s s) + (g/l) (1/(1+d) - cos e),
 // largest at d = -b with e, e', s at the corners of the split neighbourhood:
 //   M = b/(1-b),  N(gamma) = M (K_v L_edot + K_p L_e + k_s) gamma + (g/l)(M + 1 - cos(L_e gamma)).
-std::string arm_spec(const std::string& dir, double mass_error) {
+std::string arm_spec(const std::string& dir, double mass_error, double q_final = 0) {
   const std::string path = dir + "/arm1.yaml";
   std::ofstream(path) << "# 1-DOF arm, closed-form N and M (tests/synthesis_test.cpp)\n"
                          "name: arm1\n"
@@ -28,7 +28,7 @@ std::string arm_spec(const std::string& dir, double mass_error) {
                          "  links:\n"
                          "    - {name: arm, a: 0.5, alpha: 0, d: 0, mass: 1, torque_limit: 50}\n"
                          "uncertainty: {mass: " << mass_error << ", payload: [0, 0]}   # relative\n"
-                         "trajectory: {type: cycloidal, q_init: [0], q_final: [0], duration: 1s}\n"
+                         "trajectory: {type: cycloidal, q_init: [0], q_final: [" << q_final << "], duration: 1s}\n"
                          "gains: {kv: 20, kp: 100, ks: 5, ko: 10, gamma: 0.1, delta: 0.01}\n"
                          "sampling: {talpha: 1ms, tbeta: [10ms], substeps: 4}\n"
                          "analysis: {seed: 1, budget: 400}\n";
@@ -60,6 +60,7 @@ SynthesisOptions ko_options() {
   o.search_budget = 300;
   o.round_digits = 0;
   o.threads = 1;
+  o.certify = false;  // the closed form is of the sampled bounds (exact here); certified below
   return o;
 }
 
@@ -82,7 +83,8 @@ TEST(Synthesis, FindsTheClosedFormOptimumOfKoOnTheOneDofArm) {
   const SynthesisOptions o = ko_options();
   const SynthesisResult r = synthesize(spec, o);
   ASSERT_TRUE(r.feasible) << r.blocking;
-  EXPECT_TRUE(r.certified);
+  EXPECT_FALSE(r.certified);  // sampled bounds only: never called certified
+  EXPECT_TRUE(r.sampled_pass);
   EXPECT_EQ(r.result_key, "corollary1");
 
   // The analytic optimum over gamma of k_o*(gamma), by golden section on the closed form.
@@ -100,6 +102,42 @@ TEST(Synthesis, FindsTheClosedFormOptimumOfKoOnTheOneDofArm) {
   EXPECT_NEAR((r.gains.ks + r.gains.ko / r.gains.delta) * spec.sampling.talpha, o.margin, 1e-9);
   EXPECT_NEAR(r.gains.ko, o.ko_factor * r.verification.runs[0].variants[0].conditions[1].lower, 1e-9 * r.gains.ko);
   EXPECT_NEAR(r.N[0], cf.N(r.gains.gamma), 1e-7 * r.N[0]);
+}
+
+// With certification (the default) the answer rests on proven upper bounds: N, M reported
+// are >= the sampled ones, k_o is chosen above the certified lower side, and `check` on the
+// spec synth wrote exits 0 (certified) through the command line. The arm moves (q 0 -> 0.8
+// rad), so the proven N is strictly above the sampled one (gap 0.9 %): gains chosen from the
+// sampled bounds would not pass check.
+TEST(Synthesis, CertifiedAnswerPassesCheckOnTheWrittenSpec) {
+  const std::string dir = temp_dir("synth_certified");
+  const std::string spec = arm_spec(dir, 0.2, 0.8), out = dir + "/synth.yaml";
+  const SynthesisOptions o = [] {
+    SynthesisOptions x = ko_options();
+    x.certify = true;
+    x.simulate = false;
+    return x;
+  }();
+  const SynthesisResult r = synthesize(load_spec(spec), o);
+  ASSERT_TRUE(r.feasible) << r.blocking;
+  EXPECT_TRUE(r.certified);
+  const VariantAnalysis& v = r.verification.runs[0].variants[0];
+  EXPECT_EQ(r.N[0], v.N.upper);
+  EXPECT_GT(v.N.upper, v.N.value);  // the proven bound is above the sampled one here
+  EXPECT_GE(r.M[0], 0.2 / (1 - 0.2) * (1 - 1e-12));  // M = b / (1 - b) exactly
+  EXPECT_GT(r.gains.ko, r.verification.runs[0].variants[0].certified_conditions[1].lower);
+
+  const RunResult s = run_cli("synth " + spec + " --vary gamma,delta,ko --objective ko --result corollary1"
+                              " --search-budget 300 --digits 0 --no-simulation --quiet --write-spec " + out);
+  ASSERT_EQ(s.exit_code, 0) << s.out;
+  EXPECT_NE(s.out.find("CERTIFIED by Corollary 1"), std::string::npos) << s.out;
+  const RunResult c = run_cli("check " + out + " --lemma split");
+  EXPECT_EQ(c.exit_code, 0) << c.out;
+  // With --no-certify the same synthesis is not called certified, and check (which then
+  // proves nothing either) does not pass it.
+  const RunResult ns = run_cli("synth " + spec + " --vary gamma,delta,ko --objective ko --result corollary1"
+                               " --search-budget 300 --digits 0 --no-simulation --quiet --no-certify");
+  EXPECT_NE(ns.out.find("NOT certified"), std::string::npos) << ns.out;
 }
 
 TEST(Synthesis, InnerChoiceIsTheClosedForm) {

@@ -57,6 +57,10 @@ int run_synth(const std::vector<std::string>& args) {
     ("evaluations", po::value<long>(), "COBYLA evaluations (default 15 per outer gain + 10)")
     ("digits", po::value<long>()->default_value(5), "significant digits of the reported gains (0: unrounded)")
     ("no-simulation", "skip the torque limits (no corner simulations)")
+    ("tol", po::value<double>()->default_value(0.01), "certified bounds of the verification: stop when upper <= (1 + tol) lower")
+    ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 40000)")
+    ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit)")
+    ("no-certify", "verify with sampled lower bounds only (faster); then nothing is called certified")
     ("threads", po::value<long>()->default_value(2), "worker threads")
     ("json", po::value<std::string>(), "write every number to this JSON file")
     ("markdown", po::value<std::string>(), "write a Markdown report to this file")
@@ -106,6 +110,15 @@ int run_synth(const std::vector<std::string>& args) {
   o.round_digits = static_cast<int>(ranged_option(vm, "digits", 0, 17));
   o.threads = static_cast<int>(ranged_option(vm, "threads", 1, limits::kMaxThreads));
   o.simulate = !vm.count("no-simulation");
+  o.certify = !vm.count("no-certify");
+  o.certify_options.tol = vm["tol"].as<double>();
+  if (!(o.certify_options.tol > 0 && o.certify_options.tol < 1)) throw InputError("--tol", "must be in (0, 1), e.g. 0.01 for 1 %");
+  if (vm.count("certify-budget")) o.certify_options.max_boxes = ranged_option(vm, "certify-budget", 1, limits::kMaxBudget);
+  if (vm.count("certify-seconds")) {
+    const double sec = vm["certify-seconds"].as<double>();
+    if (!(sec > 0)) throw InputError("--certify-seconds", "must be > 0 s");
+    o.certify_options.max_seconds = sec;
+  }
   if (!o.simulate && o.objective == SynthObjective::Torque) throw InputError("--no-simulation", "the torque objective needs the simulation");
   if (!vm.count("quiet")) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
 
@@ -122,8 +135,10 @@ int run_synth(const std::vector<std::string>& args) {
     } else {
       const std::vector<double> tbeta = o.tbeta.empty() ? spec.sampling.tbeta : o.tbeta;
       const std::string header = "Written by `" + command + "`:\ngains synthesized (objective " + to_string(o.objective) +
-                                 "), certified by " + r.result_label + " (" + to_string(o.variant) +
-                                 ") from sampled lower bounds of N, M; every other line as in " + spec_path + ".";
+                                 "), " + (r.certified ? "certified by " : "NOT certified (sampled lower bounds only) by ") +
+                                 r.result_label + " (" + to_string(o.variant) + ")" +
+                                 (r.certified ? " with proven upper bounds of N, M" : "") + "; every other line as in " +
+                                 spec_path + ".";
       write_file_atomic(out, spec_with_gains(read_text(spec_path), spec_path, out, spec, r.gains, tbeta, header));
       std::cerr << "synth: wrote " << out << " (check it: cdcsynth check " << out << ")\n";
     }

@@ -64,7 +64,10 @@ std::vector<double> tbetas(const SynthesisResult& r) {
 const GainCondition* condition(const SynthesisResult& r, size_t run) {
   static const char* keys[4] = {"theorem1", "corollary1", "theorem2", "corollary2"};
   for (int i = 0; i < 4; ++i)
-    if (r.result_key == keys[i]) return &r.verification.runs[run].variants.front().conditions[i];
+    if (r.result_key == keys[i]) {
+      const VariantAnalysis& v = r.verification.runs[run].variants.front();
+      return r.verification.certify ? &v.certified_conditions[i] : &v.conditions[i];  // upper bounds when proven
+    }
   return nullptr;
 }
 
@@ -96,13 +99,18 @@ std::string format_synthesis(const SynthesisResult& r) {
     if (!r.N.empty()) out << "  its bounds (search budget): N = " << list(r.N) << ", M = " << list(r.M) << "\n";
     return out.str();
   }
-  out << "\nSYNTHESIZED, certified by " << r.result_label << " (" << to_string(o.variant)
-      << ") at every T_beta (bounds are sampled LOWER bounds of the true maxima: see `cdcsynth analyze`):\n  "
-      << gains_line(r.gains) << "\n";
+  if (r.certified)
+    out << "\nSYNTHESIZED, CERTIFIED by " << r.result_label << " (" << to_string(o.variant)
+        << ") at every T_beta with proven UPPER bounds of the disturbance bounds (k_o chosen from them):\n  "
+        << gains_line(r.gains) << "\n";
+  else
+    out << "\nSYNTHESIZED with sampled LOWER bounds only (--no-certify): NOT certified; " << r.result_label << " ("
+        << to_string(o.variant) << ") holds with the sampled bounds at every T_beta:\n  " << gains_line(r.gains) << "\n";
   out << "  objective (" << to_string(o.objective) << "): " << num(r.objective) << " " << r.objective_unit << "\n";
   for (size_t j = 0; j < r.verification.runs.size(); ++j) {
     const GainCondition* c = condition(r, j);
-    out << "  T_beta = " << format_duration(r.verification.runs[j].tbeta) << ": N = " << num(r.N[j]) << ", M = " << num(r.M[j])
+    out << "  T_beta = " << format_duration(r.verification.runs[j].tbeta) << (r.verification.certify ? ": N <= " : ": N = ") << num(r.N[j])
+        << (r.verification.certify ? ", M <= " : ", M = ") << num(r.M[j])
         << "; " << verdict(*c, o.variant, r.gains.ko) << "\n";
   }
   out << "  sampled-data margin (k_s + k_o/Delta) T_alpha = " << num(r.choice.margin_value, 6) << " <= " << num(o.margin) << "\n";
@@ -143,7 +151,7 @@ std::string synthesis_markdown(const SynthesisResult& r, const std::string& comm
     return md.str();
   }
   const ProposedGains& g = r.gains;
-  md << "## Result: certified by " << r.result_label << " (" << to_string(o.variant) << ")\n\n"
+  md << "## Result: " << (r.certified ? "certified (proven upper bounds) by " : "NOT certified (sampled bounds only, --no-certify): ") << r.result_label << " (" << to_string(o.variant) << ")\n\n"
      << "| K_v [1/s] | K_p [1/s²] | k_s [1/s] | k_o [rad/s²] | γ [rad/s] | Δ [rad/s] | objective |\n|---|---|---|---|---|---|---|\n| "
      << format_vector(g.kv, 5) << " | " << format_vector(g.kp, 5) << " | " << num(g.ks) << " | " << num(g.ko) << " | "
      << num(g.gamma) << " | " << num(g.delta) << " | " << num(r.objective) << " " << r.objective_unit << " |\n\n";

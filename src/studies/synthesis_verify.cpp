@@ -45,11 +45,14 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 std::string num(double v, int digits = 4) { return format_number(v, digits); }
 
+// The bounds the final choice rests on: the proven upper bounds when the analysis computed
+// them (infinite where none was proven), else the sampled lower bounds.
 std::vector<RawBounds> raw_of(const AnalysisResult& a) {
   std::vector<RawBounds> out;
   for (const TbetaAnalysis& run : a.runs) {
     const VariantAnalysis& v = run.variants.front();
-    out.push_back({v.N.value, v.M.value, v.N_inf.value, v.M_inf.value});
+    if (a.certify) out.push_back({v.N.upper, v.M.upper, v.N_inf.upper, v.M_inf.upper});
+    else out.push_back({v.N.value, v.M.value, v.N_inf.value, v.M_inf.value});
   }
   return out;
 }
@@ -139,6 +142,8 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
   ao.variants = {o.variant};
   ao.budget = o.final_budget;
   ao.threads = o.threads;
+  ao.certify = o.certify;  // the verification proves upper bounds; (Delta, k_o) are chosen from them
+  ao.certify_options = o.certify_options;
   for (int round = 1; round <= 4; ++round) {
     out.search_rounds = round;
     const Evaluation best = *s.best();
@@ -164,6 +169,19 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
     InnerChoice choice = ev.choice;
     const bool ok = ev.choice.feasible && round_inner(s, o, ev.result, g, full_bounds[ev.result], choice);
     out.seconds_verify += since(tv);
+    if (!ok && ao.certify) {
+      bool proven = true;
+      const int base = result_info(best.result).infinity_norm ? 2 : 0;  // RawBounds: N, M, N_inf, M_inf
+      for (const RawBounds& r : full) proven = proven && std::isfinite(r[base]) && std::isfinite(r[base + 1]);
+      if (!proven) {  // scaling the search's bounds cannot help: no upper bound was proven
+        out.blocking = "not certified: no upper bound of " + std::string(base ? "N_inf, M_inf" : "N, M") +
+                       " was proven within the certification budget (--certify-budget) at every T_beta";
+        say("synth: " + out.blocking);
+        out.gains = best.gains, out.result_key = result_info(best.result).key, out.choice = best.choice;
+        for (const RawBounds& r : full) out.N.push_back(r[base]), out.M.push_back(r[base + 1]);
+        break;
+      }
+    }
     if (!ok) {  // the full budget found larger bounds: search again with the search's bounds scaled up
       double rn = keep_n, rm = keep_m;
       for (size_t j = 0; j < full.size(); ++j)
@@ -186,9 +204,12 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
       throw NumericalError("synth: the verification's bounds differ from those the gains were chosen from "
                            "(the bounds should not depend on k_o and Delta)");
     out.check = check_outcome(out.verification);
-    out.certified = true;
-    for (const TbetaAnalysis& run : out.verification.runs)
-      out.certified = out.certified && run.variants.front().conditions[ev.result].certified();
+    out.certified = o.certify;
+    out.sampled_pass = true;
+    for (const TbetaAnalysis& run : out.verification.runs) {
+      out.certified = out.certified && run.variants.front().certified_conditions[ev.result].certified();
+      out.sampled_pass = out.sampled_pass && run.variants.front().conditions[ev.result].certified();
+    }
     out.gains = g;
     out.result_key = result_info(ev.result).key;
     out.result_label = out.verification.runs.front().variants.front().conditions[ev.result].label;
@@ -235,7 +256,10 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
                        " corner run(s)";
       }
     }
-    out.feasible = out.certified && (!out.torque_checked || out.torque_ok);
+    // With --no-certify the sampled bounds decide (and the printout says nothing is certified).
+    out.feasible = (o.certify ? out.certified : out.sampled_pass) && (!out.torque_checked || out.torque_ok);
+    if (o.certify && !out.certified && out.blocking.empty())
+      out.blocking = "not certified by the proven upper bounds: " + out.check.nearest_fix;
     break;
   }
   if (!out.feasible && out.blocking.empty()) {

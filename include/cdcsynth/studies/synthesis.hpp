@@ -65,6 +65,10 @@ struct SynthesisOptions {
   int active_corners = 4;        // corners simulated inside the search (all at the end)
   int threads = 2;
   bool simulate = true;          // false: the torque limits are not checked
+  // The answer is re-verified with proven UPPER bounds (certify.hpp) and (Delta, k_o) chosen
+  // from them; false (--no-certify): sampled lower bounds only, and nothing is called certified.
+  bool certify = true;
+  CertifyOptions certify_options;
   std::function<void(const std::string&)> progress;  // one line per event (stderr)
 };
 
@@ -115,7 +119,10 @@ struct SynthesisResult {
   std::vector<double> N, M;  // per T_beta, from the verification
   AnalysisResult verification;  // the fresh run_analysis of the final set
   CheckOutcome check;
-  bool certified = false;    // the named result certifies every T_beta in `verification`
+  // The named result holds at every T_beta of `verification` with the proven upper bounds
+  // (false with --no-certify; `sampled_pass` then says whether the sampled bounds pass).
+  bool certified = false;
+  bool sampled_pass = false;
   bool torque_checked = false, torque_ok = false;
   std::vector<CornerRun> corners;  // every corner, every T_beta, for the final set
   std::vector<double> torque_limits;  // N m per joint (+inf: none)
