@@ -350,7 +350,8 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         }
         if (vec) acc += Interval(quad[e].mag());
         remainder += acc;
-        u[e] = f.v.lo >= 0 ? 1.0 : f.v.hi <= 0 ? -1.0 : 0.0;
+        // N_inf: the box's value is n at e' = s = 0 only, so no sign is fixed (all enumerated).
+        u[e] = vec ? 0.0 : f.v.lo >= 0 ? 1.0 : f.v.hi <= 0 ? -1.0 : 0.0;
         if (u[e] == 0.0) ambiguous.push_back(e);
       }
       if (ambiguous.size() <= 10) {

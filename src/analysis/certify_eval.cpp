@@ -305,7 +305,6 @@ bool DisturbanceEnclosure<S>::quadratic_velocity(const VecNT<Interval>& W, VecNT
       box_plant.inertia_origin[i] = value_of(plant.inertia_origin[i]);
       qv[i] = value_of(q[i]);
     }
-    box_plant.p_tool = value_of(plant.p_tool);
     const VecNT<Interval> b = bias_torque(box_plant, box_data, qv, W);  // Gamma(q)[W, W]
     pre.solve(b, out);
     return true;
