@@ -1,4 +1,4 @@
-// Best-first interval branch and bound for M (38) and M_inf (58); see certify.hpp and
+// Best-first interval branch and bound for N (37), M (38), N_inf (57) and M_inf (58); see certify.hpp and
 // docs/analysis.md, "Certified bounds". Built with -ffp-contract=off.
 #include "cdcsynth/analysis/certify.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// Certified upper bounds of M (38) and M_inf (58) by interval branch and bound over exactly
+// Certified upper bounds of N (37), M (38), N_inf (57) and M_inf (58) by interval branch and bound over exactly
 // the set the sampled search (bounds.hpp) maximises over: each held-sample cell of t, the
 // variant's neighbourhood (balls handled exactly, see docs/analysis.md "Certified bounds"),
 // the parameter box and the payload range. The upper bound is proven: every value of the
