@@ -220,7 +220,8 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         const Interval& g = fo_.n[i].g[k];
         Jc(i, k) = g.mid();
         Rg(i, k) = radius_about(g, Jc(i, k));
-        if (!analytic_[k]) smear[k] += (Interval(g.mag()) * Interval(r[k])).hi;
+        // Split where the remainder (not the linear part, which is exact) comes from.
+        if (!analytic_[k]) smear[k] += (Interval(Rg(i, k)) * Interval(r[k])).hi;
       }
     VecNT<Interval> W(n), quad(n);
     for (int a = 0; a < n; ++a) {
@@ -346,7 +347,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           Je(e, k) = g.mid();
           const double rg = radius_about(g, Je(e, k));
           acc += Interval(rg) * Interval(width[k]);
-          if (vec && !analytic_[k]) smear[k] += (Interval(g.mag()) * Interval(r[k])).hi;
+          if (vec && !analytic_[k]) smear[k] += (Interval(rg) * Interval(r[k])).hi;  // the remainder's source
         }
         if (vec) acc += Interval(quad[e].mag());
         remainder += acc;
