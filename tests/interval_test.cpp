@@ -118,10 +118,10 @@ void check_trig(const Interval& x) {
     const long double e = m * half_pi;
     if (e < x.lo || e > x.hi) continue;
     const long mod4 = ((m % 4) + 4) % 4;
-    if (mod4 == 1) EXPECT_EQ(s.hi, 1.0);
-    if (mod4 == 3) EXPECT_EQ(s.lo, -1.0);
-    if (mod4 == 0) EXPECT_EQ(c.hi, 1.0);
-    if (mod4 == 2) EXPECT_EQ(c.lo, -1.0);
+    if (mod4 == 1) { EXPECT_EQ(s.hi, 1.0); }
+    if (mod4 == 3) { EXPECT_EQ(s.lo, -1.0); }
+    if (mod4 == 0) { EXPECT_EQ(c.hi, 1.0); }
+    if (mod4 == 2) { EXPECT_EQ(c.lo, -1.0); }
   }
 }
 
