@@ -131,28 +131,30 @@ void check_against_scan(const std::string& spec_file, LemmaVariant variant, Boun
 }
 
 TEST(Certify, Paper3dofSplitMConvergesWithoutPayload) {
-  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.0, 60, true);
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.0, 1e9, true);
 }
 TEST(Certify, Paper3dofSplitMinfConvergesWithoutPayload) {
-  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M_inf, 0.05, 0.0, 60, true);
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M_inf, 0.05, 0.0, 1e9, true);
 }
 // With the payload range 0-0.5 kg (and for N) the gap stays open within the budget; the
-// bound is still proven and must be above everything sampled.
+// bound is still proven and must be above everything sampled. Every budget here is a box
+// count, never a time (a 3-s limit left no upper bound under ASan, where each box costs
+// several times more): the result must not depend on the machine or its load.
 TEST(Certify, Paper3dofSplitMWithPayloadIsAboveEverySampledValue) {
   check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.5, 1e9, false, 60000);
 }
 TEST(Certify, Paper3dofSplitNIsAboveEverySampledValue) {
-  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 5, false);
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 1e9, false, 15000);
 }
 // The tight variant's joint ball [e; e'] (e' handled exactly inside it) and N_inf's boxes.
 TEST(Certify, Paper3dofTightNIsAboveEverySampledValue) {
-  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Tight, BoundKind::N, 0.05, 0.0, 3, false);
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Tight, BoundKind::N, 0.05, 0.0, 1e9, false, 15000);
 }
 TEST(Certify, Paper3dofSplitNinfWithPayloadIsAboveEverySampledValue) {
-  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N_inf, 0.05, 0.5, 3, false);
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N_inf, 0.05, 0.5, 1e9, false, 15000);
 }
 TEST(Certify, Planar2TightNinfIsAboveEverySampledValue) {
-  check_against_scan("specs/planar2.yaml", LemmaVariant::Tight, BoundKind::N_inf, 0.05, 0.0, 5, false);
+  check_against_scan("specs/planar2.yaml", LemmaVariant::Tight, BoundKind::N_inf, 0.05, 0.0, 1e9, false, 15000);
 }
 
 }  // namespace
