@@ -237,13 +237,17 @@ GeneratedExport generate(const Spec& spec, const ExportOptions& o) {
   for (int i = 0; i < n; ++i) c << "  cdc_real " << var("qdes", i) << ", " << var("qddes", i) << ";\n";
   c << "  if (k % CDC_TICKS_PER_LATCH == 0) cdc_latch(st, k / CDC_TICKS_PER_LATCH);  /* T_beta event */\n";
   em.count_into(&g.costs.desired);
+  // After the trajectory's end both profiles hold q_d at its end point, at rest.
+  auto hold_at_end = [&] {
+    for (int i = 0; i < n; ++i)
+      c << "      " << var("qdes", i) << " = " << idx("CDC_QEND", i) << ";\n      " << var("qddes", i)
+        << " = " << em.lit(0) << ";\n";
+  };
   c << "  {\n    /* q_d(t_k), q'_d(t_k): " << spec.trajectory.type << " profile, rad and rad/s */\n";
   if (cycloidal) {
     c << "    const cdc_real pc = st->phase_c, ps = st->phase_s;\n"
       << "    if (k >= CDC_TRAJ_TICKS) {\n";
-    for (int i = 0; i < n; ++i)
-      c << "      " << var("qdes", i) << " = " << idx("CDC_QEND", i) << ";\n      " << var("qddes", i)
-        << " = " << em.lit(0) << ";\n";
+    hold_at_end();
     c << "    } else {\n      /* q_d = q_i + dq (t/T - sin(2 pi t/T)/(2 pi)), q'_d = dq (1 - cos(2 pi t/T))/T */\n"
       << "      const cdc_real u = " << em.tick_fraction("k", "CDC_TRAJ_TICKS", 1.0 / traj_ticks)
       << ";  /* t_k / T */\n"
@@ -257,9 +261,7 @@ GeneratedExport generate(const Spec& spec, const ExportOptions& o) {
       << "    st->phase_s = " << em.add(em.mul("ps", "CDC_ROT_C"), em.mul("pc", "CDC_ROT_S")) << ";\n";
   } else {
     c << "    if (k >= CDC_TRAJ_TICKS) {\n";
-    for (int i = 0; i < n; ++i)
-      c << "      " << var("qdes", i) << " = " << idx("CDC_QEND", i) << ";\n      " << var("qddes", i)
-        << " = " << em.lit(0) << ";\n";
+    hold_at_end();
     c << "    } else {\n      /* q_d = q_i + dq u^3 (10 - 15 u + 6 u^2), q'_d = dq 30 u^2 (1 - u)^2 / T, u = t/T */\n"
       << "      const cdc_real u = " << em.tick_fraction("k", "CDC_TRAJ_TICKS", 1.0 / traj_ticks)
       << ";  /* t_k / T */\n"
