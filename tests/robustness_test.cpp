@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/spec.hpp"
@@ -296,6 +297,43 @@ TEST(Robustness, ValidationReportsEveryRunToItsProgress) {
   }
   EXPECT_NE(out.str().find("simulate --validate: 100 % (" + std::to_string(runs) + " of " + std::to_string(runs) + " runs)"),
             std::string::npos) << out.str();
+}
+
+// analyze and check report each bound as it ends, sampled then certified (issue 13 §6): a
+// vacuous bound counts at once, so the count reaches the total; LazyProgress prints it.
+TEST(Robustness, AnalysisReportsEveryBoundToItsProgress) {
+  const Spec spec = load_spec(test::source_path("specs/planar2.yaml"));
+  AnalysisOptions o;
+  o.tbeta = {0.01, 0.02};
+  o.variants = {LemmaVariant::Paper, LemmaVariant::Split};  // the paper variant: vacuous bounds
+  o.budget = 200;
+  o.certify = true;
+  o.certify_options.max_boxes = 50;
+  std::ostringstream out;
+  LazyProgress printer(out, "analyze", "bounds", std::chrono::milliseconds(1));
+  std::atomic<long> calls{0}, zero_calls{0}, last_total{0}, max_done{0};
+  o.progress = [&](long done, long total) {
+    (done == 0 ? zero_calls : calls)++;
+    last_total = total;
+    long m = max_done.load();
+    while (done > m && !max_done.compare_exchange_weak(m, done)) {}
+    printer(done, total);
+  };
+  run_analysis(spec, o);
+  const long bounds = 2 * 2 * 4;  // T_beta x variants x (N, M, N_inf, M_inf)
+  EXPECT_EQ(zero_calls.load(), 1);
+  EXPECT_EQ(calls.load(), 2 * bounds);  // sampled, then certified
+  EXPECT_EQ(last_total.load(), 2 * bounds);
+  EXPECT_EQ(max_done.load(), 2 * bounds);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  printer.stop();
+  EXPECT_NE(out.str().find("analyze: 100 % (32 of 32 bounds)"), std::string::npos) << out.str();
+  o.certify = false;  // sampled only: each bound once
+  calls = 0;
+  o.progress = [&](long done, long total) { calls += done > 0; last_total = total; };
+  run_analysis(spec, o);
+  EXPECT_EQ(calls.load(), bounds);
+  EXPECT_EQ(last_total.load(), bounds);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "cdcsynth/analysis/analysis.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -30,20 +31,21 @@ void validate(const Spec& spec, const std::vector<double>& tbeta, long budget) {
 // Certified upper bounds for every bound that is not vacuous, from its sampled value; a box
 // centre that beats the sampled value replaces it (value and argmax stay an attained pair).
 void certify_results(const std::vector<BoundTask>& tasks, std::vector<BoundResult>& bounds,
-                     const AnalysisOptions& opt) {
+                     const AnalysisOptions& opt, const std::function<void()>& on_done) {
   std::vector<BoundTask> todo;
   std::vector<double> lowers;
   std::vector<size_t> index;
   for (size_t i = 0; i < tasks.size(); ++i) {
     if (bounds[i].vacuous || !std::isfinite(bounds[i].value)) {
       bounds[i].certify_status = "vacuous";
+      if (on_done) on_done();  // nothing to prove: done at once
       continue;
     }
     todo.push_back(tasks[i]);
     lowers.push_back(bounds[i].value);
     index.push_back(i);
   }
-  const std::vector<CertifiedBound> done = certify_bounds(todo, lowers, opt.certify_options, opt.threads);
+  const std::vector<CertifiedBound> done = certify_bounds(todo, lowers, opt.certify_options, opt.threads, on_done);
   for (size_t j = 0; j < done.size(); ++j) {
     BoundResult& b = bounds[index[j]];
     const CertifiedBound& c = done[j];
@@ -105,11 +107,19 @@ AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& opt) {
     }
     r.runs.push_back(run);
   }
-  std::vector<BoundResult> bounds = compute_bounds(tasks, opt.threads);
+  // Progress: each bound once sampled, and once more certified when asked.
+  const long total = static_cast<long>(tasks.size()) * (opt.certify ? 2 : 1);
+  std::atomic<long> done{0};
+  std::function<void()> on_done;
+  if (opt.progress) {
+    opt.progress(0, total);
+    on_done = [&] { opt.progress(++done, total); };
+  }
+  std::vector<BoundResult> bounds = compute_bounds(tasks, opt.threads, on_done);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.certify = opt.certify;
   r.tol = opt.certify_options.tol;
-  if (opt.certify) certify_results(tasks, bounds, opt);
+  if (opt.certify) certify_results(tasks, bounds, opt, on_done);
   r.certify_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - r.seconds;
   size_t k = 0;

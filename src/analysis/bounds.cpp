@@ -143,9 +143,13 @@ BoundResult compute_bound(const BoundTask& task) {
   return r;
 }
 
-std::vector<BoundResult> compute_bounds(const std::vector<BoundTask>& tasks, int threads) {
+std::vector<BoundResult> compute_bounds(const std::vector<BoundTask>& tasks, int threads,
+                                       const std::function<void()>& on_done) {
   std::vector<BoundResult> results(tasks.size());
-  parallel_for(tasks.size(), threads, [&](size_t i) { results[i] = compute_bound(tasks[i]); });
+  parallel_for(tasks.size(), threads, [&](size_t i) {
+    results[i] = compute_bound(tasks[i]);
+    if (on_done) on_done();
+  });
   return results;
 }
 

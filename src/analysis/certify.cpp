@@ -4,14 +4,11 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <exception>
-#include <mutex>
 #include <queue>
-#include <thread>
 
 #include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/io/parallel.hpp"
 #include "certify_eval.hpp"
 #include "certify_norm.hpp"
 #include "search_space.hpp"
@@ -548,26 +545,13 @@ CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyO
 
 std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
                                            const std::vector<double>& lowers,
-                                           const CertifyOptions& options, int threads) {
+                                           const CertifyOptions& options, int threads,
+                                           const std::function<void()>& on_done) {
   std::vector<CertifiedBound> results(tasks.size());
-  std::atomic<size_t> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&] {
-    for (size_t i; (i = next++) < tasks.size();) {
-      try {
-        results[i] = certify_bound(tasks[i], i < lowers.size() ? lowers[i] : 0.0, options);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < std::max(1, threads); ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  parallel_for(tasks.size(), threads, [&](size_t i) {
+    results[i] = certify_bound(tasks[i], i < lowers.size() ? lowers[i] : 0.0, options);
+    if (on_done) on_done();
+  });
   return results;
 }
 

@@ -5,6 +5,7 @@
 
 #include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/report/printouts.hpp"
+#include "cdcsynth/report/progress.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
@@ -81,8 +82,12 @@ int run_common(const std::string& command, const std::vector<std::string>& args)
     return 0;
   if (vm.count("json")) check_output_file("--json", vm["json"].as<std::string>());
   Spec spec = load_spec(spec_path);
-  const AnalysisOptions opt = apply_options(vm, spec);
+  AnalysisOptions opt = apply_options(vm, spec);
+  // Progress on stderr once the bounds take longer than 5 s (Ctrl-C stops at once).
+  LazyProgress progress(std::cerr, command, opt.certify ? "bounds, sampled then certified" : "bounds, sampled");
+  opt.progress = progress.callback();
   const AnalysisResult result = run_analysis(spec, opt);
+  progress.stop();  // its last line before the printout
   if (vm.count("summary")) {
     std::cout << format_analysis_summary(result, command);
     if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), analysis_json(result));

@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <mutex>
 #include <sstream>
 
 #include "cdcsynth/io/errors.hpp"
@@ -107,16 +106,10 @@ int run(const std::vector<std::string>& args) {
     o.threads = jobs;
     // Progress on stderr once the runs take longer than 5 s (the analysis before them is not
     // counted); the printer starts with the first finished run, when the total is known.
-    std::once_flag started;
-    std::unique_ptr<TickProgress> progress;
-    o.progress = [&](long, long total) {
-      std::call_once(started, [&] {
-        progress = std::make_unique<TickProgress>(std::cerr, "simulate --validate", total, std::chrono::seconds(5), "runs");
-      });
-      progress->add(1);
-    };
+    LazyProgress progress(std::cerr, "simulate --validate", "runs");
+    o.progress = progress.callback();
     const ValidationReport report = validate(spec, o);
-    progress.reset();  // its last line before the report
+    progress.stop();  // its last line before the report
     std::cout << format_validation(report, spec);
     if (flag.level != "ok") std::cerr << "note: " << flag.message << "\n";
     if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), validation_json(report).dump(2) + "\n");

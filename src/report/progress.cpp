@@ -2,10 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <optional>
 
 #include "cdcsynth/control/trajectory.hpp"
+#include "cdcsynth/io/parallel.hpp"
 
 namespace cdcsynth {
 
@@ -40,6 +40,11 @@ void TickProgress::loop() {
   }
 }
 
+void LazyProgress::operator()(long done, long total) {
+  std::call_once(started_, [&] { progress_ = std::make_unique<TickProgress>(out_, what_, total, period_, unit_); });
+  if (done > 0) progress_->add(1);
+}
+
 long run_ticks(const Spec& spec) {
   // A csv trajectory's span is the file's, not the spec's duration key.
   const double duration = make_trajectory(spec.trajectory, spec.dof())->duration();
@@ -51,27 +56,13 @@ std::vector<RunResult> simulate_with_progress(const Spec& spec, const std::vecto
   const long per_run = run_ticks(spec);
   TickProgress progress(out, "simulate", per_run * static_cast<long>(cases.size()));
   std::vector<std::optional<RunResult>> results(cases.size());
-  std::vector<std::exception_ptr> errors(cases.size());
-  auto work = [&](size_t first, size_t stride) {
-    for (size_t i = first; i < cases.size(); i += stride) {
-      try {
-        ProgressObserver observer(progress);
-        results[i] = simulate(spec, cases[i], &observer);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  };
-  const size_t n = std::max<size_t>(1, std::min<size_t>(threads, cases.size()));
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < n; ++t) pool.emplace_back(work, t, n);
-  work(0, n);
-  for (std::thread& t : pool) t.join();
+  // The one thread pool: every case runs, the failure of the lowest index is rethrown.
+  parallel_for(cases.size(), threads, [&](size_t i) {
+    ProgressObserver observer(progress);
+    results[i] = simulate(spec, cases[i], &observer);
+  });
   std::vector<RunResult> runs;
-  for (size_t i = 0; i < cases.size(); ++i) {
-    if (errors[i]) std::rethrow_exception(errors[i]);
-    runs.push_back(std::move(*results[i]));
-  }
+  for (std::optional<RunResult>& r : results) runs.push_back(std::move(*r));
   return runs;
 }
 

@@ -2,6 +2,7 @@
 // The whole formal analysis of a spec (`cdcsynth analyze` and `check`): lemma constants,
 // disturbance bounds per T_beta and lemma variant, gain conditions (printed by
 // report/printouts.hpp).
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@ struct AnalysisOptions {
   double paper_budget_fraction = 0.1;  // the paper variant's bounds are vacuous: a tenth
   bool certify = false;                // prove upper bounds (certify.hpp); false: sampled only
   CertifyOptions certify_options;
+  /// Called as each bound ends (the sampled ones, then the certified ones), from any worker
+  /// thread, with the bounds done and the total: for progress on stderr. Unset: none.
+  std::function<void(long done, long total)> progress;
 };
 
 struct VariantAnalysis {

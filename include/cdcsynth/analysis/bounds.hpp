@@ -6,6 +6,7 @@
 // samples: NLopt BOBYQA on the boxes, Ipopt on the ball-constrained problems. Every value
 // is attained at a feasible point, so each is a LOWER bound of the true maximum.
 #include <limits>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -68,7 +69,9 @@ BoundArgmax argmax_of(const DisturbanceProblem& problem, const std::vector<doubl
 BoundResult compute_bound(const BoundTask& task);
 
 /// Many bounds on `threads` worker threads; the results are in task order and do not
-/// depend on the number of threads.
-std::vector<BoundResult> compute_bounds(const std::vector<BoundTask>& tasks, int threads = 2);
+/// depend on the number of threads. `on_done` (optional) is called, from the worker's
+/// thread, as each bound ends: for progress.
+std::vector<BoundResult> compute_bounds(const std::vector<BoundTask>& tasks, int threads = 2,
+                                       const std::function<void()>& on_done = {});
 
 }  // namespace cdcsynth

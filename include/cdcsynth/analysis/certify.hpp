@@ -4,6 +4,7 @@
 // variant's neighbourhood (balls handled exactly, see docs/analysis.md "Certified bounds"),
 // the parameter box and the payload range. The upper bound is proven: every value of the
 // bound on the set is <= upper (outward-rounded interval arithmetic, rigorous sin/cos).
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -40,9 +41,11 @@ bool certifiable(BoundKind kind);
 CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyOptions& options);
 
 /// Many bounds on `threads` threads, results in task order (independent of the thread count
-/// except for the time budget).
+/// except for the time budget). `on_done` (optional) is called, from the worker's thread, as
+/// each bound ends: for progress.
 std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
                                            const std::vector<double>& lowers,
-                                           const CertifyOptions& options, int threads = 2);
+                                           const CertifyOptions& options, int threads = 2,
+                                           const std::function<void()>& on_done = {});
 
 }  // namespace cdcsynth

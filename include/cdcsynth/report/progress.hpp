@@ -5,6 +5,8 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <ostream>
 #include <string>
@@ -38,6 +40,27 @@ class TickProgress {
   bool stop_ = false, printed_ = false;
   std::chrono::steady_clock::time_point start_;
   std::thread printer_;
+};
+
+/// A progress(done, total) callback for work whose total is known only once it starts
+/// (`simulate --validate`, `analyze`): the printer starts at the first call, and every call
+/// with done > 0 counts one item. Safe to call from any thread; `stop()` (or the destructor)
+/// prints the last line.
+class LazyProgress {
+ public:
+  LazyProgress(std::ostream& out, std::string what, std::string unit,
+               std::chrono::milliseconds period = std::chrono::seconds(5))
+      : out_(out), what_(std::move(what)), unit_(std::move(unit)), period_(period) {}
+  void operator()(long done, long total);
+  std::function<void(long, long)> callback() { return [this](long d, long t) { (*this)(d, t); }; }
+  void stop() { progress_.reset(); }
+
+ private:
+  std::ostream& out_;
+  std::string what_, unit_;
+  std::chrono::milliseconds period_;
+  std::once_flag started_;
+  std::unique_ptr<TickProgress> progress_;
 };
 
 /// A SampleObserver that reports every 1000th tick to a TickProgress and forwards every
