@@ -49,68 +49,6 @@ double spectral_upper(const MatNT<Interval>& A) {
 
 namespace cdcsynth {
 
-double ball_affine_upper(const VecN& a, const MatN& B, VecN& argmax) {
-  const int n = static_cast<int>(B.cols());
-  const MatN H = B.transpose() * B;
-  const VecN g = B.transpose() * a;
-  const Eigen::SelfAdjointEigenSolver<MatN> es(H);
-  const VecN& lam = es.eigenvalues();
-  const VecN gh = es.eigenvectors().transpose() * g;
-  const double lmax = std::max(0.0, lam(n - 1));
-  double fallback = 0;
-  {
-    Interval na(0.0);
-    for (int i = 0; i < a.size(); ++i) na += sqr(Interval(a[i]));
-    fallback = (sqrt(na) + Interval(spectral_upper(B))).hi;
-  }
-  // psi(l) = sum gh_i^2 / (l - lam_i)^2 decreases from +inf (or a finite value in the
-  // "hard case") to 0 on (lmax, inf); the minimiser of phi solves psi = 1.
-  auto psi = [&](double l) {
-    double s = 0;
-    for (int i = 0; i < n; ++i) s += gh[i] * gh[i] / ((l - lam[i]) * (l - lam[i]));
-    return s;
-  };
-  const double scale = lmax + g.norm() + 1e-300;
-  double lo = lmax + 1e-12 * scale, hi = lmax + g.norm() + 1e-9 * scale;
-  if (psi(lo) > 1) {
-    for (int it = 0; it < 200 && hi - lo > 1e-13 * scale; ++it) {
-      const double m = 0.5 * (lo + hi);
-      (psi(m) > 1 ? lo : hi) = m;
-    }
-  }
-  const double l = hi;
-  // The maximiser direction: (l I - H)^-1 g, normalised (the top eigenvector if g = 0).
-  VecN w = VecN::Zero(n);
-  for (int i = 0; i < n; ++i) w[i] = gh[i] / (l - lam[i]);
-  VecN z = es.eigenvectors() * w;
-  if (!(z.norm() > 1e-300)) z = es.eigenvectors().col(n - 1);
-  argmax = z / z.norm();
-  // Rigorous evaluation of a^T a + l + g^T (l I - H)^-1 g.
-  MatNT<Interval> P(n, n), L(n, n);
-  VecNT<Interval> gi(n), sol(n);
-  for (int i = 0; i < n; ++i) {
-    Interval gacc(0.0);
-    for (int k = 0; k < B.rows(); ++k) gacc += Interval(B(k, i)) * Interval(a[k]);
-    gi[i] = gacc;
-    for (int j = 0; j <= i; ++j) {
-      Interval acc(0.0);
-      for (int k = 0; k < B.rows(); ++k) acc += Interval(B(k, i)) * Interval(B(k, j));
-      P(i, j) = P(j, i) = (i == j ? Interval(l) : Interval(0.0)) - acc;
-    }
-  }
-  if (!interval_cholesky(P, L)) return fallback;
-  sol = gi;
-  interval_cholesky_solve(L, sol);
-  Interval total = Interval(l);
-  for (int i = 0; i < n; ++i) total += gi[i] * sol[i];
-  for (int i = 0; i < a.size(); ++i) total += sqr(Interval(a[i]));
-  return std::min(fallback, sqrt(total).hi);
-}
-
-}  // namespace cdcsynth
-
-namespace cdcsynth {
-
 double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::vector<int>& starts,
                            Eigen::VectorXd& argmax) {
   const int n = static_cast<int>(a.size());

@@ -14,24 +14,6 @@ double spectral_upper(const MatN& C);
 /// ||A|| <= ||mid|| + ||A - mid|| <= ||mid|| + || rad || (rad entrywise, non-negative).
 double spectral_upper(const MatNT<Interval>& A);
 
-}  // namespace cdcsynth
-
-namespace cdcsynth {
-
-/// An upper bound of max over ||z|| <= 1 of ||a + B z||_2 (the term of (34) affine in s,
-/// handled exactly instead of covering the s-ball by boxes), and a maximiser in `argmax`.
-/// For every lambda > lambda_max(B^T B), with H = B^T B and g = B^T a,
-///   ||a + B z||^2 <= a^T a + lambda ||z||^2 + g^T (lambda I - H)^-1 g
-/// (the difference is ||(lambda I - H)^(1/2) z - (lambda I - H)^(-1/2) g||^2 >= 0);
-/// lambda is chosen near the minimiser (the secular equation ||(lambda I - H)^-1 g|| = 1)
-/// and the right side evaluated in interval arithmetic, with lambda I - H proven positive
-/// definite by interval Cholesky. Fallback: ||a|| + ||B||.
-double ball_affine_upper(const VecN& a, const MatN& B, VecN& argmax);
-
-}  // namespace cdcsynth
-
-namespace cdcsynth {
-
 /// An upper bound of max ||a + sum_b J_b w_b||_2 over ||w_b||_2 <= 1 for every block b, the
 /// blocks being the column ranges [starts[b], starts[b+1]) of J (a scalar block is a box
 /// coordinate scaled by its half-width, a wider one a ball). The dual form: for every unit
