@@ -63,7 +63,7 @@ set(CDCSYNTH_LIB_SOURCES
   src/control/computed_torque.cpp src/control/controllers.cpp src/control/proposed.cpp src/control/trajectory.cpp
   src/analysis/analysis.cpp src/analysis/bounds.cpp src/analysis/certify.cpp src/analysis/certify_eval.cpp
   src/analysis/certify_norm.cpp src/analysis/conditions.cpp src/analysis/disturbance.cpp
-  src/analysis/lemma.cpp src/analysis/local_search.cpp src/analysis/quasi_random.cpp src/analysis/search_space.cpp
+  src/analysis/lemma.cpp src/analysis/lemma_exp.cpp src/analysis/local_search.cpp src/analysis/quasi_random.cpp src/analysis/search_space.cpp
   src/sim/exported_controller.cpp src/sim/plant.cpp src/sim/recorder.cpp src/sim/simulation.cpp
   src/codegen/c_emitter.cpp src/codegen/dynamics_gen.cpp src/codegen/export.cpp src/codegen/export_readme.cpp
   src/codegen/export_header.cpp src/codegen/export_online.cpp src/codegen/export_write.cpp src/codegen/symbolic.cpp
@@ -86,7 +86,7 @@ endif()
 # Interval arithmetic rounds to nearest and then steps outward (interval.hpp): a*b+c must
 # not be contracted into one fma across that step.
 set_source_files_properties(src/dynamics/interval_algorithms.cpp src/analysis/certify.cpp
-  src/analysis/certify_eval.cpp src/analysis/certify_norm.cpp tests/interval_test.cpp
+  src/analysis/certify_eval.cpp src/analysis/certify_norm.cpp src/analysis/lemma_exp.cpp tests/interval_test.cpp
   tests/certify_eval_test.cpp tests/certify_test.cpp bench/certify_bench.cpp
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # Precompiled standard, Eigen and JSON headers: parsing them is about half of a file's
@@ -99,7 +99,7 @@ set(CDCSYNTH_PCH_HEADERS <Eigen/Core> <Eigen/Dense> <nlohmann/json.hpp> <algorit
 if(CDCSYNTH_PCH)
   target_precompile_headers(cdcsynth_lib PRIVATE ${CDCSYNTH_PCH_HEADERS})
   set_source_files_properties(src/dynamics/interval_algorithms.cpp src/analysis/certify.cpp
-    src/analysis/certify_eval.cpp src/analysis/certify_norm.cpp src/dynamics/forward_kernel.cpp
+    src/analysis/certify_eval.cpp src/analysis/certify_norm.cpp src/analysis/lemma_exp.cpp src/dynamics/forward_kernel.cpp
     tests/interval_test.cpp tests/certify_eval_test.cpp tests/certify_test.cpp
     PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 endif()

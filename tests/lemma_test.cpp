@@ -116,9 +116,13 @@ TEST(Lemma, PaperGainsGiveTheNotesNumbersAndKappaMinimisesEpsilon) {
 TEST(Lemma, ImpulseResponseNormsCriticallyDamped) {
   // h_e = (1 - 10t) e^{-10t}, h_e' = (100t - 20) e^{-10t}:
   // int |h_e| = 0.2/e, 1 + int |h_e'| = 2 + 2 e^{-2}.
+  // The integrals are proven upper bounds (docs/analysis.md, "Lemma integrals"): at or
+  // above the closed forms, and within 1e-6 of them.
   const LemmaConstants L = compute_lemma(vec({20}), vec({100}));
-  EXPECT_NEAR(L.L_e, 0.2 / std::exp(1.0), 1e-6);
-  EXPECT_NEAR(L.L_edot, 2 + 2 * std::exp(-2.0), 1e-6);
+  EXPECT_GE(L.L_e, 0.2 / std::exp(1.0));
+  EXPECT_LE(L.L_e, 0.2 / std::exp(1.0) + 1e-6);
+  EXPECT_GE(L.L_edot, 2 + 2 * std::exp(-2.0));
+  EXPECT_LE(L.L_edot, 2 + 2 * std::exp(-2.0) + 1e-6);
   // epsilon_tight = 1 + int sqrt(h_e^2 + h_e'^2): Simpson on the closed forms.
   double integral = 0;
   const int m = 400000;
@@ -128,6 +132,7 @@ TEST(Lemma, ImpulseResponseNormsCriticallyDamped) {
     integral += w * std::exp(-10 * t) * std::hypot(1 - 10 * t, 100 * t - 20);
   }
   EXPECT_NEAR(L.epsilon_tight, 1 + integral * h / 3, 1e-6);
+  EXPECT_GE(L.epsilon_tight, 1 + integral * h / 3 - 1e-12);  // Simpson's error is far below 1e-12 here
   EXPECT_NEAR(L.epsilon_tight, 2.277, 1e-3);
   // One joint: the infinity-norm forms equal the 2-norm ones for e and e'.
   EXPECT_NEAR(L.L_e_inf, L.L_e, 1e-12);
@@ -138,14 +143,61 @@ TEST(Lemma, ImpulseResponseNormsOverdamped) {
   // kv = 3, kp = 2: h_e = 2e^{-2t} - e^{-t}, int |h_e| = 1/2; h_e' = e^{-t} - 4e^{-2t},
   // int |h_e'| = 5/4.
   const LemmaConstants L = compute_lemma(vec({3}), vec({2}));
-  EXPECT_NEAR(L.L_e, 0.5, 1e-6);
-  EXPECT_NEAR(L.L_edot, 2.25, 1e-6);
+  EXPECT_GE(L.L_e, 0.5);
+  EXPECT_LE(L.L_e, 0.5 + 1e-6);
+  EXPECT_GE(L.L_edot, 2.25);
+  EXPECT_LE(L.L_edot, 2.25 + 1e-6);
   // Mixed joints: the per-joint maxima, and the 2-norm integral of the max lies between.
   const LemmaConstants M = compute_lemma(vec({20, 3}), vec({100, 2}));
-  EXPECT_NEAR(M.L_e_inf, 0.5, 1e-6);
-  EXPECT_NEAR(M.L_e_joint[0], 0.2 / std::exp(1.0), 1e-6);
+  EXPECT_GE(M.L_e_inf, 0.5);
+  EXPECT_LE(M.L_e_inf, 0.5 + 1e-6);
+  EXPECT_GE(M.L_e_joint[0], 0.2 / std::exp(1.0));
+  EXPECT_LE(M.L_e_joint[0], 0.2 / std::exp(1.0) + 1e-6);
   EXPECT_GE(M.L_e, 0.5 - 1e-9);
   EXPECT_LE(M.L_e, 0.5 + 0.2 / std::exp(1.0) + 1e-6);
+}
+
+// The integrals are upper bounds at every resolution, not only at compute_lemma's fine one,
+// and close in as the steps shrink. (The trapezoidal rule happens to pass these cases too:
+// its error on these responses is positive, the kinks of |h| outweighing the concave
+// arches; the bound's proof is in docs/analysis.md, "Lemma integrals".)
+TEST(Lemma, ImpulseResponseBoundsHoldOnCoarseSteps) {
+  {
+    // kv = 1, kp = 100: h_e = R e^{-at} cos(wt + phi), a = 1/2, w^2 = kp - a^2,
+    // tan phi = a/w, R = sqrt(1 + a^2/w^2). From its first zero t0 = (pi/2 - phi)/w the
+    // arches form a geometric series: int |h_e| = R 2 w e^{-a t0} / (kp (1 - e^{-a pi/w})).
+    const double kp = 100, a = 0.5, w = std::sqrt(kp - a * a), phi = std::atan(a / w);
+    const double R = std::sqrt(1 + a * a / (w * w)), t0 = (M_PI / 2 - phi) / w;
+    const double exact = R * 2 * w * std::exp(-a * t0) / (kp * (1 - std::exp(-a * M_PI / w)));
+    double last = INFINITY;
+    for (double per_radian : {4.0, 16.0, 64.0}) {
+      const LemmaConstants L = impulse_norm_bounds(vec({1}), vec({kp}), per_radian);
+      EXPECT_GE(L.L_e, exact) << per_radian;
+      EXPECT_LT(L.L_e, last) << per_radian;
+      last = L.L_e;
+    }
+    EXPECT_LT(last, exact * (1 + 1e-4));
+  }
+  const double Le = 0.2 / std::exp(1.0), Ledot = 2 + 2 * std::exp(-2.0);  // kv = 20, kp = 100
+  double last_e = INFINITY, last_edot = INFINITY;
+  for (double per_radian : {4.0, 16.0, 64.0, 256.0}) {
+    const LemmaConstants L = impulse_norm_bounds(vec({20}), vec({100}), per_radian);
+    EXPECT_GE(L.L_e, Le) << per_radian;
+    EXPECT_GE(L.L_edot, Ledot) << per_radian;
+    EXPECT_GE(L.L_e_inf, Le) << per_radian;
+    EXPECT_LT(L.L_e, last_e);
+    EXPECT_LT(L.L_edot, last_edot);
+    last_e = L.L_e, last_edot = L.L_edot;
+  }
+  EXPECT_LT(last_e, Le * (1 + 1e-4));
+  EXPECT_LT(last_edot, Ledot * (1 + 1e-4));
+  // Two blocks of different speeds (the max over joints inside the 2-norm integral): above
+  // the larger joint's integral (0.5 for kv = 3, kp = 2) and each joint's own.
+  const LemmaConstants M = impulse_norm_bounds(vec({20, 3}), vec({100, 2}), 8.0);
+  EXPECT_GE(M.L_e, 0.5);
+  EXPECT_GE(M.L_e_joint[0], Le);
+  EXPECT_GE(M.L_e_joint[1], 0.5);
+  EXPECT_GE(M.L_edot_joint[1], 2.25);
 }
 
 TEST(Lemma, NeighbourhoodsOfTheThreeVariants) {

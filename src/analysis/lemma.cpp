@@ -5,10 +5,12 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <queue>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "lemma_exp.hpp"
 #include "matrix2.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
@@ -142,63 +144,236 @@ double decay_rate_of(const VecN& kv, const VecN& kp) {
 }
 
 // The L1 norms of the impulse responses of e and e' to s, per joint and for the 2-norm
-// (max over joints inside the integral). xi' = A xi + B s, e = [0 I] xi, e' = [0 I] A xi + s.
-// Exact propagation by e^{A dt}, trapezoidal rule on |h|, plus a certified tail bound
-// ||C|| g(k) e^{-k T}/k with k = decay/2.
-void impulse_norms(LemmaConstants& L) {
+// (max over joints inside the integral), as proven upper bounds (docs/analysis.md, "Lemma
+// integrals"). xi' = A xi + B s, e = [0 I] xi, e' = [0 I] A xi + s; for joint block A_i the
+// responses are h_j(tau) = r_j e^{A_i tau} [0; 1] with rows r_j = [0 1] A_i^j (h_0 = h_e,
+// h_1 = h_e'). On each step [t_k, t_k + dt] an integrand f with Lipschitz bound L there
+// lies under the tent min(f_k + L (tau - t_k), f_{k+1} + L (t_{k+1} - tau)), whose area
+// is the step's bound; L comes from the derivatives at both ends plus dt/2 times a bound
+// of the next derivative, down to |h_4| <= ||r_4|| g e^{-kappa t_k}, so the excess over
+// the trapezoidal rule is of second order in dt. The computed e^{A t_k} carries a proven
+// error bound (the step is enclosed, every product's rounding bounded), and the tail after
+// T is bounded by ||r_j|| g e^{-kappa T} / kappa.
+namespace lemma_integrals {
+
+constexpr double kU = 0x1p-53;                                  // unit roundoff
+constexpr double kGamma2 = 2 * kU / (1 - 2 * kU);               // a 2-term dot product's
+inline double up(double x) { return x * (1 + 0x1p-40); }        // covers a few roundings
+inline double down(double x) { return x * (1 - 0x1p-40); }
+
+struct Block {
+  Matrix2 A, S;        // the joint block and the midpoint of e^{A dt}
+  double eta = 0;      // >= ||S - e^{A dt}|| + gamma_2 ||S||_F: what each step adds
+  double g = 0, kappa = 0, rho = 0;  // sup ||e^{At}|| e^{kappa t} (certified); >= e^{-kappa dt}
+  double row[5][2] = {}, rnorm[5] = {};  // r_j = [0 1] A^j (computed) and >= ||r_j||
+  double row_err[5] = {};                // >= ||computed r_j - exact r_j||
+  Matrix2 P{1, 0, 0, 1};  // the computed e^{A t_k}
+  double conv = 0;     // sum_{j<k} ||P_j||_F rho^{k-1-j}: ||P - e^{A t_k}|| <= g eta conv
+  double decay = 1;    // >= e^{-kappa t_k}
+};
+
+// Upper and lower bounds of |h_j(t_k)|, j = 0..3.
+struct Sample {
+  double hi[4], lo[4];
+};
+
+Sample sample(const Block& b, double conv_factor) {
+  const double err = up(b.g * b.eta * b.conv * conv_factor);
+  Sample s{};
+  for (int j = 0; j < 4; ++j) {
+    const double x = b.row[j][0] * b.P.b, y = b.row[j][1] * b.P.d, h = std::fabs(x + y);
+    const double col = up(std::sqrt(b.P.b * b.P.b + b.P.d * b.P.d));  // the column [0; 1] of P
+    const double e = up(b.rnorm[j] * err + b.row_err[j] * col + kGamma2 * (std::fabs(x) + std::fabs(y)));
+    s.hi[j] = up(h + e);
+    s.lo[j] = std::max(0.0, down(h - e));
+  }
+  return s;
+}
+
+// Area of the tent min(f0 + L x, f1 + L (dt - x)) over [0, dt], and its peak.
+double tent_area(double f0, double f1, double L, double dt) {
+  if (!(L > 0)) return dt * std::max(f0, f1);
+  const double x = (f1 - f0 + L * dt) / (2 * L);
+  if (x <= 0) return f1 * dt + 0.5 * L * dt * dt;
+  if (x >= dt) return f0 * dt + 0.5 * L * dt * dt;
+  return f0 * x + 0.5 * L * x * x + f1 * (dt - x) + 0.5 * L * (dt - x) * (dt - x);
+}
+double tent_peak(double f0, double f1, double L, double dt) {
+  const double x = L > 0 ? std::clamp((f1 - f0 + L * dt) / (2 * L), 0.0, dt) : 0.0;
+  return std::min(f0 + L * x, f1 + L * (dt - x));
+}
+// The least value of max(l0 - L x, l1 - L (dt - x)) on [0, dt], at least 0.
+double valley(double l0, double l1, double L, double dt) {
+  const double x = L > 0 ? std::clamp((l0 - l1 + L * dt) / (2 * L), 0.0, dt) : 0.0;
+  return std::max(0.0, std::max(l0 - L * x, l1 - L * (dt - x)));
+}
+
+// The four integrands of one block on one step: 0 |h_e|, 1 |h_e'|, 2 ||(h_e, h_e')||,
+// 3 max(|h_e|, |h_e'|); their end values (upper, lower) and Lipschitz bounds.
+struct Step {
+  double f0[4], f1[4], l0[4], l1[4], L[4];
+};
+
+Step step_bounds(const Block& b, const Sample& s0, const Sample& s1, double dt) {
+  const double d4 = up(b.rnorm[4] * b.g * b.decay);  // >= |h_4| on the step
+  const double sup3 = up(std::max(s0.hi[3], s1.hi[3]) + 0.5 * dt * d4);
+  const double sup2 = up(std::max(s0.hi[2], s1.hi[2]) + 0.5 * dt * sup3);
+  const double sup1 = up(std::max(s0.hi[1], s1.hi[1]) + 0.5 * dt * sup2);
+  Step st{};
+  const Sample* ends[2] = {&s0, &s1};
+  double* hi[2] = {st.f0, st.f1};
+  double* lo[2] = {st.l0, st.l1};
+  for (int e = 0; e < 2; ++e) {
+    const Sample& x = *ends[e];
+    hi[e][0] = x.hi[0], hi[e][1] = x.hi[1], hi[e][2] = up(std::sqrt(x.hi[0] * x.hi[0] + x.hi[1] * x.hi[1]));
+    hi[e][3] = std::max(x.hi[0], x.hi[1]);
+    lo[e][0] = x.lo[0], lo[e][1] = x.lo[1], lo[e][2] = down(std::sqrt(x.lo[0] * x.lo[0] + x.lo[1] * x.lo[1]));
+    lo[e][3] = std::max(x.lo[0], x.lo[1]);
+  }
+  st.L[0] = sup1, st.L[1] = sup2, st.L[2] = up(std::sqrt(sup1 * sup1 + sup2 * sup2)), st.L[3] = std::max(sup1, sup2);
+  return st;
+}
+
+}  // namespace lemma_integrals
+
+void impulse_norms(LemmaConstants& L, double steps_per_radian = 2000) {
+  using namespace lemma_integrals;
   const int n = static_cast<int>(L.kv.size());
+  // One integration per distinct block (joints with equal gains share it).
+  std::vector<Block> blocks;
+  std::vector<int> block_of(n);
   double omega = 0, tail_time = 0;
-  std::vector<Matrix2> step(n), phi(n, Matrix2{1, 0, 0, 1}), blocks(n);
-  std::vector<double> tail_e(n), tail_edot(n), tail_rate(n);
   const double target = 1e-10;
   for (int i = 0; i < n; ++i) {
-    blocks[i] = joint_block(L.kv[i], L.kp[i]);
-    omega = std::max(omega, blocks[i].spectral_norm());
-    const double k = 0.5 * decay_rate_of(L.kv.segment(i, 1), L.kp.segment(i, 1));
-    const double g = block_growth(blocks[i], k, nullptr, nullptr);
-    const double c_edot = std::hypot(L.kp[i], L.kv[i]);  // ||[0 1] A_i||
-    // Integration ends where the tail of the larger response is below target.
-    tail_time = std::max(tail_time, std::log(std::max(1.0, c_edot) * g / (k * target)) / k);
-    tail_e[i] = g / k, tail_edot[i] = c_edot * g / k, tail_rate[i] = k;  // times e^{-k T}
-  }
-  // About 2000 steps per radian of the fastest mode: the trapezoidal error stays near 1e-7.
-  const double dt = 1.0 / (2000.0 * omega);
-  const long steps = checked_count(tail_time / dt, limits::kMaxLemmaSteps, "gains",
-                                   "the lemma integral's step count (K_v, K_p too far apart)", 'c');
-  for (int i = 0; i < n; ++i) step[i] = blocks[i].exp(dt);
-  VecN ie = VecN::Zero(n), iedot = VecN::Zero(n), ijoint = VecN::Zero(n);
-  double i_tight = 0, i_e = 0, i_edot = 0;
-  auto sample = [&](double w, const std::vector<Matrix2>& P) {
-    double m_tight = 0, m_e = 0, m_edot = 0;
-    for (int i = 0; i < n; ++i) {
-      const double he = P[i].d;                                  // (e^{A tau})_22
-      const double hedot = -L.kp[i] * P[i].b - L.kv[i] * P[i].d;  // (A e^{A tau})_22
-      ie[i] += w * std::fabs(he);
-      iedot[i] += w * std::fabs(hedot);
-      ijoint[i] += w * std::max(std::fabs(he), std::fabs(hedot));
-      m_tight = std::max(m_tight, std::hypot(he, hedot));
-      m_e = std::max(m_e, std::fabs(he));
-      m_edot = std::max(m_edot, std::fabs(hedot));
+    int found = -1;
+    for (int j = 0; j < i; ++j)
+      if (L.kv[j] == L.kv[i] && L.kp[j] == L.kp[i]) found = block_of[j];
+    if (found >= 0) {
+      block_of[i] = found;
+      continue;
     }
-    i_tight += w * m_tight, i_e += w * m_e, i_edot += w * m_edot;
+    block_of[i] = static_cast<int>(blocks.size());
+    Block b;
+    b.A = joint_block(L.kv[i], L.kp[i]);
+    b.kappa = 0.5 * decay_rate_of(L.kv.segment(i, 1), L.kp.segment(i, 1));
+    b.g = block_growth(b.A, b.kappa, nullptr, nullptr);
+    double r[2] = {0.0, 1.0};
+    const double fro = up(std::sqrt(b.A.b * b.A.b + b.A.c * b.A.c + b.A.d * b.A.d));  // ||A||_F (a = 0)
+    for (int j = 0; j < 5; ++j) {
+      b.row[j][0] = r[0], b.row[j][1] = r[1];
+      // r_0 = [0 1] and r_1 = [-kp, -kv] are exact; each later product rounds by at most
+      // gamma_2 |r_{j-1}| |A| entrywise, so the error is at most j gamma_2 ||A||_F^j.
+      b.row_err[j] = j < 2 ? 0.0 : up(j * kGamma2 * std::pow(fro, j) * (1 + 1e-12));
+      b.rnorm[j] = up(std::hypot(r[0], r[1]) + b.row_err[j]);
+      const double r0 = r[0] * b.A.a + r[1] * b.A.c, r1 = r[0] * b.A.b + r[1] * b.A.d;  // r A
+      r[0] = r0, r[1] = r1;
+    }
+    omega = std::max(omega, b.A.spectral_norm());
+    // Integration ends where the tail of the larger response is below target.
+    tail_time = std::max(tail_time, std::log(std::max(1.0, b.rnorm[1]) * b.g / (b.kappa * target)) / b.kappa);
+    blocks.push_back(b);
+  }
+  // About 2000 steps per radian of the fastest mode still integrated: the bound's excess
+  // over the integral stays near 1e-7 (second order in dt). A block whose tail from now on
+  // is below target leaves the integration (its tail is added), and the step then grows to
+  // the remaining blocks' own: joints with very different gains cost the fast one's
+  // settling time at its step, not the slow one's.
+  const long steps = checked_count(tail_time * steps_per_radian * omega, limits::kMaxLemmaSteps, "gains",
+                                   "the lemma integral's step count (K_v, K_p too far apart)", 'c');
+  // A sum of m non-negative terms computed in double is within (m + 1) u of the exact sum;
+  // m is at most `allowed` (checked below; the margin covers the inflated decay bound).
+  const long allowed = steps + steps / 100 + 1000;
+  const double sum_factor = 1 + 4 * kU * (static_cast<double>(allowed) + 100);
+  const size_t nb = blocks.size();
+  std::vector<std::array<double, 4>> integral(nb, {0, 0, 0, 0});  // per block, the 4 integrands
+  double two_norm[3] = {0, 0, 0};  // of the max over blocks: e, e', (e, e')
+  std::vector<double> tail_e(nb), tail_edot(nb);
+  std::vector<size_t> alive(nb);
+  for (size_t i = 0; i < nb; ++i) alive[i] = i;
+  std::vector<Sample> prev(nb), cur(nb);
+  std::vector<Step> cell(nb);
+  for (size_t i = 0; i < nb; ++i) prev[i] = sample(blocks[i], sum_factor);
+  long done = 0;
+  double dt = 0;
+  auto set_step = [&] {
+    double w = 0;
+    for (size_t i : alive) w = std::max(w, blocks[i].A.spectral_norm());
+    dt = 1.0 / (steps_per_radian * w);
+    for (size_t i : alive) {
+      Block& b = blocks[i];
+      const double rad = enclose_block_exp(b.A, dt, b.S);
+      const double sf = up(std::sqrt(b.S.a * b.S.a + b.S.b * b.S.b + b.S.c * b.S.c + b.S.d * b.S.d));
+      b.eta = up(rad + kGamma2 * sf);
+      b.rho = up(std::exp(-b.kappa * dt));
+    }
   };
-  for (long k = 0; k <= steps; ++k) {
-    sample((k == 0 || k == steps) ? 0.5 * dt : dt, phi);
-    for (int i = 0; i < n; ++i) phi[i] = phi[i] * step[i];
+  // Blocks whose tail from the current time (decay >= e^{-kappa t}) is below target leave,
+  // with their tails: int_t^inf |h_j| <= ||r_j|| g e^{-kappa t} / kappa.
+  auto retire = [&] {
+    const size_t before = alive.size();
+    alive.erase(std::remove_if(alive.begin(), alive.end(), [&](size_t i) {
+                  const Block& b = blocks[i];
+                  if (std::max(1.0, b.rnorm[1]) * b.g * b.decay / b.kappa >= target) return false;
+                  tail_e[i] = up(b.g * b.decay / b.kappa);
+                  tail_edot[i] = up(b.rnorm[1] * tail_e[i]);
+                  return true;
+                }),
+                alive.end());
+    return alive.size() != before;
+  };
+  retire();
+  if (!alive.empty()) set_step();
+  while (!alive.empty()) {
+    if (++done > allowed) throw NumericalError("lemma integrals: more steps than estimated");
+    for (size_t i : alive) {
+      Block& b = blocks[i];
+      const double pf = up(std::sqrt(b.P.a * b.P.a + b.P.b * b.P.b + b.P.c * b.P.c + b.P.d * b.P.d));
+      b.P = b.P * b.S;
+      b.conv = b.rho * b.conv + pf;
+      cur[i] = sample(b, sum_factor);
+      cell[i] = step_bounds(b, prev[i], cur[i], dt);  // b.decay still bounds e^{-kappa t_{k-1}}
+      b.decay *= b.rho;
+      for (int f = 0; f < 4; ++f) integral[i][f] += tent_area(cell[i].f0[f], cell[i].f1[f], cell[i].L[f], dt);
+    }
+    for (int f = 0; f < 3; ++f) {
+      if (alive.size() == 1) {
+        const Step& c = cell[alive[0]];
+        two_norm[f] += tent_area(c.f0[f], c.f1[f], c.L[f], dt);
+        continue;
+      }
+      // The max over blocks: the tent of a block that stays above every other one on the
+      // step, else (the max may switch inside the step) the highest peak times dt.
+      size_t top = alive[0];
+      double top_low = -1, peak = 0;
+      for (size_t i : alive) {
+        const Step& c = cell[i];
+        const double low = valley(c.l0[f], c.l1[f], c.L[f], dt);
+        if (low > top_low) top_low = low, top = i;
+        peak = std::max(peak, tent_peak(c.f0[f], c.f1[f], c.L[f], dt));
+      }
+      bool dominates = true;
+      for (size_t i : alive)
+        if (i != top && tent_peak(cell[i].f0[f], cell[i].f1[f], cell[i].L[f], dt) > top_low) dominates = false;
+      two_norm[f] += dominates ? tent_area(cell[top].f0[f], cell[top].f1[f], cell[top].L[f], dt) : dt * peak;
+    }
+    for (size_t i : alive) prev[i] = cur[i];
+    if (retire() && !alive.empty()) set_step();
   }
-  const double T = steps * dt;
-  double tail_max_e = 0, tail_max_edot = 0;
+  // The max over blocks of the tails is at most their sum.
+  double sum_tail_e = 0, sum_tail_edot = 0;
+  for (size_t i = 0; i < nb; ++i) sum_tail_e += tail_e[i], sum_tail_edot += tail_edot[i];
+  sum_tail_e = up(sum_tail_e), sum_tail_edot = up(sum_tail_edot);
+  auto total = [&](double s) { return up(s * sum_factor); };
+  L.epsilon_tight = up(1 + total(two_norm[2]) + sum_tail_e + sum_tail_edot);
+  L.L_e = up(total(two_norm[0]) + sum_tail_e);
+  L.L_edot = up(1 + total(two_norm[1]) + sum_tail_edot);
+  L.L_e_joint = VecN(n), L.L_edot_joint = VecN(n), L.epsilon_tight_joint = VecN(n);
   for (int i = 0; i < n; ++i) {
-    tail_e[i] *= std::exp(-tail_rate[i] * T), tail_edot[i] *= std::exp(-tail_rate[i] * T);
-    ie[i] += tail_e[i], iedot[i] += tail_edot[i], ijoint[i] += tail_e[i] + tail_edot[i];
-    tail_max_e = std::max(tail_max_e, tail_e[i]), tail_max_edot = std::max(tail_max_edot, tail_edot[i]);
+    const int b = block_of[i];
+    L.L_e_joint[i] = up(total(integral[b][0]) + tail_e[b]);
+    L.L_edot_joint[i] = up(1 + total(integral[b][1]) + tail_edot[b]);
+    L.epsilon_tight_joint[i] = up(1 + total(integral[b][3]) + tail_e[b] + tail_edot[b]);
   }
-  L.epsilon_tight = 1 + i_tight + tail_max_e + tail_max_edot;
-  L.L_e = i_e + tail_max_e;
-  L.L_edot = 1 + i_edot + tail_max_edot;
-  L.L_e_joint = ie;
-  L.L_edot_joint = VecN::Ones(n) + iedot;
-  L.epsilon_tight_joint = VecN::Ones(n) + ijoint;
   L.L_e_inf = L.L_e_joint.maxCoeff();
   L.L_edot_inf = L.L_edot_joint.maxCoeff();
   L.epsilon_tight_inf = L.epsilon_tight_joint.maxCoeff();
@@ -283,6 +458,14 @@ LemmaConstants compute_lemma(const VecN& kv, const VecN& kp, std::optional<doubl
   L.T = std::log(L.g / L.alpha_star) / L.kappa;  // (19)
   L.log10_epsilon = log10_epsilon(L.norm_A, L.kappa, L.g);  // (17)
   impulse_norms(L);
+  return L;
+}
+
+LemmaConstants impulse_norm_bounds(const VecN& kv, const VecN& kp, double steps_per_radian) {
+  if (!(steps_per_radian >= 4)) throw InputError("steps_per_radian", "must be >= 4");
+  LemmaConstants L;
+  L.kv = kv, L.kp = kp;
+  impulse_norms(L, steps_per_radian);
   return L;
 }
 

@@ -40,6 +40,12 @@ struct LemmaConstants {  // for K_v, K_p diagonal
   VecN kv, kp;  // the gains the constants belong to
 };
 
+/// The impulse-response integrals alone (epsilon_tight, L_e, L_edot and their per-joint and
+/// inf forms; the other fields stay empty) at a chosen resolution, in steps per radian of
+/// the fastest block still integrated (compute_lemma uses 2000). They are upper bounds at
+/// every resolution (docs/analysis.md, "Lemma integrals"), tighter at finer ones. For tests.
+LemmaConstants impulse_norm_bounds(const VecN& kv, const VecN& kp, double steps_per_radian);
+
 /// Computes every constant. `kappa` unset: chosen in (0, decay_rate) to minimise epsilon.
 /// Throws InputError when the gains are not positive (A not Hurwitz) or a given kappa lies
 /// outside (0, decay_rate); the message states the allowed range.
