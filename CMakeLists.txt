@@ -53,9 +53,9 @@ pkg_check_modules(CONSOLE_BRIDGE REQUIRED IMPORTED_TARGET console_bridge)
 find_package(Boost REQUIRED COMPONENTS program_options)
 
 # The library, layer by layer (docs/architecture.md): io <- model <- dynamics <- control <-
-# {analysis, sim, codegen} <- studies <- report. The command-line front end (src/cli) is the executable.
+# {analysis, sim, codegen} <- schema <- studies <- report. The command-line front end (src/cli) is the executable.
 set(CDCSYNTH_LIB_SOURCES
-  src/io/errors.cpp src/io/output.cpp src/io/parallel.cpp
+  src/io/errors.cpp src/io/output.cpp src/io/parallel.cpp src/io/sha256.cpp
   src/model/controller_kinds.cpp src/model/limits.cpp src/model/robot.cpp src/model/spec.cpp src/model/spec_robot.cpp
   src/model/units.cpp src/model/urdf.cpp src/model/urdf_xml.cpp src/model/yaml_reader.cpp
   src/dynamics/algorithms.cpp src/dynamics/evaluate.cpp src/dynamics/forward_kernel.cpp
@@ -67,12 +67,13 @@ set(CDCSYNTH_LIB_SOURCES
   src/sim/exported_controller.cpp src/sim/plant.cpp src/sim/recorder.cpp src/sim/simulation.cpp
   src/codegen/c_emitter.cpp src/codegen/dynamics_gen.cpp src/codegen/export.cpp src/codegen/export_readme.cpp
   src/codegen/export_header.cpp src/codegen/export_online.cpp src/codegen/export_write.cpp src/codegen/symbolic.cpp
-  src/studies/corner_runs.cpp src/studies/synthesis.cpp src/studies/synthesis_inner.cpp
+  src/schema/encode.cpp
+  src/studies/corner_runs.cpp src/studies/sweep_point.cpp src/studies/sweep_run.cpp src/studies/sweep_store.cpp
+  src/studies/sweep_validate.cpp src/studies/synthesis.cpp src/studies/synthesis_inner.cpp
   src/studies/synthesis_spec.cpp src/studies/synthesis_verify.cpp src/studies/validation.cpp
-  src/report/analysis_text.cpp src/report/encode.cpp src/report/export_text.cpp src/report/plot.cpp src/report/progress.cpp src/report/report_data.cpp
+  src/report/analysis_text.cpp src/report/export_text.cpp src/report/plot.cpp src/report/progress.cpp src/report/report_data.cpp
   src/report/report_markdown.cpp src/report/report_markdown_sim.cpp src/report/report_plots.cpp
-  src/report/sha256.cpp src/report/simulation_text.cpp src/report/sweep_plots.cpp src/report/sweep_point.cpp
-  src/report/sweep_run.cpp src/report/sweep_store.cpp src/report/sweep_table.cpp src/report/sweep_validate.cpp src/report/synthesis_text.cpp
+  src/report/simulation_text.cpp src/report/sweep_plots.cpp src/report/sweep_table.cpp src/report/synthesis_text.cpp
   src/report/table2.cpp src/report/validation_text.cpp)
 add_library(cdcsynth_lib STATIC ${CDCSYNTH_LIB_SOURCES})
 add_library(cdcsynth::cdcsynth ALIAS cdcsynth_lib)
@@ -133,7 +134,7 @@ if(CDCSYNTH_FUZZ)
     add_executable(${name} tests/fuzz/${name}.cpp)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
     target_link_libraries(${name} PRIVATE cdcsynth_lib Boost::program_options)
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/cli ${PROJECT_SOURCE_DIR}/src/report)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/cli ${PROJECT_SOURCE_DIR}/src/studies)
     target_compile_definitions(${name} PRIVATE CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
   target_sources(fuzz_cli_args PRIVATE src/cli/options.cpp)

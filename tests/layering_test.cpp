@@ -18,9 +18,9 @@ namespace {
 // The one statement of the layer order (docs/architecture.md repeats it). Layers of equal
 // rank are siblings: neither may include the other.
 const std::map<std::string, int>& layer_rank() {
-  static const std::map<std::string, int> rank{{"io", 0},       {"model", 1}, {"dynamics", 2},
-                                               {"control", 3},  {"analysis", 4}, {"sim", 4}, {"codegen", 4},
-                                               {"studies", 5},  {"report", 6},   {"cli", 7}};
+  static const std::map<std::string, int> rank{{"io", 0},      {"model", 1},    {"dynamics", 2}, {"control", 3},
+                                               {"analysis", 4}, {"sim", 4},      {"codegen", 4},  {"schema", 5},
+                                               {"studies", 6},  {"report", 7},   {"cli", 8}};
   return rank;
 }
 
@@ -70,7 +70,9 @@ TEST(Layering, NoFileIncludesAHigherOrSiblingLayer) {
 }
 
 TEST(Layering, TheCheckerSeesAnUpwardASiblingAndAnUnknownInclude) {
-  EXPECT_NE(include_violation("analysis", "cdcsynth/report/encode.hpp"), "");
+  EXPECT_NE(include_violation("analysis", "cdcsynth/schema/encode.hpp"), "");
+  EXPECT_NE(include_violation("schema", "cdcsynth/studies/sweep.hpp"), "");
+  EXPECT_EQ(include_violation("studies", "cdcsynth/schema/encode.hpp"), "");
   EXPECT_NE(include_violation("sim", "cdcsynth/analysis/analysis.hpp"), "");
   EXPECT_NE(include_violation("model", "cdcsynth/gui/window.hpp"), "");
   EXPECT_EQ(include_violation("report", "cdcsynth/analysis/analysis.hpp"), "");

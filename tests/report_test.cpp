@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "cdcsynth/report/report.hpp"
-#include "cdcsynth/report/sha256.hpp"
+#include "cdcsynth/io/sha256.hpp"
 #include "test_util.hpp"
 
 namespace cdcsynth {

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "cdcsynth/io/errors.hpp"
-#include "cdcsynth/report/sha256.hpp"
+#include "cdcsynth/io/sha256.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "test_util.hpp"
 
@@ -33,10 +33,21 @@ struct Fixture {
   }
   SweepRun quiet(bool resume = false, std::ostream* log = nullptr) const {
     SweepRun r;
-    r.plots = false;
+    r.table = &sweep_csv_table();  // sweep.csv kept while points finish, as the CLI does
     r.resume = resume;
     r.progress = log;
     return r;
+  }
+  // What `cdcsynth sweep` and `cdcsynth merge` do: run (or merge), then draw the tables.
+  SweepOutcome sweep(const SweepOptions& o, const std::string& dir, const SweepRun& run) const {
+    SweepOutcome out = run_sweep(spec, sha, o, dir, run);
+    write_sweep_tables(dir, out, false);
+    return out;
+  }
+  static SweepOutcome merge(const std::vector<std::string>& dirs, const std::string& out, std::ostream* log) {
+    SweepOutcome o = merge_sweeps(dirs, out, log);
+    write_sweep_tables(out, o, false);
+    return o;
   }
 };
 
@@ -46,7 +57,7 @@ const std::string& sweep_dir(long budget) {
   if (!dirs.count(budget)) {
     Fixture f;
     dirs[budget] = test::temp_dir("foreign_ref_" + std::to_string(budget));
-    run_sweep(f.spec, f.sha, f.options(budget), dirs[budget], f.quiet());
+    f.sweep(f.options(budget), dirs[budget], f.quiet());
   }
   return dirs[budget];
 }
@@ -73,7 +84,7 @@ TEST(SweepForeign, ResumeKeepsOnlyThisSweepsRecordsOncePerPoint) {
       << mine[0] << "\n" << theirs[1] << "\n" << outside.dump() << "\n{not json\n" << mine[0] << "\n";
   fs::remove(fs::path(dir) / "sweep.json");
   std::ostringstream log;
-  const SweepOutcome out = run_sweep(f.spec, f.sha, f.options(), dir, f.quiet(true, &log));
+  const SweepOutcome out = f.sweep(f.options(), dir, f.quiet(true, &log));
   EXPECT_EQ(out.resumed, 1u);
   EXPECT_EQ(out.computed, 1u);  // point 1 again, not taken from the other sweep
   EXPECT_NE(log.str().find("belongs to another sweep"), std::string::npos) << log.str();
@@ -90,7 +101,7 @@ TEST(SweepForeign, AGarbageLineInTheMiddleCostsOnlyItself) {
   fs::copy(sweep_dir(100), dir, fs::copy_options::recursive);
   const std::vector<std::string> mine = lines_of(read(fs::path(dir) / "points.jsonl"));
   std::ofstream(fs::path(dir) / "points.jsonl") << mine[0] << "\n\x01garbage\n" << mine[1] << "\n";
-  const SweepOutcome out = run_sweep(f.spec, f.sha, f.options(), dir, f.quiet(true));
+  const SweepOutcome out = f.sweep(f.options(), dir, f.quiet(true));
   EXPECT_EQ(out.resumed, 2u);  // before: every line after the garbage was lost
   EXPECT_EQ(out.computed, 0u);
   EXPECT_EQ(read(fs::path(dir) / "sweep.json"), read(fs::path(sweep_dir(100)) / "sweep.json"));
@@ -103,7 +114,7 @@ TEST(SweepForeign, MergeTakesOnlyEachShardsOwnPoints) {
     SweepOptions o = f.options();
     o.shard_index = k, o.shard_count = 2;
     shards.push_back(test::temp_dir("foreign_shard" + std::to_string(k)));
-    run_sweep(f.spec, f.sha, o, shards.back(), f.quiet());
+    f.sweep(o, shards.back(), f.quiet());
   }
   // Shard 1 also carries a copy of shard 2's point and a point with index 10.
   const std::string other = read(fs::path(shards[1]) / "points.jsonl");
@@ -112,7 +123,7 @@ TEST(SweepForeign, MergeTakesOnlyEachShardsOwnPoints) {
   std::ofstream(fs::path(shards[0]) / "points.jsonl", std::ios::app) << other << ten.dump() << "\n";
   std::ostringstream log;
   const std::string merged = test::temp_dir("foreign_merged");
-  const SweepOutcome out = merge_sweeps(shards, merged, false, &log);
+  const SweepOutcome out = Fixture::merge(shards, merged, &log);
   EXPECT_EQ(out.resumed, 2u);
   EXPECT_NE(log.str().find("dropped point 1, which is not one of shard 1/2's"), std::string::npos) << log.str();
   EXPECT_NE(log.str().find("index: 10 is outside"), std::string::npos) << log.str();
@@ -127,7 +138,7 @@ TEST(SweepForeign, ManifestOrSweepJsonWithoutAKeyIsRefusedNamingIt) {
   m["sweep"].erase("tbeta_s");
   std::ofstream(fs::path(dir) / "manifest.json") << m.dump();
   try {
-    run_sweep(f.spec, f.sha, f.options(), dir, f.quiet(true));
+    f.sweep(f.options(), dir, f.quiet(true));
     ADD_FAILURE() << "accepted a manifest without sweep.tbeta_s";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("manifest.json: sweep.tbeta_s: missing"), std::string::npos) << e.what();

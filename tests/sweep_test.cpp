@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "cdcsynth/io/errors.hpp"
-#include "cdcsynth/report/sha256.hpp"
+#include "cdcsynth/io/sha256.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "test_util.hpp"
 
@@ -32,8 +32,19 @@ struct SweepFixture {
   SweepRun quiet(int jobs = 1) const {
     SweepRun r;
     r.jobs = jobs;
-    r.plots = false;
+    r.table = &sweep_csv_table();  // sweep.csv kept while points finish, as the CLI does
     return r;
+  }
+  // What `cdcsynth sweep` and `cdcsynth merge` do: run (or merge), then draw the tables.
+  SweepOutcome sweep(const SweepOptions& o, const std::string& dir, const SweepRun& run) const {
+    SweepOutcome out = run_sweep(spec, sha, o, dir, run);
+    write_sweep_tables(dir, out, false);
+    return out;
+  }
+  static SweepOutcome merge(const std::vector<std::string>& dirs, const std::string& out, std::ostream* log) {
+    SweepOutcome o = merge_sweeps(dirs, out, log);
+    write_sweep_tables(out, o, false);
+    return o;
   }
 };
 
@@ -42,7 +53,7 @@ const std::string& reference_dir() {
   static const std::string dir = [] {
     SweepFixture f;
     const std::string d = test::temp_dir("sweep_reference");
-    run_sweep(f.spec, f.sha, f.options(), d, f.quiet());
+    f.sweep(f.options(), d, f.quiet());
     return d;
   }();
   return dir;
@@ -96,7 +107,7 @@ TEST(Sweep, ResumeAfterACrashMidWriteGivesTheSameFiles) {
   SweepRun run = f.quiet();
   run.resume = true;
   run.progress = &log;
-  const SweepOutcome out = run_sweep(f.spec, f.sha, f.options(), dir, run);
+  const SweepOutcome out = f.sweep(f.options(), dir, run);
   EXPECT_EQ(out.computed, 1u);
   EXPECT_EQ(out.resumed, 2u);
   EXPECT_NE(log.str().find("dropped an incomplete record"), std::string::npos) << log.str();
@@ -111,16 +122,16 @@ TEST(Sweep, ShardsInWorkerProcessesMergeIntoTheUnshardedSweep) {
     SweepOptions o = f.options();
     o.shard_index = k, o.shard_count = 2;
     shards.push_back(test::temp_dir("sweep_shard" + std::to_string(k)));
-    run_sweep(f.spec, f.sha, o, shards.back(), f.quiet(2));  // forked workers
+    f.sweep(o, shards.back(), f.quiet(2));  // forked workers
   }
   const std::string merged = test::temp_dir("sweep_merged");
-  const SweepOutcome out = merge_sweeps(shards, merged, false, nullptr);
+  const SweepOutcome out = SweepFixture::merge(shards, merged, nullptr);
   EXPECT_TRUE(out.complete);
   EXPECT_EQ(read(fs::path(merged) / "sweep.csv"), read(fs::path(reference_dir()) / "sweep.csv"));
   EXPECT_EQ(read(fs::path(merged) / "sweep.json"), read(fs::path(reference_dir()) / "sweep.json"));
   // A missing shard, or a shard given twice, is refused.
-  EXPECT_THROW(merge_sweeps({shards[0]}, test::temp_dir("sweep_merged_partial"), false, nullptr), InputError);
-  EXPECT_THROW(merge_sweeps({shards[0], shards[0]}, test::temp_dir("sweep_merged_twice"), false, nullptr), InputError);
+  EXPECT_THROW(SweepFixture::merge({shards[0]}, test::temp_dir("sweep_merged_partial"), nullptr), InputError);
+  EXPECT_THROW(SweepFixture::merge({shards[0], shards[0]}, test::temp_dir("sweep_merged_twice"), nullptr), InputError);
 }
 
 TEST(Sweep, RefusesToMixSweeps) {
@@ -131,18 +142,18 @@ TEST(Sweep, RefusesToMixSweeps) {
   other.budget = 300;
   SweepRun resume = f.quiet();
   resume.resume = true;
-  EXPECT_THROW(run_sweep(f.spec, f.sha, other, dir, resume), InputError);  // other options
+  EXPECT_THROW(f.sweep(other, dir, resume), InputError);  // other options
   EXPECT_THROW(run_sweep(f.spec, "0000", f.options(), dir, resume), InputError);  // other spec
-  EXPECT_THROW(run_sweep(f.spec, f.sha, f.options(), dir, f.quiet()), InputError);  // same, no --resume
+  EXPECT_THROW(f.sweep(f.options(), dir, f.quiet()), InputError);  // same, no --resume
   // Shards of two different sweeps do not merge.
   SweepOptions a = f.options(), b = other;
   a.tbeta = b.tbeta = {0.01, 0.02};
   a.shard_index = 1, b.shard_index = 2;
   a.shard_count = b.shard_count = 2;
   const std::string da = test::temp_dir("sweep_mix_a"), db = test::temp_dir("sweep_mix_b");
-  run_sweep(f.spec, f.sha, a, da, f.quiet());
-  run_sweep(f.spec, f.sha, b, db, f.quiet());
-  EXPECT_THROW(merge_sweeps({da, db}, test::temp_dir("sweep_mix_merged"), false, nullptr), InputError);
+  f.sweep(a, da, f.quiet());
+  f.sweep(b, db, f.quiet());
+  EXPECT_THROW(SweepFixture::merge({da, db}, test::temp_dir("sweep_mix_merged"), nullptr), InputError);
 }
 
 TEST(Sweep, CliExitsWith2OnAnotherSweepAndResumesWithForce) {

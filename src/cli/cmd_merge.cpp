@@ -34,9 +34,9 @@ int run(const std::vector<std::string>& args) {
   if (!vm.count("out")) throw InputError("--out", "give the folder for the merged sweep");
   if (!vm.count("dirs")) throw InputError("cdcsynth merge", "give the shard folders to merge");
   check_output_folder("--out", vm["out"].as<std::string>());
-  const SweepOutcome out = merge_sweeps(vm["dirs"].as<std::vector<std::string>>(), vm["out"].as<std::string>(),
-                                        !vm.count("no-plots"), &std::cerr);
-  std::cout << out.summary;
+  const std::string dir = vm["out"].as<std::string>();
+  const SweepOutcome out = merge_sweeps(vm["dirs"].as<std::vector<std::string>>(), dir, &std::cerr);
+  std::cout << write_sweep_tables(dir, out, !vm.count("no-plots")).summary;
   return 0;
 }
 

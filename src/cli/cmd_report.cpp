@@ -10,7 +10,7 @@
 #include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/report.hpp"
 #include "cdcsynth/report/sweep.hpp"
-#include "cdcsynth/report/sha256.hpp"
+#include "cdcsynth/io/sha256.hpp"
 #include "command.hpp"
 
 namespace cdcsynth::cli {

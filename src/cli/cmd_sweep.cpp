@@ -1,5 +1,6 @@
 // cdcsynth sweep: bounds, k_o conditions and simulated tracking against T_beta, resumable
-// and splittable into shards (the work is in report/sweep.hpp; this file parses and prints).
+// and splittable into shards (the work is in studies/sweep.hpp, the tables and plots in
+// report/sweep.hpp; this file parses, runs, then draws and prints).
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -10,7 +11,7 @@
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/io/output.hpp"
-#include "cdcsynth/report/sha256.hpp"
+#include "cdcsynth/io/sha256.hpp"
 #include "cdcsynth/report/sweep.hpp"
 #include "command.hpp"
 
@@ -70,7 +71,8 @@ int run(const std::vector<std::string>& args) {
   run.jobs = static_cast<int>(ranged_option(vm, "jobs", 1, limits::kMaxThreads));
   run.resume = vm.count("resume") > 0;
   run.force = vm.count("force") > 0;
-  run.plots = !vm.count("no-plots");
+  run.table = &sweep_csv_table();
+  const bool plots = !vm.count("no-plots");
   run.progress = &std::cerr;
   run.progress_tty = ::isatty(2);
   const std::string dir = vm.count("out") ? vm["out"].as<std::string>() : "sweep-" + spec.name;
@@ -81,10 +83,11 @@ int run(const std::vector<std::string>& args) {
             << (o.shard_count > 1 ? " (shard " + vm["shard"].as<std::string>() + ")" : "") << ", budget " << o.budget
             << " evaluations per bound, seed " << o.seed << ", " << run.jobs << " worker(s), into " << dir << "\n";
   const SweepOutcome out = run_sweep(spec, sha256_file(spec_path), o, dir, run);
-  std::cout << out.summary;
+  const SweepTables tables = write_sweep_tables(dir, out, plots);
+  std::cout << tables.summary;
   std::cerr << "sweep: " << out.computed << " points computed, " << out.resumed << " resumed, in " << out.seconds
-            << " s; wrote " << dir << "/sweep.csv, sweep.json" << (out.plotted ? ", sweep_*.svg" : "")
-            << (run.plots && !out.plotted ? " (no plots: this shard has no point)" : "") << "\n";
+            << " s; wrote " << dir << "/sweep.csv, sweep.json" << (tables.plotted ? ", sweep_*.svg" : "")
+            << (plots && !tables.plotted ? " (no plots: this shard has no point)" : "") << "\n";
   return 0;
 }
 

@@ -3,7 +3,7 @@
 #include <complex>
 #include <sstream>
 
-#include "cdcsynth/report/encode.hpp"
+#include "cdcsynth/schema/encode.hpp"
 #include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/io/output.hpp"

@@ -8,7 +8,7 @@
 #include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/io/output.hpp"
-#include "cdcsynth/report/encode.hpp"
+#include "cdcsynth/schema/encode.hpp"
 #include "cdcsynth/report/report.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 #include "report_internal.hpp"

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "cdcsynth/model/controller_kinds.hpp"
-#include "cdcsynth/report/encode.hpp"
+#include "cdcsynth/schema/encode.hpp"
 #include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/report/table2.hpp"
 

@@ -3,19 +3,21 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/io/output.hpp"
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/report/sweep.hpp"
-#include "sweep_store.hpp"
 
 namespace cdcsynth {
 namespace {
 
 using nlohmann::json;
+using namespace sweep_keys;
 
 
 // null stands for +infinity in interval ends (no upper side, or an empty corollary).
@@ -105,6 +107,18 @@ std::string sweep_csv(const std::string& manifest, const std::vector<std::string
   std::string out = sweep_csv_header(manifest);
   for (const auto& row : rows) out += row.second;
   return out;
+}
+
+const SweepRowTable& sweep_csv_table() {
+  struct Csv final : SweepRowTable {
+    const char* file_name() const override { return "sweep.csv"; }
+    std::string whole(const std::string& manifest, const std::vector<std::string>& records) const override {
+      return sweep_csv(manifest, records);
+    }
+    std::string row(const std::string& record) const override { return sweep_csv_row(record); }
+  };
+  static const Csv csv;
+  return csv;
 }
 
 std::string sweep_json(const std::string& manifest, const std::vector<std::string>& records) {
@@ -198,6 +212,24 @@ std::string sweep_summary(const std::string& text) {
   o << "(bounds are sampled lower bounds: these T_beta are optimistic; budget "
     << j["sweep"]["budget"].get<long>() << " evaluations per bound)\n";
   return o.str();
+}
+
+SweepTables write_sweep_tables(const std::string& dir, const SweepOutcome& outcome, bool plots) {
+  namespace fs = std::filesystem;
+  write_file_atomic((fs::path(dir) / "sweep.csv").string(), sweep_csv(outcome.manifest, outcome.records));
+  const std::string text = sweep_json(outcome.manifest, outcome.records);
+  write_file_atomic((fs::path(dir) / "sweep.json").string(), text);
+  SweepTables out;
+  out.plotted = plots && !outcome.records.empty();
+  if (out.plotted) sweep_plots(dir, text);
+  out.summary = sweep_summary(text);
+  const json m = json::parse(outcome.manifest);
+  const int k = m["shard"]["index"], n = m["shard"]["count"];
+  if (n > 1)
+    out.summary = "shard " + std::to_string(k) + "/" + std::to_string(n) + " only (" +
+                  std::to_string(outcome.records.size()) + " of " + std::to_string(m["sweep"]["tbeta_s"].size()) +
+                  " points); cdcsynth merge gives the whole sweep\n" + out.summary;
+  return out;
 }
 
 }  // namespace cdcsynth

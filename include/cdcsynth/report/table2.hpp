@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "cdcsynth/report/encode.hpp"
+#include "cdcsynth/schema/encode.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 
 namespace cdcsynth {

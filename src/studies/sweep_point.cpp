@@ -7,8 +7,8 @@
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
-#include "cdcsynth/report/encode.hpp"
-#include "cdcsynth/report/sweep.hpp"
+#include "cdcsynth/schema/encode.hpp"
+#include "cdcsynth/studies/sweep.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 
 namespace cdcsynth {

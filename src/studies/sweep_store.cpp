@@ -1,5 +1,5 @@
-// A sweep folder on disk: the manifest check, crash recovery of points.jsonl, finishing
-// (sorted CSV, sweep.json, plots) and merging shards.
+// A sweep folder on disk: the manifest check, crash recovery of points.jsonl, the records
+// in point order at the end and merging shards.
 #include <algorithm>
 #include <fcntl.h>
 #include <filesystem>
@@ -14,7 +14,7 @@
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/io/output.hpp"
-#include "cdcsynth/report/sweep.hpp"
+#include "cdcsynth/studies/sweep.hpp"
 #include "sweep_store.hpp"
 
 namespace cdcsynth {
@@ -136,22 +136,17 @@ std::vector<std::string> recover_points(const std::string& dir, const std::strin
   return records;
 }
 
-void finish_sweep(const std::string& dir, const std::string& manifest, std::vector<std::string> records, bool plots) {
+std::vector<std::string> store_in_point_order(const std::string& dir, std::vector<std::string> records) {
   std::map<size_t, std::string> by_index;  // sorted, one per point
   for (std::string& r : records) by_index.emplace(json::parse(r)["index"].get<size_t>(), std::move(r));
   std::vector<std::string> sorted;
   std::string jsonl;
   for (auto& [index, r] : by_index) jsonl += r + "\n", sorted.push_back(std::move(r));
-  // In point order too, so that a finished folder does not depend on which worker ended first.
   write_file_atomic((fs::path(dir) / "points.jsonl").string(), jsonl);
-  write_file_atomic((fs::path(dir) / "sweep.csv").string(), sweep_csv(manifest, sorted));
-  const std::string summary = sweep_json(manifest, sorted);
-  write_file_atomic((fs::path(dir) / "sweep.json").string(), summary);
-  if (plots && !sorted.empty()) sweep_plots(dir, summary);
+  return sorted;
 }
 
-SweepOutcome merge_sweeps(const std::vector<std::string>& dirs, const std::string& out, bool plots,
-                          std::ostream* progress) {
+SweepOutcome merge_sweeps(const std::vector<std::string>& dirs, const std::string& out, std::ostream* progress) {
   if (dirs.empty()) throw InputError("cdcsynth merge", "give the shard folders to merge");
   std::optional<json> identity;
   int count = 0;
@@ -211,16 +206,14 @@ SweepOutcome merge_sweeps(const std::vector<std::string>& dirs, const std::strin
   json manifest = {{"sweep", *identity}, {"shard", {{"index", 1}, {"count", 1}}}, {"merged_from", dirs}};
   const std::string manifest_text = manifest.dump(2) + "\n";
   write_file_atomic((fs::path(out) / "manifest.json").string(), manifest_text);
-  std::string jsonl;
   std::vector<std::string> all;
-  for (const auto& [index, r] : records) jsonl += r + "\n", all.push_back(r);
-  write_file_atomic((fs::path(out) / "points.jsonl").string(), jsonl);
-  finish_sweep(out, manifest_text, all, plots);
+  for (const auto& [index, r] : records) all.push_back(r);
   SweepOutcome o;
+  o.records = store_in_point_order(out, all);
+  o.manifest = manifest_text;
   o.points = tbeta.size();
   o.resumed = all.size();
   o.complete = true;
-  o.summary = sweep_summary(sweep_files::read_text(fs::path(out) / "sweep.json"));
   if (progress) *progress << "merged " << count << " shards, " << all.size() << " points, into " << out << "\n";
   return o;
 }

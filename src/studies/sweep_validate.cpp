@@ -8,13 +8,15 @@
 
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
-#include "cdcsynth/report/sha256.hpp"
+#include "cdcsynth/io/sha256.hpp"
+#include "cdcsynth/studies/sweep.hpp"
 #include "sweep_store.hpp"
 
 namespace cdcsynth::sweep_files {
 namespace {
 
 using nlohmann::json;
+using namespace sweep_keys;
 
 
 // A problem found at `path` (a dotted key path inside the file).

@@ -27,7 +27,7 @@
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/io/output.hpp"
-#include "cdcsynth/report/sweep.hpp"
+#include "cdcsynth/studies/sweep.hpp"
 #include "sweep_store.hpp"
 
 namespace cdcsynth {
@@ -92,19 +92,20 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
 };
 
-struct Sink {  // the two append-only files
-  int jsonl = -1, csv = -1;
+struct Sink {  // the append-only files: points.jsonl and the run's table (sweep.csv)
+  int jsonl = -1, table = -1;
+  const SweepRowTable* format = nullptr;
   std::string sweep_id;  // identity_hash() of the manifest, stamped on each record
   void add(const std::string& computed) {
     json r = json::parse(computed);
     r["sweep_id"] = sweep_id;
     const std::string record = r.dump();
     sweep_files::append_line(jsonl, record + "\n", "points.jsonl");
-    sweep_files::append_line(csv, sweep_csv_row(record), "sweep.csv");
+    if (format) sweep_files::append_line(table, format->row(record), format->file_name());
   }
   ~Sink() {
     if (jsonl >= 0) ::close(jsonl);
-    if (csv >= 0) ::close(csv);
+    if (table >= 0) ::close(table);
   }
 };
 
@@ -219,8 +220,8 @@ SweepOutcome run_sweep(const Spec& spec, const std::string& spec_sha256, const S
   if (!note.empty() && run.progress) *run.progress << "note: " << note << "\n";
   std::set<size_t> done;
   for (const std::string& r : records) done.insert(json::parse(r)["index"].get<size_t>());
-  // sweep.csv restarts from the recovered records, so a row cut short by a crash is gone.
-  write_file_atomic((fs::path(dir) / "sweep.csv").string(), sweep_csv(manifest, records));
+  // The table restarts from the recovered records, so a row cut short by a crash is gone.
+  if (run.table) write_file_atomic((fs::path(dir) / run.table->file_name()).string(), run.table->whole(manifest, records));
 
   const std::vector<size_t> mine = shard_points(o);
   std::vector<size_t> todo;
@@ -234,7 +235,10 @@ SweepOutcome run_sweep(const Spec& spec, const std::string& spec_sha256, const S
     Sink sink;
     sink.sweep_id = sweep_files::identity_hash(json::parse(manifest)["sweep"]);
     sink.jsonl = sweep_files::open_append(fs::path(dir) / "points.jsonl");
-    sink.csv = sweep_files::open_append(fs::path(dir) / "sweep.csv");
+    if (run.table) {
+      sink.format = run.table;
+      sink.table = sweep_files::open_append(fs::path(dir) / run.table->file_name());
+    }
     if (run.jobs <= 1) {
       for (size_t k = 0; k < todo.size(); ++k) {
         sink.add(compute_sweep_point(spec, o, todo[k]));
@@ -247,15 +251,9 @@ SweepOutcome run_sweep(const Spec& spec, const std::string& spec_sha256, const S
   progress.end();
   out.computed = todo.size();
   out.seconds = progress.seconds();
-  records = recover_points(dir, manifest);
-  finish_sweep(dir, manifest, records, run.plots);
-  out.plotted = run.plots && !records.empty();
-  out.complete = o.shard_count == 1 && records.size() >= o.tbeta.size();
-  out.summary = sweep_summary(sweep_files::read_text(fs::path(dir) / "sweep.json"));
-  if (o.shard_count > 1)
-    out.summary = "shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) + " only (" +
-                  std::to_string(records.size()) + " of " + std::to_string(o.tbeta.size()) +
-                  " points); cdcsynth merge gives the whole sweep\n" + out.summary;
+  out.records = store_in_point_order(dir, recover_points(dir, manifest));
+  out.manifest = manifest;
+  out.complete = o.shard_count == 1 && out.records.size() >= o.tbeta.size();
   return out;
 }
 

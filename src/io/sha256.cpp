@@ -1,4 +1,4 @@
-#include "cdcsynth/report/sha256.hpp"
+#include "cdcsynth/io/sha256.hpp"
 
 #include <array>
 #include <cstdint>

@@ -1,5 +1,6 @@
 #pragma once
-// Internals shared by the sweep's files (sweep_store.cpp) and its scheduler (sweep_run.cpp).
+// Internals shared by the sweep's store (sweep_store.cpp, sweep_validate.cpp) and its
+// scheduler (sweep_run.cpp).
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -7,12 +8,6 @@
 #include <vector>
 
 namespace cdcsynth {
-
-// The keys of a sweep record (docs/json.md) that the sweep's table, plots and checks read.
-inline const char* const kVariants[] = {"paper", "tight", "split"};
-inline const char* const kBounds[] = {"N", "M", "N_inf", "M_inf"};
-inline const char* const kConditions[] = {"theorem1", "corollary1", "theorem2", "corollary2"};
-inline const char* const kMetrics[] = {"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm", "s_max", "s_max_inf"};
 
 namespace sweep_files {
 std::string read_text(const std::filesystem::path& path);
@@ -36,6 +31,10 @@ void remove_outputs(const std::string& dir);
 int open_append(const std::filesystem::path& path);
 void append_line(int fd, const std::string& line, const std::string& what);
 }  // namespace sweep_files
+
+/// Rewrites DIR/points.jsonl with `records` in point order (one per point) and returns them
+/// so ordered: a finished folder does not depend on which worker ended first.
+std::vector<std::string> store_in_point_order(const std::string& dir, std::vector<std::string> records);
 
 /// Like recover_points() but never modifies the folder (merge reads shards only).
 std::vector<std::string> recover_points_read_only(const std::string& dir, const nlohmann::json& manifest,

@@ -1,4 +1,4 @@
-#include "cdcsynth/report/encode.hpp"
+#include "cdcsynth/schema/encode.hpp"
 
 #include <cmath>
 
