@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "../src/analysis/disturbance_evaluator.hpp"
 #include "cdcsynth/analysis/analysis.hpp"
 
 namespace {
@@ -16,9 +17,10 @@ void disturbance_evaluations(benchmark::State& state, const char* name) {
   const Spec spec = load_spec(spec_path(name));
   const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
   DisturbanceEvaluator ev(pr);
-  std::vector<double> x(pr.dimension(), 0.0);
-  for (int i = 1; i < 1 + 3 * pr.n; ++i) x[i] = 0.001 * i;
-  x.back() = 0.5 * spec.uncertainty.payload_max;
+  const SearchLayout at = pr.layout();
+  std::vector<double> x(at.size(), 0.0);
+  for (int i = at.e(); i < at.relative(); ++i) x[i] = 0.001 * i;  // e, e', s
+  x[at.payload()] = 0.5 * spec.uncertainty.payload_max;
   long k = 0;
   for (auto _ : state) {
     x[0] = (k++ % 2000) * 1e-3;

@@ -8,7 +8,10 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "../src/analysis/disturbance_evaluator.hpp"
+#include "../src/analysis/local_search.hpp"
 #include "cdcsynth/dynamics/algorithms.hpp"
+#include "cdcsynth/io/errors.hpp"
 #include "test_util.hpp"
 
 namespace cdcsynth {
@@ -107,15 +110,16 @@ TEST(Bounds, DisturbanceMatchesDirectFormula34Corrected) {
   const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, tbeta);
   DisturbanceEvaluator ev(pr);
   const int n = 3, p = spec.uncertainty.size();
-  std::vector<double> x(pr.dimension(), 0.0);
-  x[0] = 0.737;
+  const SearchLayout at = pr.layout();
+  std::vector<double> x(at.size(), 0.0);
+  x[SearchLayout::time()] = 0.737;
   const double e[3] = {0.01, -0.02, 0.005}, ed[3] = {0.1, 0.05, -0.07}, s[3] = {0.03, -0.01, 0.02};
-  for (int i = 0; i < n; ++i) x[1 + i] = e[i], x[1 + n + i] = ed[i], x[1 + 2 * n + i] = s[i];
+  for (int i = 0; i < n; ++i) x[at.e() + i] = e[i], x[at.edot() + i] = ed[i], x[at.s() + i] = s[i];
   PlantPoint point;
   point.payload = 0.4;
   for (int k = 0; k < p; ++k) point.relative.push_back((k % 2 ? -0.6 : 0.8) * spec.uncertainty.parameters[k].bound);
-  for (int k = 0; k < p; ++k) x[1 + 3 * n + k] = point.relative[k];
-  x[1 + 3 * n + p] = point.payload;
+  for (int k = 0; k < p; ++k) x[at.relative() + k] = point.relative[k];
+  x[at.payload()] = point.payload;
   const DisturbanceValue& val = ev.evaluate(x.data());
   // Direct: true plant at (q, q'), model at the held sample 14 (0.737 s / 50 ms).
   const auto traj = make_trajectory(spec.trajectory, n);
@@ -151,6 +155,76 @@ TEST(Bounds, SameSeedSameNumbersWhateverTheThreads) {
   }
   tasks[0].seed = 2;
   EXPECT_NE(compute_bound(tasks[0]).sampled, one[0].sampled);
+}
+
+// Every index of the full layout belongs to exactly one named slot, in the documented order.
+TEST(Bounds, SearchLayoutNamesEveryIndexOnce) {
+  const SearchLayout at{3, 5};
+  ASSERT_EQ(at.size(), 1 + 3 * 3 + 5 + 1);
+  std::vector<int> seen(at.size(), 0);
+  auto group = [&](int first, int count, SearchLayout::Group g) {
+    for (int k = 0; k < count; ++k) {
+      const SearchLayout::Slot slot = at.at(first + k);
+      EXPECT_EQ(slot.group, g) << first + k;
+      EXPECT_EQ(slot.k, k) << first + k;
+      ++seen[first + k];
+    }
+  };
+  group(SearchLayout::time(), 1, SearchLayout::Group::Time);
+  group(at.e(), 3, SearchLayout::Group::E);
+  group(at.edot(), 3, SearchLayout::Group::Edot);
+  group(at.s(), 3, SearchLayout::Group::S);
+  group(at.relative(), 5, SearchLayout::Group::Relative);
+  group(at.payload(), 1, SearchLayout::Group::Payload);
+  for (int c : seen) EXPECT_EQ(c, 1);
+}
+
+// The local search sees only an Objective. A linear function a.z over the unit ball has the
+// closed-form maximum |a| at a / |a|; both methods reach it from inside the ball.
+TEST(Bounds, LocalSearchReachesTheClosedFormMaximumOfALinearObjective) {
+  struct Linear final : Objective {
+    NormalisedSet ball{{-1.0, -1.0, -1.0}, {{0, 1, 2}}};
+    double a[3] = {0.3, -0.4, 1.2};  // |a| = 1.3
+    const NormalisedSet& set() const override { return ball; }
+    double value(const double* z) override { return a[0] * z[0] + a[1] * z[1] + a[2] * z[2]; }
+  } f;
+  for (LocalMethod method : {LocalMethod::Bobyqa, LocalMethod::Ipopt}) {
+    const LocalSearchResult r = refine_locally(f, {0.1, 0.1, 0.1}, 3000, method);
+    ASSERT_EQ(r.z.size(), 3u);
+    EXPECT_TRUE(f.ball.feasible(r.z.data()));
+    EXPECT_NEAR(r.value, 1.3, 1e-6) << static_cast<int>(method);
+    EXPECT_NEAR(r.z[2], 1.2 / 1.3, 1e-3) << static_cast<int>(method);
+    EXPECT_LE(r.evaluations, 3000);
+  }
+}
+
+// The held sample follows the controllers' integer schedule (the T_beta event j at tick
+// j * T_beta / T_alpha, run_tick), not a floating-point floor: at t = k T_beta computed in
+// seconds it is sample k, although t / T_beta rounds just below k for some k (there a plain
+// floor would hold sample k - 1).
+TEST(Bounds, HeldSampleFollowsTheTickScheduleNotAFloatingFloor) {
+  Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  ASSERT_EQ(spec.sampling.talpha, 0.001);
+  const double tbeta = 0.03;
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, tbeta);
+  ASSERT_EQ(pr.period.ticks, 30);
+  ASSERT_GT(pr.samples(), 60);
+  int floor_misses = 0;
+  for (int k = 0; k < pr.samples(); ++k) {
+    const double t = k * tbeta;
+    EXPECT_EQ(pr.sample_index(t), k) << "t = " << t;
+    if (static_cast<int>(std::floor(t / tbeta)) != k) ++floor_misses;  // e.g. k = 11, 15, 22
+    if (k > 0) {
+      EXPECT_EQ(pr.sample_index(t - 0.5 * spec.sampling.talpha), k - 1) << "t = " << t;
+    }
+    if (k + 1 < pr.samples()) {
+      EXPECT_EQ(pr.sample_index(t + tbeta - 0.5 * spec.sampling.talpha), k) << "t = " << t;
+    }
+  }
+  EXPECT_GT(floor_misses, 0);  // the case this rule is for occurs on this grid
+  EXPECT_EQ(pr.sample_index(-1.0), 0);
+  EXPECT_EQ(pr.sample_index(1e300), pr.samples() - 1);
+  EXPECT_THROW(make_disturbance_problem(spec, spec.gains, 0.0305), InputError);  // no whole tick count
 }
 
 }  // namespace

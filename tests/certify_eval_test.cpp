@@ -11,6 +11,7 @@
 
 #include "../src/analysis/certify_eval.hpp"
 #include "../src/analysis/certify_norm.hpp"
+#include "../src/analysis/disturbance_evaluator.hpp"
 #include "cdcsynth/dynamics/algorithms.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "test_util.hpp"

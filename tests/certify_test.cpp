@@ -9,6 +9,7 @@
 #include <random>
 
 #include "cdcsynth/analysis/lemma.hpp"
+#include "../src/analysis/disturbance_evaluator.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "test_util.hpp"
 

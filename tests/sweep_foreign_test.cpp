@@ -9,8 +9,7 @@
 #include <sstream>
 
 #include "cdcsynth/io/errors.hpp"
-#include "cdcsynth/io/sha256.hpp"
-#include "cdcsynth/report/sweep.hpp"
+#include "sweep_util.hpp"
 #include "test_util.hpp"
 
 namespace cdcsynth {
@@ -21,9 +20,8 @@ using nlohmann::json;
 
 std::string read(const fs::path& p) { return test::read_file(p.string()); }
 
-struct Fixture {
-  Spec spec = load_spec(test::source_path("specs/planar2.yaml"));
-  std::string sha = sha256_file(test::source_path("specs/planar2.yaml"));
+struct Fixture : test::SweepSpec {
+  Fixture() : SweepSpec("planar2") {}
   SweepOptions options(long budget = 100) const {
     SweepOptions o;
     o.tbeta = {0.01, 0.05};
@@ -37,17 +35,6 @@ struct Fixture {
     r.resume = resume;
     r.progress = log;
     return r;
-  }
-  // What `cdcsynth sweep` and `cdcsynth merge` do: run (or merge), then draw the tables.
-  SweepOutcome sweep(const SweepOptions& o, const std::string& dir, const SweepRun& run) const {
-    SweepOutcome out = run_sweep(spec, sha, o, dir, run);
-    write_sweep_tables(dir, out, false);
-    return out;
-  }
-  static SweepOutcome merge(const std::vector<std::string>& dirs, const std::string& out, std::ostream* log) {
-    SweepOutcome o = merge_sweeps(dirs, out, log);
-    write_sweep_tables(out, o, false);
-    return o;
   }
 };
 

@@ -7,8 +7,7 @@
 #include <sstream>
 
 #include "cdcsynth/io/errors.hpp"
-#include "cdcsynth/io/sha256.hpp"
-#include "cdcsynth/report/sweep.hpp"
+#include "sweep_util.hpp"
 #include "test_util.hpp"
 
 namespace cdcsynth {
@@ -18,9 +17,8 @@ namespace fs = std::filesystem;
 
 std::string read(const fs::path& p) { return test::read_file(p.string()); }
 
-struct SweepFixture {
-  Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
-  std::string sha = sha256_file(test::source_path("specs/paper3dof.yaml"));
+struct SweepFixture : test::SweepSpec {
+  SweepFixture() : SweepSpec("paper3dof") {}
   SweepOptions options() const {
     SweepOptions o;
     o.tbeta = {0.01, 0.03, 0.05};
@@ -34,17 +32,6 @@ struct SweepFixture {
     r.jobs = jobs;
     r.table = &sweep_csv_table();  // sweep.csv kept while points finish, as the CLI does
     return r;
-  }
-  // What `cdcsynth sweep` and `cdcsynth merge` do: run (or merge), then draw the tables.
-  SweepOutcome sweep(const SweepOptions& o, const std::string& dir, const SweepRun& run) const {
-    SweepOutcome out = run_sweep(spec, sha, o, dir, run);
-    write_sweep_tables(dir, out, false);
-    return out;
-  }
-  static SweepOutcome merge(const std::vector<std::string>& dirs, const std::string& out, std::ostream* log) {
-    SweepOutcome o = merge_sweeps(dirs, out, log);
-    write_sweep_tables(out, o, false);
-    return o;
   }
 };
 

@@ -31,19 +31,38 @@ const char* to_string(BoundKind k) {
 
 BoundArgmax argmax_of(const DisturbanceProblem& pr, const std::vector<double>& x, int sample) {
   const int n = pr.n;
+  const SearchLayout at = pr.layout();
   BoundArgmax a;
-  a.t = x[0];
+  a.t = x[SearchLayout::time()];
   a.sample = sample;
   const TrajectoryPoint d = pr.trajectory->at(a.t);
-  a.e = Eigen::Map<const Eigen::VectorXd>(x.data() + 1, n);
-  a.edot = Eigen::Map<const Eigen::VectorXd>(x.data() + 1 + n, n);
-  a.s = Eigen::Map<const Eigen::VectorXd>(x.data() + 1 + 2 * n, n);
+  a.e = Eigen::Map<const Eigen::VectorXd>(x.data() + at.e(), n);
+  a.edot = Eigen::Map<const Eigen::VectorXd>(x.data() + at.edot(), n);
+  a.s = Eigen::Map<const Eigen::VectorXd>(x.data() + at.s(), n);
   a.q = d.q + a.e;
   a.qd = d.qd + a.edot;
-  a.relative.assign(x.begin() + 1 + 3 * n, x.begin() + 1 + 3 * n + pr.p);
-  a.payload = x[1 + 3 * n + pr.p];
+  a.relative.assign(x.begin() + at.relative(), x.begin() + at.relative() + pr.p);
+  a.payload = x[at.payload()];
   return a;
 }
+
+namespace {
+
+struct Refined {
+  std::vector<double> x;  // full layout; the start when no point had a number
+  double value = -1;
+  long evaluations = 0;
+};
+
+// A local search over the cell of held sample `cell`, from and to full-layout points.
+Refined refine(const SearchSpace& space, DisturbanceEvaluator& ev, const std::vector<double>& x0, int cell, long cap,
+               LocalMethod method) {
+  CellObjective f(space, ev, cell);
+  const LocalSearchResult r = refine_locally(f, f.z_of(x0), cap, method);
+  return {r.z.empty() ? x0 : f.x_of(r.z), r.value, r.evaluations};
+}
+
+}  // namespace
 
 BoundResult compute_bound(const BoundTask& task) {
   const DisturbanceProblem& pr = *task.problem;
@@ -110,7 +129,7 @@ BoundResult compute_bound(const BoundTask& task) {
     if (std::find(cells.begin(), cells.end(), cell) != cells.end()) continue;
     cells.push_back(cell);
     const long cap = std::min(kStartBudget, samples + bobyqa_budget - evaluations);
-    const LocalSearchResult local = refine_locally(space, ev, x0, cell, cap, LocalMethod::Bobyqa);
+    const Refined local = refine(space, ev, x0, cell, cap, LocalMethod::Bobyqa);
     r.restarts.push_back(local.value);
     evaluations += local.evaluations;
     if (local.value > best) {
@@ -120,7 +139,7 @@ BoundResult compute_bound(const BoundTask& task) {
     r.history.push_back({evaluations, best});
   }
   if (balls) {  // Ipopt on the exact ball constraints from the best point (one call: it is serialised)
-    const LocalSearchResult local = refine_locally(space, ev, best_x, best_sample, ipopt_budget, LocalMethod::Ipopt);
+    const Refined local = refine(space, ev, best_x, best_sample, ipopt_budget, LocalMethod::Ipopt);
     r.restarts.push_back(local.value);
     evaluations += local.evaluations;
     if (local.value > best) {

@@ -1,4 +1,4 @@
-#include "cdcsynth/analysis/disturbance.hpp"
+#include "disturbance_evaluator.hpp"
 
 #include <cmath>
 
@@ -8,10 +8,22 @@
 
 namespace cdcsynth {
 
+SearchLayout::Slot SearchLayout::at(int i) const {
+  if (i == time()) return {Group::Time, 0};
+  if (i < edot()) return {Group::E, i - e()};
+  if (i < s()) return {Group::Edot, i - edot()};
+  if (i < relative()) return {Group::S, i - s()};
+  if (i < payload()) return {Group::Relative, i - relative()};
+  return {Group::Payload, 0};
+}
+
 int DisturbanceProblem::sample_index(double t) const {
-  // Clamped as a double first: t / tbeta may exceed every int (a point far outside the span).
-  const double k = std::clamp(std::floor(t / tbeta + 1e-9), 0.0, static_cast<double>(samples() - 1));
-  return static_cast<int>(k);
+  // The tick holding t (1e-9 of a tick absorbs the round-off of t = k T_beta computed in
+  // seconds), clamped as a double first: t / T_alpha may exceed every integer (a point far
+  // outside the span). Then the controllers' integer rule: event j = tick / ticks.
+  const double last_tick = static_cast<double>(samples()) * static_cast<double>(period.ticks) - 1;
+  const long tick = static_cast<long>(std::clamp(std::floor(t / talpha + 1e-9), 0.0, std::max(0.0, last_tick)));
+  return static_cast<int>(std::min<long>(tick / period.ticks, samples() - 1));
 }
 
 DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGains& gains,
@@ -23,7 +35,9 @@ DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGain
   pr.p = pr.uncertainty.size();
   if (pr.p > kMaxParameters)
     throw InputError("uncertainty", "at most " + std::to_string(kMaxParameters) + " uncertain parameters");
-  pr.tbeta = tbeta;
+  pr.period = tick_period(tbeta, spec.sampling.talpha, "tbeta");
+  pr.talpha = spec.sampling.talpha;
+  pr.tbeta = pr.period.seconds;
   pr.kv = gains.kv, pr.kp = gains.kp, pr.ks = gains.ks;
   pr.model = build_model(spec.robot);
   pr.trajectory = make_trajectory(spec.trajectory, pr.n);
@@ -34,7 +48,7 @@ DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGain
   const int K = static_cast<int>(checked_count(pr.duration / tbeta + 1e-9 + 1, limits::kMaxFeedforwardSamples, "tbeta",
                                               "the number of held feedforward samples (duration / T_beta + 1)"));
   for (int k = 0; k < K; ++k) {
-    const TrajectoryPoint d = pr.trajectory->at(k * tbeta);
+    const TrajectoryPoint d = pr.trajectory->at(pr.sample_time(k));
     pr.qbar.push_back(d.q), pr.qdbar.push_back(d.qd), pr.qddbar.push_back(d.qdd);
     pr.Dhat.push_back(mass_matrix(pr.model, data, d.q));
     pr.hhat.push_back(bias_torque(pr.model, data, d.q, d.qd));
@@ -100,11 +114,12 @@ void DisturbanceEvaluator::set_plant(const double* relative, double payload) {
 const DisturbanceValue& DisturbanceEvaluator::evaluate(const double* x, int sample, bool need_n) {
   ++evaluations_;
   const int n = pr_.n;
-  const double t = x[0];
+  const double t = x[SearchLayout::time()];
   const int k = sample < 0 ? pr_.sample_index(t) : sample;
   const TrajectoryPoint d = pr_.trajectory->at(t);
-  const Eigen::Map<const Eigen::VectorXd> e(x + 1, n), edot(x + 1 + n, n), s(x + 1 + 2 * n, n);
-  set_plant(x + 1 + 3 * n, x[1 + 3 * n + pr_.p]);
+  const SearchLayout at = pr_.layout();
+  const Eigen::Map<const Eigen::VectorXd> e(x + at.e(), n), edot(x + at.edot(), n), s(x + at.s(), n);
+  set_plant(x + at.relative(), x[at.payload()]);
   q_ = d.q + e;
   qd_ = d.qd + edot;
   D_ = mass_matrix(plant_, data_, q_);

@@ -17,20 +17,19 @@ std::mutex& ipopt_mutex() {
   return m;
 }
 
-// The objective in z, tracking the best feasible point it has seen.
-struct Objective {
-  const SearchSpace& space;
-  DisturbanceEvaluator& ev;
-  int sample;
-  double t_lo, t_hi, scale;
+// The objective as the optimisers call it: counted, scaled to values of order 1, and
+// tracking the best feasible point it has seen.
+struct Tracked {
+  Objective& objective;
+  const NormalisedSet& space;
+  double scale;
   long max_evals, evals = 0;
-  std::vector<double> x, best_z;
+  std::vector<double> best_z;
   double best = -1;
 
   double operator()(const double* z) {
     ++evals;
-    space.to_full(z, t_lo, t_hi, x.data());
-    const double v = space.value(ev.evaluate(x.data(), sample, space.needs_n));
+    const double v = objective.value(z);
     if (v > best && space.feasible(z)) {
       best = v;
       best_z.assign(z, z + space.free());
@@ -41,7 +40,7 @@ struct Objective {
 
 class BallProblem : public Ipopt::TNLP {
  public:
-  BallProblem(Objective& f, std::vector<double> z0) : f_(f), z0_(std::move(z0)) {}
+  BallProblem(Tracked& f, std::vector<double> z0) : f_(f), z0_(std::move(z0)) {}
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
                     IndexStyleEnum& style) override {
     n = f_.space.free();
@@ -115,11 +114,11 @@ class BallProblem : public Ipopt::TNLP {
   std::vector<double> final_;
 
  private:
-  Objective& f_;
+  Tracked& f_;
   std::vector<double> z0_;
 };
 
-void run_ipopt(Objective& f, const std::vector<double>& z0) {
+void run_ipopt(Tracked& f, const std::vector<double>& z0) {
   std::lock_guard<std::mutex> lock(ipopt_mutex());
   Ipopt::SmartPtr<BallProblem> problem = new BallProblem(f, z0);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -139,7 +138,7 @@ void run_ipopt(Objective& f, const std::vector<double>& z0) {
 }
 
 // The radial map between the cube [-1,1]^m and the unit ball, per ball group.
-void cube_to_ball(const SearchSpace& space, double* w) {
+void cube_to_ball(const NormalisedSet& space, double* w) {
   for (const auto& b : space.balls) {
     double inf = 0, two = 0;
     for (int j : b) inf = std::max(inf, std::fabs(w[j])), two += w[j] * w[j];
@@ -148,7 +147,7 @@ void cube_to_ball(const SearchSpace& space, double* w) {
   }
 }
 
-void ball_to_cube(const SearchSpace& space, double* z) {
+void ball_to_cube(const NormalisedSet& space, double* z) {
   for (const auto& b : space.balls) {
     double inf = 0, two = 0;
     for (int j : b) inf = std::max(inf, std::fabs(z[j])), two += z[j] * z[j];
@@ -158,7 +157,7 @@ void ball_to_cube(const SearchSpace& space, double* z) {
 }
 
 struct RadialObjective {
-  Objective& f;
+  Tracked& f;
   std::vector<double> z;
   double operator()(const double* w) {
     std::copy(w, w + f.space.free(), z.begin());
@@ -167,7 +166,7 @@ struct RadialObjective {
   }
 };
 
-void run_bobyqa(Objective& f, const std::vector<double>& z0) {
+void run_bobyqa(Tracked& f, const std::vector<double>& z0) {
   const int n = f.space.free();
   nlopt::opt opt(nlopt::LN_BOBYQA, n);
   opt.set_lower_bounds(f.space.z_lower);
@@ -193,33 +192,17 @@ void run_bobyqa(Objective& f, const std::vector<double>& z0) {
 
 }  // namespace
 
-LocalSearchResult refine_locally(const SearchSpace& space, DisturbanceEvaluator& evaluator,
-                                 const std::vector<double>& x0, int sample, long max_evals,
+LocalSearchResult refine_locally(Objective& objective, const std::vector<double>& z0, long max_evals,
                                  LocalMethod method) {
-  const DisturbanceProblem& pr = *space.pr;
-  const double t_lo = sample * pr.tbeta, t_hi = std::min((sample + 1) * pr.tbeta, pr.duration);
-  Objective f{space, evaluator, sample, t_lo, std::max(t_lo, t_hi), 1.0, max_evals};
-  f.x.resize(pr.dimension());
-  std::vector<double> z0(space.free());
-  space.to_z(x0.data(), f.t_lo, f.t_hi, z0.data());
-  space.project(z0.data());
-  f.scale = 1.0;
+  const NormalisedSet& set = objective.set();
+  Tracked f{objective, set, 1.0, max_evals};
   f.scale = std::max(1e-300, f(z0.data()));  // work with values of order 1
-  if (method == LocalMethod::Ipopt && !space.balls.empty()) run_ipopt(f, z0); else run_bobyqa(f, z0);
+  if (method == LocalMethod::Ipopt && !set.balls.empty()) run_ipopt(f, z0); else run_bobyqa(f, z0);
   LocalSearchResult out;
-  out.x.resize(pr.dimension());
-  if (f.best_z.empty()) {
-    // No feasible point with a number for a value (the disturbance was NaN everywhere the
-    // search looked, e.g. a neighbourhood whose radius overflows): report the start, with
-    // no value, and let the sampled maximum stand.
-    out.x = x0;
-    out.value = -1;
-    out.evaluations = f.evals;
-    return out;
-  }
-  space.to_full(f.best_z.data(), f.t_lo, f.t_hi, out.x.data());
-  out.value = f.best;
   out.evaluations = f.evals;
+  // No best point: no feasible point had a number for a value (the disturbance was NaN
+  // everywhere the search looked, e.g. a neighbourhood whose radius overflows).
+  if (!f.best_z.empty()) out.z = f.best_z, out.value = f.best;
   return out;
 }
 

@@ -1,16 +1,17 @@
 #pragma once
-// Local refinement of one bound from a starting point: NLopt BOBYQA (derivative-free,
+// Local refinement of a maximum from a starting point: NLopt BOBYQA (derivative-free,
 // bounded) when the set is a box, Ipopt (interior point, finite-difference gradients,
-// limited-memory Hessian) when it has ball constraints. The returned point is feasible.
+// limited-memory Hessian) when it has ball constraints. Both see only an Objective
+// (objective.hpp): a value at a point z of a normalised set. The returned point is feasible.
 #include <vector>
 
-#include "search_space.hpp"
+#include "objective.hpp"
 
 namespace cdcsynth {
 
 struct LocalSearchResult {
-  std::vector<double> x;  // full layout
-  double value = 0;
+  std::vector<double> z;  // the best feasible point seen; empty when none had a number
+  double value = -1;      // its value (-1 with no point)
   long evaluations = 0;
 };
 
@@ -20,10 +21,7 @@ enum class LocalMethod {
   Ipopt,   // Ipopt on the exact ball constraints (serialised by the global Ipopt mutex)
 };
 
-/// Maximises space.value over the cell of held sample `sample` (t in [t_lo, t_hi]) from
-/// the full-layout point x0, with at most max_evals evaluations.
-LocalSearchResult refine_locally(const SearchSpace& space, DisturbanceEvaluator& evaluator,
-                                 const std::vector<double>& x0, int sample, long max_evals,
-                                 LocalMethod method);
+/// Maximises f from z0 (inside f.set()) with at most max_evals evaluations of f.
+LocalSearchResult refine_locally(Objective& f, const std::vector<double>& z0, long max_evals, LocalMethod method);
 
 }  // namespace cdcsynth

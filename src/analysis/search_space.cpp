@@ -31,21 +31,22 @@ SearchSpace::SearchSpace(const DisturbanceProblem& problem, const Neighbourhood&
       scale_edot *= std::sqrt(std::max(0.0, 1.0 - n * kPi * kPi / (nb.radius_state * nb.radius_state)));
     scale_e = VecN::Constant(n, kPi);
   }
+  const SearchLayout at = pr->layout();
   auto add = [&](int full, double lower) {
     full_index.push_back(full);
     z_lower.push_back(lower);
     return free() - 1;
   };
-  add(0, 0.0);  // t
+  add(SearchLayout::time(), 0.0);
   std::vector<int> ze, zed, zs;
-  for (int i = 0; i < n; ++i) ze.push_back(add(1 + i, -1.0));
+  for (int i = 0; i < n; ++i) ze.push_back(add(at.e() + i, -1.0));
   if (needs_n) {
-    for (int i = 0; i < n; ++i) zed.push_back(add(1 + n + i, -1.0));
-    for (int i = 0; i < n; ++i) zs.push_back(add(1 + 2 * n + i, -1.0));
+    for (int i = 0; i < n; ++i) zed.push_back(add(at.edot() + i, -1.0));
+    for (int i = 0; i < n; ++i) zs.push_back(add(at.s() + i, -1.0));
   }
   std::vector<int> rest;
-  for (int j = 0; j < pr->p; ++j) rest.push_back(add(1 + 3 * n + j, -1.0));
-  if (pr->uncertainty.payload_max > pr->uncertainty.payload_min) rest.push_back(add(1 + 3 * n + pr->p, 0.0));
+  for (int j = 0; j < pr->p; ++j) rest.push_back(add(at.relative() + j, -1.0));
+  if (pr->uncertainty.payload_max > pr->uncertainty.payload_min) rest.push_back(add(at.payload(), 0.0));
   if (infinity) {
     for (auto* g2 : {&ze, &zed, &zs}) box_free.insert(box_free.end(), g2->begin(), g2->end());
   } else {
@@ -99,37 +100,45 @@ void SearchSpace::from_cube(const double* u, double* x) const {
 }
 
 void SearchSpace::to_full(const double* z, double t_lo, double t_hi, double* x) const {
-  const int n = pr->n;
-  std::fill(x, x + pr->dimension(), 0.0);
+  const SearchLayout at = pr->layout();
+  const UncertaintySet& u = pr->uncertainty;
+  std::fill(x, x + at.size(), 0.0);
   for (int j = 0; j < free(); ++j) {
     const int f = full_index[j];
-    double v;
-    if (f == 0) v = t_lo + z[j] * (t_hi - t_lo);
-    else if (f <= n) v = scale_e[f - 1] * z[j];
-    else if (f <= 2 * n) v = scale_edot[f - 1 - n] * z[j];
-    else if (f <= 3 * n) v = gamma * z[j];
-    else if (f <= 3 * n + pr->p) v = pr->uncertainty.parameters[f - 1 - 3 * n].bound * z[j];
-    else v = pr->uncertainty.payload_min + z[j] * (pr->uncertainty.payload_max - pr->uncertainty.payload_min);
+    const SearchLayout::Slot slot = at.at(f);
+    double v = 0;
+    switch (slot.group) {
+      case SearchLayout::Group::Time: v = t_lo + z[j] * (t_hi - t_lo); break;
+      case SearchLayout::Group::E: v = scale_e[slot.k] * z[j]; break;
+      case SearchLayout::Group::Edot: v = scale_edot[slot.k] * z[j]; break;
+      case SearchLayout::Group::S: v = gamma * z[j]; break;
+      case SearchLayout::Group::Relative: v = u.parameters[slot.k].bound * z[j]; break;
+      case SearchLayout::Group::Payload: v = u.payload_min + z[j] * (u.payload_max - u.payload_min); break;
+    }
     x[f] = v;
   }
-  if (pr->uncertainty.payload_max <= pr->uncertainty.payload_min) x[1 + 3 * n + pr->p] = pr->uncertainty.payload_min;
+  if (u.payload_max <= u.payload_min) x[at.payload()] = u.payload_min;
 }
 
 void SearchSpace::to_z(const double* x, double t_lo, double t_hi, double* z) const {
-  const int n = pr->n;
+  const SearchLayout at = pr->layout();
+  const UncertaintySet& u = pr->uncertainty;
   for (int j = 0; j < free(); ++j) {
     const int f = full_index[j];
+    const SearchLayout::Slot slot = at.at(f);
     const double v = x[f];
-    if (f == 0) z[j] = t_hi > t_lo ? (v - t_lo) / (t_hi - t_lo) : 0.0;
-    else if (f <= n) z[j] = v / scale_e[f - 1];
-    else if (f <= 2 * n) z[j] = v / scale_edot[f - 1 - n];
-    else if (f <= 3 * n) z[j] = v / gamma;
-    else if (f <= 3 * n + pr->p) z[j] = v / pr->uncertainty.parameters[f - 1 - 3 * n].bound;
-    else z[j] = (v - pr->uncertainty.payload_min) / (pr->uncertainty.payload_max - pr->uncertainty.payload_min);
+    switch (slot.group) {
+      case SearchLayout::Group::Time: z[j] = t_hi > t_lo ? (v - t_lo) / (t_hi - t_lo) : 0.0; break;
+      case SearchLayout::Group::E: z[j] = v / scale_e[slot.k]; break;
+      case SearchLayout::Group::Edot: z[j] = v / scale_edot[slot.k]; break;
+      case SearchLayout::Group::S: z[j] = v / gamma; break;
+      case SearchLayout::Group::Relative: z[j] = v / u.parameters[slot.k].bound; break;
+      case SearchLayout::Group::Payload: z[j] = (v - u.payload_min) / (u.payload_max - u.payload_min); break;
+    }
   }
 }
 
-void SearchSpace::project(double* z) const {
+void NormalisedSet::project(double* z) const {
   for (int j = 0; j < free(); ++j) z[j] = std::clamp(z[j], z_lower[j], 1.0);
   for (const auto& b : balls) {
     double s = 0;
@@ -141,7 +150,7 @@ void SearchSpace::project(double* z) const {
   }
 }
 
-bool SearchSpace::feasible(const double* z) const {
+bool NormalisedSet::feasible(const double* z) const {
   for (int j = 0; j < free(); ++j)
     if (z[j] < z_lower[j] || z[j] > 1.0) return false;
   for (const auto& b : balls) {
@@ -160,6 +169,31 @@ double SearchSpace::value(const DisturbanceValue& v) const {
     case BoundKind::M_inf: return v.sum_dD;
   }
   return 0;
+}
+
+CellObjective::CellObjective(const SearchSpace& space, DisturbanceEvaluator& evaluator, int sample)
+    : space_(space), ev_(evaluator), sample_(sample), x_(space.pr->dimension()) {
+  const DisturbanceProblem& pr = *space.pr;
+  t_lo_ = pr.sample_time(sample);
+  t_hi_ = std::max(t_lo_, std::min(pr.sample_time(sample + 1), pr.duration));
+}
+
+double CellObjective::value(const double* z) {
+  space_.to_full(z, t_lo_, t_hi_, x_.data());
+  return space_.value(ev_.evaluate(x_.data(), sample_, space_.needs_n));
+}
+
+std::vector<double> CellObjective::z_of(const std::vector<double>& x) const {
+  std::vector<double> z(space_.free());
+  space_.to_z(x.data(), t_lo_, t_hi_, z.data());
+  space_.project(z.data());
+  return z;
+}
+
+std::vector<double> CellObjective::x_of(const std::vector<double>& z) const {
+  std::vector<double> x(space_.pr->dimension());
+  space_.to_full(z.data(), t_lo_, t_hi_, x.data());
+  return x;
 }
 
 }  // namespace cdcsynth

@@ -8,12 +8,13 @@
 #include <vector>
 
 #include "cdcsynth/analysis/bounds.hpp"
-#include "cdcsynth/analysis/disturbance.hpp"
 #include "cdcsynth/analysis/lemma.hpp"
+#include "disturbance_evaluator.hpp"
+#include "objective.hpp"
 
 namespace cdcsynth {
 
-struct SearchSpace {
+struct SearchSpace : NormalisedSet {
   SearchSpace(const DisturbanceProblem& problem, const Neighbourhood& nb, double gamma, BoundKind kind);
 
   const DisturbanceProblem* pr;
@@ -23,11 +24,8 @@ struct SearchSpace {
   bool e_torus = false;   // the set covers every configuration: e ranges over [-pi, pi]^n
   VecN scale_e, scale_edot;
   double gamma = 0;
-  std::vector<int> full_index;           // z index -> index in the full layout x
-  std::vector<double> z_lower;           // 0 or -1 (upper is always 1)
-  std::vector<std::vector<int>> balls;   // groups of z indices with sum z^2 <= 1
+  std::vector<int> full_index;           // z index -> index in the full layout x (SearchLayout)
   std::vector<int> box_free;             // z indices that are not in a ball (t excluded)
-  int free() const { return static_cast<int>(full_index.size()); }
 
   /// Number of uniforms the sampling map consumes.
   int cube_dimension() const;
@@ -38,11 +36,26 @@ struct SearchSpace {
   /// z -> x with t in [t_lo, t_hi] (one held-sample cell); fixed variables are zero.
   void to_full(const double* z, double t_lo, double t_hi, double* x) const;
   void to_z(const double* x, double t_lo, double t_hi, double* z) const;
-  /// Clamps z into the boxes and scales each ball's group back onto its sphere if outside.
-  void project(double* z) const;
-  /// max over balls of sum z^2 (<= 1 feasible) and the box check.
-  bool feasible(const double* z) const;
   double value(const DisturbanceValue& v) const;
+};
+
+/// One bound over the cell of held sample `sample` (t in [k T_beta, (k+1) T_beta], cut at
+/// the trajectory's end) as an Objective of z: z -> x -> (34)-(35) -> the bound's norm.
+class CellObjective final : public Objective {
+ public:
+  CellObjective(const SearchSpace& space, DisturbanceEvaluator& evaluator, int sample);
+  const NormalisedSet& set() const override { return space_; }
+  double value(const double* z) override;
+  /// The cell's z of a full-layout point (projected into the set), and back.
+  std::vector<double> z_of(const std::vector<double>& x) const;
+  std::vector<double> x_of(const std::vector<double>& z) const;
+
+ private:
+  const SearchSpace& space_;
+  DisturbanceEvaluator& ev_;
+  int sample_;
+  double t_lo_, t_hi_;
+  std::vector<double> x_;
 };
 
 }  // namespace cdcsynth

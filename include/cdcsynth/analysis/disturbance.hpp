@@ -6,31 +6,58 @@
 //   dD = D^-1 D^_d - I                                                                  (35)
 // D, h belong to the true plant (perturbed parameters, payload) at q = q_d + e,
 // q' = q'_d + e'; D^_d = D^(qbar_d), h^_d = h^(qbar_d, q'bar_d) to the controller's model.
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
+// The evaluator of (34)-(35) at a point is internal (src/analysis/disturbance_evaluator.hpp).
+#include <array>
 #include <memory>
 #include <vector>
 
 #include "cdcsynth/control/trajectory.hpp"
 #include "cdcsynth/dynamics/model.hpp"
 #include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
 
 constexpr int kMaxParameters = 6 * kMaxDof;  // mass, length, inertia, armature, viscous, Coulomb
 
+/// Where each variable of a point lies in the flat vector x over which every bound is
+/// maximised (the "full layout"): x = [t, e (n), e' (n), s (n), relative errors (p), payload].
+/// Everything that reads or writes x finds its variables here, never by offset arithmetic.
+struct SearchLayout {
+  enum class Group { Time, E, Edot, S, Relative, Payload };
+  struct Slot {
+    Group group;
+    int k;  // position inside the group: the joint, or the uncertain parameter
+  };
+  int n = 0, p = 0;  // joints, uncertain parameters
+
+  static constexpr int time() { return 0; }   // s
+  int e() const { return 1; }                 // rad, n entries
+  int edot() const { return 1 + n; }          // rad/s, n entries
+  int s() const { return 1 + 2 * n; }         // rad/s, n entries
+  int relative() const { return 1 + 3 * n; }  // 1, p entries in the uncertainty set's order
+  int payload() const { return 1 + 3 * n + p; }  // kg
+  int size() const { return 2 + 3 * n + p; }
+  /// The group index i belongs to and its position there (0 <= i < size()).
+  Slot at(int i) const;
+};
+
 /// Everything the evaluation needs, fixed for one (spec, gains, T_beta, payload range).
-/// Variables x (the full layout): [t, e (n), e' (n), s (n), relative errors (p), payload].
+/// Variables x: SearchLayout.
 struct DisturbanceProblem {
   int n = 0, p = 0;
-  double tbeta = 0.01, duration = 0;
+  double tbeta = 0.01, duration = 0;  // s; tbeta = period.seconds
+  // T_beta as the controllers declare it (ControllerTiming::feedforward): a whole number of
+  // T_alpha ticks. The held sample at time t follows the controllers' schedule (run_tick).
+  TickPeriod period;
+  double talpha = 0.001;  // s
   VecN kv, kp;
   double ks = 0;
   UncertaintySet uncertainty;  // parameters and payload range
   Model model;                 // the controller's model (nominal, no payload)
   std::shared_ptr<const Trajectory> trajectory;
   TrajectorySpec trajectory_spec;  // the same profile, for its interval enclosure (certify)
-  // The held feedforward samples k = 0..K-1 at t = k T_beta.
+  // The held feedforward samples k = 0..K-1 at t = sample_time(k) = k T_beta.
   std::vector<VecN> qbar, qdbar, qddbar, hhat;
   std::vector<MatN> Dhat;
   // The nominal description's numbers the perturbation scales (see perturbed()).
@@ -41,45 +68,18 @@ struct DisturbanceProblem {
   Mat3 tool_R = Mat3::Identity();
   std::array<double, kMaxDof> armature{}, viscous{}, coulomb{};  // the drive train's nominal
 
-  int dimension() const { return 3 * n + p + 2; }
-  int sample_index(double t) const;  // k with t in [k T_beta, (k+1) T_beta), clamped
+  SearchLayout layout() const { return {n, p}; }
+  int dimension() const { return layout().size(); }
+  /// The sample the controller holds at time t: the last T_beta event at or before the tick
+  /// floor(t / T_alpha), in whole ticks as run_tick counts them; clamped to 0..samples()-1.
+  int sample_index(double t) const;
+  double sample_time(int k) const { return k * period.seconds; }
   int samples() const { return static_cast<int>(qbar.size()); }
 };
 
-/// Builds the problem; throws InputError when T_beta is not positive.
+/// Builds the problem; throws InputError when T_beta is not positive or not a whole number
+/// of T_alpha ticks (the spec's sampling.talpha).
 DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGains& gains,
                                             double tbeta);
-
-struct DisturbanceValue {
-  VecN n;        // rad/s^2, (34)
-  MatN dD;       // dimensionless, (35)
-  double norm_n = 0, sum_n = 0;    // ||n||_2 (37), sum_i |n_i| (57)
-  double norm_dD = 0, sum_dD = 0;  // ||dD||_2 (38), sum_ij |dD_ij| (58)
-};
-
-/// Evaluates (34)-(35) without touching the heap: the perturbed model, the dynamics
-/// scratch and the factorisations live in the evaluator. One per thread.
-class DisturbanceEvaluator {
- public:
-  explicit DisturbanceEvaluator(const DisturbanceProblem& problem);
-  /// x in the full layout; `sample` = -1: the held sample of t, otherwise that sample.
-  /// `need_n` = false skips n (and h), for the M bounds.
-  const DisturbanceValue& evaluate(const double* x, int sample = -1, bool need_n = true);
-  long evaluations() const { return evaluations_; }
-  /// The true plant at the relative errors and payload of x (for tests).
-  const Model& plant() const { return plant_; }
-  void set_plant(const double* relative, double payload);
-
- private:
-  const DisturbanceProblem& pr_;
-  Model plant_;
-  Data data_;
-  Eigen::LLT<MatN> llt_;
-  Eigen::SelfAdjointEigenSolver<MatN> eig_;
-  MatN D_, gram_;
-  VecN h_, q_, qd_, v_;
-  DisturbanceValue out_;
-  long evaluations_ = 0;
-};
 
 }  // namespace cdcsynth
