@@ -227,5 +227,27 @@ TEST(Bounds, HeldSampleFollowsTheTickScheduleNotAFloatingFloor) {
   EXPECT_THROW(make_disturbance_problem(spec, spec.gains, 0.0305), InputError);  // no whole tick count
 }
 
+// The problem is built from what it uses (robot, uncertainty set, trajectory, the run's gains,
+// sampling): other gains need no copied Spec, and give the problem a Spec carrying them gives.
+TEST(Bounds, ProblemFromItsPartsEqualsTheProblemOfASpecWithThoseGains) {
+  const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  ProposedGains other = spec.gains;
+  other.kv *= 2.0, other.ks = 37.0;
+  const DisturbanceProblem a = make_disturbance_problem(spec.robot, spec.uncertainty, spec.trajectory, other, 0.05,
+                                                        spec.sampling.talpha);
+  Spec copied = spec;
+  copied.gains = other;
+  const DisturbanceProblem b = make_disturbance_problem(copied, copied.gains, 0.05);
+  EXPECT_EQ(a.kv, other.kv);
+  EXPECT_EQ(a.ks, 37.0);
+  EXPECT_EQ(a.period.ticks, 50);
+  ASSERT_EQ(a.samples(), b.samples());
+  for (int k = 0; k < a.samples(); ++k) {
+    EXPECT_EQ(a.qbar[k], b.qbar[k]);
+    EXPECT_EQ(a.Dhat[k], b.Dhat[k]);
+    EXPECT_EQ(a.hhat[k], b.hhat[k]);
+  }
+}
+
 }  // namespace
 }  // namespace cdcsynth

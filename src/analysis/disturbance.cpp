@@ -28,20 +28,26 @@ int DisturbanceProblem::sample_index(double t) const {
 
 DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGains& gains,
                                             double tbeta) {
+  return make_disturbance_problem(spec.robot, spec.uncertainty, spec.trajectory, gains, tbeta, spec.sampling.talpha);
+}
+
+DisturbanceProblem make_disturbance_problem(const RobotDescription& robot, const UncertaintySet& uncertainty,
+                                            const TrajectorySpec& trajectory, const ProposedGains& gains,
+                                            double tbeta, double talpha) {
   if (!(tbeta > 0)) throw InputError("--tbeta", "T_beta must be a positive duration");
   DisturbanceProblem pr;
-  pr.n = spec.dof();
-  pr.uncertainty = spec.uncertainty;
+  pr.n = robot.dof();
+  pr.uncertainty = uncertainty;
   pr.p = pr.uncertainty.size();
   if (pr.p > kMaxParameters)
     throw InputError("uncertainty", "at most " + std::to_string(kMaxParameters) + " uncertain parameters");
-  pr.period = tick_period(tbeta, spec.sampling.talpha, "tbeta");
-  pr.talpha = spec.sampling.talpha;
+  pr.period = tick_period(tbeta, talpha, "tbeta");
+  pr.talpha = talpha;
   pr.tbeta = pr.period.seconds;
   pr.kv = gains.kv, pr.kp = gains.kp, pr.ks = gains.ks;
-  pr.model = build_model(spec.robot);
-  pr.trajectory = make_trajectory(spec.trajectory, pr.n);
-  pr.trajectory_spec = spec.trajectory;
+  pr.model = build_model(robot);
+  pr.trajectory = make_trajectory(trajectory, pr.n);
+  pr.trajectory_spec = trajectory;
   pr.duration = pr.trajectory->duration();
   // (30)-(31): the feedforward terms are computed at q_d(k T_beta) and held.
   Data data(pr.n);
@@ -54,13 +60,13 @@ DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGain
     pr.hhat.push_back(bias_torque(pr.model, data, d.q, d.qd));
   }
   for (int i = 0; i < pr.n; ++i) {
-    const Body& b = spec.robot.bodies[i];
+    const Body& b = robot.bodies[i];
     pr.mass[i] = b.mass, pr.com[i] = b.com, pr.inertia_com[i] = b.inertia;
     pr.placement_p[i] = b.placement.p;
     pr.armature[i] = b.armature, pr.viscous[i] = b.viscous, pr.coulomb[i] = b.coulomb;
   }
-  pr.tool_p = spec.robot.tool.p;
-  pr.tool_R = spec.robot.tool.R;
+  pr.tool_p = robot.tool.p;
+  pr.tool_R = robot.tool.R;
   return pr;
 }
 

@@ -77,8 +77,14 @@ struct DisturbanceProblem {
   int samples() const { return static_cast<int>(qbar.size()); }
 };
 
-/// Builds the problem; throws InputError when T_beta is not positive or not a whole number
-/// of T_alpha ticks (the spec's sampling.talpha).
+/// Builds the problem from what it uses: the controller's model of the robot, the set the
+/// true plant lies in, the desired trajectory, the gains of the run it is for, T_beta and
+/// T_alpha (s). Throws InputError when T_beta is not positive or not a whole number of
+/// T_alpha ticks.
+DisturbanceProblem make_disturbance_problem(const RobotDescription& robot, const UncertaintySet& uncertainty,
+                                            const TrajectorySpec& trajectory, const ProposedGains& gains,
+                                            double tbeta, double talpha);
+/// The same with the spec's robot, uncertainty, trajectory and sampling.talpha.
 DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGains& gains,
                                             double tbeta);
 
