@@ -10,6 +10,7 @@
 
 #include "../src/analysis/disturbance_evaluator.hpp"
 #include "../src/analysis/local_search.hpp"
+#include "../src/analysis/quasi_random.hpp"
 #include "cdcsynth/dynamics/algorithms.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "test_util.hpp"
@@ -196,6 +197,28 @@ TEST(Bounds, LocalSearchReachesTheClosedFormMaximumOfALinearObjective) {
     EXPECT_NEAR(r.z[2], 1.2 / 1.3, 1e-3) << static_cast<int>(method);
     EXPECT_LE(r.evaluations, 3000);
   }
+}
+
+// The quasi-random stage sees only a CubeObjective: it keeps every value in order, the first
+// largest, skips NaN (no number) and records the best at 100, 200, 400, ... points and the end.
+TEST(Bounds, SampledMaximumKeepsTheFirstLargestAndSkipsNaN) {
+  struct Steps final : CubeObjective {
+    int cube_dimension() const override { return 2; }
+    double value_at(const double* u) override { return u[0] < 0.5 ? NAN : std::floor(4 * u[1]); }  // 0..3
+  } f;
+  const ScrambledHalton sequence(2, 7);
+  const SampledMaximum s = sample_maximum(f, sequence, 1000);
+  ASSERT_EQ(s.values.size(), 1000u);
+  EXPECT_EQ(s.best, 3.0);
+  EXPECT_EQ(s.values[s.best_index], 3.0);
+  for (long j = 0; j < s.best_index; ++j) EXPECT_FALSE(s.values[j] >= 3.0) << j;
+  long nan = 0;
+  for (double v : s.values) nan += std::isnan(v);
+  EXPECT_GT(nan, 400);  // about half the points
+  const std::vector<long> at = {100, 200, 400, 800, 1000};
+  ASSERT_EQ(s.checkpoints.size(), at.size());
+  for (size_t i = 0; i < at.size(); ++i) EXPECT_EQ(s.checkpoints[i].first, at[i]);
+  EXPECT_EQ(s.checkpoints.back().second, 3.0);
 }
 
 // The held sample follows the controllers' integer schedule (the T_beta event j at tick

@@ -86,20 +86,13 @@ BoundResult compute_bound(const BoundTask& task) {
   // Quasi-random sampling of the whole set (t over the trajectory's span).
   const ScrambledHalton halton(space.cube_dimension(),
                                task.seed * 1000003ull + static_cast<unsigned>(task.kind));
-  std::vector<double> u(space.cube_dimension()), x(pr.dimension()), values(samples);
-  long next_checkpoint = 100;
-  double best = -1;
-  long best_index = 0;
-  for (long j = 0; j < samples; ++j) {
-    halton.point(static_cast<std::uint64_t>(j + 1), u.data());
-    space.from_cube(u.data(), x.data());
-    values[j] = space.value(ev.evaluate(x.data(), -1, space.needs_n));
-    if (values[j] > best) best = values[j], best_index = j;
-    if (j + 1 == next_checkpoint || j + 1 == samples) {
-      r.history.push_back({j + 1, best});
-      next_checkpoint *= 2;
-    }
-  }
+  SpanObjective span(space, ev);
+  const SampledMaximum sampled = sample_maximum(span, halton, samples);
+  const std::vector<double>& values = sampled.values;
+  double best = sampled.best;
+  const long best_index = sampled.best_index;
+  for (const auto& [points, value] : sampled.checkpoints) r.history.push_back({points, value});
+  std::vector<double> u(space.cube_dimension());
   r.sampled = best;
   r.sample_evaluations = samples;
   r.best_at = best_index + 1;

@@ -1,7 +1,8 @@
 #pragma once
-// What the local maximisers (local_search.hpp) see: a function of normalised coordinates z
-// over a set made of boxes [z_lower_j, 1] on every z_j and "balls" (groups of z whose squared
-// sum is <= 1). They know nothing of the disturbance, the trajectory or the variable layout.
+// What the maximisers see. The local ones (local_search.hpp): a function of normalised
+// coordinates z over a set made of boxes [z_lower_j, 1] on every z_j and "balls" (groups of z
+// whose squared sum is <= 1). The quasi-random sampling (quasi_random.hpp): a function of a
+// point u of the unit cube. Neither knows the disturbance, the trajectory or the layout.
 #include <vector>
 
 namespace cdcsynth {
@@ -24,6 +25,15 @@ class Objective {
   /// The value at z (the optimisers also probe points just outside the set); NaN when the
   /// function has no number there.
   virtual double value(const double* z) = 0;
+};
+
+/// A function of u in [0, 1)^cube_dimension(), for quasi-random sampling.
+class CubeObjective {
+ public:
+  virtual ~CubeObjective() = default;
+  virtual int cube_dimension() const = 0;
+  /// The value at u; NaN when the function has no number there.
+  virtual double value_at(const double* u) = 0;
 };
 
 }  // namespace cdcsynth

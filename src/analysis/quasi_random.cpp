@@ -1,5 +1,6 @@
 #include "quasi_random.hpp"
 
+#include <algorithm>
 #include <random>
 
 #include "cdcsynth/io/errors.hpp"
@@ -49,6 +50,24 @@ void ScrambledHalton::point(std::uint64_t index, double* out) const {
     }
     out[j] = value < 1.0 ? value : 0.9999999999999999;
   }
+}
+
+SampledMaximum sample_maximum(CubeObjective& f, const ScrambledHalton& sequence, long count) {
+  SampledMaximum out;
+  out.values.resize(static_cast<size_t>(std::max(0L, count)));
+  std::vector<double> u(sequence.dimension());
+  long next_checkpoint = 100;
+  for (long j = 0; j < count; ++j) {
+    sequence.point(static_cast<std::uint64_t>(j + 1), u.data());
+    const double v = f.value_at(u.data());
+    out.values[j] = v;
+    if (v > out.best) out.best = v, out.best_index = j;  // NaN never is
+    if (j + 1 == next_checkpoint || j + 1 == count) {
+      out.checkpoints.push_back({j + 1, out.best});
+      next_checkpoint *= 2;
+    }
+  }
+  return out;
 }
 
 }  // namespace cdcsynth

@@ -5,7 +5,10 @@
 // correlations between the higher bases that plain Halton shows beyond ~10 dimensions.
 // Randomness comes from std::mt19937_64 only (its output is fixed by the standard).
 #include <cstdint>
+#include <utility>
 #include <vector>
+
+#include "objective.hpp"
 
 namespace cdcsynth {
 
@@ -22,5 +25,15 @@ class ScrambledHalton {
   std::vector<int> base_;
   std::vector<std::vector<std::uint16_t>> perm_;  // [dim * kDigits + position][digit]
 };
+
+struct SampledMaximum {
+  std::vector<double> values;  // the value at point j + 1 of the sequence, j = 0..count-1
+  double best = -1;            // the largest value (-1: none was a number)
+  long best_index = 0;         // the first j that reached it
+  std::vector<std::pair<long, double>> checkpoints;  // (points, best so far) at 100, 200, 400, ... and at the end
+};
+
+/// f at the points 1..count of `sequence` (point 0 of the Halton sequence is the cube's corner).
+SampledMaximum sample_maximum(CubeObjective& f, const ScrambledHalton& sequence, long count);
 
 }  // namespace cdcsynth

@@ -39,6 +39,24 @@ struct SearchSpace : NormalisedSet {
   double value(const DisturbanceValue& v) const;
 };
 
+/// One bound over the whole span as a function of the sampling cube (from_cube), for the
+/// quasi-random stage: u -> x -> (34)-(35) at the held sample of t -> the bound's norm.
+class SpanObjective final : public CubeObjective {
+ public:
+  SpanObjective(const SearchSpace& space, DisturbanceEvaluator& evaluator)
+      : space_(space), ev_(evaluator), x_(space.pr->dimension()) {}
+  int cube_dimension() const override { return space_.cube_dimension(); }
+  double value_at(const double* u) override {
+    space_.from_cube(u, x_.data());
+    return space_.value(ev_.evaluate(x_.data(), -1, space_.needs_n));
+  }
+
+ private:
+  const SearchSpace& space_;
+  DisturbanceEvaluator& ev_;
+  std::vector<double> x_;
+};
+
 /// One bound over the cell of held sample `sample` (t in [k T_beta, (k+1) T_beta], cut at
 /// the trajectory's end) as an Objective of z: z -> x -> (34)-(35) -> the bound's norm.
 class CellObjective final : public Objective {
