@@ -31,19 +31,38 @@ const char* to_string(BoundKind k) {
 
 BoundArgmax argmax_of(const DisturbanceProblem& pr, const std::vector<double>& x, int sample) {
   const int n = pr.n;
+  const SearchLayout at = pr.layout();
   BoundArgmax a;
-  a.t = x[0];
+  a.t = x[SearchLayout::time()];
   a.sample = sample;
   const TrajectoryPoint d = pr.trajectory->at(a.t);
-  a.e = Eigen::Map<const Eigen::VectorXd>(x.data() + 1, n);
-  a.edot = Eigen::Map<const Eigen::VectorXd>(x.data() + 1 + n, n);
-  a.s = Eigen::Map<const Eigen::VectorXd>(x.data() + 1 + 2 * n, n);
+  a.e = Eigen::Map<const Eigen::VectorXd>(x.data() + at.e(), n);
+  a.edot = Eigen::Map<const Eigen::VectorXd>(x.data() + at.edot(), n);
+  a.s = Eigen::Map<const Eigen::VectorXd>(x.data() + at.s(), n);
   a.q = d.q + a.e;
   a.qd = d.qd + a.edot;
-  a.relative.assign(x.begin() + 1 + 3 * n, x.begin() + 1 + 3 * n + pr.p);
-  a.payload = x[1 + 3 * n + pr.p];
+  a.relative.assign(x.begin() + at.relative(), x.begin() + at.relative() + pr.p);
+  a.payload = x[at.payload()];
   return a;
 }
+
+namespace {
+
+struct Refined {
+  std::vector<double> x;  // full layout; the start when no point had a number
+  double value = -1;
+  long evaluations = 0;
+};
+
+// A local search over the cell of held sample `cell`, from and to full-layout points.
+Refined refine(const SearchSpace& space, DisturbanceEvaluator& ev, const std::vector<double>& x0, int cell, long cap,
+               LocalMethod method) {
+  CellObjective f(space, ev, cell);
+  const LocalSearchResult r = refine_locally(f, f.z_of(x0), cap, method);
+  return {r.z.empty() ? x0 : f.x_of(r.z), r.value, r.evaluations};
+}
+
+}  // namespace
 
 BoundResult compute_bound(const BoundTask& task) {
   const DisturbanceProblem& pr = *task.problem;
@@ -67,20 +86,13 @@ BoundResult compute_bound(const BoundTask& task) {
   // Quasi-random sampling of the whole set (t over the trajectory's span).
   const ScrambledHalton halton(space.cube_dimension(),
                                task.seed * 1000003ull + static_cast<unsigned>(task.kind));
-  std::vector<double> u(space.cube_dimension()), x(pr.dimension()), values(samples);
-  long next_checkpoint = 100;
-  double best = -1;
-  long best_index = 0;
-  for (long j = 0; j < samples; ++j) {
-    halton.point(static_cast<std::uint64_t>(j + 1), u.data());
-    space.from_cube(u.data(), x.data());
-    values[j] = space.value(ev.evaluate(x.data(), -1, space.needs_n));
-    if (values[j] > best) best = values[j], best_index = j;
-    if (j + 1 == next_checkpoint || j + 1 == samples) {
-      r.history.push_back({j + 1, best});
-      next_checkpoint *= 2;
-    }
-  }
+  SpanObjective span(space, ev);
+  const SampledMaximum sampled = sample_maximum(span, halton, samples);
+  const std::vector<double>& values = sampled.values;
+  double best = sampled.best;
+  const long best_index = sampled.best_index;
+  for (const auto& [points, value] : sampled.checkpoints) r.history.push_back({points, value});
+  std::vector<double> u(space.cube_dimension());
   r.sampled = best;
   r.sample_evaluations = samples;
   r.best_at = best_index + 1;
@@ -110,7 +122,7 @@ BoundResult compute_bound(const BoundTask& task) {
     if (std::find(cells.begin(), cells.end(), cell) != cells.end()) continue;
     cells.push_back(cell);
     const long cap = std::min(kStartBudget, samples + bobyqa_budget - evaluations);
-    const LocalSearchResult local = refine_locally(space, ev, x0, cell, cap, LocalMethod::Bobyqa);
+    const Refined local = refine(space, ev, x0, cell, cap, LocalMethod::Bobyqa);
     r.restarts.push_back(local.value);
     evaluations += local.evaluations;
     if (local.value > best) {
@@ -120,7 +132,7 @@ BoundResult compute_bound(const BoundTask& task) {
     r.history.push_back({evaluations, best});
   }
   if (balls) {  // Ipopt on the exact ball constraints from the best point (one call: it is serialised)
-    const LocalSearchResult local = refine_locally(space, ev, best_x, best_sample, ipopt_budget, LocalMethod::Ipopt);
+    const Refined local = refine(space, ev, best_x, best_sample, ipopt_budget, LocalMethod::Ipopt);
     r.restarts.push_back(local.value);
     evaluations += local.evaluations;
     if (local.value > best) {
