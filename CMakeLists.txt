@@ -64,6 +64,7 @@ set(CDCSYNTH_LIB_SOURCES
   src/analysis/analysis.cpp src/analysis/bounds.cpp src/analysis/certify.cpp src/analysis/certify_eval.cpp
   src/analysis/certify_norm.cpp src/analysis/conditions.cpp src/analysis/disturbance.cpp
   src/analysis/lemma.cpp src/analysis/local_search.cpp src/analysis/quasi_random.cpp src/analysis/search_space.cpp
+  src/analysis/nominal.cpp
   src/sim/exported_controller.cpp src/sim/plant.cpp src/sim/recorder.cpp src/sim/simulation.cpp
   src/codegen/c_emitter.cpp src/codegen/dynamics_gen.cpp src/codegen/export.cpp src/codegen/export_readme.cpp
   src/codegen/export_header.cpp src/codegen/export_online.cpp src/codegen/export_write.cpp src/codegen/symbolic.cpp
@@ -164,7 +165,8 @@ if(BUILD_TESTING)
     tests/report_test.cpp tests/robot_test.cpp tests/robustness_cli_test.cpp tests/robustness_test.cpp tests/simulate_cli_test.cpp tests/simulation_test.cpp
     tests/spec_test.cpp tests/sweep_foreign_test.cpp tests/sweep_kill_test.cpp tests/sweep_test.cpp tests/synth_cli_test.cpp
     tests/synthesis_test.cpp tests/trajectory_test.cpp tests/urdf_test.cpp tests/urdf_dynamics_test.cpp
-    tests/drive_train_test.cpp tests/saturation_test.cpp tests/export_dynamics_test.cpp tests/export_generate_test.cpp tests/export_sil_test.cpp)
+    tests/drive_train_test.cpp tests/saturation_test.cpp tests/export_dynamics_test.cpp tests/export_generate_test.cpp tests/export_sil_test.cpp
+    tests/nominal_test.cpp tests/robot_input_test.cpp tests/synthesis_per_joint_test.cpp)
   target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main)
   if(CDCSYNTH_PCH)
     target_precompile_headers(cdcsynth_tests PRIVATE ${CDCSYNTH_PCH_HEADERS} <gtest/gtest.h>)

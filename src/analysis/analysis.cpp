@@ -70,6 +70,7 @@ AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& opt) {
   r.talpha = spec.sampling.talpha;
   r.rho = spec.analysis.rho;
   r.uncertainty = spec.uncertainty;
+  r.controllers = spec.controllers;
   r.budget = opt.budget.value_or(spec.analysis.budget);
   r.seed = opt.seed.value_or(spec.analysis.seed);
   const std::vector<double> tbeta = opt.tbeta.empty() ? spec.sampling.tbeta : opt.tbeta;
@@ -148,6 +149,7 @@ CheckOutcome outcome_of(const AnalysisResult& r, std::array<GainCondition, 4> Va
           out.certified_by.push_back(at + ": " + name);
           continue;
         }
+        if (!result_in_family(c.key, r.controllers)) continue;  // a fix for a controller the spec does not run
         std::ostringstream o;
         o.precision(4);
         if (c.feasible && c.initial_ok) {

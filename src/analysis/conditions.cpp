@@ -6,6 +6,7 @@
 #include "cdcsynth/control/trajectory.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/io/output.hpp"
+#include "cdcsynth/model/controller_kinds.hpp"
 
 namespace cdcsynth {
 namespace {
@@ -50,6 +51,20 @@ Result parse_result(const std::string& key, const std::string& option) {
     list += (list.empty() ? "" : ", ") + std::string(r.key);
   }
   throw InputError(option, "'" + key + "' is not one of " + list);
+}
+
+bool result_in_family(const std::string& key, const std::vector<std::string>& controllers) {
+  bool any = false, match = false;
+  for (const ResultInfo& r : result_infos()) {
+    if (key != r.key) continue;
+    for (const std::string& name : controllers) {
+      const ControllerInfo& c = controller_info(name, "controllers");
+      if (c.ctm) continue;
+      any = true;
+      match = match || c.infinity_norm == r.infinity_norm;
+    }
+  }
+  return !any || match;
 }
 
 InitialState initial_state(const Spec& spec) {

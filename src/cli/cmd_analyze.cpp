@@ -1,9 +1,11 @@
 // cdcsynth analyze / check: the formal analysis of issue 3 (lemma constants, disturbance
 // bounds, gain conditions). This file parses options and prints; src/analysis computes.
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "cdcsynth/analysis/analysis.hpp"
+#include "cdcsynth/analysis/nominal.hpp"
 #include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
@@ -28,7 +30,8 @@ void add_common_options(po::options_description& opts) {
     ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit, so results do not depend on the load)")
     ("no-certify", "sampled lower bounds only (faster); then nothing is called certified")
     ("json", po::value<std::string>(), "also write every number to this JSON file")
-    ("summary", "print only the verdicts, the bounds and the nearest fix (a few lines)");
+    ("summary", "print only the verdicts, the bounds and the nearest fix (a few lines)")
+    ("no-nominal", "when not certified, skip the bounds at the nominal point (which say whether any k_o, k_s could certify)");
   add_gain_options(opts);
 }
 
@@ -82,7 +85,13 @@ int run_common(const std::string& command, const std::vector<std::string>& args)
   if (vm.count("json")) check_output_file("--json", vm["json"].as<std::string>());
   Spec spec = load_spec(spec_path);
   const AnalysisOptions opt = apply_options(vm, spec);
-  const AnalysisResult result = run_analysis(spec, opt);
+  AnalysisResult result = run_analysis(spec, opt);
+  {
+    // Not certified: is it the robot at this gamma and T_beta, or the uncertainty? (nominal.hpp)
+    const CheckOutcome first = check_outcome(result);
+    if (!(first.certified && first.proven) && !vm.count("no-nominal"))
+      result.nominal = std::make_shared<const NominalCheck>(nominal_check(spec, opt));
+  }
   if (vm.count("summary")) {
     std::cout << format_analysis_summary(result, command);
     if (vm.count("json")) write_file_atomic(vm["json"].as<std::string>(), analysis_json(result));

@@ -65,6 +65,8 @@ int run_synth(const std::vector<std::string>& args) {
     ("json", po::value<std::string>(), "write every number to this JSON file")
     ("markdown", po::value<std::string>(), "write a Markdown report to this file")
     ("write-spec", po::value<std::string>(), "write the spec with the synthesized gains to this YAML file")
+    ("per-joint-gains", "after the scalar search, move K_v and K_p per joint (needs kv or kp in --vary)")
+    ("no-nominal", "when no set is found, skip the bounds at the nominal point (which say what no gains can do)")
     ("quiet", "no progress on stderr");
   po::variables_map vm;
   std::string spec_path;
@@ -78,6 +80,8 @@ int run_synth(const std::vector<std::string>& args) {
   SynthesisOptions o;
   o.vary.fill(false);
   for (const std::string& name : split(vm["vary"].as<std::string>())) o.vary[static_cast<int>(gain_named(name, "--vary"))] = true;
+  o.per_joint = vm.count("per-joint-gains") > 0;
+  o.nominal = !vm.count("no-nominal");
   o.objective = parse_objective(vm["objective"].as<std::string>());
   o.variant = parse_variant(vm["lemma"].as<std::string>());
   o.results = split(vm["result"].as<std::string>());

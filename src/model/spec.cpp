@@ -39,12 +39,13 @@ Transform read_transform(const Field& f) {
 }
 
 struct LinkLimits {
-  double torque = kInf, q_min = -kInf, q_max = kInf;
+  double torque = kInf, q_min = -kInf, q_max = kInf, qd = kInf;
 };
 
 LinkLimits read_limits(const Field& link) {
   LinkLimits l;
   if (link["torque_limit"].defined()) l.torque = link["torque_limit"].positive();
+  if (link["qd_limit"].defined()) l.qd = link["qd_limit"].positive();
   if (link["q_limits"].defined()) {
     const std::vector<double> r = link["q_limits"].reals(2);
     if (!(r[0] < r[1])) link["q_limits"].fail("expected [lower, upper] with lower < upper (rad)");
@@ -68,7 +69,7 @@ void read_dh_links(const Field& links, bool modified, const Transform& base,
   for (size_t i = 0; i < links.size(); ++i) {
     const Field link = links.at(i);
     link.expect_keys({"name", "a", "alpha", "d", "offset", "mass", "com", "inertia",
-                      "torque_limit", "q_limits"});
+                      "torque_limit", "q_limits", "qd_limit"});
     const double a = link["a"].real_or(0.0), alpha = link["alpha"].real_or(0.0);
     const double d = link["d"].real_or(0.0), offset = link["offset"].real_or(0.0);
     // A negative a is legal in DH (standard and modified): nothing to check.
@@ -96,6 +97,7 @@ void read_dh_links(const Field& links, bool modified, const Transform& base,
     robot.torque_limit.push_back(lim.torque);
     robot.q_min.push_back(lim.q_min);
     robot.q_max.push_back(lim.q_max);
+    robot.qd_limit.push_back(lim.qd);
     robot.bodies.push_back(b);
   }
   robot.tool = post * tool;
@@ -104,7 +106,7 @@ void read_dh_links(const Field& links, bool modified, const Transform& base,
 void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& robot) {
   f.require();
   f.expect_keys({"kinematics", "urdf", "tip", "locked", "gravity", "base", "tool", "links",
-                 "torque_limits", "drive_train"});
+                 "torque_limits", "velocity_limits", "drive_train"});
   const std::string kin = f["kinematics"].defined()
                               ? f["kinematics"].choice({"dh_standard", "dh_modified", "urdf"})
                               : (f["urdf"].defined() ? "urdf" : "dh_standard");
@@ -128,10 +130,7 @@ void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& r
     for (const char* k : {"tip", "locked"})
       if (f[k].defined()) f[k].fail("only allowed with kinematics: urdf");
     read_dh_links(f["links"], kin == "dh_modified", base, tool, robot);
-    for (int i = 0; i < robot.dof(); ++i) {
-      robot.joint_names.push_back("joint" + std::to_string(i + 1));
-      robot.qd_limit.push_back(kInf);
-    }
+    for (int i = 0; i < robot.dof(); ++i) robot.joint_names.push_back("joint" + std::to_string(i + 1));
   }
   read_drive_train(f["drive_train"], robot);
   robot.gravity = f["gravity"].defined() ? f["gravity"].vec3() : Vec3(0, 0, -9.81);
@@ -143,6 +142,13 @@ void read_robot(const Field& f, const std::string& spec_dir, RobotDescription& r
     for (size_t i = 0; i < t.size(); ++i) {
       if (!(t[i] > 0)) f["torque_limits"].fail("every torque limit must be > 0 N m");
       robot.torque_limit[i] = t[i];
+    }
+  }
+  if (f["velocity_limits"].defined()) {
+    const std::vector<double> v = f["velocity_limits"].reals(robot.bodies.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (!(v[i] > 0)) f["velocity_limits"].fail("every velocity limit must be > 0 rad/s");
+      robot.qd_limit[i] = v[i];
     }
   }
 }

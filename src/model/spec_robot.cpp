@@ -135,6 +135,68 @@ void check_limits_at_input(const Field& root, const Spec& s) {
     }
   }
   if (s.initial_q) check(*s.initial_q, root["initial_state"]["q"], "t = 0 s (initial_state)");
+  check_velocity_limits_at_input(root, s);
+}
+
+// A desired velocity above a joint's velocity limit is an input error too. The cycloidal
+// profile q_init + dq (u - sin(2 pi u)/(2 pi)), u = t/T, has q'_d = dq (1 - cos(2 pi u))/T,
+// largest at t = T/2: 2|dq|/T; the quintic dq u^3 (10 - 15u + 6u^2) has q'_d = 30 dq u^2 (1-u)^2 / T,
+// largest at t = T/2: 15|dq|/(8T). A CSV trajectory is checked between consecutive rows: by
+// the mean value theorem any curve through two rows reaches their difference quotient
+// somewhere between them, so a quotient above the limit proves the trajectory exceeds it.
+void check_velocity_limits_at_input(const Field& root, const Spec& s) {
+  const RobotDescription& r = s.robot;
+  auto limit = [&](int i) { return i < int(r.qd_limit.size()) ? r.qd_limit[i] : kInf; };
+  auto name = [&](int i) {
+    return "joint " + std::to_string(i + 1) + " (" +
+           (i < int(r.joint_names.size()) ? r.joint_names[i] : "joint" + std::to_string(i + 1)) + ")";
+  };
+  const Field t = root["trajectory"];
+  if (s.trajectory.type == "cycloidal" || s.trajectory.type == "quintic") {
+    const double T = s.trajectory.duration;
+    const double factor = s.trajectory.type == "cycloidal" ? 2.0 : 15.0 / 8.0;
+    for (int i = 0; i < s.dof(); ++i) {
+      const double peak = factor * std::fabs(s.trajectory.q_final[i] - s.trajectory.q_init[i]) / T;
+      if (peak <= limit(i)) continue;
+      (t["duration"].defined() ? t["duration"] : t).fail(
+          name(i) + " at t = " + g6(T / 2) + " s: the " + s.trajectory.type + " profile's q'_d = " + g6(peak) +
+          " rad/s exceeds its velocity limit " + g6(limit(i)) + " rad/s; a duration of at least " +
+          g6(T * peak / limit(i)) + " s keeps it within");
+    }
+  }
+  if (s.trajectory.type == "csv") {
+    std::ifstream in(s.trajectory.file);
+    std::string line;
+    bool have = false;
+    double t0 = 0;
+    VecN q0(s.dof());
+    while (std::getline(in, line)) {
+      for (char& ch : line)
+        if (ch == ',') ch = ' ';
+      std::istringstream row(line);
+      double time = 0;
+      VecN q(s.dof());
+      if (!(row >> time)) continue;  // a header
+      bool ok = true;
+      for (int i = 0; i < s.dof() && ok; ++i) ok = static_cast<bool>(row >> q[i]);
+      if (!ok) continue;
+      if (have && time > t0)
+        for (int i = 0; i < s.dof(); ++i) {
+          const double quotient = std::fabs(q[i] - q0[i]) / (time - t0);
+          if (quotient <= limit(i)) continue;
+          t["file"].fail(name(i) + " between t = " + g6(t0) + " s and t = " + g6(time) +
+                         " s (CSV trajectory rows): q'_d reaches " + g6(quotient) +
+                         " rad/s (the rows' difference quotient) and exceeds its velocity limit " + g6(limit(i)) +
+                         " rad/s");
+        }
+      have = true, t0 = time, q0 = q;
+    }
+  }
+  if (s.initial_qd)
+    for (int i = 0; i < s.dof(); ++i)
+      if (std::fabs((*s.initial_qd)[i]) > limit(i))
+        root["initial_state"]["qd"].fail(name(i) + " at t = 0 s (initial_state): q' = " + g6((*s.initial_qd)[i]) +
+                                         " rad/s exceeds its velocity limit " + g6(limit(i)) + " rad/s");
 }
 
 

@@ -11,6 +11,9 @@ UrdfOptions read_urdf_options(const yaml::Field& robot);
 void read_drive_train(const yaml::Field& f, RobotDescription& robot);
 void read_payload(const yaml::Field& p, UncertaintySet& set);
 void check_limits_at_input(const yaml::Field& root, const Spec& s);
+/// q'_d of the trajectory (and initial_state.qd) within each joint's velocity limit; called
+/// by check_limits_at_input.
+void check_velocity_limits_at_input(const yaml::Field& root, const Spec& s);
 /// A warning on stderr for each payload to simulate outside uncertainty.payload: those
 /// runs test a plant no analysis covered.
 void warn_payloads_outside_set(const yaml::Field& payloads, const Spec& s);

@@ -243,6 +243,7 @@ class Loader {
                                                : "body '" + r_.bodies.back().name + "'";
     r_.load_notes.push_back("link '" + c.name + "' (" + g(m) + " kg) merged into " + into +
                             " by " + how);
+    if (!r_.urdf_source.empty()) r_.urdf_source.back().merged.push_back(c.name + " (" + g(m) + " kg, " + how + ")");
   }
 
   void walk(const std::vector<urdf::LinkConstSharedPtr>& path) {
@@ -279,6 +280,34 @@ class Loader {
       throw InputError(opt_.spec_file, opt_.tip_line, "robot.tip",
                        "the chain from the root to '" + tip + "' has no movable joint");
     r_.tool = acc;
+    // The merged mass properties in each URDF link's own frame: x_link = Q x_body.
+    for (size_t i = 0; i < r_.bodies.size(); ++i) {
+      const Mat3& Q = link_axes_[i];
+      UrdfBodySource& src = r_.urdf_source[i];
+      src.merged_mass = r_.bodies[i].mass;
+      src.merged_com = Q * r_.bodies[i].com;
+      src.merged_inertia = Q * r_.bodies[i].inertia * Q.transpose();
+    }
+  }
+
+  /// The joint and link as the file writes them: urdfdom's numbers as parsed, the rpy angles
+  /// from the XML (urdfdom keeps a quaternion, and rpy near a pitch of pi/2 does not survive it).
+  UrdfBodySource source_of(const Joint& j, const urdf::Link& child) const {
+    UrdfBodySource s;
+    s.joint = j.name, s.link = child.name;
+    const urdf::Pose& o = j.parent_to_joint_origin_transform;
+    s.origin_xyz = Vec3(o.position.x, o.position.y, o.position.z);
+    if (const urdf_detail::XmlJoint* x = xml_.joint(j.name)) s.origin_rpy = x->origin_rpy;
+    s.axis = Vec3(j.axis.x, j.axis.y, j.axis.z);
+    if (child.inertial) {
+      const urdf::Inertial& in = *child.inertial;
+      s.has_inertial = true;
+      s.mass = in.mass;
+      s.com_xyz = Vec3(in.origin.position.x, in.origin.position.y, in.origin.position.z);
+      if (const urdf_detail::XmlLink* x = xml_.link(child.name)) s.com_rpy = x->inertial_rpy;
+      s.inertia = {in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz};
+    }
+    return s;
   }
 
   bool subtree_movable(const urdf::Link& c, const Joint& j) const {
@@ -311,6 +340,8 @@ class Loader {
     if (const urdf_detail::XmlJoint* x = xml_.joint(j.name); x && x->has_rotor)
       b.armature = x->rotor_inertia * x->gear_ratio * x->gear_ratio;  // J_m G^2
     r_.bodies.push_back(b);
+    r_.urdf_source.push_back(source_of(j, child));
+    link_axes_.push_back(Q.R);
     frame_after_joint_ = Transform{};
     frame_after_joint_.R = Q.R.transpose();
     const bool limited = j.type == Joint::REVOLUTE && j.limits;
@@ -328,6 +359,7 @@ class Loader {
   std::map<std::string, double> locks_;
   RobotDescription r_;
   Transform frame_after_joint_;
+  std::vector<Mat3> link_axes_;  // per body: Q, the URDF link's axes in the body frame's
 };
 
 }  // namespace

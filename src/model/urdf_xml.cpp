@@ -54,10 +54,24 @@ class Reader {
     return v;
   }
 
+  /// The rpy attribute of `e`'s <origin> as three numbers (zero when absent); a malformed one
+  /// is left to urdfdom's error.
+  static Vec3 origin_rpy(const TiXmlElement* e) {
+    const TiXmlElement* o = e ? e->FirstChildElement("origin") : nullptr;
+    const char* text = o ? o->Attribute("rpy") : nullptr;
+    Vec3 v = Vec3::Zero();
+    if (!text) return v;
+    std::istringstream in(text);
+    for (int i = 0; i < 3 && in >> v[i]; ++i) {
+    }
+    return v;
+  }
+
   void link(const TiXmlElement* e, const std::string& name, XmlLink& out) const {
     const TiXmlElement* in = e->FirstChildElement("inertial");
     if (!in) return;
     out.inertial_line = in->Row();
+    out.inertial_rpy = origin_rpy(in);
     const std::string where = "link '" + name + "' inertial";
     const TiXmlElement* mass = in->FirstChildElement("mass");
     if (!mass) fail(in, where, "has no <mass value=\"...\"/> (kg)");
@@ -77,6 +91,7 @@ class Reader {
 
   void joint(const TiXmlElement* e, const std::string& name, XmlJoint& out) const {
     const std::string where = "joint '" + name + "'";
+    out.origin_rpy = origin_rpy(e);
     if (const TiXmlElement* m = e->FirstChildElement("mimic")) out.mimic_line = m->Row();
     if (const TiXmlElement* l = e->FirstChildElement("limit")) {
       const double lo = number(l, "lower", where + " limit", 0.0);

@@ -3,6 +3,7 @@
 #include <complex>
 #include <sstream>
 
+#include "cdcsynth/analysis/nominal.hpp"
 #include "cdcsynth/report/encode.hpp"
 #include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/model/units.hpp"
@@ -132,6 +133,7 @@ std::string format_analysis(const AnalysisResult& r, const std::string& command)
   o << "\n(sampled bounds computed in " << num(r.seconds, 3) << " s";
   if (r.certify) o << ", upper bounds in " << num(r.certify_seconds, 3) << " s";
   o << ")\n";
+  if (r.nominal) o << format_nominal(*r.nominal);
   return o.str();
 }
 
@@ -188,6 +190,7 @@ std::string format_analysis_summary(const AnalysisResult& r, const std::string& 
     o << "NOT CERTIFIED." << (c.plausible.empty() ? "" : " " + c.plausible + ".") << "\nNearest fix: " << c.nearest_fix
       << "\n";
   }
+  if (r.nominal) o << format_nominal_summary(*r.nominal);
   return o.str();
 }
 
@@ -207,6 +210,98 @@ std::string analysis_json(const AnalysisResult& r) {
   if (!r.runs.empty())
     for (const auto& [v, va] : j["runs"][0]["variants"].items()) j["conditions_sampled"][v] = va["conditions_sampled"];
   return j.dump(2) + "\n";
+}
+
+namespace {
+
+// "split Corollary 1 (48)": a failure's name.
+std::string failure_name(const NominalFailure& f) {
+  return std::string(result_info(f.result).label) + ", " + to_string(f.variant);
+}
+
+const VariantAnalysis* variant_of(const NominalRun& run, LemmaVariant v) {
+  for (const VariantAnalysis& va : run.analysis.runs.at(0).variants)
+    if (va.variant == v) return &va;
+  return nullptr;
+}
+
+}  // namespace
+
+std::string format_nominal_summary(const NominalCheck& n) {
+  std::ostringstream o;
+  o << "nominal point (no parameter error, payload " << num(n.payload) << " kg): ";
+  if (n.failures.empty()) {
+    o << "no interval is empty there (the uncertainty, or k_o, k_s, is what fails)\n";
+    return o.str();
+  }
+  o << "PROVEN impossible:";
+  size_t shown = 0;
+  for (const NominalFailure& f : n.failures) {
+    if (result_info(f.result).theorem && f.variant == LemmaVariant::Paper) continue;  // N vacuous there
+    if (shown++ < 6) o << (shown > 1 ? ";" : "") << " " << failure_name(f) << " at T_beta = " << format_duration(f.tbeta);
+  }
+  if (shown > 6) o << "; and " << shown - 6 << " more";
+  if (shown == 0) o << " the paper variant's theorems only (N vacuous)";
+  o << "\n";
+  if (n.none_possible)
+    o << "  no result of any analysed variant can hold at T_beta = " << format_duration(n.none_possible_tbeta)
+      << ": no k_o, k_s certifies these K_v, K_p at this gamma (without --summary: what would change it)\n";
+  return o.str();
+}
+
+std::string format_nominal(const NominalCheck& n) {
+  std::ostringstream o;
+  if (n.runs.empty()) return "";
+  const AnalysisResult& first = n.runs.front().analysis;
+  o << "\nAt the nominal point (no parameter error, payload " << num(n.payload) << " kg; the same gains, gamma = "
+    << num(first.gains.gamma) << " rad/s and lemma variants; sampled LOWER bounds, " << first.budget
+    << " evaluations per bound):\n";
+  for (const NominalRun& run : n.runs) {
+    o << "  " << padded("T_beta = " + format_duration(run.tbeta), 16) << padded("N [rad/s^2]", 14) << padded("M", 11)
+      << padded("N_inf [rad/s^2]", 17) << padded("M_inf", 11) << "Th1 / Cor1 / Th2 / Cor2 (empty = proven impossible)\n";
+    for (const VariantAnalysis& va : run.analysis.runs.at(0).variants) {
+      o << "    " << padded(to_string(va.variant), 14) << padded(bound_cell(va.N, false), 14)
+        << padded(bound_cell(va.M, false), 11) << padded(bound_cell(va.N_inf, false), 17)
+        << padded(bound_cell(va.M_inf, false), 11);
+      for (size_t k = 0; k < 4; ++k) o << (k ? " / " : "") << (va.conditions[k].feasible ? "open" : "EMPTY");
+      o << "\n";
+    }
+  }
+  if (n.failures.empty()) {
+    o << "  no interval is empty at the nominal point: the uncertainty set (or k_o, k_s) is what fails, not the\n"
+         "  nominal robot at this gamma and T_beta (a lower bound below the limit proves nothing either way)\n";
+    return o.str();
+  }
+  o << "  PROVEN impossible (the nominal point lies in the uncertainty set and a sampled value is attained\n"
+       "  there, so the maximum over the set is at least as large; a larger N or M never opens an interval):\n";
+  for (const NominalFailure& f : n.failures)
+    o << "    T_beta = " << format_duration(f.tbeta) << ": " << failure_name(f) << " holds for no k_o"
+      << (result_info(f.result).theorem ? " at this k_s" : " and no k_s") << ": " << f.because << "\n";
+  if (n.none_possible)
+    o << "  => at T_beta = " << format_duration(n.none_possible_tbeta)
+      << " no result of any analysed variant can hold: no k_o, k_s certifies this robot with K_v = "
+      << format_vector(first.gains.kv, 4) << " 1/s, K_p = " << format_vector(first.gains.kp, 4)
+      << " 1/s^2 at gamma = " << num(first.gains.gamma) << " rad/s.\n";
+  if (n.what_if.empty()) return o.str();
+  o << "  What would change it: the deciding nominal value (>= 1: empty) of each failure at T_beta = "
+    << format_duration(n.failures.front().tbeta) << " (lower bounds again:\n"
+       "  below 1 it is no longer ruled out, which does not make it hold)\n";
+  const NominalRun* base = nullptr;
+  for (const NominalRun& r : n.runs)
+    if (r.tbeta == n.failures.front().tbeta) base = &r;
+  for (const NominalFailure& f : n.failures) {
+    if (f.tbeta != n.failures.front().tbeta || !base || f.variant == LemmaVariant::Paper) continue;
+    const VariantAnalysis* va = variant_of(*base, f.variant);
+    const DecidingValue d = deciding_value(*va, f.result, base->analysis.gains, base->analysis.rho);
+    o << "    " << failure_name(f) << ": " << d.name << " = " << num(d.value, 4) << " as analysed";
+    for (const NominalRun& w : n.what_if) {
+      const VariantAnalysis* wa = variant_of(w, f.variant);
+      if (!wa) continue;
+      o << "; " << num(deciding_value(*wa, f.result, w.analysis.gains, w.analysis.rho).value, 4) << " " << w.what;
+    }
+    o << "\n";
+  }
+  return o.str();
 }
 
 }  // namespace cdcsynth

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "cdcsynth/analysis/nominal.hpp"
 #include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
@@ -129,7 +130,7 @@ json to_json(const AnalysisResult& r) {
   json runs = json::array();
   for (const TbetaAnalysis& run : r.runs) runs.push_back(to_json(run, r));
   const CheckOutcome c = check_outcome(r);
-  return {{"spec", r.spec_path},
+  json j = {{"spec", r.spec_path},
           {"gains", to_json(r.gains, r.rho)},
           {"lemma", to_json(r.lemma, r.gains.gamma)},
           {"budget", r.budget},
@@ -143,6 +144,71 @@ json to_json(const AnalysisResult& r) {
           {"runs", runs},
           {"check", {{"certified", c.certified && c.proven}, {"certified_by", c.certified_by},
                      {"nearest_fix", c.nearest_fix}, {"sampled_pass", c.sampled_pass}, {"plausible", c.plausible}}}};
+  if (r.nominal) j["nominal"] = to_json(*r.nominal);
+  return j;
+}
+
+namespace {
+// One nominal analysis: the lower bounds and, per condition, whether it is empty and the value
+// that decides it (docs/json.md, "nominal").
+json nominal_run_json(const NominalRun& run) {
+  json variants = json::object();
+  for (const VariantAnalysis& va : run.analysis.runs.at(0).variants) {
+    json conditions = json::object();
+    for (int k = 0; k < 4; ++k) {
+      const GainCondition& c = va.conditions[k];
+      const DecidingValue d = deciding_value(va, k, run.analysis.gains, run.analysis.rho);
+      conditions[c.key] = {{"label", c.label},     {"empty", !c.feasible},
+                           {"empty_because", c.empty_because},
+                           {"deciding", {{"name", d.name}, {"value", finite_json(d.value)}}}};
+    }
+    variants[to_string(va.variant)] = {
+        {"bounds", {{"N", finite_json(va.N.value)}, {"M", finite_json(va.M.value)},
+                    {"N_inf", finite_json(va.N_inf.value)}, {"M_inf", finite_json(va.M_inf.value)}}},
+        {"N_vacuous", va.N.vacuous || va.N_inf.vacuous},
+        {"conditions", conditions}};
+  }
+  return {{"what", run.what},         {"gamma", run.gamma},      {"tbeta_s", run.tbeta},
+          {"tbeta_ms", 1e3 * run.tbeta}, {"armature", run.armature}, {"budget", run.analysis.budget},
+          {"variants", variants}};
+}
+}  // namespace
+
+json to_json(const NominalCheck& n) {
+  json runs = json::array(), what_if = json::array(), failures = json::array();
+  for (const NominalRun& r : n.runs) runs.push_back(nominal_run_json(r));
+  for (const NominalRun& r : n.what_if) what_if.push_back(nominal_run_json(r));
+  for (const NominalFailure& f : n.failures)
+    failures.push_back({{"tbeta_s", f.tbeta}, {"variant", to_string(f.variant)}, {"result", result_info(f.result).key},
+                        {"label", result_info(f.result).label}, {"because", f.because}, {"proven", true}});
+  return {{"payload_kg", n.payload},
+          {"note", "sampled lower bounds at the nominal point (no parameter error, the payload range's lower end), "
+                   "a point of the uncertainty set: an empty condition there is empty over the set (proven)"},
+          {"none_possible", n.none_possible},
+          {"none_possible_tbeta_s", n.none_possible ? json(n.none_possible_tbeta) : json(nullptr)},
+          {"failures", failures},
+          {"runs", runs},
+          {"what_if", what_if}};
+}
+
+json to_json(const UrdfBodySource& s) {
+  auto v3 = [](const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); };
+  const Mat3& I = s.merged_inertia;
+  json j = {{"joint", s.joint},
+            {"link", s.link},
+            {"origin_xyz_m", v3(s.origin_xyz)},
+            {"origin_rpy_rad", v3(s.origin_rpy)},
+            {"axis", v3(s.axis)},
+            {"merged", s.merged},
+            {"merged_mass_kg", s.merged_mass},
+            {"merged_com_m", v3(s.merged_com)},
+            {"merged_inertia_kgm2", {I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2)}}};
+  j["inertial"] = s.has_inertial ? json{{"mass_kg", s.mass},
+                                        {"origin_xyz_m", v3(s.com_xyz)},
+                                        {"origin_rpy_rad", v3(s.com_rpy)},
+                                        {"inertia_kgm2", s.inertia}}
+                                 : json(nullptr);
+  return j;
 }
 
 const std::vector<MetricField>& metric_fields() {

@@ -2,10 +2,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/analysis/analysis.hpp"
+#include "cdcsynth/analysis/nominal.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/encode.hpp"
@@ -43,9 +45,11 @@ json robot_json(const Spec& spec) {
                       {"qd_limit_rad_s", i < int(r.qd_limit.size()) ? finite(r.qd_limit[i]) : json(nullptr)},
                       {"armature_kgm2", b.armature}, {"viscous_Nms_rad", b.viscous}, {"coulomb_Nm", b.coulomb}});
   }
+  json urdf = json::array();  // the URDF's own frames and inertias, as the file writes them
+  for (const UrdfBodySource& s : r.urdf_source) urdf.push_back(to_json(s));
   return {{"name", r.name}, {"dof", r.dof()}, {"gravity_m_s2", vec3(r.gravity)}, {"bodies", bodies},
           {"tool_m", vec3(r.tool.p)}, {"load_notes", r.load_notes},
-          {"coulomb_velocity_rad_s", r.coulomb_velocity}};
+          {"coulomb_velocity_rad_s", r.coulomb_velocity}, {"urdf", urdf}};
 }
 
 json uncertainty_json(const Spec& spec) {
@@ -159,7 +163,9 @@ std::string write_report(const Spec& spec, const ReportOptions& o, const std::st
   ao.budget = o.budget;
   ao.seed = o.seed;
   ao.threads = o.threads;
-  const AnalysisResult analysis = run_analysis(spec, ao);
+  AnalysisResult analysis = run_analysis(spec, ao);
+  if (!check_outcome(analysis).certified)  // why not: the bounds at the nominal point (nominal.hpp)
+    analysis.nominal = std::make_shared<const NominalCheck>(nominal_check(spec, ao));
   json j;
   j["meta"] = {{"tool", "cdcsynth"}, {"version", CDCSYNTH_VERSION}, {"spec_path", spec.path},
                {"spec_sha256", o.spec_sha256}, {"spec_name", spec.name}, {"seed", analysis.seed},

@@ -66,6 +66,51 @@ void header(std::ostringstream& o, const json& j) {
        "same run; `docs/report.md` explains each one.\n\n";
 }
 
+// Why it is not certified, from analysis.nominal (docs/analysis.md section 6): the (result,
+// variant) already empty at the nominal point, and the deciding value under each change.
+void nominal_bullets(std::ostringstream& o, const json& a) {
+  if (!a.contains("nominal")) return;
+  const json& n = a.at("nominal");
+  const json& failures = n.at("failures");
+  o << "- **At the nominal point** (no parameter error, payload " << num(n.at("payload_kg")) << " kg; sampled lower "
+       "bounds, " << num(n.at("runs")[0].at("budget")) << " evaluations per bound): ";
+  if (failures.empty()) {
+    o << "no gain condition is empty there, so the uncertainty set (or k_o, k_s) is what fails.\n";
+    return;
+  }
+  o << "**proven impossible** (the nominal point is in the uncertainty set, a sampled value is attained there, and "
+       "a larger N or M never opens an interval):\n";
+  for (const json& f : failures)
+    o << "  - T_β = " << num(1e3 * f.at("tbeta_s").get<double>()) << " ms: " << f.at("label").get<std::string>() << " ("
+      << f.at("variant").get<std::string>() << "): " << f.at("because").get<std::string>() << "\n";
+  if (n.at("none_possible").get<bool>())
+    o << "  - At T_β = " << num(1e3 * n.at("none_possible_tbeta_s").get<double>())
+      << " ms no result of any analysed variant can hold: no k_o, k_s certifies these K_v, K_p at this γ.\n";
+  const json& what_if = n.at("what_if");
+  if (what_if.empty()) return;
+  o << "  - What would change it (the deciding nominal value, ≥ 1: empty; a lower bound, so below 1 only means not "
+       "ruled out):\n\n    | result | value | as analysed |";
+  for (const json& w : what_if) o << " " << w.at("what").get<std::string>() << " |";
+  o << "\n    |---|---|---|";
+  for (size_t k = 0; k < what_if.size(); ++k) o << "---|";
+  o << "\n";
+  const double tb = failures[0].at("tbeta_s");
+  for (const json& run : n.at("runs")) {
+    if (run.at("tbeta_s").get<double>() != tb) continue;
+    for (const json& f : failures) {
+      if (f.at("tbeta_s").get<double>() != tb || f.at("variant") == "paper") continue;
+      const std::string v = f.at("variant"), key = f.at("result");
+      const json& d = run.at("variants").at(v).at("conditions").at(key).at("deciding");
+      o << "    | " << f.at("label").get<std::string>() << ", " << v << " | " << d.at("name").get<std::string>() << " | "
+        << num(d.at("value")) << " |";
+      for (const json& w : what_if)
+        o << " " << (w.at("variants").contains(v) ? num(w.at("variants").at(v).at("conditions").at(key).at("deciding").at("value")) : std::string("—")) << " |";
+      o << "\n";
+    }
+  }
+  o << "\n";
+}
+
 void conclusion(std::ostringstream& o, const json& j) {
   const json& check = j.at("analysis").at("check");
   const double ko = j.at("gains").at("ko"), gamma = j.at("gains").at("gamma");
@@ -82,6 +127,7 @@ void conclusion(std::ostringstream& o, const json& j) {
       for (const json& c : check.at("certified_by")) o << "  - " << c.get<std::string>() << "\n";
     }
   }
+  nominal_bullets(o, j.at("analysis"));
   o << "- **What 'certified' rests on:** N, M, N∞, M∞ are maxima found by sampling and local search, so they are "
        "lower bounds of the true suprema; the k_o intervals computed from them are optimistic. Only an upper bound "
        "(interval arithmetic over the set) would make them a guarantee.\n"
@@ -117,16 +163,67 @@ void conclusion(std::ostringstream& o, const json& j) {
   o << "\n";
 }
 
+// A JSON number as the file wrote it: the shortest decimal that reads back to the same double
+// (nlohmann's dump), so that a user can compare it with the URDF digit for digit.
+std::string exact(const json& v) { return v.is_number() ? v.dump() : report_value(v); }
+std::string exact_list(const json& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + exact(v[i]);
+  return s + "]";
+}
+
+// A URDF robot: its joints and links as the file writes them, then what was merged.
+void urdf_tables(std::ostringstream& o, const json& robot) {
+  const json& bodies = robot.at("bodies");
+  o << "Joints and links as the URDF writes them (numbers in full: compare them with the file). Gravity "
+    << list(robot.at("gravity_m_s2")) << " m/s².\n\n";
+  table_head(o, {"joint", "URDF joint", "origin xyz [m]", "origin rpy [rad]", "axis", "torque limit [N m]",
+                 "q range [rad]", "q̇ limit [rad/s]"});
+  for (size_t i = 0; i < robot.at("urdf").size(); ++i) {
+    const json& u = robot.at("urdf")[i];
+    const json& b = bodies.at(i);
+    row(o, {num(b.at("joint")), "`" + u.at("joint").get<std::string>() + "`", exact_list(u.at("origin_xyz_m")),
+            exact_list(u.at("origin_rpy_rad")), exact_list(u.at("axis")), num(b.at("torque_limit_Nm"), "none"),
+            "[" + num(b.at("q_min_rad"), "-∞") + ", " + num(b.at("q_max_rad"), "∞") + "]",
+            num(b.value("qd_limit_rad_s", json(nullptr)), "none")});
+  }
+  o << "\nEach link's own `<inertial>` (inertia about its centre of mass, in the `<inertial>` origin's axes):\n\n";
+  table_head(o, {"link", "mass [kg]", "origin xyz [m]", "origin rpy [rad]", "ixx, ixy, ixz, iyy, iyz, izz [kg m²]"});
+  for (const json& u : robot.at("urdf")) {
+    const json& in = u.at("inertial");
+    if (in.is_null()) {
+      row(o, {"`" + u.at("link").get<std::string>() + "`", "none", "", "", ""});
+      continue;
+    }
+    row(o, {"`" + u.at("link").get<std::string>() + "`", exact(in.at("mass_kg")), exact_list(in.at("origin_xyz_m")),
+            exact_list(in.at("origin_rpy_rad")), exact_list(in.at("inertia_kgm2"))});
+  }
+  o << "\nEach body after merging what is rigidly attached to it (link frame axes; inertia about the merged centre of "
+       "mass):\n\n";
+  table_head(o, {"link", "merged into it", "mass [kg]", "centre of mass [m]", "ixx, ixy, ixz, iyy, iyz, izz [kg m²]"});
+  for (const json& u : robot.at("urdf")) {
+    std::string merged;
+    for (const json& m : u.at("merged")) merged += (merged.empty() ? "" : "; ") + m.get<std::string>();
+    row(o, {"`" + u.at("link").get<std::string>() + "`", merged.empty() ? "nothing" : merged,
+            exact(u.at("merged_mass_kg")), exact_list(u.at("merged_com_m")), exact_list(u.at("merged_inertia_kgm2"))});
+  }
+  o << "\nTool offset in the tip link's frame (engine convention): " << list(robot.at("tool_m")) << " m.\n";
+}
+
 void model_tables(std::ostringstream& o, const json& j) {
-  o << "## Robot and uncertainty set\n\n"
-    << "Body frames in the engine's convention (joint i turns about its body's z axis; `docs/spec.md`). Gravity "
-    << list(j.at("robot").at("gravity_m_s2")) << " m/s², tool offset " << list(j.at("robot").at("tool_m")) << " m.\n\n";
-  table_head(o, {"joint", "body", "mass [kg]", "centre of mass [m]", "inertia diag [kg m²]", "placement [m]",
-                 "torque limit [N m]", "q range [rad]"});
-  for (const json& b : j.at("robot").at("bodies"))
-    row(o, {num(b.at("joint")), b.at("name").get<std::string>(), num(b.at("mass_kg")), list(b.at("com_m")),
-            list(b.at("inertia_diag_kgm2")), list(b.at("placement_m")), num(b.at("torque_limit_Nm"), "none"),
-            "[" + num(b.at("q_min_rad"), "-∞") + ", " + num(b.at("q_max_rad"), "∞") + "]"});
+  o << "## Robot and uncertainty set\n\n";
+  if (j.at("robot").contains("urdf") && !j.at("robot").at("urdf").empty()) {
+    urdf_tables(o, j.at("robot"));
+  } else {
+    o << "Body frames in the engine's convention (joint i turns about its body's z axis; `docs/spec.md`). Gravity "
+      << list(j.at("robot").at("gravity_m_s2")) << " m/s², tool offset " << list(j.at("robot").at("tool_m")) << " m.\n\n";
+    table_head(o, {"joint", "body", "mass [kg]", "centre of mass [m]", "inertia diag [kg m²]", "placement [m]",
+                   "torque limit [N m]", "q range [rad]"});
+    for (const json& b : j.at("robot").at("bodies"))
+      row(o, {num(b.at("joint")), b.at("name").get<std::string>(), num(b.at("mass_kg")), list(b.at("com_m")),
+              list(b.at("inertia_diag_kgm2")), list(b.at("placement_m")), num(b.at("torque_limit_Nm"), "none"),
+              "[" + num(b.at("q_min_rad"), "-∞") + ", " + num(b.at("q_max_rad"), "∞") + "]"});
+  }
   if (j.at("robot").contains("load_notes") && !j.at("robot").at("load_notes").empty()) {
     o << "\nAs loaded from the URDF:\n\n";
     for (const json& n : j.at("robot").at("load_notes")) o << "- " << n.get<std::string>() << "\n";

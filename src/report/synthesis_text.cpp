@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cdcsynth/analysis/nominal.hpp"
+#include "cdcsynth/report/encode.hpp"
 #include "cdcsynth/report/printouts.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/io/output.hpp"
@@ -97,6 +99,7 @@ std::string format_synthesis(const SynthesisResult& r) {
         << "  blocking: " << r.blocking << "\n"
         << "  least-violating candidate: " << gains_line(r.gains) << (r.result_key.empty() ? "" : ", " + r.result_key) << "\n";
     if (!r.N.empty()) out << "  its bounds (search budget): N = " << list(r.N) << ", M = " << list(r.M) << "\n";
+    if (r.nominal) out << format_nominal(*r.nominal);
     return out.str();
   }
   if (r.certified)
@@ -148,6 +151,7 @@ std::string synthesis_markdown(const SynthesisResult& r, const std::string& comm
     md << "## Result: no certified and implementable gain set\n\n**Blocking:** " << r.blocking
        << "\n\nLeast-violating candidate: " << gains_line(r.gains) << (r.result_key.empty() ? "" : " (" + r.result_key + ")") << ".\n";
     if (!r.N.empty()) md << "Its bounds at the search budget: N = " << list(r.N) << " rad/s², M = " << list(r.M) << ".\n";
+    if (r.nominal) md << "\n## Why: the bounds at the nominal point\n\n```" << format_nominal(*r.nominal) << "```\n";
     return md.str();
   }
   const ProposedGains& g = r.gains;
@@ -217,6 +221,7 @@ std::string synthesis_json(const SynthesisResult& r) {
   json limits = json::array();
   for (double l : r.torque_limits) limits.push_back(std::isfinite(l) ? json(l) : json());
   j["simulation"]["torque_limits"] = limits;
+  j["nominal"] = r.nominal ? to_json(*r.nominal) : json();
   return j.dump(2) + "\n";
 }
 

@@ -65,6 +65,8 @@ Searcher::Searcher(const Spec& spec, const SynthesisOptions& o) : spec_(spec), o
   if (ks_max * spec.sampling.talpha >= o.margin)
     throw InputError("--range", "ks must stay below margin/T_alpha = " + std::to_string(o.margin / spec.sampling.talpha) +
                                     " 1/s (the margin (k_s + k_o/Delta) T_alpha <= " + std::to_string(o.margin) + " needs it)");
+  if (o.per_joint && !o.vary[static_cast<int>(Gain::Kv)] && !o.vary[static_cast<int>(Gain::Kp)])
+    throw InputError("--per-joint-gains", "needs kv or kp in --vary (the gains it moves per joint)");
   corners_ = uncertainty_corners(spec);
   corner_ratio_.assign(corners_.size(), 0.0);
 }
@@ -97,13 +99,45 @@ ProposedGains Searcher::gains_at(const Outer& x) const {
   const int n = spec_.dof();
   if (o_.vary[static_cast<int>(Gain::Kv)]) g.kv = VecN::Constant(n, x.kv);
   if (o_.vary[static_cast<int>(Gain::Kp)]) g.kp = VecN::Constant(n, x.kp);
+  // Per-joint scales stay inside the gain's --range, like the scalar value.
+  auto scaled = [&](VecN& k, const VecN& scale, Gain which) {
+    if (scale.size() != n || !o_.vary[static_cast<int>(which)]) return;
+    const GainRange& r = o_.range[static_cast<int>(which)];
+    for (int i = 0; i < n; ++i) k[i] = std::clamp(k[i] * scale[i], r.lo, r.hi);
+  };
+  scaled(g.kv, x.kv_scale, Gain::Kv);
+  scaled(g.kp, x.kp_scale, Gain::Kp);
   if (o_.vary[static_cast<int>(Gain::Ks)]) g.ks = x.ks;
   if (o_.vary[static_cast<int>(Gain::Gamma)]) g.gamma = x.gamma;
   return g;
 }
 
+// Per-joint scales: log onto [1/4, 4], u = 1/2 is a scale of 1.
+constexpr double kScaleSpan = 4.0;
+double scale_of(double u) { return std::pow(kScaleSpan, 2 * std::clamp(u, 0.0, 1.0) - 1); }
+double unit_of(double scale) { return std::clamp(0.5 + 0.5 * std::log(scale) / std::log(kScaleSpan), 0.0, 1.0); }
+
+void Searcher::per_joint_about(const Outer& base) {
+  const int n = spec_.dof();
+  per_joint_ = true;
+  base_ = base;
+  if (base_.kv_scale.size() != n) base_.kv_scale = VecN::Ones(n);
+  if (base_.kp_scale.size() != n) base_.kp_scale = VecN::Ones(n);
+  joint_dims_ = n;
+}
+
 Outer Searcher::decode(const std::vector<double>& u) const {
-  Outer x{spec_.gains.kv.maxCoeff(), spec_.gains.kp.maxCoeff(), spec_.gains.ks, spec_.gains.gamma, 0.0};
+  if (per_joint_) {  // the per-joint scales about base_ (docs/synthesis.md, "Per-joint gains")
+    Outer x = base_;
+    size_t d = 0;
+    for (Gain g : {Gain::Kv, Gain::Kp}) {
+      if (!o_.vary[static_cast<int>(g)]) continue;
+      VecN& sc = g == Gain::Kv ? x.kv_scale : x.kp_scale;
+      for (int i = 0; i < joint_dims_; ++i) sc[i] = round_sig(scale_of(u[d++]), 4, 0);
+    }
+    return x;
+  }
+  Outer x{spec_.gains.kv.maxCoeff(), spec_.gains.kp.maxCoeff(), spec_.gains.ks, spec_.gains.gamma, 0.0, {}, {}};
   for (size_t d = 0; d < outer_.size(); ++d) {
     const GainRange& r = o_.range[static_cast<int>(outer_[d])];
     const double v = r.lo * std::pow(r.hi / r.lo, std::clamp(u[d], 0.0, 1.0));
@@ -120,6 +154,14 @@ Outer Searcher::decode(const std::vector<double>& u) const {
 
 std::vector<double> Searcher::encode(const Outer& x) const {
   std::vector<double> u;
+  if (per_joint_) {
+    for (Gain g : {Gain::Kv, Gain::Kp}) {
+      if (!o_.vary[static_cast<int>(g)]) continue;
+      const VecN& sc = g == Gain::Kv ? x.kv_scale : x.kp_scale;
+      for (int i = 0; i < joint_dims_; ++i) u.push_back(sc.size() == joint_dims_ ? unit_of(sc[i]) : 0.5);
+    }
+    return u;
+  }
   for (Gain g : outer_) {
     const GainRange& r = o_.range[static_cast<int>(g)];
     const double v = g == Gain::Kv ? x.kv : g == Gain::Kp ? x.kp : g == Gain::Ks ? x.ks : x.gamma;
@@ -131,7 +173,9 @@ std::vector<double> Searcher::encode(const Outer& x) const {
 
 // Bounds per T_beta: [N, M, N_inf, M_inf] for the variant's neighbourhoods of these gains.
 const std::vector<RawBounds>& Searcher::bounds_for(const ProposedGains& g, long budget) {
-  const std::array<double, 5> key{g.kv.maxCoeff(), g.kp.maxCoeff(), g.ks, g.gamma, static_cast<double>(budget)};
+  std::vector<double> key(g.kv.data(), g.kv.data() + g.kv.size());
+  key.insert(key.end(), g.kp.data(), g.kp.data() + g.kp.size());
+  key.insert(key.end(), {g.ks, g.gamma, static_cast<double>(budget)});
   const auto hit = cache_.find(key);
   if (hit != cache_.end()) return hit->second;
   const LemmaConstants& lemma = lemma_for(g.kv, g.kp);
@@ -195,9 +239,8 @@ InnerProblem Searcher::inner_problem(int result, const ProposedGains& g, double 
 // kappa matters only to the paper variant's epsilon (17); for tight and split a fixed kappa
 // (half the decay rate) skips the costly search of the kappa minimising epsilon.
 const LemmaConstants& Searcher::lemma_for(const VecN& kv, const VecN& kp) const {
-  // Keyed by the largest entries: a varied K_v, K_p is one value for every joint, and an
-  // unvaried one is always the spec's vector.
-  const std::pair<double, double> key{kv.maxCoeff(), kp.maxCoeff()};
+  std::vector<double> key(kv.data(), kv.data() + kv.size());
+  key.insert(key.end(), kp.data(), kp.data() + kp.size());
   const auto hit = lemmas_.find(key);
   if (hit != lemmas_.end()) return hit->second;
   std::optional<double> kappa = spec_.analysis.kappa;
@@ -327,7 +370,7 @@ void Searcher::choose_active_corners(Evaluation& probe) {
 }
 
 void Searcher::search(const std::vector<double>& start, bool with_design) {
-  const int dims = static_cast<int>(outer_.size()) + (stretch_ ? 1 : 0);
+  const int dims = this->dims();
   std::vector<double> best_u = start;
   if (dims == 0) {
     evaluate(start, "fixed");
@@ -338,7 +381,7 @@ void Searcher::search(const std::vector<double>& start, bool with_design) {
     evaluate(start, "design 1/" + std::to_string(points));
     for (int k = 1; k < points; ++k) evaluate(halton(k, dims), "design " + std::to_string(k + 1) + "/" + std::to_string(points));
     best_u = encode(best_->x);
-    if (stretch_) best_u.back() = best_->x.stretch;
+    if (stretch_ && !per_joint_) best_u.back() = best_->x.stretch;
   }
   nlopt::opt opt(nlopt::LN_COBYLA, dims);
   opt.set_lower_bounds(std::vector<double>(dims, 0.0));
@@ -375,12 +418,18 @@ void Searcher::search(const std::vector<double>& start, bool with_design) {
   }
 }
 
-int Searcher::dims() const { return static_cast<int>(outer_.size()) + (stretch_ ? 1 : 0); }
+int Searcher::dims() const {
+  if (per_joint_)
+    return joint_dims_ * (int(o_.vary[static_cast<int>(Gain::Kv)]) + int(o_.vary[static_cast<int>(Gain::Kp)]));
+  return static_cast<int>(outer_.size()) + (stretch_ ? 1 : 0);
+}
 
 bool Searcher::encode_matches(const Evaluation& e, const std::vector<double>& u) const {
   if (e.result < 0) return false;
   const Outer x = decode(u);
-  return x.kv == e.x.kv && x.kp == e.x.kp && x.ks == e.x.ks && x.gamma == e.x.gamma && x.stretch == e.x.stretch;
+  auto same = [](const VecN& a, const VecN& b) { return a.size() == b.size() && (a.size() == 0 || a == b); };
+  return x.kv == e.x.kv && x.kp == e.x.kp && x.ks == e.x.ks && x.gamma == e.x.gamma && x.stretch == e.x.stretch &&
+         same(x.kv_scale, e.x.kv_scale) && same(x.kp_scale, e.x.kp_scale);
 }
 
 }  // namespace synth

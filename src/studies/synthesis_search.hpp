@@ -23,6 +23,8 @@ using RawBounds = std::array<double, 4>;  // N, M, N_inf, M_inf at one T_beta
 /// The outer variables of one candidate (stretch: where Delta sits in its admissible range).
 struct Outer {
   double kv = 0, kp = 0, ks = 0, gamma = 0, stretch = 0;
+  // --per-joint-gains: K_v,i = kv x kv_scale_i, K_p,i = kp x kp_scale_i (empty: all 1).
+  VecN kv_scale, kp_scale;
 };
 
 struct Evaluation {
@@ -45,6 +47,11 @@ class Searcher {
 
   /// Halton design (when asked) and COBYLA from `start` (unit-cube coordinates).
   void search(const std::vector<double>& start, bool with_design);
+  /// From now on the coordinates are the per-joint scales of K_v, K_p (log onto [1/4, 4])
+  /// about `base` (its scalar gains fixed); searching from base's scales (1) keeps the best
+  /// so far, so the result is at least as good as the scalar one.
+  void per_joint_about(const Outer& base);
+  bool per_joint() const { return per_joint_; }
   const std::optional<Evaluation>& best() const { return best_; }
   void forget_best() { best_.reset(); }
 
@@ -87,8 +94,12 @@ class Searcher {
   std::array<bool, 4> allowed_{};
   std::vector<Gain> outer_;  // varied, among kv, kp, ks, gamma
   bool stretch_ = false;
-  std::map<std::array<double, 5>, std::vector<RawBounds>> cache_;
-  mutable std::map<std::pair<double, double>, LemmaConstants> lemmas_;
+  // Keyed by every entry of K_v and K_p (per-joint gains differ below the largest entry).
+  std::map<std::vector<double>, std::vector<RawBounds>> cache_;
+  mutable std::map<std::vector<double>, LemmaConstants> lemmas_;
+  bool per_joint_ = false;
+  Outer base_;        // per_joint_: the scalar gains the scales multiply
+  int joint_dims_ = 0;  // per_joint_: n for each of K_v, K_p that is varied
   double inflation_N_ = 1, inflation_M_ = 1;
   int only_result_ = -1;
   std::vector<PlantPoint> corners_;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "cdcsynth/studies/synthesis.hpp"
+#include "cdcsynth/analysis/nominal.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "synthesis_search.hpp"
@@ -135,6 +136,13 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
 
   Outer start{spec.gains.kv.maxCoeff(), spec.gains.kp.maxCoeff(), spec.gains.ks, spec.gains.gamma, 0.0};
   s.search(s.encode(start), true);
+  if (o.per_joint && s.best()) {
+    // Per-joint K_v, K_p about the best scalar set, from scales of 1: COBYLA evaluates that
+    // start first and the search keeps the best, so the result is at least as good.
+    say("synth: per-joint K_v, K_p about the best scalar set");
+    s.per_joint_about(s.best()->x);
+    s.search(s.encode(s.best()->x), false);
+  }
   out.seconds_search = since(t0);
 
   AnalysisOptions ao;
@@ -274,6 +282,19 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
       const bool inf = best.result >= 0 && result_info(best.result).infinity_norm;  // RawBounds: N, M, N_inf, M_inf
       out.N.push_back(r[inf ? 2 : 0]), out.M.push_back(r[inf ? 3 : 1]);
     }
+  }
+  if (!out.feasible && o.nominal) {
+    // Is it these gains or any? The nominal bounds of the returned set; the smaller gamma
+    // tried is the range's lower end when gamma is varied (nominal.hpp).
+    say("synth: no set found; the bounds at the nominal point of the returned gains");
+    Spec at = spec;
+    at.gains = out.gains;
+    NominalOptions no;
+    const GainRange& gr = o.range[static_cast<int>(Gain::Gamma)];
+    if (o.vary[static_cast<int>(Gain::Gamma)] && gr.lo < at.gains.gamma) no.gamma_factor = gr.lo / at.gains.gamma;
+    AnalysisOptions nao = ao;
+    nao.certify = false;
+    out.nominal = std::make_shared<const NominalCheck>(nominal_check(at, nao, no));
   }
   out.objective_unit = o.objective == SynthObjective::Bound ? "(rad, rad/s)" : o.objective == SynthObjective::Torque ? "N m" : "rad/s^2";
   out.candidates = s.candidates();

@@ -2,6 +2,7 @@
 // The whole formal analysis of a spec (`cdcsynth analyze` and `check`): lemma constants,
 // disturbance bounds per T_beta and lemma variant, gain conditions (printed by
 // report/printouts.hpp).
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,6 +14,8 @@
 #include "cdcsynth/model/spec.hpp"
 
 namespace cdcsynth {
+
+struct NominalCheck;  // nominal.hpp
 
 struct AnalysisOptions {
   std::vector<double> tbeta;           // s; empty: the spec's list
@@ -53,6 +56,10 @@ struct AnalysisResult {
   bool certify = true;         // upper bounds were computed
   double tol = 0.01;           // relative gap the branch and bound aimed at
   double certify_seconds = 0;  // wall time of the certification
+  // The bounds at the nominal point and what would change them (nominal.hpp), when a caller
+  // computed them (analyze, check, report, synth do when the result is not certified).
+  std::shared_ptr<const NominalCheck> nominal;
+  std::vector<std::string> controllers;  // the spec's: the nearest fix cites their results only
 };
 
 /// Throws InputError for gamma <= 0, Delta < 0, T_beta not a positive multiple of T_alpha,

@@ -4,6 +4,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cdcsynth/analysis/lemma.hpp"
 #include "cdcsynth/model/spec.hpp"
@@ -32,6 +33,11 @@ const ResultInfo& result_info(Result r);
 inline const ResultInfo& result_info(int index) { return result_infos().at(static_cast<size_t>(index)); }
 /// The result with this key; throws InputError naming `option` and listing the keys.
 Result parse_result(const std::string& key, const std::string& option);
+
+/// Whether result `key` certifies one of `controllers` (a spec's list): Theorem 1 (39) and
+/// Corollary 1 (48) the Theorem 1 family (theorem1, theorem1-combined), (60) and (69) the
+/// Theorem 2 family. True for every result when the list has no proposed controller.
+bool result_in_family(const std::string& key, const std::vector<std::string>& controllers);
 
 struct GainCondition {
   std::string key;    // theorem1 | corollary1 | theorem2 | corollary2

@@ -5,6 +5,7 @@
 // never sees DH parameters. The uncertainty set and the perturbed "true plant" live here
 // too, because both are statements about the description's parameters.
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,24 @@ struct Body {
   double coulomb = 0.0;   // N m, friction torque coulomb * q' / sqrt(q'^2 + v_s^2)
 };
 
+/// One body of a URDF robot as the file writes it (the report's robot table shows these, not
+/// the engine's rotated body frames): the joint that turns it and its link, before and after
+/// merging what is rigidly attached (fixed or locked joints, links off the chain).
+struct UrdfBodySource {
+  std::string joint, link;
+  Vec3 origin_xyz = Vec3::Zero(), origin_rpy = Vec3::Zero();  // m, rad: the joint's <origin>, parent link frame
+  Vec3 axis = Vec3::UnitZ();                                   // the joint's <axis>, as written
+  bool has_inertial = false;
+  double mass = 0.0;                                           // kg, the link's own <inertial>
+  Vec3 com_xyz = Vec3::Zero(), com_rpy = Vec3::Zero();         // m, rad: its <origin>
+  std::array<double, 6> inertia{};  // kg m^2: ixx, ixy, ixz, iyy, iyz, izz, in the <inertial> origin's axes
+  std::vector<std::string> merged;  // links merged into this body ("tool0 by fixed joint 'wrist_3_link-tool0_fixed_joint'")
+  // After merging, in the link's own frame (axes of the URDF link, not of the <inertial>):
+  double merged_mass = 0.0;                                    // kg
+  Vec3 merged_com = Vec3::Zero();                              // m
+  Mat3 merged_inertia = Mat3::Zero();                          // kg m^2, about merged_com
+};
+
 struct RobotDescription {
   std::string name;
   std::vector<Body> bodies;
@@ -60,6 +79,8 @@ struct RobotDescription {
   std::vector<std::string> load_notes;
   /// Warnings about implausible but accepted values (printed by the command line).
   std::vector<std::string> warnings;
+  /// A URDF robot: one per body, the file's own numbers (empty for DH).
+  std::vector<UrdfBodySource> urdf_source;
   bool has_drive_train() const;
   int dof() const { return static_cast<int>(bodies.size()); }
 };

@@ -40,9 +40,11 @@ namespace urdf_detail {
 /// extensions. Built and validated by read_urdf_xml (urdf_xml.cpp).
 struct XmlLink {
   int line = 0, inertial_line = 0;
+  Vec3 inertial_rpy = Vec3::Zero();  // rad, <inertial><origin rpy> as written (urdfdom keeps a quaternion)
 };
 struct XmlJoint {
   int line = 0, mimic_line = 0;
+  Vec3 origin_rpy = Vec3::Zero();    // rad, <origin rpy> as written
   double rotor_inertia = 0.0, gear_ratio = 1.0;  // drake:rotor_inertia, drake:gear_ratio
   bool has_rotor = false;
 };

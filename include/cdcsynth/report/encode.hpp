@@ -29,8 +29,17 @@ nlohmann::json neighbourhood_json(const Neighbourhood& ball, const Neighbourhood
 nlohmann::json to_json(const VariantAnalysis& va, const AnalysisResult& r);
 /// One T_beta: {tbeta_s, tbeta_ms, variants: {name: ...}}.
 nlohmann::json to_json(const TbetaAnalysis& run, const AnalysisResult& r);
-/// The whole analysis (`analyze --json`, report.json's "analysis").
+/// The whole analysis (`analyze --json`, report.json's "analysis"); with "nominal" when computed.
 nlohmann::json to_json(const AnalysisResult& r);
+/// The bounds at the nominal point (nominal.hpp): {payload_kg, note, none_possible,
+/// none_possible_tbeta_s, failures: [...], runs: [...], what_if: [...]} (docs/json.md).
+nlohmann::json to_json(const NominalCheck& n);
+
+/// A URDF body as the file writes it: {joint, link, origin_xyz_m, origin_rpy_rad, axis,
+/// inertial: {mass_kg, origin_xyz_m, origin_rpy_rad, inertia_kgm2: [ixx, ixy, ixz, iyy, iyz,
+/// izz]} | null, merged: [text], merged_mass_kg, merged_com_m, merged_inertia_kgm2} (the merged
+/// values in the link's own frame, the inertia about merged_com_m, same order).
+nlohmann::json to_json(const UrdfBodySource& s);
 
 /// One metric of RunMetrics: JSON key, printed label, unit and the member it reads.
 struct MetricField {

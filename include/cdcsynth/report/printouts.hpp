@@ -19,6 +19,11 @@ std::string format_analysis(const AnalysisResult& result, const std::string& com
 /// the verdict of each result, then the overall verdict and the nearest fix; a few lines
 /// for a robot of any size (2 + 1 + 3 lines per T_beta + 2 or 3).
 std::string format_analysis_summary(const AnalysisResult& result, const std::string& command = "analyze");
+/// The bounds at the nominal point (nominal.hpp), the (result, variant) they prove empty and
+/// what would change them; "" when `nominal` has no runs.
+std::string format_nominal(const NominalCheck& nominal);
+/// The same in two lines at most (`--summary`).
+std::string format_nominal_summary(const NominalCheck& nominal);
 /// `analyze --json`: to_json(result), plus the first T_beta's bounds and conditions at the top
 /// level (docs/json.md).
 std::string analysis_json(const AnalysisResult& result);

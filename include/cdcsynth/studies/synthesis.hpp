@@ -10,6 +10,7 @@
 // re-verified by a fresh run_analysis with the spec's full budget before it is reported.
 #include <array>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -70,6 +71,11 @@ struct SynthesisOptions {
   bool certify = true;
   CertifyOptions certify_options;
   std::function<void(const std::string&)> progress;  // one line per event (stderr)
+  // When no set is found: the bounds at the nominal point for the returned gains
+  // (analysis/nominal.hpp), which prove what no gains of this variant can achieve.
+  bool nominal = true;
+  // --per-joint-gains: after the scalar search, K_v and K_p move per joint (docs/synthesis.md).
+  bool per_joint = false;
 };
 
 /// The closed-form inner choice of (Delta, k_o) for one result, given its bounds.
@@ -132,6 +138,9 @@ struct SynthesisResult {
   double inflation_N = 1, inflation_M = 1;  // search bounds scaled to the full budget's
   double seconds_search = 0, seconds_verify = 0, seconds_simulate = 0;
   std::vector<std::string> log;  // the progress lines
+  // Infeasible (options.nominal): the nominal check of `gains` at the smallest gamma of the
+  // range as the what-if (nominal.hpp); null otherwise.
+  std::shared_ptr<const NominalCheck> nominal;
 };
 
 /// Runs the synthesis. Throws InputError for empty ranges, a varied gain whose range is

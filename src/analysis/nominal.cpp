@@ -1,0 +1,110 @@
+// The bounds at the nominal point and what would change them (nominal.hpp; docs/analysis.md
+// section 6). Only the public analysis API: every number is a run_analysis of a changed spec.
+#include "cdcsynth/analysis/nominal.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cdcsynth/model/units.hpp"
+
+namespace cdcsynth {
+namespace {
+
+bool has_armature(const RobotDescription& r) {
+  for (const Body& b : r.bodies)
+    if (b.armature != 0.0) return true;
+  return false;
+}
+
+NominalRun run_at(const Spec& nominal, AnalysisOptions opt, double tbeta, std::string what) {
+  opt.tbeta = {tbeta};
+  opt.certify = false;  // a failure is proven by the attained (lower) values; no upper bound needed
+  NominalRun run;
+  run.what = std::move(what);
+  run.gamma = nominal.gains.gamma;
+  run.tbeta = tbeta;
+  run.armature = has_armature(nominal.robot);
+  run.analysis = run_analysis(nominal, opt);
+  return run;
+}
+
+// The smaller T_beta tried: factor x T_beta as a whole number (>= 1) of T_alpha periods.
+double smaller_tbeta(double tbeta, double talpha, double factor) {
+  const double ticks = std::max(1.0, std::round(factor * tbeta / talpha));
+  return ticks * talpha;
+}
+
+}  // namespace
+
+Spec nominal_spec(const Spec& spec) {
+  Spec s = spec;
+  s.uncertainty.parameters.clear();                        // relative errors all 0
+  s.uncertainty.payload_max = s.uncertainty.payload_min;  // the range's lower end (0 kg usually)
+  return s;
+}
+
+DecidingValue deciding_value(const VariantAnalysis& va, int result, const ProposedGains& g, double rho) {
+  const ResultInfo& info = result_info(result);
+  const BoundResult& n = info.infinity_norm ? va.N_inf : va.N;
+  const BoundResult& m = info.infinity_norm ? va.M_inf : va.M;
+  const std::string suffix = info.infinity_norm ? "_inf" : "";
+  if (!info.theorem) return {"M" + suffix, m.value};  // (48), (69): empty iff M >= 1
+  // (39), (60): N(1+Delta/gamma) < k_o < (k_s-rho)(Delta+gamma)/M is empty iff this ratio >= 1.
+  const double upper_side = (g.ks - rho) * (g.delta + g.gamma);
+  const double lower_side = n.value * (1.0 + g.delta / g.gamma);
+  const double ratio = upper_side > 0 ? lower_side * m.value / upper_side : INFINITY;
+  return {"N" + suffix + "(1+Delta/gamma)M" + suffix + "/((k_s-rho)(Delta+gamma))", ratio};
+}
+
+NominalCheck nominal_check(const Spec& spec, const AnalysisOptions& analysis, const NominalOptions& options) {
+  NominalCheck out;
+  const Spec nominal = nominal_spec(spec);
+  out.payload = nominal.uncertainty.payload_min;
+  const std::vector<double> tbetas = analysis.tbeta.empty() ? spec.sampling.tbeta : analysis.tbeta;
+  for (double tb : tbetas) {
+    out.runs.push_back(run_at(nominal, analysis, tb, "as analysed"));
+    bool all_empty = true;
+    for (const VariantAnalysis& va : out.runs.back().analysis.runs.at(0).variants)
+      for (int k = 0; k < 4; ++k) {
+        const GainCondition& c = va.conditions[k];
+        if (c.feasible) {
+          all_empty = false;
+          continue;
+        }
+        out.failures.push_back({tb, va.variant, k, c.empty_because});
+      }
+    if (all_empty && !out.none_possible) {
+      out.none_possible = true;
+      out.none_possible_tbeta = tb;
+    }
+  }
+  if (out.failures.empty() || !options.what_if) return out;
+
+  // What would change it, at the first T_beta with a failure, for the variants failing there.
+  const double tb = out.failures.front().tbeta;
+  AnalysisOptions opt = analysis;
+  opt.variants.clear();
+  // Not the paper variant: its neighbourhood covers every configuration whatever gamma and
+  // T_beta are (its N is vacuous, its M a maximum over all configurations), so the changes
+  // below would only repeat it.
+  for (const NominalFailure& f : out.failures)
+    if (f.tbeta == tb && f.variant != LemmaVariant::Paper &&
+        std::find(opt.variants.begin(), opt.variants.end(), f.variant) == opt.variants.end())
+      opt.variants.push_back(f.variant);
+  if (opt.variants.empty()) return out;
+  {
+    Spec s = nominal;
+    s.gains.gamma *= options.gamma_factor;
+    out.what_if.push_back(run_at(s, opt, tb, "at gamma = " + format_number(s.gains.gamma, 4) + " rad/s"));
+  }
+  const double small = smaller_tbeta(tb, spec.sampling.talpha, options.tbeta_factor);
+  if (small < tb) out.what_if.push_back(run_at(nominal, opt, small, "at T_beta = " + format_duration(small)));
+  if (options.toggle_armature && has_armature(nominal.robot)) {
+    Spec s = nominal;
+    for (Body& b : s.robot.bodies) b.armature = 0.0;
+    out.what_if.push_back(run_at(s, opt, tb, "without the armature"));
+  }
+  return out;
+}
+
+}  // namespace cdcsynth
