@@ -70,6 +70,7 @@ set(CDCSYNTH_LIB_SOURCES
   src/codegen/export_header.cpp src/codegen/export_online.cpp src/codegen/export_write.cpp src/codegen/symbolic.cpp
   src/studies/corner_runs.cpp src/studies/synthesis.cpp src/studies/synthesis_inner.cpp
   src/studies/synthesis_spec.cpp src/studies/synthesis_verify.cpp src/studies/validation.cpp
+  src/studies/synthesis_per_joint.cpp
   src/report/analysis_text.cpp src/report/encode.cpp src/report/export_text.cpp src/report/plot.cpp src/report/progress.cpp src/report/report_data.cpp
   src/report/report_markdown.cpp src/report/report_markdown_sim.cpp src/report/report_plots.cpp
   src/report/sha256.cpp src/report/simulation_text.cpp src/report/sweep_plots.cpp src/report/sweep_point.cpp

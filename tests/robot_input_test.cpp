@@ -124,5 +124,26 @@ TEST(UrdfSource, Ur5FramesAndInertiasAsInTheFile) {
   EXPECT_TRUE(load_spec(source_path("specs/planar2.yaml")).robot.urdf_source.empty());
 }
 
+// The report shows the same numbers, in full, and says what was merged.
+TEST(UrdfSource, ReportShowsTheFilesNumbers) {
+  const std::string dir = temp_dir("ur5_report");
+  const RunResult r = run_cli("report " + source_path("specs/ur5.yaml") + " --out " + dir + "/r --budget 200");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const std::string md = read_file(dir + "/r/report.md");
+  EXPECT_NE(md.find("| 2 | `shoulder_lift_joint` | [0.0, 0.13585, 0.0] | [0.0, 1.57079632679, 0.0] | [0.0, 1.0, 0.0] |"),
+            std::string::npos) << md;
+  EXPECT_NE(md.find("| `upper_arm_link` | 8.393 | [0.0, 0.0, 0.28] | [0.0, 0.0, 0.0] | "
+                    "[0.22689067591, 0.0, 0.0, 0.22689067591, 0.0, 0.0151074] |"),
+            std::string::npos) << md;
+  EXPECT_NE(md.find("| `wrist_3_link` | ee_link (0 kg, fixed joint 'ee_fixed_joint'); tool0 (0 kg, fixed joint "
+                    "'wrist_3_link-tool0_fixed_joint') | 0.1879 |"),
+            std::string::npos) << md;
+  const nlohmann::json j = nlohmann::json::parse(read_file(dir + "/r/report.json"));
+  const nlohmann::json& u = j.at("robot").at("urdf");
+  ASSERT_EQ(u.size(), 6u);
+  EXPECT_EQ(u[0].at("inertial").at("inertia_kgm2")[0].get<double>(), 0.010267495893);
+  EXPECT_EQ(u[5].at("merged").size(), 2u);
+}
+
 }  // namespace
 }  // namespace cdcsynth::test

@@ -99,44 +99,14 @@ ProposedGains Searcher::gains_at(const Outer& x) const {
   const int n = spec_.dof();
   if (o_.vary[static_cast<int>(Gain::Kv)]) g.kv = VecN::Constant(n, x.kv);
   if (o_.vary[static_cast<int>(Gain::Kp)]) g.kp = VecN::Constant(n, x.kp);
-  // Per-joint scales stay inside the gain's --range, like the scalar value.
-  auto scaled = [&](VecN& k, const VecN& scale, Gain which) {
-    if (scale.size() != n || !o_.vary[static_cast<int>(which)]) return;
-    const GainRange& r = o_.range[static_cast<int>(which)];
-    for (int i = 0; i < n; ++i) k[i] = std::clamp(k[i] * scale[i], r.lo, r.hi);
-  };
-  scaled(g.kv, x.kv_scale, Gain::Kv);
-  scaled(g.kp, x.kp_scale, Gain::Kp);
+  apply_scales(g, x);  // --per-joint-gains (synthesis_per_joint.cpp)
   if (o_.vary[static_cast<int>(Gain::Ks)]) g.ks = x.ks;
   if (o_.vary[static_cast<int>(Gain::Gamma)]) g.gamma = x.gamma;
   return g;
 }
 
-// Per-joint scales: log onto [1/4, 4], u = 1/2 is a scale of 1.
-constexpr double kScaleSpan = 4.0;
-double scale_of(double u) { return std::pow(kScaleSpan, 2 * std::clamp(u, 0.0, 1.0) - 1); }
-double unit_of(double scale) { return std::clamp(0.5 + 0.5 * std::log(scale) / std::log(kScaleSpan), 0.0, 1.0); }
-
-void Searcher::per_joint_about(const Outer& base) {
-  const int n = spec_.dof();
-  per_joint_ = true;
-  base_ = base;
-  if (base_.kv_scale.size() != n) base_.kv_scale = VecN::Ones(n);
-  if (base_.kp_scale.size() != n) base_.kp_scale = VecN::Ones(n);
-  joint_dims_ = n;
-}
-
 Outer Searcher::decode(const std::vector<double>& u) const {
-  if (per_joint_) {  // the per-joint scales about base_ (docs/synthesis.md, "Per-joint gains")
-    Outer x = base_;
-    size_t d = 0;
-    for (Gain g : {Gain::Kv, Gain::Kp}) {
-      if (!o_.vary[static_cast<int>(g)]) continue;
-      VecN& sc = g == Gain::Kv ? x.kv_scale : x.kp_scale;
-      for (int i = 0; i < joint_dims_; ++i) sc[i] = round_sig(scale_of(u[d++]), 4, 0);
-    }
-    return x;
-  }
+  if (per_joint_) return decode_per_joint(u);
   Outer x{spec_.gains.kv.maxCoeff(), spec_.gains.kp.maxCoeff(), spec_.gains.ks, spec_.gains.gamma, 0.0, {}, {}};
   for (size_t d = 0; d < outer_.size(); ++d) {
     const GainRange& r = o_.range[static_cast<int>(outer_[d])];
@@ -154,14 +124,7 @@ Outer Searcher::decode(const std::vector<double>& u) const {
 
 std::vector<double> Searcher::encode(const Outer& x) const {
   std::vector<double> u;
-  if (per_joint_) {
-    for (Gain g : {Gain::Kv, Gain::Kp}) {
-      if (!o_.vary[static_cast<int>(g)]) continue;
-      const VecN& sc = g == Gain::Kv ? x.kv_scale : x.kp_scale;
-      for (int i = 0; i < joint_dims_; ++i) u.push_back(sc.size() == joint_dims_ ? unit_of(sc[i]) : 0.5);
-    }
-    return u;
-  }
+  if (per_joint_) return encode_per_joint(x);
   for (Gain g : outer_) {
     const GainRange& r = o_.range[static_cast<int>(g)];
     const double v = g == Gain::Kv ? x.kv : g == Gain::Kp ? x.kp : g == Gain::Ks ? x.ks : x.gamma;

@@ -82,6 +82,11 @@ class Searcher {
 
  private:
   Evaluation evaluate(const std::vector<double>& u, const std::string& stage);
+  // --per-joint-gains (synthesis_per_joint.cpp): the unit-cube coordinates of the scales,
+  // and the scales applied to a gain set (clamped to the gain's --range).
+  Outer decode_per_joint(const std::vector<double>& u) const;
+  std::vector<double> encode_per_joint(const Outer& x) const;
+  void apply_scales(ProposedGains& g, const Outer& x) const;
   void choose_active_corners(Evaluation& probe);
   const LemmaConstants& lemma_for(const VecN& kv, const VecN& kp) const;
   double analysis_objective(int result, const ProposedGains& g, const InnerChoice& c) const;
