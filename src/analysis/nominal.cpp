@@ -19,6 +19,7 @@ bool has_armature(const RobotDescription& r) {
 NominalRun run_at(const Spec& nominal, AnalysisOptions opt, double tbeta, std::string what) {
   opt.tbeta = {tbeta};
   opt.certify = false;  // a failure is proven by the attained (lower) values; no upper bound needed
+  opt.progress = nullptr;  // the caller's progress counts its own analysis only
   NominalRun run;
   run.what = std::move(what);
   run.gamma = nominal.gains.gamma;

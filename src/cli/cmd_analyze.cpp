@@ -7,6 +7,7 @@
 #include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/analysis/nominal.hpp"
 #include "cdcsynth/report/printouts.hpp"
+#include "cdcsynth/report/progress.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/model/units.hpp"
@@ -84,11 +85,16 @@ int run_common(const std::string& command, const std::vector<std::string>& args)
     return 0;
   if (vm.count("json")) check_output_file("--json", vm["json"].as<std::string>());
   Spec spec = load_spec(spec_path);
-  const AnalysisOptions opt = apply_options(vm, spec);
+  AnalysisOptions opt = apply_options(vm, spec);
+  // Progress on stderr once the bounds take longer than 5 s (Ctrl-C stops at once).
+  LazyProgress progress(std::cerr, command, opt.certify ? "bounds, sampled then certified" : "bounds, sampled");
+  opt.progress = progress.callback();
   AnalysisResult result = run_analysis(spec, opt);
+  progress.stop();  // its last line before the printout
   {
     // Not certified: is it the robot at this gamma and T_beta, or the uncertainty? (nominal.hpp)
     const CheckOutcome first = check_outcome(result);
+    opt.progress = nullptr;  // the nominal runs print no progress of their own
     if (!(first.certified && first.proven) && !vm.count("no-nominal"))
       result.nominal = std::make_shared<const NominalCheck>(nominal_check(spec, opt));
   }
