@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
 #include <filesystem>
 #include <random>
 
@@ -234,4 +235,20 @@ TEST(IntervalDynamics, BlocksAffineUpperIsAboveAndCloseToTheMaximum) {
 }
 
 }  // namespace
+// The spectral-norm bound of a rectangular matrix (a block of the N bound's linear part is
+// n x width, width up to 2n): at or above the largest singular value and close to it, for
+// either orientation. (It once took the square n x n part only, and wrote past MatN.)
+TEST(IntervalDynamics, SpectralUpperOfRectangularMatrices) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> nd;
+  for (auto [rows, cols] : {std::pair{3, 12}, std::pair{12, 3}, std::pair{6, 6}, std::pair{6, 40}}) {
+    Eigen::MatrixXd C(rows, cols);
+    for (int i = 0; i < rows; ++i)
+      for (int j = 0; j < cols; ++j) C(i, j) = nd(rng);
+    const double sigma = Eigen::JacobiSVD<Eigen::MatrixXd>(C).singularValues()(0);
+    const double up = cdcsynth::spectral_upper_rect(C);
+    EXPECT_GE(up, sigma) << rows << "x" << cols;
+    EXPECT_LE(up, sigma * (1 + 1e-6)) << rows << "x" << cols;
+  }
+}
 }  // namespace cdcsynth

@@ -179,4 +179,34 @@ TEST(Certify, ARobotWithADriveTrainIsRefusedNotCertified) {
   EXPECT_FALSE(std::isfinite(c.upper));
   EXPECT_NE(c.reason.find("drive-train"), std::string::npos) << c.reason;
 }
+// A 6-joint arm: the N bound has far more free coordinates (t, e, the parameters) than
+// joints. The linear part's n x m matrices once had kMaxDof columns at most, and the
+// certifier wrote past them on the stack (analyze specs/puma560.yaml crashed; ASan reports
+// the overflow). The bound must now come back, above the sampled value.
+TEST(Certify, ASixJointArmsNBoundWithManyFreeCoordinates) {
+  const cdcsynth::Spec spec = cdcsynth::load_spec(cdcsynth::test::source_path("specs/puma560.yaml"));
+  ASSERT_EQ(spec.dof(), 6u);
+  ASSERT_FALSE(spec.robot.has_drive_train());
+  const cdcsynth::LemmaConstants L = cdcsynth::compute_lemma(spec.gains.kv, spec.gains.kp);
+  const cdcsynth::DisturbanceProblem pr = cdcsynth::make_disturbance_problem(spec, spec.gains, 0.01);
+  for (cdcsynth::LemmaVariant v : {cdcsynth::LemmaVariant::Split, cdcsynth::LemmaVariant::Tight}) {
+    cdcsynth::BoundTask task;
+    task.problem = &pr;
+    // A small gamma, so that boxes soon prove D positive definite and reach the linear part.
+    const double gamma = 1e-3;
+    task.neighbourhood = cdcsynth::neighbourhood(L, v, false, gamma);
+    task.gamma = gamma;
+    task.kind = cdcsynth::BoundKind::N;
+    task.budget = 300;
+    const cdcsynth::BoundResult sampled = cdcsynth::compute_bound(task);
+    cdcsynth::CertifyOptions o;
+    o.max_boxes = 2000;
+    const cdcsynth::CertifiedBound c = cdcsynth::certify_bound(task, sampled.value, o);
+    EXPECT_NE(c.status, "unsupported") << c.reason;
+    // Both reach the linear part's block bound within this budget (without the fix the test
+    // crashed there, rc 139, checked), though neither proves a finite bound yet.
+    EXPECT_GE(c.boxes, o.max_boxes);
+    EXPECT_GE(c.upper, sampled.value) << cdcsynth::to_string(v);
+  }
+}
 }  // namespace

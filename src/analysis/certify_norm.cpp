@@ -6,22 +6,25 @@
 
 namespace cdcsynth {
 
-double spectral_upper(const MatN& C) {
-  const int n = static_cast<int>(C.rows());
+double spectral_upper_rect(const Eigen::MatrixXd& C0) {
+  // ||C|| = ||C^T||: work with the Gram matrix of the smaller dimension (at most kMaxDof
+  // whenever one side is the robot's joints).
+  const Eigen::MatrixXd C = C0.rows() < C0.cols() ? Eigen::MatrixXd(C0.transpose()) : C0;
+  const int m = static_cast<int>(C.cols());
   Interval fro(0.0);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < C.cols(); ++j) fro += sqr(Interval(C(i, j)));
+  for (int i = 0; i < C.rows(); ++i)
+    for (int j = 0; j < m; ++j) fro += sqr(Interval(C(i, j)));
   const double fro_up = sqrt(fro).hi;
-  if (!(fro_up > 0)) return fro_up;  // 0, or not finite
-  const MatN G = C.transpose() * C;
-  const Eigen::SelfAdjointEigenSolver<MatN> es(G, Eigen::EigenvaluesOnly);
-  const double s = std::sqrt(std::max(0.0, es.eigenvalues()(n - 1))) * (1 + 1e-9) + fro_up * 1e-12;
+  if (!(fro_up > 0) || m > kMaxDof) return fro_up;  // 0, not finite, or too wide: Frobenius
+  const Eigen::MatrixXd G = C.transpose() * C;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G, Eigen::EigenvaluesOnly);
+  const double s = std::sqrt(std::max(0.0, es.eigenvalues()(m - 1))) * (1 + 1e-9) + fro_up * 1e-12;
   if (!(s < fro_up)) return fro_up;
   // sigma^2 I - C^T C, every entry enclosed; success of the interval Cholesky proves every
   // symmetric member (the exact one among them) positive definite, so sigma > ||C||_2.
-  MatNT<Interval> P(n, n), L(n, n);
+  MatNT<Interval> P(m, m), L(m, m);
   const Interval s2 = sqr(Interval(s));
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < m; ++i)
     for (int j = 0; j <= i; ++j) {
       Interval acc(0.0);
       for (int k = 0; k < C.rows(); ++k) acc += Interval(C(k, i)) * Interval(C(k, j));
@@ -29,6 +32,8 @@ double spectral_upper(const MatN& C) {
     }
   return interval_cholesky(P, L) ? s : fro_up;
 }
+
+double spectral_upper(const MatN& C) { return spectral_upper_rect(Eigen::MatrixXd(C)); }
 
 double spectral_upper(const MatNT<Interval>& A) {
   const int n = static_cast<int>(A.rows());
@@ -64,7 +69,7 @@ double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::v
   for (int b = 0; b < nb; ++b) {
     fro[b] = block(b).norm();
     S += fro[b];
-    fallback += Interval(spectral_upper(MatN(block(b))));
+    fallback += Interval(spectral_upper_rect(block(b)));
   }
   if (!(S > 0)) return fallback.hi;  // no block moves n: the bound is ||a||
   // Starting point, feasible by construction: M <= sum_b ||J_b||_F^2 / lambda_b I < I.

@@ -9,6 +9,9 @@ namespace cdcsynth {
 /// value, accepted only when sigma^2 I - C^T C is proven positive definite by interval
 /// Cholesky; otherwise the Frobenius norm (rounded up), which is always >= ||C||_2.
 double spectral_upper(const MatN& C);
+/// The same for any rows x cols matrix (the Gram matrix of the smaller side is used; wider
+/// than kMaxDof on both sides: the Frobenius norm).
+double spectral_upper_rect(const Eigen::MatrixXd& C);
 
 /// An upper bound of ||A||_2 over every A in an interval matrix:
 /// ||A|| <= ||mid|| + ||A - mid|| <= ||mid|| + || rad || (rad entrywise, non-negative).
