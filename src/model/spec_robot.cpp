@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <sstream>
@@ -92,6 +93,26 @@ static std::string g6(double v) {
 // A posture the robot cannot take is an input error, before any analysis. Cycloidal and
 // quintic rest-to-rest profiles are monotone in each joint, so their end points bound them;
 // a CSV trajectory is checked at every row.
+
+// Every row `t, q_1..q_n` of a CSV trajectory that parses, in file order (the spline between
+// rows is the trajectory's business, a layer up; rows that do not parse, a header among
+// them, are left to its reader's errors).
+static void for_each_csv_row(const std::string& file, int dof, const std::function<void(double, const VecN&)>& fn) {
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line)) {
+    for (char& ch : line)
+      if (ch == ',') ch = ' ';
+    std::istringstream row(line);
+    double time = 0;
+    VecN q(dof);
+    if (!(row >> time)) continue;
+    bool ok = true;
+    for (int i = 0; i < dof && ok; ++i) ok = static_cast<bool>(row >> q[i]);
+    if (ok) fn(time, q);
+  }
+}
+
 void check_limits_at_input(const Field& root, const Spec& s) {
   const RobotDescription& r = s.robot;
   auto check = [&](const VecN& q, const Field& where, const std::string& when) {
@@ -118,21 +139,9 @@ void check_limits_at_input(const Field& root, const Spec& s) {
     }
   }
   if (s.trajectory.type == "csv") {
-    // Every row t, q_1..q_n (the spline between rows is the trajectory's business, a layer
-    // up; rows that do not parse are left to its reader's errors).
-    std::ifstream in(s.trajectory.file);
-    std::string line;
-    while (std::getline(in, line)) {
-      for (char& ch : line)
-        if (ch == ',') ch = ' ';
-      std::istringstream row(line);
-      double time = 0;
-      VecN q(s.dof());
-      if (!(row >> time)) continue;  // a header
-      bool ok = true;
-      for (int i = 0; i < s.dof() && ok; ++i) ok = static_cast<bool>(row >> q[i]);
-      if (ok) check(q, t["file"], "t = " + g6(time) + " s (CSV trajectory row)");
-    }
+    for_each_csv_row(s.trajectory.file, s.dof(), [&](double time, const VecN& q) {
+      check(q, t["file"], "t = " + g6(time) + " s (CSV trajectory row)");
+    });
   }
   if (s.initial_q) check(*s.initial_q, root["initial_state"]["q"], "t = 0 s (initial_state)");
   check_velocity_limits_at_input(root, s);
@@ -165,21 +174,10 @@ void check_velocity_limits_at_input(const Field& root, const Spec& s) {
     }
   }
   if (s.trajectory.type == "csv") {
-    std::ifstream in(s.trajectory.file);
-    std::string line;
     bool have = false;
     double t0 = 0;
     VecN q0(s.dof());
-    while (std::getline(in, line)) {
-      for (char& ch : line)
-        if (ch == ',') ch = ' ';
-      std::istringstream row(line);
-      double time = 0;
-      VecN q(s.dof());
-      if (!(row >> time)) continue;  // a header
-      bool ok = true;
-      for (int i = 0; i < s.dof() && ok; ++i) ok = static_cast<bool>(row >> q[i]);
-      if (!ok) continue;
+    for_each_csv_row(s.trajectory.file, s.dof(), [&](double time, const VecN& q) {
       if (have && time > t0)
         for (int i = 0; i < s.dof(); ++i) {
           const double quotient = std::fabs(q[i] - q0[i]) / (time - t0);
@@ -190,7 +188,7 @@ void check_velocity_limits_at_input(const Field& root, const Spec& s) {
                          " rad/s");
         }
       have = true, t0 = time, q0 = q;
-    }
+    });
   }
   if (s.initial_qd)
     for (int i = 0; i < s.dof(); ++i)
