@@ -180,9 +180,9 @@ struct Sample {
 Sample sample(const Block& b, double conv_factor) {
   const double err = up(b.g * b.eta * b.conv * conv_factor);
   Sample s{};
+  const double col = up(std::sqrt(b.P.b * b.P.b + b.P.d * b.P.d));  // ||the column [0; 1] of P||
   for (int j = 0; j < 4; ++j) {
     const double x = b.row[j][0] * b.P.b, y = b.row[j][1] * b.P.d, h = std::fabs(x + y);
-    const double col = up(std::sqrt(b.P.b * b.P.b + b.P.d * b.P.d));  // the column [0; 1] of P
     const double e = up(b.rnorm[j] * err + b.row_err[j] * col + kGamma2 * (std::fabs(x) + std::fabs(y)));
     s.hi[j] = up(h + e);
     s.lo[j] = std::max(0.0, down(h - e));
