@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/model/controller_kinds.hpp"
+
 namespace cdcsynth {
 namespace {
 
@@ -69,6 +72,40 @@ TEST(Conditions, InitialConditionsOffTheTrajectory) {
   EXPECT_FALSE(f.run(1, 0.1, 1, 0.1, LemmaVariant::Paper, fast)[0].initial_ok);
   fast.edot[1] = 0.09, fast.s = fast.edot;  // on the trajectory, s inside: fine for split
   EXPECT_TRUE(f.run(1, 0.1, 1, 0.1, LemmaVariant::Split, fast)[0].initial_ok);
+}
+
+// The one table of results and the one of controllers (issue 10, "Names"): every layer reads
+// keys, labels, the norm family and the bounds of a result from them, so they must agree.
+TEST(Conditions, ResultsAndControllersAreNamedOnceAndAgree) {
+  const Fixture f;
+  const auto c = f.run(5, 0.5, 5, 0.5, LemmaVariant::Split, f.on_trajectory);
+  for (size_t i = 0; i < result_infos().size(); ++i) {
+    const ResultInfo& r = result_infos()[i];
+    EXPECT_EQ(static_cast<size_t>(r.result), i) << r.key;  // arrays of results are in enum order
+    EXPECT_EQ(&result_info(r.result), &r);
+    EXPECT_EQ(parse_result(r.key, "--result"), r.result);
+    EXPECT_EQ(c[i].result, r.result);
+    EXPECT_EQ(c[i].key, r.key);
+    EXPECT_EQ(c[i].label, r.label);
+    EXPECT_EQ(std::string(r.label).rfind(std::string(r.name) + " (", 0), 0u) << r.label;
+    const ControllerInfo& ctrl = controller_info(r.controller);
+    EXPECT_FALSE(ctrl.ctm || ctrl.combined) << r.key;
+    EXPECT_EQ(ctrl.infinity_norm, r.infinity_norm) << r.key;
+    EXPECT_EQ(r.n_bound, r.infinity_norm ? BoundKind::N_inf : BoundKind::N) << r.key;
+    EXPECT_EQ(r.m_bound, r.infinity_norm ? BoundKind::M_inf : BoundKind::M) << r.key;
+    for (const ControllerInfo& other : controller_kinds())
+      EXPECT_EQ(certifies(r.result, other), !other.ctm && other.infinity_norm == r.infinity_norm)
+          << r.key << " / " << other.name;
+  }
+  EXPECT_THROW(parse_result("lemma3", "--result"), InputError);
+  EXPECT_EQ(result_keys(","), "theorem1,corollary1,theorem2,corollary2");
+  for (const ControllerInfo& k : controller_kinds()) {
+    EXPECT_EQ(controller_info(k.kind).name, k.name);
+    EXPECT_EQ(&controller_info(k.name), &k);
+  }
+  // Table II's controllers run when nothing lists any; the proposed ones alone for a sweep.
+  EXPECT_EQ(default_controllers(), (std::vector<std::string>{"ctm", "theorem1", "theorem2"}));
+  EXPECT_EQ(default_controllers(true), (std::vector<std::string>{"theorem1", "theorem2"}));
 }
 
 }  // namespace

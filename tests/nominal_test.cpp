@@ -41,14 +41,13 @@ AnalysisOptions fast(LemmaVariant v = LemmaVariant::Split) {
   return o;
 }
 
-TEST(Nominal, SpecIsTheSetShrunkToItsNominalPoint) {
+TEST(Nominal, UncertaintyIsTheSetShrunkToItsNominalPoint) {
   const Spec spec = load_spec(source_path("specs/planar2.yaml"));
   ASSERT_GT(spec.uncertainty.size(), 0);
-  const Spec n = nominal_spec(spec);
-  EXPECT_EQ(n.uncertainty.size(), 0);
-  EXPECT_EQ(n.uncertainty.payload_min, spec.uncertainty.payload_min);
-  EXPECT_EQ(n.uncertainty.payload_max, spec.uncertainty.payload_min);
-  EXPECT_EQ(n.gains.gamma, spec.gains.gamma);
+  const UncertaintySet n = nominal_uncertainty(spec.uncertainty);
+  EXPECT_EQ(n.size(), 0);
+  EXPECT_EQ(n.payload_min, spec.uncertainty.payload_min);
+  EXPECT_EQ(n.payload_max, spec.uncertainty.payload_min);
 }
 
 // A point mass m at distance l with a payload p at the same point: D = (m + p) l^2 in every
@@ -180,8 +179,8 @@ TEST(NearestFix, CitesTheSpecsControllerFamilyOnly) {
   EXPECT_EQ(one.find(" 2 ("), std::string::npos) << one;
   EXPECT_NE(two.find(" 2 ("), std::string::npos) << two;
   EXPECT_EQ(two.find(" 1 ("), std::string::npos) << two;
-  EXPECT_TRUE(result_in_family("corollary2", {"ctm"}));  // no proposed controller: no filter
-  EXPECT_FALSE(result_in_family("corollary2", {"theorem1-combined"}));
+  EXPECT_TRUE(result_in_family(Result::Corollary2, {"ctm"}));  // no proposed controller: no filter
+  EXPECT_FALSE(result_in_family(Result::Corollary2, {"theorem1-combined"}));
 }
 
 }  // namespace

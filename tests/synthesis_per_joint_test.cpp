@@ -18,7 +18,7 @@ SynthesisOptions quick() {
   o.range[static_cast<int>(Gain::Kv)] = {5, 60};
   o.range[static_cast<int>(Gain::Kp)] = {20, 1000};
   o.objective = SynthObjective::Ko;
-  o.results = {"corollary1"};
+  o.results = {Result::Corollary1};
   o.tbeta = {0.02};
   o.search_budget = 300;
   o.final_budget = 600;

@@ -56,7 +56,7 @@ SynthesisOptions ko_options() {
   o.vary.fill(false);
   for (Gain g : {Gain::Gamma, Gain::Delta, Gain::Ko}) o.vary[static_cast<int>(g)] = true;
   o.objective = SynthObjective::Ko;
-  o.results = {"corollary1"};
+  o.results = {Result::Corollary1};
   o.search_budget = 300;
   o.round_digits = 0;
   o.threads = 1;
@@ -85,7 +85,8 @@ TEST(Synthesis, FindsTheClosedFormOptimumOfKoOnTheOneDofArm) {
   ASSERT_TRUE(r.feasible) << r.blocking;
   EXPECT_FALSE(r.certified);  // sampled bounds only: never called certified
   EXPECT_TRUE(r.sampled_pass);
-  EXPECT_EQ(r.result_key, "corollary1");
+  EXPECT_EQ(r.result_key(), "corollary1");
+  EXPECT_TRUE(r.result == Result::Corollary1);
 
   // The analytic optimum over gamma of k_o*(gamma), by golden section on the closed form.
   const ArmClosedForm cf(0.2, 5.0);

@@ -12,8 +12,9 @@
 namespace cdcsynth {
 namespace {
 
-void validate(const Spec& spec, const std::vector<double>& tbeta, long budget) {
-  const ProposedGains& g = spec.gains;
+void validate(const AnalysisInputs& in, const std::vector<double>& tbeta, long budget) {
+  const Spec& spec = *in.spec;
+  const ProposedGains& g = in.gains;
   if (!(g.gamma > 0)) throw InputError("gamma", "must be > 0 rad/s (the bound on ||s|| to certify)");
   if (!(g.delta >= 0)) throw InputError("delta", "must be >= 0 rad/s (the boundary-layer width)");
   if (!(g.ks > 0)) throw InputError("ks", "must be > 0 1/s");
@@ -22,7 +23,7 @@ void validate(const Spec& spec, const std::vector<double>& tbeta, long budget) {
     throw InputError("gains", "kv and kp need one entry per joint");
   const double ta = spec.sampling.talpha;
   for (double tb : tbeta) tick_period(tb, ta, "--tbeta");  // the spec's own were checked when it was loaded
-  const UncertaintySet& u = spec.uncertainty;
+  const UncertaintySet& u = *in.uncertainty;
   if (!(u.payload_min >= 0 && u.payload_max >= u.payload_min))
     throw InputError("payload", "the range must satisfy 0 <= min <= max kg");
   if (budget < 100) throw InputError("budget", "must be at least 100 evaluations");
@@ -65,38 +66,41 @@ void certify_results(const std::vector<BoundTask>& tasks, std::vector<BoundResul
 
 }  // namespace
 
-AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& opt) {
+AnalysisResult run_analysis(const AnalysisInputs& in, const AnalysisOptions& opt) {
+  const Spec& spec = *in.spec;
+  const ProposedGains& gains = in.gains;
   AnalysisResult r;
   r.spec_path = spec.path;
-  r.gains = spec.gains;
+  r.gains = gains;
   r.talpha = spec.sampling.talpha;
   r.rho = spec.analysis.rho;
-  r.uncertainty = spec.uncertainty;
+  r.uncertainty = *in.uncertainty;
   r.controllers = spec.controllers;
   r.budget = opt.budget.value_or(spec.analysis.budget);
   r.seed = opt.seed.value_or(spec.analysis.seed);
   const std::vector<double> tbeta = opt.tbeta.empty() ? spec.sampling.tbeta : opt.tbeta;
-  validate(spec, tbeta, r.budget);
-  r.lemma = compute_lemma(spec.gains.kv, spec.gains.kp, opt.kappa ? opt.kappa : spec.analysis.kappa);
-  r.start = initial_state(spec);
+  validate(in, tbeta, r.budget);
+  r.lemma = compute_lemma(gains.kv, gains.kp, opt.kappa ? opt.kappa : spec.analysis.kappa);
+  r.start = initial_state(spec, gains);
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<DisturbanceProblem>> problems;
   std::vector<BoundTask> tasks;
   const BoundKind kinds[4] = {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf};
   for (double tb : tbeta) {
-    problems.push_back(std::make_unique<DisturbanceProblem>(make_disturbance_problem(spec, spec.gains, tb)));
+    problems.push_back(std::make_unique<DisturbanceProblem>(make_disturbance_problem(
+        *in.robot, *in.uncertainty, spec.trajectory, gains, tb, spec.sampling.talpha)));
     TbetaAnalysis run{tb, {}};
     for (LemmaVariant v : opt.variants) {
       VariantAnalysis va;
       va.variant = v;
-      va.ball = neighbourhood(r.lemma, v, false, spec.gains.gamma);
-      va.box = neighbourhood(r.lemma, v, true, spec.gains.gamma);
+      va.ball = neighbourhood(r.lemma, v, false, gains.gamma);
+      va.box = neighbourhood(r.lemma, v, true, gains.gamma);
       for (BoundKind k : kinds) {
         BoundTask t;
         t.problem = problems.back().get();
         t.neighbourhood = (k == BoundKind::N || k == BoundKind::M) ? va.ball : va.box;
-        t.gamma = spec.gains.gamma;
+        t.gamma = gains.gamma;
         t.kind = k;
         t.budget = v == LemmaVariant::Paper
                        ? std::max(100L, static_cast<long>(r.budget * opt.paper_budget_fraction))
@@ -129,10 +133,10 @@ AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& opt) {
       va.N = bounds[k++], va.M = bounds[k++], va.N_inf = bounds[k++], va.M_inf = bounds[k++];
       const bool vacuous = va.N.vacuous || va.N_inf.vacuous;
       va.conditions = gain_conditions(va.N.value, va.M.value, va.N_inf.value, va.M_inf.value,
-                                      vacuous, spec.gains, r.rho, va.variant, va.ball, va.box, r.start);
+                                      vacuous, gains, r.rho, va.variant, va.ball, va.box, r.start);
       // The same intervals from the proven upper bounds (infinite where none was proven).
       va.certified_conditions = gain_conditions(va.N.upper, va.M.upper, va.N_inf.upper, va.M_inf.upper,
-                                                vacuous, spec.gains, r.rho, va.variant, va.ball, va.box,
+                                                vacuous, gains, r.rho, va.variant, va.ball, va.box,
                                                 r.start);
     }
   return r;
@@ -157,9 +161,10 @@ CheckOutcome outcome_of(const AnalysisResult& r, std::array<GainCondition, 4> Va
         if (c.certified()) {
           any = true;
           out.certified_by.push_back(at + ": " + name);
+          out.certified_results.push_back(c.result);
           continue;
         }
-        if (!result_in_family(c.key, r.controllers)) continue;  // a fix for a controller the spec does not run
+        if (!result_in_family(c.result, r.controllers)) continue;  // a fix for a controller the spec does not run
         std::ostringstream o;
         o.precision(4);
         if (c.feasible && c.initial_ok) {
@@ -201,8 +206,8 @@ std::string plausible_because(const AnalysisResult& r) {
         const GainCondition& s = va.conditions[i];
         const GainCondition& c = va.certified_conditions[i];
         if (!s.certified() || c.certified()) continue;
-        const BoundResult& n = i < 2 ? va.N : va.N_inf;
-        const BoundResult& m = i < 2 ? va.M : va.M_inf;
+        const BoundResult& n = va.bound(result_info(s.result).n_bound);
+        const BoundResult& m = va.bound(result_info(s.result).m_bound);
         std::ostringstream o;
         o.precision(4);
         o << s.label << " (" << to_string(va.variant) << ") at T_beta = " << format_duration(run.tbeta)

@@ -36,10 +36,11 @@ class Solver {
       : pr_(*task.problem), space_(*task.problem, task.neighbourhood, task.gamma, task.kind),
         opt_(options), fo_(pr_), iv_(pr_), ev_(pr_), m_(space_.free()) {
     if (space_.needs_n) {
+      const SearchLayout layout = pr_.layout();
       for (int j = 0; j < m_; ++j) {
-        const int f = space_.full_index[j];
-        if (f > 2 * pr_.n && f <= 3 * pr_.n) s_index_.push_back(j);
-        if (f > pr_.n && f <= 2 * pr_.n) edot_index_.push_back(j);
+        const SearchLayout::Group g = layout.at(space_.full_index[j]).group;
+        if (g == SearchLayout::Group::S) s_index_.push_back(j);
+        if (g == SearchLayout::Group::Edot) edot_index_.push_back(j);
       }
       analytic_.assign(m_, 0);
       for (int j : s_index_) analytic_[j] = 1;
@@ -54,31 +55,33 @@ class Solver {
     double upper;
     int split;       // coordinate to bisect, -1 when the bound is exact on the box
   };
-  double t_lo(int cell) const { return cell * pr_.tbeta; }
-  double t_hi(int cell) const { return std::max(t_lo(cell), std::min((cell + 1) * pr_.tbeta, pr_.duration)); }
+  // The cell of held sample k: t in [k T_beta, (k+1) T_beta], cut at the trajectory's end
+  // (the span CellObjective gives the local search).
+  double t_lo(int cell) const { return pr_.sample_time(cell); }
+  double t_hi(int cell) const { return std::max(t_lo(cell), std::min(pr_.sample_time(cell + 1), pr_.duration)); }
 
-  /// z (normalised, SearchSpace's layout) -> x (full layout), as enclosures.
+  /// z (normalised, SearchSpace's layout) -> x (full layout), as enclosures: the map of
+  /// SearchSpace::to_full, with t restricted to the cell.
   template <class S>
   void to_full(const S* z, int cell, S* x) const {
-    const int n = pr_.n;
+    using G = SearchLayout::Group;
+    const SearchLayout layout = pr_.layout();
     const UncertaintySet& u = pr_.uncertainty;
-    for (int f = 0; f < pr_.dimension(); ++f) x[f] = S(0.0);
-    if (!(u.payload_max > u.payload_min)) x[1 + 3 * n + pr_.p] = S(u.payload_min);
+    for (int f = 0; f < layout.size(); ++f) x[f] = S(0.0);
+    if (!(u.payload_max > u.payload_min)) x[layout.payload()] = S(u.payload_min);
     for (int j = 0; j < m_; ++j) {
       const int f = space_.full_index[j];
-      if (f == 0) {
-        x[0] = S(t_lo(cell)) + z[j] * (S(t_hi(cell)) - S(t_lo(cell)));
-        restrict_to(x[0], t_lo(cell), t_hi(cell));  // the exact t lies in the cell
-      } else if (f <= n) {
-        x[f] = S(space_.scale_e[f - 1]) * z[j];
-      } else if (f <= 2 * n) {
-        x[f] = S(space_.scale_edot[f - 1 - n]) * z[j];
-      } else if (f <= 3 * n) {
-        x[f] = S(space_.gamma) * z[j];
-      } else if (f <= 3 * n + pr_.p) {
-        x[f] = S(u.parameters[f - 1 - 3 * n].bound) * z[j];
-      } else {
-        x[f] = S(u.payload_min) + z[j] * (S(u.payload_max) - S(u.payload_min));
+      const SearchLayout::Slot slot = layout.at(f);
+      switch (slot.group) {
+        case G::Time:
+          x[f] = S(t_lo(cell)) + z[j] * (S(t_hi(cell)) - S(t_lo(cell)));
+          restrict_to(x[f], t_lo(cell), t_hi(cell));  // the exact t lies in the cell
+          break;
+        case G::E: x[f] = S(space_.scale_e[slot.k]) * z[j]; break;
+        case G::Edot: x[f] = S(space_.scale_edot[slot.k]) * z[j]; break;
+        case G::S: x[f] = S(space_.gamma) * z[j]; break;
+        case G::Relative: x[f] = S(u.parameters[slot.k].bound) * z[j]; break;
+        case G::Payload: x[f] = S(u.payload_min) + z[j] * (S(u.payload_max) - S(u.payload_min)); break;
       }
     }
   }

@@ -195,11 +195,13 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
                                        const DisturbanceEnclosure<Interval>* centre,
                                        const double* radius, int m) {
   const int nn = pr.n;
-  desired_enclosure(pr.trajectory_spec, x[0], qdes, qd, qdd_d);
-  set_plant(x + 1 + 3 * nn, x[1 + 3 * nn + pr.p]);
+  const SearchLayout at = pr.layout();
+  const S *e = x + at.e(), *edot = x + at.edot(), *s = x + at.s();
+  desired_enclosure(pr.trajectory_spec, x[at.time()], qdes, qd, qdd_d);
+  set_plant(x + at.relative(), x[at.payload()]);
   for (int i = 0; i < nn; ++i) {
-    q[i] = qdes[i] + x[1 + i];
-    qd[i] = qd[i] + x[1 + nn + i];
+    q[i] = qdes[i] + e[i];
+    qd[i] = qd[i] + edot[i];
   }
   D = mass_matrix(plant, data, q);
   if (centre)
@@ -259,8 +261,7 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
     for (int i = 0; i < nn; ++i) narrow(h[i], centre->h[i], radius, m);
   // (34), corrected: dD [q''bar_d - Kv e' - Kp e - ks s] + [q''bar_d - q''_d] + D^-1 [h^_d - h]
   for (int i = 0; i < nn; ++i)
-    v[i] = S(pr.qddbar[k][i]) - S(pr.kv[i]) * x[1 + nn + i] - S(pr.kp[i]) * x[1 + i] -
-           S(pr.ks) * x[1 + 2 * nn + i];
+    v[i] = S(pr.qddbar[k][i]) - S(pr.kv[i]) * edot[i] - S(pr.kp[i]) * e[i] - S(pr.ks) * s[i];
   VecNT<S> r(nn);
   for (int i = 0; i < nn; ++i) r[i] = S(pr.hhat[k][i]) - h[i];
   solve(r);

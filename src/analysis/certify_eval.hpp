@@ -37,7 +37,7 @@ struct Preconditioner {
 template <class S>
 struct DisturbanceEnclosure {
   explicit DisturbanceEnclosure(const DisturbanceProblem& problem);
-  /// x: the full layout [t, e, e', s, relative errors, payload] as enclosures; `sample`
+  /// x: the full layout (SearchLayout: t, e, e', s, relative errors, payload) as enclosures; `sample`
   /// the held sample. False when D is not proven positive definite on x (outputs unset).
   /// For a first-order S, `centre` (an evaluation at the box centre, radii `radius` of the
   /// m gradient variables) narrows D and h to their mean-value enclosures before the

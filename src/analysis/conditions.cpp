@@ -34,46 +34,52 @@ void initial_requirements(GainCondition& c, bool infinity, double gamma, LemmaVa
 }  // namespace
 
 const std::array<ResultInfo, 4>& result_infos() {
+  using B = BoundKind;
+  using C = ControllerKind;
   static const std::array<ResultInfo, 4> infos{{
-      {Result::Theorem1, "theorem1", "Theorem 1 (39)", false, true, "theorem1"},
-      {Result::Corollary1, "corollary1", "Corollary 1 (48)", false, false, "theorem1"},
-      {Result::Theorem2, "theorem2", "Theorem 2 (60)", true, true, "theorem2"},
-      {Result::Corollary2, "corollary2", "Corollary 2 (69)", true, false, "theorem2"}}};
+      {Result::Theorem1, "theorem1", "Theorem 1 (39)", "Theorem 1", false, true, C::Theorem1, B::N, B::M},
+      {Result::Corollary1, "corollary1", "Corollary 1 (48)", "Corollary 1", false, false, C::Theorem1, B::N, B::M},
+      {Result::Theorem2, "theorem2", "Theorem 2 (60)", "Theorem 2", true, true, C::Theorem2, B::N_inf, B::M_inf},
+      {Result::Corollary2, "corollary2", "Corollary 2 (69)", "Corollary 2", true, false, C::Theorem2, B::N_inf, B::M_inf}}};
   return infos;
 }
 
 const ResultInfo& result_info(Result r) { return result_infos()[static_cast<size_t>(r)]; }
 
-Result parse_result(const std::string& key, const std::string& option) {
+std::string result_keys(const char* separator) {
   std::string list;
-  for (const ResultInfo& r : result_infos()) {
-    if (key == r.key) return r.result;
-    list += (list.empty() ? "" : ", ") + std::string(r.key);
-  }
-  throw InputError(option, "'" + key + "' is not one of " + list);
+  for (const ResultInfo& r : result_infos()) list += (list.empty() ? "" : separator) + std::string(r.key);
+  return list;
 }
 
-bool result_in_family(const std::string& key, const std::vector<std::string>& controllers) {
+Result parse_result(const std::string& key, const std::string& option) {
+  for (const ResultInfo& r : result_infos())
+    if (key == r.key) return r.result;
+  throw InputError(option, "'" + key + "' is not one of " + result_keys());
+}
+
+bool certifies(Result r, const ControllerInfo& c) {
+  return !c.ctm && c.infinity_norm == controller_info(result_info(r).controller).infinity_norm;
+}
+
+bool result_in_family(Result r, const std::vector<std::string>& controllers) {
   bool any = false, match = false;
-  for (const ResultInfo& r : result_infos()) {
-    if (key != r.key) continue;
-    for (const std::string& name : controllers) {
-      const ControllerInfo& c = controller_info(name, "controllers");
-      if (c.ctm) continue;
-      any = true;
-      match = match || c.infinity_norm == r.infinity_norm;
-    }
+  for (const std::string& name : controllers) {
+    const ControllerInfo& c = controller_info(name, "controllers");
+    if (c.ctm) continue;
+    any = true;
+    match = match || certifies(r, c);
   }
   return !any || match;
 }
 
-InitialState initial_state(const Spec& spec) {
+InitialState initial_state(const Spec& spec, const ProposedGains& gains) {
   const auto traj = make_trajectory(spec.trajectory, spec.dof());
   const TrajectoryPoint d = traj->at(0.0);
   InitialState st;
   st.e = spec.initial_q ? VecN(*spec.initial_q - d.q) : VecN::Zero(spec.dof());
   st.edot = spec.initial_qd ? VecN(*spec.initial_qd - d.qd) : VecN::Zero(spec.dof());
-  st.s = st.edot + spec.gains.kv.cwiseProduct(st.e);  // (4) at t0, the integral is zero
+  st.s = st.edot + gains.kv.cwiseProduct(st.e);  // (4) at t0, the integral is zero
   return st;
 }
 
@@ -100,7 +106,7 @@ std::array<GainCondition, 4> gain_conditions(double N, double M, double N_inf, d
   };
   for (int i = 0; i < 4; ++i) {
     const ResultInfo& r = result_info(i);
-    out[i].key = r.key, out[i].label = r.label;
+    out[i].result = r.result, out[i].key = r.key, out[i].label = r.label;
     const double n = r.infinity_norm ? N_inf : N, m = r.infinity_norm ? M_inf : M;
     if (r.theorem) theorem(out[i], n, m);
     else corollary(out[i], n, m);

@@ -1,5 +1,6 @@
 // The bounds at the nominal point and what would change them (nominal.hpp; docs/analysis.md
-// section 6). Only the public analysis API: every number is a run_analysis of a changed spec.
+// section 6). Only the public analysis API: every number is a run_analysis of
+// the spec with its gains, robot or uncertainty set changed (AnalysisInputs).
 #include "cdcsynth/analysis/nominal.hpp"
 
 #include <algorithm>
@@ -16,7 +17,7 @@ bool has_armature(const RobotDescription& r) {
   return false;
 }
 
-NominalRun run_at(const Spec& nominal, AnalysisOptions opt, double tbeta, std::string what) {
+NominalRun run_at(const AnalysisInputs& nominal, AnalysisOptions opt, double tbeta, std::string what) {
   opt.tbeta = {tbeta};
   opt.certify = false;  // a failure is proven by the attained (lower) values; no upper bound needed
   opt.progress = nullptr;  // the caller's progress counts its own analysis only
@@ -24,7 +25,7 @@ NominalRun run_at(const Spec& nominal, AnalysisOptions opt, double tbeta, std::s
   run.what = std::move(what);
   run.gamma = nominal.gains.gamma;
   run.tbeta = tbeta;
-  run.armature = has_armature(nominal.robot);
+  run.armature = has_armature(*nominal.robot);
   run.analysis = run_analysis(nominal, opt);
   return run;
 }
@@ -37,11 +38,11 @@ double smaller_tbeta(double tbeta, double talpha, double factor) {
 
 }  // namespace
 
-Spec nominal_spec(const Spec& spec) {
-  Spec s = spec;
-  s.uncertainty.parameters.clear();                        // relative errors all 0
-  s.uncertainty.payload_max = s.uncertainty.payload_min;  // the range's lower end (0 kg usually)
-  return s;
+UncertaintySet nominal_uncertainty(const UncertaintySet& set) {
+  UncertaintySet u = set;
+  u.parameters.clear();         // relative errors all 0
+  u.payload_max = u.payload_min;  // the range's lower end (0 kg usually)
+  return u;
 }
 
 DecidingValue deciding_value(const VariantAnalysis& va, int result, const ProposedGains& g, double rho) {
@@ -57,10 +58,14 @@ DecidingValue deciding_value(const VariantAnalysis& va, int result, const Propos
   return {"N" + suffix + "(1+Delta/gamma)M" + suffix + "/((k_s-rho)(Delta+gamma))", ratio};
 }
 
-NominalCheck nominal_check(const Spec& spec, const AnalysisOptions& analysis, const NominalOptions& options) {
+NominalCheck nominal_check(const AnalysisInputs& inputs, const AnalysisOptions& analysis,
+                           const NominalOptions& options) {
+  const Spec& spec = *inputs.spec;
   NominalCheck out;
-  const Spec nominal = nominal_spec(spec);
-  out.payload = nominal.uncertainty.payload_min;
+  const UncertaintySet point = nominal_uncertainty(*inputs.uncertainty);
+  AnalysisInputs nominal = inputs;
+  nominal.uncertainty = &point;
+  out.payload = point.payload_min;
   const std::vector<double> tbetas = analysis.tbeta.empty() ? spec.sampling.tbeta : analysis.tbeta;
   for (double tb : tbetas) {
     out.runs.push_back(run_at(nominal, analysis, tb, "as analysed"));
@@ -94,15 +99,17 @@ NominalCheck nominal_check(const Spec& spec, const AnalysisOptions& analysis, co
       opt.variants.push_back(f.variant);
   if (opt.variants.empty()) return out;
   {
-    Spec s = nominal;
+    AnalysisInputs s = nominal;
     s.gains.gamma *= options.gamma_factor;
     out.what_if.push_back(run_at(s, opt, tb, "at gamma = " + format_number(s.gains.gamma, 4) + " rad/s"));
   }
   const double small = smaller_tbeta(tb, spec.sampling.talpha, options.tbeta_factor);
   if (small < tb) out.what_if.push_back(run_at(nominal, opt, small, "at T_beta = " + format_duration(small)));
-  if (options.toggle_armature && has_armature(nominal.robot)) {
-    Spec s = nominal;
-    for (Body& b : s.robot.bodies) b.armature = 0.0;
+  if (options.toggle_armature && has_armature(*nominal.robot)) {
+    RobotDescription bare = *nominal.robot;
+    for (Body& b : bare.bodies) b.armature = 0.0;
+    AnalysisInputs s = nominal;
+    s.robot = &bare;
     out.what_if.push_back(run_at(s, opt, tb, "without the armature"));
   }
   return out;

@@ -50,13 +50,15 @@ void certify(const Spec& spec, const po::variables_map& vm, ExportOptions& o) {
   if (vm.count("budget")) a.budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
   a.threads = static_cast<int>(ranged_option(vm, "jobs", 1, limits::kMaxThreads));
   const CheckOutcome out = check_outcome(run_analysis(spec, a));
-  const std::string family = o.controller.rfind("theorem1", 0) == 0 ? "1" : "2";
-  for (const std::string& s : out.certified_by)
-    if (s.find("Theorem " + family) != std::string::npos || s.find("Corollary " + family) != std::string::npos)
-      o.certified_by.push_back(s);
+  const ControllerInfo& exported = controller_info(o.controller);
+  for (size_t i = 0; i < out.certified_by.size(); ++i)
+    if (certifies(out.certified_results[i], exported)) o.certified_by.push_back(out.certified_by[i]);
   o.certified = out.proven && !o.certified_by.empty();
+  std::string family;  // "Theorem 1 or Corollary 1": the results that certify the exported controller
+  for (const ResultInfo& r : result_infos())
+    if (certifies(r.result, exported)) family += (family.empty() ? "" : " or ") + std::string(r.name);
   if (!o.certified)
-    o.certification = "no Theorem " + family + " or Corollary " + family + " condition holds with proven bounds" +
+    o.certification = "no " + family + " condition holds with proven bounds" +
                       (out.nearest_fix.empty() ? std::string() : "; nearest fix: " + out.nearest_fix);
 }
 
@@ -64,7 +66,7 @@ int run(const std::vector<std::string>& args) {
   po::options_description opts("Options");
   opts.add_options()
     ("out", po::value<std::string>(), "the folder to write cdc_controller.h/.c and README.md into (required)")
-    ("controller", po::value<std::string>()->default_value("theorem1"), "theorem1 or theorem2; theorem1-combined or "
+    ("controller", po::value<std::string>()->default_value(controller_info(ControllerKind::Theorem1).name), "theorem1 or theorem2; theorem1-combined or "
      "theorem2-combined with --feedforward online (the model at the measurement every tick)")
     ("scalar", po::value<std::string>()->default_value("double"), "the C scalar type: double, float, or fixed (int32_t in one Q format chosen from the ranges, saturating)")
     ("feedforward", po::value<std::string>()->default_value("table"), "table: (30)-(31) at every T_beta sample "

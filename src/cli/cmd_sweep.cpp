@@ -59,7 +59,7 @@ int run(const std::vector<std::string>& args) {
   o.controllers.clear();
   for (const std::string& c : vm.count("controller") ? names(vm["controller"].as<std::string>()) : spec.controllers)
     if (proposed(c) || vm.count("controller")) o.controllers.push_back(c);
-  if (o.controllers.empty()) o.controllers = {"theorem1", "theorem2"};
+  if (o.controllers.empty()) o.controllers = default_controllers(true);
   for (const std::string& c : o.controllers)
     if (!proposed(c))
       throw InputError("--controller", "'" + c + "' is not a proposed controller (" + controller_name_list(true) +

@@ -46,7 +46,7 @@ int run_synth(const std::vector<std::string>& args) {
     ("vary", po::value<std::string>()->default_value("ko,ks,gamma,delta"), "gains to move: any of kv,kp,ks,ko,gamma,delta (kv, kp: one value for every joint)")
     ("objective", po::value<std::string>()->default_value("bound"), "bound (smallest guaranteed ||x - x_d||) | torque (smallest simulated peak torque) | ko (smallest k_o)")
     ("lemma", po::value<std::string>()->default_value("split"), "neighbourhood of the bounds: tight | split | paper")
-    ("result", po::value<std::string>()->default_value("theorem1,corollary1,theorem2,corollary2"), "results that may certify")
+    ("result", po::value<std::string>()->default_value(result_keys(",")), "results that may certify")
     ("tbeta", po::value<std::string>(), "feedforward period(s) to certify, e.g. 50ms or 10ms,50ms (default: the spec's)")
     ("margin", po::value<double>()->default_value(1.0), "sampled-data margin: (k_s + k_o/Delta) T_alpha <= this")
     ("ko-factor", po::value<double>()->default_value(1.01), "k_o = this x its sampled lower side (> 1)")
@@ -84,7 +84,8 @@ int run_synth(const std::vector<std::string>& args) {
   o.nominal = !vm.count("no-nominal");
   o.objective = parse_objective(vm["objective"].as<std::string>());
   o.variant = parse_variant(vm["lemma"].as<std::string>());
-  o.results = split(vm["result"].as<std::string>());
+  o.results.clear();
+  for (const std::string& key : split(vm["result"].as<std::string>())) o.results.push_back(parse_result(key, "--result"));
   if (vm.count("tbeta"))
     for (const std::string& t : split(vm["tbeta"].as<std::string>())) o.tbeta.push_back(duration_option("--tbeta", t));
   o.margin = vm["margin"].as<double>();
@@ -140,7 +141,7 @@ int run_synth(const std::vector<std::string>& args) {
       const std::vector<double> tbeta = o.tbeta.empty() ? spec.sampling.tbeta : o.tbeta;
       const std::string header = "Written by `" + command + "`:\ngains synthesized (objective " + to_string(o.objective) +
                                  "), " + (r.certified ? "certified by " : "NOT certified (sampled lower bounds only) by ") +
-                                 r.result_label + " (" + to_string(o.variant) + ")" +
+                                 r.result_label() + " (" + to_string(o.variant) + ")" +
                                  (r.certified ? " with proven upper bounds of N, M" : "") + "; every other line as in " +
                                  spec_path + ".";
       write_file_atomic(out, spec_with_gains(read_text(spec_path), spec_path, out, spec, r.gains, tbeta, header));

@@ -1,5 +1,7 @@
 #include "cdcsynth/model/controller_kinds.hpp"
 
+#include <stdexcept>
+
 #include "cdcsynth/io/errors.hpp"
 
 namespace cdcsynth {
@@ -7,12 +9,13 @@ namespace cdcsynth {
 const std::vector<ControllerInfo>& controller_kinds() {
   using K = ControllerKind;
   static const std::vector<ControllerInfo> kinds{
-      {K::Ctm, "ctm", true, false, false},
-      {K::CtmDelay, "ctm-delay", true, false, false},
-      {K::Theorem1, "theorem1", false, false, false},
-      {K::Theorem2, "theorem2", false, true, false},
-      {K::Theorem1Combined, "theorem1-combined", false, false, true},
-      {K::Theorem2Combined, "theorem2-combined", false, true, true}};
+      // kind, name, label, short label, ctm, infinity_norm, combined, by_default
+      {K::Ctm, "ctm", "CTM", "CTM", true, false, false, true},
+      {K::CtmDelay, "ctm-delay", "ctm-delay", "ctm-delay", true, false, false, false},
+      {K::Theorem1, "theorem1", "Theorem 1", "Thm 1", false, false, false, true},
+      {K::Theorem2, "theorem2", "Theorem 2", "Thm 2", false, true, false, true},
+      {K::Theorem1Combined, "theorem1-combined", "theorem1-combined", "theorem1-combined", false, false, true, false},
+      {K::Theorem2Combined, "theorem2-combined", "theorem2-combined", "theorem2-combined", false, true, true, false}};
   return kinds;
 }
 
@@ -27,6 +30,19 @@ const ControllerInfo& controller_info(const std::string& name, const std::string
   for (const ControllerInfo& c : controller_kinds())
     if (name == c.name) return c;
   throw InputError(option, "'" + name + "' is not a controller; use one of " + controller_name_list());
+}
+
+const ControllerInfo& controller_info(ControllerKind kind) {
+  for (const ControllerInfo& c : controller_kinds())
+    if (c.kind == kind) return c;
+  throw std::logic_error("controller_info: a ControllerKind without a row in controller_kinds()");
+}
+
+std::vector<std::string> default_controllers(bool proposed_only) {
+  std::vector<std::string> out;
+  for (const ControllerInfo& c : controller_kinds())
+    if (c.by_default && (!proposed_only || !c.ctm)) out.push_back(c.name);
+  return out;
 }
 
 const std::vector<std::string>& controller_names() {

@@ -122,8 +122,9 @@ json sweep_section(const ReportOptions& o) {
   for (const json& p : s["points"]) tbeta_ms.push_back(1e3 * p["tbeta_s"].get<double>());
   auto ms = [](const json& seconds) { return seconds.is_number() ? json(1e3 * seconds.get<double>()) : json(nullptr); };
   json certified = json::array(), within = json::array();
-  for (const char* c : {"theorem1", "corollary1", "theorem2", "corollary2"})
+  for (const ResultInfo& result : result_infos())
     for (const char* v : {"paper", "tight", "split"}) {
+      const char* c = result.key;
       const json& r = s["largest_certified"][v][c];
       certified.push_back({{"condition", c}, {"variant", v}, {"largest_ms", ms(r["largest_tbeta_s"])},
                            {"up_to_ms", ms(r["certified_up_to_s"])}, {"passing_points", r["passing_points"]}});

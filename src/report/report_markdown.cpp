@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cdcsynth/analysis/conditions.hpp"
 #include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/report.hpp"
 
@@ -41,7 +42,6 @@ void table_head(std::ostringstream& o, const std::vector<std::string>& cells) { 
 
 const char* kKinds[] = {"N", "M", "N_inf", "M_inf"};
 const char* kVariants[] = {"paper", "tight", "split"};
-const char* kConditions[] = {"theorem1", "corollary1", "theorem2", "corollary2"};
 
 void figure(std::ostringstream& o, const json& plots, const std::string& section, const json* tbeta = nullptr) {
   for (const json& p : plots)
@@ -325,9 +325,9 @@ void conditions_tables(std::ostringstream& o, const json& j) {
     o << "### T_β = " << num(run.at("tbeta_ms")) << " ms\n\n";
     table_head(o, {"condition", "variant", "k_o > [rad/s²]", "k_o < [rad/s²]", "non-empty", "contains k_o",
                    "initial conditions", "certified"});
-    for (const char* c : kConditions)
+    for (const ResultInfo& c : result_infos())
       for (const auto& [v, va] : run.at("variants").items()) {
-        const json& k = va.at("conditions").at(c);
+        const json& k = va.at("conditions").at(c.key);
         row(o, {k.at("label").get<std::string>(), v, num(k.at("lower"), "∞"), num(k.at("upper"), "∞"), yes(k.at("feasible")),
                 yes(k.at("contains_ko")), yes(k.at("initial_ok")),
                 std::string(k.at("certified").get<bool>() ? "**yes**" : "no") + (k.at("vacuous").get<bool>() ? " (vacuous)" : "")});

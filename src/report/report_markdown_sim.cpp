@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cdcsynth/io/output.hpp"
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/report/report.hpp"
 
 namespace cdcsynth {
@@ -19,7 +20,7 @@ void table_head(std::ostringstream& o, const std::vector<std::string>& cells) { 
 
 std::string column_label(const json& run) {
   const std::string c = run.at("controller");
-  const std::string name = c == "ctm" ? "CTM" : c == "theorem1" ? "Theorem 1" : c == "theorem2" ? "Theorem 2" : c;
+  const std::string name = controller_info(c, "simulation.runs.controller").label;
   return run.at("tbeta_ms").is_null() ? name : name + ", T_β = " + num(run.at("tbeta_ms")) + " ms";
 }
 

@@ -27,8 +27,7 @@ std::string kg_label(double kg) {
 }
 
 std::string controller_title(const SimulationCase& c) {
-  const std::string name = c.controller == "ctm" ? "CTM" : c.controller == "theorem1" ? "Theorem 1"
-                           : c.controller == "theorem2" ? "Theorem 2" : c.controller;
+  const std::string name = controller_info(c.controller).label;
   return c.tbeta_s ? name + ", T_{β} = " + ms_tag(*c.tbeta_s).substr(0, ms_tag(*c.tbeta_s).size() - 2) + " ms" : name;
 }
 

@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "cdcsynth/analysis/conditions.hpp"
 #include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/report/plot.hpp"
 #include "cdcsynth/report/sweep.hpp"
@@ -49,10 +50,8 @@ void sweep_plots(const std::string& dir, const std::string& text) {
 
   const double ko = j["sweep"]["gains"]["ko"];
   PlotFigure ko_fig{"k_o intervals against T_{β}: certified where k_o lies between lower and upper" + omitted, 2, 2, 1100, 800, {}};
-  const char* conditions[] = {"theorem1", "corollary1", "theorem2", "corollary2"};
-  const char* ctitles[] = {"Theorem 1 (39)", "Corollary 1 (48)", "Theorem 2 (60)", "Corollary 2 (69)"};
-  for (int c = 0; c < 4; ++c) {
-    PlotPanel panel{ctitles[c], x_label, "k_o [rad/s^2]", true, {}, {}, {}, {}, "top left"};
+  for (const ResultInfo& c : result_infos()) {
+    PlotPanel panel{c.label, x_label, "k_o [rad/s^2]", true, {}, {}, {}, {}, "top left"};
     std::string empty;
     for (int vi = 0; vi < 2; ++vi) {
       const char* v = kShown[vi];
@@ -60,7 +59,7 @@ void sweep_plots(const std::string& dir, const std::string& text) {
       PlotSeries upper{std::string(v) + " upper", ms, {}, "linespoints", 3, 2, vi};
       bool any_lower = false, any_upper = false;
       for (const json& p : points) {
-        const json& cond = p["variants"][v]["conditions"][conditions[c]];
+        const json& cond = p["variants"][v]["conditions"][c.key];
         lower.y.push_back(value_or_nan(cond["lower"]));
         upper.y.push_back(value_or_nan(cond["upper"]));
         any_lower |= cond["lower"].is_number();
@@ -71,7 +70,7 @@ void sweep_plots(const std::string& dir, const std::string& text) {
       if (any_upper) panel.series.push_back(upper);
     }
     if (!empty.empty())
-      panel.note = "empty at every T_{β} for " + empty + (c % 2 ? ": needs M < 1" : "");
+      panel.note = "empty at every T_{β} for " + empty + (c.theorem ? "" : ": needs M < 1");
     panel.levels.push_back({"spec's k_o", ko});
     ko_fig.panels.push_back(panel);
   }
@@ -87,9 +86,9 @@ void sweep_plots(const std::string& dir, const std::string& text) {
       const json& first = points[0]["simulation"][r];
       const std::string name = first["controller"];
       char tag[64];
-      const std::string shown = name == "theorem1" ? "Thm 1" : name == "theorem2" ? "Thm 2" : name;
-      std::snprintf(tag, sizeof tag, "%s, %g kg", shown.c_str(), first["payload_kg"].get<double>());
-      const bool inf = controller_info(name).infinity_norm;
+      const ControllerInfo& controller = controller_info(name);
+      std::snprintf(tag, sizeof tag, "%s, %g kg", controller.short_label, first["payload_kg"].get<double>());
+      const bool inf = controller.infinity_norm;
       const char* s_key = inf ? "s_max_inf" : "s_max";
       int colour = 0;  // one colour per payload, in the order of the records
       for (size_t q = 0; q < r; ++q)

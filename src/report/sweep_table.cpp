@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cdcsynth/analysis/conditions.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/io/output.hpp"
 #include "cdcsynth/model/controller_kinds.hpp"
@@ -74,7 +75,10 @@ std::string sweep_csv_header(const std::string& manifest) {
   for (const char* v : kVariants)
     for (const char* b : kBounds) o << "," << v << "_" << b;
   for (const char* v : kVariants)
-    for (const char* c : kConditions) o << "," << v << "_" << c << "_lower," << v << "_" << c << "_upper," << v << "_" << c << "_certified";
+    for (const ResultInfo& r : result_infos()) {
+      const char* c = r.key;
+      o << "," << v << "_" << c << "_lower," << v << "_" << c << "_upper," << v << "_" << c << "_certified";
+    }
   // The order of table_cases(): payloads outer, controllers inner.
   for (const json& kg : id["payloads_kg"])
     for (const json& name : id["controllers"])
@@ -90,8 +94,8 @@ std::string sweep_csv_row(const std::string& record) {
   for (const char* v : kVariants)
     for (const char* b : kBounds) o << "," << cell(r["variants"][v]["bounds"][b]["value"], "nan");
   for (const char* v : kVariants)
-    for (const char* c : kConditions) {
-      const json& k = r["variants"][v]["conditions"][c];
+    for (const ResultInfo& c : result_infos()) {
+      const json& k = r["variants"][v]["conditions"][c.key];
       o << "," << cell(k["lower"], "inf") << "," << cell(k["upper"], "inf") << "," << cell(k["certified"], "0");
     }
   for (const json& run : r["simulation"])
@@ -140,7 +144,8 @@ std::string sweep_json(const std::string& manifest, const std::vector<std::strin
                   {"theta_rms_deg", "deg"}, {"tau_max_Nm", "N m"}, {"tau_rms_Nm", "N m"}, {"s_max", "rad/s"},
                   {"s_max_inf", "rad/s"}, {"tau_variation_Nm", "N m"}};
   for (const char* v : kVariants)
-    for (const char* c : kConditions) {
+    for (const ResultInfo& r : result_infos()) {
+      const char* c = r.key;
       std::vector<std::pair<double, bool>> pass;
       for (size_t i : by_tbeta)
         pass.push_back({recs[i]["tbeta_s"], recs[i]["variants"][v]["conditions"][c]["certified"].get<bool>()});
@@ -192,7 +197,8 @@ std::string sweep_summary(const std::string& text) {
   o << "Largest T_beta at which each result certifies the spec's gains (k_o = " << j["sweep"]["gains"]["ko"].get<double>()
     << " rad/s^2), over " << j["points"].size() << " points; 'up to' = every smaller T_beta certifies too:\n";
   for (const char* v : kVariants)
-    for (const char* c : kConditions) {
+    for (const ResultInfo& result : result_infos()) {
+      const char* c = result.key;
       const json& r = j["largest_certified"][v][c];
       char line[160];
       std::snprintf(line, sizeof line, "  %-6s %-11s largest %-8s up to %-8s (%d points)\n", v, c,

@@ -64,13 +64,10 @@ std::vector<double> tbetas(const SynthesisResult& r) {
 }
 
 const GainCondition* condition(const SynthesisResult& r, size_t run) {
-  static const char* keys[4] = {"theorem1", "corollary1", "theorem2", "corollary2"};
-  for (int i = 0; i < 4; ++i)
-    if (r.result_key == keys[i]) {
-      const VariantAnalysis& v = r.verification.runs[run].variants.front();
-      return r.verification.certify ? &v.certified_conditions[i] : &v.conditions[i];  // upper bounds when proven
-    }
-  return nullptr;
+  if (!r.result) return nullptr;
+  const size_t i = static_cast<size_t>(*r.result);  // the order of VariantAnalysis::conditions
+  const VariantAnalysis& v = r.verification.runs[run].variants.front();
+  return r.verification.certify ? &v.certified_conditions[i] : &v.conditions[i];  // upper bounds when proven
 }
 
 std::vector<double> limits(const SynthesisResult& r, size_t n) {
@@ -97,17 +94,17 @@ std::string format_synthesis(const SynthesisResult& r) {
   if (!r.feasible) {
     out << "\nNO GAIN SET in the allowed ranges is both certified and implementable.\n"
         << "  blocking: " << r.blocking << "\n"
-        << "  least-violating candidate: " << gains_line(r.gains) << (r.result_key.empty() ? "" : ", " + r.result_key) << "\n";
+        << "  least-violating candidate: " << gains_line(r.gains) << (r.result_key().empty() ? "" : ", " + r.result_key()) << "\n";
     if (!r.N.empty()) out << "  its bounds (search budget): N = " << list(r.N) << ", M = " << list(r.M) << "\n";
     if (r.nominal) out << format_nominal(*r.nominal);
     return out.str();
   }
   if (r.certified)
-    out << "\nSYNTHESIZED, CERTIFIED by " << r.result_label << " (" << to_string(o.variant)
+    out << "\nSYNTHESIZED, CERTIFIED by " << r.result_label() << " (" << to_string(o.variant)
         << ") at every T_beta with proven UPPER bounds of the disturbance bounds (k_o chosen from them):\n  "
         << gains_line(r.gains) << "\n";
   else
-    out << "\nSYNTHESIZED with sampled LOWER bounds only (--no-certify): NOT certified; " << r.result_label << " ("
+    out << "\nSYNTHESIZED with sampled LOWER bounds only (--no-certify): NOT certified; " << r.result_label() << " ("
         << to_string(o.variant) << ") holds with the sampled bounds at every T_beta:\n  " << gains_line(r.gains) << "\n";
   out << "  objective (" << to_string(o.objective) << "): " << num(r.objective) << " " << r.objective_unit << "\n";
   for (size_t j = 0; j < r.verification.runs.size(); ++j) {
@@ -123,8 +120,10 @@ std::string format_synthesis(const SynthesisResult& r) {
     out << "  torque limits NOT checked (--no-simulation)\n";
     return out.str();
   }
-  const std::string ctrl = r.result_key == "theorem2" || r.result_key == "corollary2" ? "theorem2" : "theorem1";
-  const bool inf = ctrl == "theorem2";
+  // The controller the result certifies (Theorem 1's when there is none: not reached, feasible).
+  const ControllerInfo& controller = controller_info(result_info(r.result.value_or(Result::Theorem1)).controller);
+  const std::string ctrl = controller.name;
+  const bool inf = controller.infinity_norm;
   for (double tb : tbetas(r)) {
     const CornerExtremes w = worst_of(r, tb);
     out << "  simulation (" << ctrl << ", T_beta = " << format_duration(tb) << ", " << w.runs << " corner runs"
@@ -149,13 +148,13 @@ std::string synthesis_markdown(const SynthesisResult& r, const std::string& comm
      << " s |\n\n";
   if (!r.feasible) {
     md << "## Result: no certified and implementable gain set\n\n**Blocking:** " << r.blocking
-       << "\n\nLeast-violating candidate: " << gains_line(r.gains) << (r.result_key.empty() ? "" : " (" + r.result_key + ")") << ".\n";
+       << "\n\nLeast-violating candidate: " << gains_line(r.gains) << (r.result_key().empty() ? "" : " (" + r.result_key() + ")") << ".\n";
     if (!r.N.empty()) md << "Its bounds at the search budget: N = " << list(r.N) << " rad/s², M = " << list(r.M) << ".\n";
     if (r.nominal) md << "\n## Why: the bounds at the nominal point\n\n```" << format_nominal(*r.nominal) << "```\n";
     return md.str();
   }
   const ProposedGains& g = r.gains;
-  md << "## Result: " << (r.certified ? "certified (proven upper bounds) by " : "NOT certified (sampled bounds only, --no-certify): ") << r.result_label << " (" << to_string(o.variant) << ")\n\n"
+  md << "## Result: " << (r.certified ? "certified (proven upper bounds) by " : "NOT certified (sampled bounds only, --no-certify): ") << r.result_label() << " (" << to_string(o.variant) << ")\n\n"
      << "| K_v [1/s] | K_p [1/s²] | k_s [1/s] | k_o [rad/s²] | γ [rad/s] | Δ [rad/s] | objective |\n|---|---|---|---|---|---|---|\n| "
      << format_vector(g.kv, 5) << " | " << format_vector(g.kp, 5) << " | " << num(g.ks) << " | " << num(g.ko) << " | "
      << num(g.gamma) << " | " << num(g.delta) << " | " << num(r.objective) << " " << r.objective_unit << " |\n\n";
@@ -193,7 +192,7 @@ std::string synthesis_json(const SynthesisResult& r) {
   j["certified"] = r.certified;
   j["objective"] = {{"name", to_string(o.objective)}, {"value", r.objective}, {"unit", r.objective_unit}};
   j["lemma"] = to_string(o.variant);
-  j["result"] = r.result_key;
+  j["result"] = r.result_key();
   j["gains"] = {{"kv", vec(r.gains.kv)}, {"kp", vec(r.gains.kp)}, {"ks", r.gains.ks},
                 {"ko", r.gains.ko}, {"gamma", r.gains.gamma}, {"delta", r.gains.delta}};
   j["margin"] = {{"limit", o.margin}, {"value", r.choice.margin_value}, {"least_reachable", r.choice.margin_needed}};

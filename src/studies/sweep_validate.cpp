@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "cdcsynth/analysis/conditions.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/limits.hpp"
 #include "cdcsynth/io/sha256.hpp"
@@ -84,7 +85,8 @@ void check_record_(const json& r, const json& id, const std::string& hash) {
     const json& bounds = need_object(variant, "bounds", vp);
     for (const char* b : kBounds) need_number_or_null(need_object(bounds, b, vp + ".bounds"), "value", vp + ".bounds." + b);
     const json& conditions = need_object(variant, "conditions", vp);
-    for (const char* c : kConditions) {
+    for (const ResultInfo& result : result_infos()) {
+      const char* c = result.key;
       const std::string cp = vp + ".conditions." + c;
       const json& cond = need_object(conditions, c, vp + ".conditions");
       need_number_or_null(cond, "lower", cp);
@@ -151,7 +153,8 @@ void check_sweep_json(const json& s, const std::string& file) {
     }
     const json& largest = need_object(s, "largest_certified", "");
     for (const char* v : kVariants)
-      for (const char* c : kConditions) {
+      for (const ResultInfo& result : result_infos()) {
+        const char* c = result.key;
         const std::string p = std::string("largest_certified.") + v + "." + c;
         const json& r = need_object(need_object(largest, v, "largest_certified"), c, std::string("largest_certified.") + v);
         need_number_or_null(r, "largest_tbeta_s", p);

@@ -47,9 +47,7 @@ double round_sig(double v, int digits, int direction) {
 
 Searcher::Searcher(const Spec& spec, const SynthesisOptions& o) : spec_(spec), o_(o) {
   tbeta_ = o.tbeta.empty() ? spec.sampling.tbeta : o.tbeta;
-  for (const std::string& key : o.results) {
-    allowed_[static_cast<size_t>(parse_result(key, "--result"))] = true;
-  }
+  for (Result r : o.results) allowed_[static_cast<size_t>(r)] = true;
   for (Gain g : {Gain::Kv, Gain::Kp, Gain::Ks, Gain::Gamma})
     if (o.vary[static_cast<int>(g)]) outer_.push_back(g);
   stretch_ = o.objective == SynthObjective::Torque && o.vary[static_cast<int>(Gain::Delta)];
@@ -146,12 +144,16 @@ const std::vector<RawBounds>& Searcher::bounds_for(const ProposedGains& g, long 
   const Neighbourhood box = neighbourhood(lemma, o_.variant, true, g.gamma);
   std::vector<std::unique_ptr<DisturbanceProblem>> problems;
   std::vector<BoundTask> tasks;
-  const bool two = allowed_[0] || allowed_[1], inf = allowed_[2] || allowed_[3];
+  // Only the bounds an allowed result reads (its n_bound, m_bound).
+  std::array<bool, 4> needed{};  // indexed by BoundKind
+  for (const ResultInfo& r : result_infos())
+    if (allowed_[static_cast<size_t>(r.result)])
+      needed[static_cast<size_t>(r.n_bound)] = needed[static_cast<size_t>(r.m_bound)] = true;
   for (double tb : tbeta_) {
     problems.push_back(std::make_unique<DisturbanceProblem>(make_disturbance_problem(spec_, g, tb)));
     for (BoundKind k : {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf}) {
+      if (!needed[static_cast<size_t>(k)]) continue;
       const bool is_inf = k == BoundKind::N_inf || k == BoundKind::M_inf;
-      if (is_inf ? !inf : !two) continue;
       BoundTask t;
       t.problem = problems.back().get();
       t.neighbourhood = is_inf ? box : ball;
@@ -166,9 +168,9 @@ const std::vector<RawBounds>& Searcher::bounds_for(const ProposedGains& g, long 
   std::vector<RawBounds> out(tbeta_.size(), RawBounds{{INFINITY, INFINITY, INFINITY, INFINITY}});
   size_t k = 0;
   for (size_t j = 0; j < tbeta_.size(); ++j)
-    for (int kind = 0; kind < 4; ++kind) {
-      if (kind >= 2 ? !inf : !two) continue;
-      out[j][kind] = res[k].value;
+    for (BoundKind kind : {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf}) {
+      if (!needed[static_cast<size_t>(kind)]) continue;
+      at(out[j], kind) = res[k].value;
       bound_evaluations_ += res[k].evaluations;
       ++k;
     }
@@ -178,10 +180,10 @@ const std::vector<RawBounds>& Searcher::bounds_for(const ProposedGains& g, long 
 std::array<ResultBounds, 4> Searcher::result_bounds(const std::vector<RawBounds>& raw) const {
   std::array<ResultBounds, 4> b;
   for (const RawBounds& r : raw)
-    for (int i = 0; i < 4; ++i) {
-      const int base = result_info(i).infinity_norm ? 2 : 0;  // RawBounds: N, M, N_inf, M_inf
-      b[i].N.push_back(r[base] * inflation_N_);
-      b[i].M.push_back(r[base + 1] * inflation_M_);
+    for (const ResultInfo& info : result_infos()) {
+      ResultBounds& to = b[static_cast<size_t>(info.result)];
+      to.N.push_back(at(r, info.n_bound) * inflation_N_);
+      to.M.push_back(at(r, info.m_bound) * inflation_M_);
     }
   return b;
 }
@@ -254,7 +256,7 @@ Evaluation Searcher::assess(const Outer& x, const std::vector<RawBounds>& raw, b
 }
 
 void Searcher::check_torque(Evaluation& e, const std::vector<int>& which) {
-  const std::string controller = result_info(e.result).controller;
+  const std::string controller = controller_info(result_info(e.result).controller).name;
   std::vector<PlantPoint> points;
   for (int i : which) points.push_back(corners_[i]);
   e.torque_checked = true;

@@ -18,7 +18,9 @@ double round_sig(double v, int digits, int direction);
 /// at the payload range's two ends.
 std::vector<PlantPoint> uncertainty_corners(const Spec& spec);
 
-using RawBounds = std::array<double, 4>;  // N, M, N_inf, M_inf at one T_beta
+using RawBounds = std::array<double, 4>;  // N, M, N_inf, M_inf at one T_beta: indexed by BoundKind
+inline double& at(RawBounds& r, BoundKind k) { return r[static_cast<size_t>(k)]; }
+inline double at(const RawBounds& r, BoundKind k) { return r[static_cast<size_t>(k)]; }
 
 /// The outer variables of one candidate (stretch: where Delta sits in its admissible range).
 struct Outer {

@@ -86,7 +86,7 @@ std::vector<CornerRun> simulate_all(const Spec& spec, const SynthesisOptions& o,
                                     const ProposedGains& g, int result) {
   std::vector<CornerRun> all;
   for (double tb : s.tbeta()) {
-    std::vector<CornerRun> runs = simulate_corners(spec, g, result_info(result).controller, tb, s.corners(), o.threads);
+    std::vector<CornerRun> runs = simulate_corners(spec, g, controller_info(result_info(result).controller).name, tb, s.corners(), o.threads);
     all.insert(all.end(), runs.begin(), runs.end());
   }
   return all;
@@ -95,9 +95,10 @@ std::vector<CornerRun> simulate_all(const Spec& spec, const SynthesisOptions& o,
 // What the best infeasible candidate would need, in the bounds' own terms.
 std::string what_would_help(const Evaluation& e, const Spec& spec, const SynthesisOptions& o) {
   if (e.result < 0 || e.raw.empty()) return "";
-  const bool inf = result_info(e.result).infinity_norm, theorem = result_info(e.result).theorem;
+  const ResultInfo& info = result_info(e.result);
+  const bool theorem = info.theorem;
   double N = 0, M = 0;
-  for (const RawBounds& r : e.raw) N = std::max(N, r[inf ? 2 : 0]), M = std::max(M, r[inf ? 3 : 1]);
+  for (const RawBounds& r : e.raw) N = std::max(N, at(r, info.n_bound)), M = std::max(M, at(r, info.m_bound));
   const double K = o.margin / spec.sampling.talpha - e.gains.ks;
   std::ostringstream w;
   w.precision(4);
@@ -159,8 +160,7 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
     const auto tv = Clock::now();
     Outer x = best.x;
     for (double* v : {&x.kv, &x.kp, &x.ks, &x.gamma}) *v = round_sig(*v, o.round_digits, 0);
-    Spec trial = spec;
-    trial.gains = s.gains_at(x);
+    AnalysisInputs trial(spec, s.gains_at(x));  // the candidate's gains, the spec's everything else
     trial.gains.delta = best.gains.delta, trial.gains.ko = best.gains.ko;  // placeholders: the bounds ignore them
     say("synth: verifying with the full budget (" + std::to_string(o.final_budget.value_or(spec.analysis.budget)) +
         " evaluations per bound)");
@@ -179,23 +179,25 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
     out.seconds_verify += since(tv);
     if (!ok && ao.certify) {
       bool proven = true;
-      const int base = result_info(best.result).infinity_norm ? 2 : 0;  // RawBounds: N, M, N_inf, M_inf
-      for (const RawBounds& r : full) proven = proven && std::isfinite(r[base]) && std::isfinite(r[base + 1]);
+      const ResultInfo& info = result_info(best.result);
+      for (const RawBounds& r : full) proven = proven && std::isfinite(at(r, info.n_bound)) && std::isfinite(at(r, info.m_bound));
       if (!proven) {  // scaling the search's bounds cannot help: no upper bound was proven
-        out.blocking = "not certified: no upper bound of " + std::string(base ? "N_inf, M_inf" : "N, M") +
+        out.blocking = "not certified: no upper bound of " + std::string(to_string(info.n_bound)) + ", " + to_string(info.m_bound) +
                        " was proven within the certification budget (--certify-budget) at every T_beta";
         say("synth: " + out.blocking);
-        out.gains = best.gains, out.result_key = result_info(best.result).key, out.choice = best.choice;
-        for (const RawBounds& r : full) out.N.push_back(r[base]), out.M.push_back(r[base + 1]);
+        out.gains = best.gains, out.result = info.result, out.choice = best.choice;
+        for (const RawBounds& r : full) out.N.push_back(at(r, info.n_bound)), out.M.push_back(at(r, info.m_bound));
         break;
       }
     }
     if (!ok) {  // the full budget found larger bounds: search again with the search's bounds scaled up
       double rn = keep_n, rm = keep_m;
       for (size_t j = 0; j < full.size(); ++j)
-        for (int k = 0; k < 4; k += 2) {
-          if (best.raw[j][k] > 0 && std::isfinite(full[j][k])) rn = std::max(rn, keep_n * full[j][k] / best.raw[j][k]);
-          if (best.raw[j][k + 1] > 0 && std::isfinite(full[j][k + 1])) rm = std::max(rm, keep_m * full[j][k + 1] / best.raw[j][k + 1]);
+        for (BoundKind k : {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf}) {
+          const bool is_n = k == BoundKind::N || k == BoundKind::N_inf;  // N scales with rn, M with rm
+          double& r = is_n ? rn : rm;
+          const double keep = is_n ? keep_n : keep_m;
+          if (at(best.raw[j], k) > 0 && std::isfinite(at(full[j], k))) r = std::max(r, keep * at(full[j], k) / at(best.raw[j], k));
         }
       say("synth: the full budget's bounds are larger (" + ev.blocking + "); searching again with N x " + num(rn) +
           ", M x " + num(rm));
@@ -219,13 +221,10 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
       out.sampled_pass = out.sampled_pass && run.variants.front().conditions[ev.result].certified();
     }
     out.gains = g;
-    out.result_key = result_info(ev.result).key;
-    out.result_label = out.verification.runs.front().variants.front().conditions[ev.result].label;
+    out.result = result_info(ev.result).result;
     out.choice = choice;
-    for (const RawBounds& r : full) {
-      const bool inf = result_info(ev.result).infinity_norm;  // RawBounds: N, M, N_inf, M_inf
-      out.N.push_back(r[inf ? 2 : 0]), out.M.push_back(r[inf ? 3 : 1]);
-    }
+    for (const RawBounds& r : full)
+      out.N.push_back(at(r, result_info(ev.result).n_bound)), out.M.push_back(at(r, result_info(ev.result).m_bound));
     const LemmaConstants lemma = compute_lemma(g.kv, g.kp, spec.analysis.kappa);
     out.bound = guaranteed_bound(neighbourhood(lemma, o.variant, result_info(ev.result).infinity_norm, g.gamma));
     out.objective = o.objective == SynthObjective::Bound ? out.bound.state : g.ko;
@@ -273,22 +272,20 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
   if (!out.feasible && out.blocking.empty()) {
     const Evaluation& best = *s.best();
     out.gains = best.result >= 0 ? best.gains : spec.gains;
-    out.result_key = best.result >= 0 ? result_info(best.result).key : "";
+    if (best.result >= 0) out.result = result_info(best.result).result;
     out.choice = best.choice;
     out.blocking = best.blocking.empty() ? "no candidate was feasible" : best.blocking;
     const std::string help = what_would_help(best, spec, o);
     if (!help.empty()) out.blocking += "; " + help;
-    for (const RawBounds& r : best.raw) {
-      const bool inf = best.result >= 0 && result_info(best.result).infinity_norm;  // RawBounds: N, M, N_inf, M_inf
-      out.N.push_back(r[inf ? 2 : 0]), out.M.push_back(r[inf ? 3 : 1]);
-    }
+    // No result chosen: the 2-norm bounds N, M (Theorem 1's).
+    const ResultInfo& info = result_info(best.result >= 0 ? best.result : 0);
+    for (const RawBounds& r : best.raw) out.N.push_back(at(r, info.n_bound)), out.M.push_back(at(r, info.m_bound));
   }
   if (!out.feasible && o.nominal) {
     // Is it these gains or any? The nominal bounds of the returned set; the smaller gamma
     // tried is the range's lower end when gamma is varied (nominal.hpp).
     say("synth: no set found; the bounds at the nominal point of the returned gains");
-    Spec at = spec;
-    at.gains = out.gains;
+    const AnalysisInputs at(spec, out.gains);
     NominalOptions no;
     const GainRange& gr = o.range[static_cast<int>(Gain::Gamma)];
     if (o.vary[static_cast<int>(Gain::Gamma)] && gr.lo < at.gains.gamma) no.gamma_factor = gr.lo / at.gains.gamma;

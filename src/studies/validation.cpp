@@ -103,7 +103,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
   std::vector<std::string> names;
   for (const std::string& n : o.controllers.empty() ? spec.controllers : o.controllers)
     if (!is_ctm(n)) names.push_back(n);
-  if (names.empty()) names = {"theorem1", "theorem2"};
+  if (names.empty()) names = default_controllers(true);
   const std::vector<double>& tbetas = o.tbetas.empty() ? spec.sampling.tbeta : o.tbetas;
   const std::vector<LemmaVariant> variants{LemmaVariant::Paper, LemmaVariant::Tight, LemmaVariant::Split};
 
@@ -119,16 +119,15 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
     report.analysis_ran = true;
   }
   auto certified_by = [&](const std::string& controller, double tb, LemmaVariant variant) {
-    if (!analysis || (controller != "theorem1" && controller != "theorem2")) return std::string();
-    const bool t1 = controller == "theorem1";
+    // The analysis covers the controllers the results name (not their combined forms).
+    const ControllerInfo& info = controller_info(controller);
+    if (!analysis || info.ctm || info.combined) return std::string();
     for (const TbetaAnalysis& ta : analysis->runs) {
       if (std::fabs(ta.tbeta - tb) > 1e-12) continue;
       for (const VariantAnalysis& va : ta.variants) {
         if (va.variant != variant) continue;
         for (const GainCondition& c : va.conditions) {
-          const bool applies = t1 ? (c.key == "theorem1" || c.key == "corollary1")
-                                  : (c.key == "theorem2" || c.key == "corollary2");
-          if (applies && c.certified()) return c.label;
+          if (certifies(c.result, info) && c.certified()) return c.label;
         }
       }
     }

@@ -39,6 +39,10 @@ struct VariantAnalysis {
   BoundResult N, M, N_inf, M_inf;
   std::array<GainCondition, 4> conditions;            // from the sampled LOWER bounds (optimistic)
   std::array<GainCondition, 4> certified_conditions;  // from the proven UPPER bounds
+  /// The bound of this kind (a result reads result_info(r).n_bound and .m_bound).
+  const BoundResult& bound(BoundKind k) const {
+    return k == BoundKind::N ? N : k == BoundKind::M ? M : k == BoundKind::N_inf ? N_inf : M_inf;
+  }
 };
 
 struct TbetaAnalysis {
@@ -66,14 +70,33 @@ struct AnalysisResult {
   std::vector<std::string> controllers;  // the spec's: the nearest fix cites their results only
 };
 
+/// What one analysis run reads. The parts a study changes are fields of their own: the gains
+/// (a synthesis candidate's), the uncertainty set (the nominal point's) and the robot
+/// description (without its armature); the rest (trajectory, sampling, analysis settings,
+/// initial state, controllers, path) is the spec's. A study sets what it tries here instead
+/// of copying the Spec. `robot` and `uncertainty` must outlive the run.
+struct AnalysisInputs {
+  explicit AnalysisInputs(const Spec& s) : spec(&s), robot(&s.robot), uncertainty(&s.uncertainty), gains(s.gains) {}
+  AnalysisInputs(const Spec& s, const ProposedGains& g) : AnalysisInputs(s) { gains = g; }
+  const Spec* spec;
+  const RobotDescription* robot;       // the controller's model and the plant's nominal point
+  const UncertaintySet* uncertainty;   // the set the true plant lies in
+  ProposedGains gains;                 // the run's gains
+};
+
 /// Throws InputError for gamma <= 0, Delta < 0, T_beta not a positive multiple of T_alpha,
 /// a payload range outside 0 <= min <= max, a budget below 100, and (from compute_lemma)
 /// A not Hurwitz or kappa outside (0, decay rate).
-AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& options);
+AnalysisResult run_analysis(const AnalysisInputs& inputs, const AnalysisOptions& options);
+/// The spec's own robot, uncertainty set and gains.
+inline AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& options) {
+  return run_analysis(AnalysisInputs(spec), options);
+}
 
 struct CheckOutcome {
   bool certified = false;                 // every analysed T_beta has a result certified by upper bounds
   std::vector<std::string> certified_by;  // "T_beta = 10 ms: Corollary 1 (48), split"
+  std::vector<Result> certified_results;  // the result of each line of certified_by
   std::string nearest_fix;                // when not certified
   bool proven = false;                    // from proven upper bounds; false: sampled only (not proven)
   bool sampled_pass = false;              // the same test with the sampled lower bounds passes

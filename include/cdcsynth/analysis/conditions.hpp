@@ -6,42 +6,54 @@
 #include <string>
 #include <vector>
 
+#include "cdcsynth/analysis/bounds.hpp"
 #include "cdcsynth/analysis/lemma.hpp"
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/spec.hpp"
 
 namespace cdcsynth {
 
-/// The start of the motion: e(t0), e'(t0) and s(t0) = e'(t0) + K_v e(t0) (integral reset).
+/// The start of the motion: e(t0), e'(t0) and s(t0) = e'(t0) + K_v e(t0) (integral reset),
+/// with the spec's trajectory and initial state and the run's `gains` (default: the spec's).
 struct InitialState {
   VecN e, edot, s;
 };
-InitialState initial_state(const Spec& spec);
+InitialState initial_state(const Spec& spec, const ProposedGains& gains);
+inline InitialState initial_state(const Spec& spec) { return initial_state(spec, spec.gains); }
 
 /// The four results on k_o, in the order of every array of them (gain_conditions(),
-/// VariantAnalysis::conditions), with what the other layers need to know of each.
+/// VariantAnalysis::conditions), with what the other layers need to know of each: the one
+/// place their keys, names and bounds are written.
 enum class Result { Theorem1, Corollary1, Theorem2, Corollary2 };
 struct ResultInfo {
   Result result;
   const char* key;      // "theorem1": JSON keys, --result
   const char* label;    // "Theorem 1 (39)"
+  const char* name;     // "Theorem 1": the label without its equation number
   bool infinity_norm;   // (60), (69): N_inf, M_inf and the per-joint box; else N, M and the 2-norm set
-  bool theorem;         // (39), (60): k_o has an upper side; else a corollary, k_o > lower only
-  const char* controller;  // the controller it certifies: "theorem1" | "theorem2"
+  bool theorem;         // (39), (60): k_o has an upper side; else a corollary, k_o > lower only (needs M < 1)
+  ControllerKind controller;  // the controller it certifies (and its combined form): Theorem1 | Theorem2
+  BoundKind n_bound, m_bound;  // the bounds it reads: N, M (37)-(38) or N_inf, M_inf (57)-(58)
 };
 const std::array<ResultInfo, 4>& result_infos();
 const ResultInfo& result_info(Result r);
 inline const ResultInfo& result_info(int index) { return result_infos().at(static_cast<size_t>(index)); }
 /// The result with this key; throws InputError naming `option` and listing the keys.
 Result parse_result(const std::string& key, const std::string& option);
+/// The keys of result_infos() in order, joined by `separator`: "theorem1, corollary1, ...".
+std::string result_keys(const char* separator = ", ");
+/// Whether result `r` certifies controller `c`: the same norm family (Theorem 1 (39) and
+/// Corollary 1 (48) theorem1 and theorem1-combined, (60) and (69) the Theorem 2 ones).
+bool certifies(Result r, const ControllerInfo& c);
 
-/// Whether result `key` certifies one of `controllers` (a spec's list): Theorem 1 (39) and
-/// Corollary 1 (48) the Theorem 1 family (theorem1, theorem1-combined), (60) and (69) the
-/// Theorem 2 family. True for every result when the list has no proposed controller.
-bool result_in_family(const std::string& key, const std::vector<std::string>& controllers);
+/// Whether result `r` certifies one of `controllers` (a spec's list). True for every
+/// result when the list has no proposed controller.
+bool result_in_family(Result r, const std::vector<std::string>& controllers);
 
 struct GainCondition {
-  std::string key;    // theorem1 | corollary1 | theorem2 | corollary2
-  std::string label;  // "Theorem 1 (39)"
+  Result result = Result::Theorem1;
+  std::string key;    // result_info(result).key: theorem1 | corollary1 | theorem2 | corollary2
+  std::string label;  // result_info(result).label: "Theorem 1 (39)"
   double lower = 0;              // rad/s^2, k_o must exceed it
   std::optional<double> upper;   // rad/s^2, k_o must stay below it (none: unbounded)
   bool feasible = false;         // the interval is non-empty

@@ -56,14 +56,19 @@ struct NominalOptions {
   bool toggle_armature = true;   // when the robot has an armature: the same without it
 };
 
-/// The spec at its nominal point: no uncertain parameter, payload range [min, min].
-Spec nominal_spec(const Spec& spec);
+/// The set shrunk to its nominal point: no uncertain parameter, payload range [min, min].
+UncertaintySet nominal_uncertainty(const UncertaintySet& set);
 
-/// The nominal check with the analysis options of `analysis` (budget, seed, kappa, threads,
-/// variants, T_beta list); certification is off (lower bounds are what proves a failure).
-/// Throws what run_analysis throws.
-NominalCheck nominal_check(const Spec& spec, const AnalysisOptions& analysis,
+/// The nominal check of `inputs` (its gains, robot and uncertainty set's nominal point) with
+/// the analysis options of `analysis` (budget, seed, kappa, threads, variants, T_beta list);
+/// certification is off (lower bounds are what proves a failure). Throws what run_analysis throws.
+NominalCheck nominal_check(const AnalysisInputs& inputs, const AnalysisOptions& analysis,
                            const NominalOptions& options = {});
+/// The spec's own gains, robot and uncertainty set.
+inline NominalCheck nominal_check(const Spec& spec, const AnalysisOptions& analysis,
+                                  const NominalOptions& options = {}) {
+  return nominal_check(AnalysisInputs(spec), analysis, options);
+}
 
 /// The nominal bound that decides whether result `result` is empty: M (Corollary 1), M_inf
 /// (Corollary 2), and for the theorems the ratio of the lower to the upper side

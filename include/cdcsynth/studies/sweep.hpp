@@ -19,22 +19,23 @@
 #include <string>
 #include <vector>
 
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/spec.hpp"
 
 namespace cdcsynth {
 
-/// The keys of a sweep record (docs/json.md) that the sweep's checks, table and plots read.
+/// The keys of a sweep record (docs/json.md) that the sweep's checks, table and plots read;
+/// a condition's key is its result's (result_infos(), analysis/conditions.hpp).
 namespace sweep_keys {
 inline const char* const kVariants[] = {"paper", "tight", "split"};
 inline const char* const kBounds[] = {"N", "M", "N_inf", "M_inf"};
-inline const char* const kConditions[] = {"theorem1", "corollary1", "theorem2", "corollary2"};
 inline const char* const kMetrics[] = {"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm", "s_max", "s_max_inf"};
 }  // namespace sweep_keys
 
 struct SweepOptions {
   std::vector<double> tbeta;                 // s, the points in order
   std::vector<double> payloads;              // kg, simulated at every point
-  std::vector<std::string> controllers{"theorem1", "theorem2"};
+  std::vector<std::string> controllers = default_controllers(true);  // theorem1, theorem2
   long budget = 0;                           // evaluations per bound
   unsigned seed = 1;
   int shard_index = 1, shard_count = 1;      // --shard K/N: points K-1, K-1+N, ... (0-based)

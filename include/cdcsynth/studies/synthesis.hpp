@@ -54,7 +54,7 @@ struct SynthesisOptions {
   std::array<GainRange, kGainCount> range{{{2, 200}, {1, 1e4}, {1, 900}, {0, 1e6}, {0.005, 5}, {1e-4, 10}}};
   SynthObjective objective = SynthObjective::Bound;
   LemmaVariant variant = LemmaVariant::Split;
-  std::vector<std::string> results{"theorem1", "corollary1", "theorem2", "corollary2"};
+  std::vector<Result> results{Result::Theorem1, Result::Corollary1, Result::Theorem2, Result::Corollary2};  // --result
   std::vector<double> tbeta;     // s; empty: the spec's list (certified at every one)
   double margin = 1.0;           // (k_s + k_o/Delta) T_alpha <= margin
   double ko_factor = 1.01;       // k_o = factor x the sampled lower bound (strictly above it)
@@ -117,7 +117,9 @@ struct SynthesisResult {
   std::string spec_path;
   SynthesisOptions options;  // as used (progress cleared)
   ProposedGains gains;       // the synthesized set (the spec's when infeasible)
-  std::string result_key, result_label;  // "corollary1", "Corollary 1 (48)"
+  std::optional<Result> result;  // the result the gains were chosen for (none: no candidate had one)
+  std::string result_key() const { return result ? result_info(*result).key : ""; }      // "corollary1"
+  std::string result_label() const { return result ? result_info(*result).label : ""; }  // "Corollary 1 (48)"
   double objective = 0;      // m (bound), N m (torque), rad/s^2 (ko)
   std::string objective_unit;
   GuaranteedBound bound;
