@@ -6,11 +6,23 @@
 #include <memory>
 #include <sstream>
 
+#include "cdcsynth/control/trajectory.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
 namespace {
+
+// The start of the motion with the run's gains: e(t0), e'(t0) and s(t0) = e'(t0) + K_v e(t0).
+InitialState initial_state(const Spec& spec, const ProposedGains& gains) {
+  const auto traj = make_trajectory(spec.trajectory, spec.dof());
+  const TrajectoryPoint d = traj->at(0.0);
+  InitialState st;
+  st.e = spec.initial_q ? VecN(*spec.initial_q - d.q) : VecN::Zero(spec.dof());
+  st.edot = spec.initial_qd ? VecN(*spec.initial_qd - d.qd) : VecN::Zero(spec.dof());
+  st.s = st.edot + gains.kv.cwiseProduct(st.e);  // (4) at t0, the integral is zero
+  return st;
+}
 
 void validate(const AnalysisInputs& in, const std::vector<double>& tbeta, long budget) {
   const Spec& spec = *in.spec;

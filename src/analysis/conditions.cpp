@@ -3,7 +3,6 @@
 #include <cmath>
 #include <sstream>
 
-#include "cdcsynth/control/trajectory.hpp"
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/io/output.hpp"
 #include "cdcsynth/model/controller_kinds.hpp"
@@ -71,16 +70,6 @@ bool result_in_family(Result r, const std::vector<std::string>& controllers) {
     match = match || certifies(r, c);
   }
   return !any || match;
-}
-
-InitialState initial_state(const Spec& spec, const ProposedGains& gains) {
-  const auto traj = make_trajectory(spec.trajectory, spec.dof());
-  const TrajectoryPoint d = traj->at(0.0);
-  InitialState st;
-  st.e = spec.initial_q ? VecN(*spec.initial_q - d.q) : VecN::Zero(spec.dof());
-  st.edot = spec.initial_qd ? VecN(*spec.initial_qd - d.qd) : VecN::Zero(spec.dof());
-  st.s = st.edot + gains.kv.cwiseProduct(st.e);  // (4) at t0, the integral is zero
-  return st;
 }
 
 std::array<GainCondition, 4> gain_conditions(double N, double M, double N_inf, double M_inf,

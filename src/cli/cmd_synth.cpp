@@ -139,10 +139,12 @@ int run_synth(const std::vector<std::string>& args) {
       std::cerr << "synth: no spec written to " << out << ": nothing feasible was found\n";
     } else {
       const std::vector<double> tbeta = o.tbeta.empty() ? spec.sampling.tbeta : o.tbeta;
+      const ResultInfo& info = result_info(*r.result);  // feasible: a result was chosen
+      const std::string bounds = std::string(to_string(info.n_bound)) + ", " + to_string(info.m_bound);
       const std::string header = "Written by `" + command + "`:\ngains synthesized (objective " + to_string(o.objective) +
                                  "), " + (r.certified ? "certified by " : "NOT certified (sampled lower bounds only) by ") +
                                  r.result_label() + " (" + to_string(o.variant) + ")" +
-                                 (r.certified ? " with proven upper bounds of N, M" : "") + "; every other line as in " +
+                                 (r.certified ? " with proven upper bounds of " + bounds : "") + "; every other line as in " +
                                  spec_path + ".";
       write_file_atomic(out, spec_with_gains(read_text(spec_path), spec_path, out, spec, r.gains, tbeta, header));
       std::cerr << "synth: wrote " << out << " (check it: cdcsynth check " << out << ")\n";

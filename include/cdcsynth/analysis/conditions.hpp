@@ -13,13 +13,11 @@
 
 namespace cdcsynth {
 
-/// The start of the motion: e(t0), e'(t0) and s(t0) = e'(t0) + K_v e(t0) (integral reset),
-/// with the spec's trajectory and initial state and the run's `gains` (default: the spec's).
+/// The start of the motion: e(t0), e'(t0) and s(t0) = e'(t0) + K_v e(t0) (integral reset;
+/// run_analysis computes it from the spec's initial state and the run's gains).
 struct InitialState {
   VecN e, edot, s;
 };
-InitialState initial_state(const Spec& spec, const ProposedGains& gains);
-inline InitialState initial_state(const Spec& spec) { return initial_state(spec, spec.gains); }
 
 /// The four results on k_o, in the order of every array of them (gain_conditions(),
 /// VariantAnalysis::conditions), with what the other layers need to know of each: the one
