@@ -47,7 +47,7 @@ double round_sig(double v, int digits, int direction) {
 
 Searcher::Searcher(const Spec& spec, const SynthesisOptions& o) : spec_(spec), o_(o) {
   tbeta_ = o.tbeta.empty() ? spec.sampling.tbeta : o.tbeta;
-  for (Result r : o.results) allowed_[static_cast<size_t>(r)] = true;
+  for (Result r : o.results) allowed_[index(r)] = true;
   for (Gain g : {Gain::Kv, Gain::Kp, Gain::Ks, Gain::Gamma})
     if (o.vary[static_cast<int>(g)]) outer_.push_back(g);
   stretch_ = o.objective == SynthObjective::Torque && o.vary[static_cast<int>(Gain::Delta)];
@@ -147,7 +147,7 @@ const std::vector<RawBounds>& Searcher::bounds_for(const ProposedGains& g, long 
   // Only the bounds an allowed result reads (its n_bound, m_bound).
   std::array<bool, 4> needed{};  // indexed by BoundKind
   for (const ResultInfo& r : result_infos())
-    if (allowed_[static_cast<size_t>(r.result)])
+    if (allowed_[index(r.result)])
       needed[static_cast<size_t>(r.n_bound)] = needed[static_cast<size_t>(r.m_bound)] = true;
   for (double tb : tbeta_) {
     problems.push_back(std::make_unique<DisturbanceProblem>(make_disturbance_problem(spec_, g, tb)));
@@ -181,14 +181,14 @@ std::array<ResultBounds, 4> Searcher::result_bounds(const std::vector<RawBounds>
   std::array<ResultBounds, 4> b;
   for (const RawBounds& r : raw)
     for (const ResultInfo& info : result_infos()) {
-      ResultBounds& to = b[static_cast<size_t>(info.result)];
+      ResultBounds& to = b[index(info.result)];
       to.N.push_back(at(r, info.n_bound) * inflation_N_);
       to.M.push_back(at(r, info.m_bound) * inflation_M_);
     }
   return b;
 }
 
-InnerProblem Searcher::inner_problem(int result, const ProposedGains& g, double stretch) const {
+InnerProblem Searcher::inner_problem(Result result, const ProposedGains& g, double stretch) const {
   InnerProblem p;
   p.theorem = result_info(result).theorem;
   p.gamma = g.gamma, p.ks = g.ks, p.rho = spec_.analysis.rho, p.talpha = spec_.sampling.talpha;
@@ -220,7 +220,7 @@ const LemmaConstants& Searcher::lemma_for(const VecN& kv, const VecN& kp) const 
   return lemmas_.emplace(key, compute_lemma(kv, kp, kappa)).first->second;
 }
 
-double Searcher::analysis_objective(int result, const ProposedGains& g, const InnerChoice& c) const {
+double Searcher::analysis_objective(Result result, const ProposedGains& g, const InnerChoice& c) const {
   if (o_.objective == SynthObjective::Bound) {
     const LemmaConstants& lemma = lemma_for(g.kv, g.kp);
     return guaranteed_bound(neighbourhood(lemma, o_.variant, result_info(result).infinity_norm, g.gamma)).state;
@@ -234,13 +234,14 @@ Evaluation Searcher::assess(const Outer& x, const std::vector<RawBounds>& raw, b
   e.raw = raw;
   const ProposedGains base = gains_at(x);
   const std::array<ResultBounds, 4> rb = result_bounds(raw);
-  for (int r = 0; r < 4; ++r) {
-    if (!allowed_[r] || (only_result_ >= 0 && r != only_result_)) continue;
-    const InnerChoice c = choose_delta_ko(inner_problem(r, base, x.stretch), rb[r]);
+  for (const ResultInfo& info : result_infos()) {
+    const Result r = info.result;
+    if (!allowed(r) || (only_result_ && r != *only_result_)) continue;
+    const InnerChoice c = choose_delta_ko(inner_problem(r, base, x.stretch), rb[index(r)]);
     ProposedGains g = base;
     g.delta = c.delta, g.ko = c.ko;
     const double obj = analysis_objective(r, g, c);
-    const bool better = e.result < 0 || (c.feasible && !e.choice.feasible) ||
+    const bool better = !e.result || (c.feasible && !e.choice.feasible) ||
                         (c.feasible == e.choice.feasible && (c.feasible ? obj < e.objective : c.violation < e.choice.violation));
     if (better) e.result = r, e.choice = c, e.gains = g, e.objective = obj;
   }
@@ -256,7 +257,7 @@ Evaluation Searcher::assess(const Outer& x, const std::vector<RawBounds>& raw, b
 }
 
 void Searcher::check_torque(Evaluation& e, const std::vector<int>& which) {
-  const std::string controller = controller_info(result_info(e.result).controller).name;
+  const std::string controller = controller_info(result_info(*e.result).controller).name;
   std::vector<PlantPoint> points;
   for (int i : which) points.push_back(corners_[i]);
   e.torque_checked = true;
@@ -390,7 +391,7 @@ int Searcher::dims() const {
 }
 
 bool Searcher::encode_matches(const Evaluation& e, const std::vector<double>& u) const {
-  if (e.result < 0) return false;
+  if (!e.result) return false;
   const Outer x = decode(u);
   auto same = [](const VecN& a, const VecN& b) { return a.size() == b.size() && (a.size() == 0 || a == b); };
   return x.kv == e.x.kv && x.kp == e.x.kp && x.ks == e.x.ks && x.gamma == e.x.gamma && x.stretch == e.x.stretch &&

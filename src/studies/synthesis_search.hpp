@@ -18,6 +18,9 @@ double round_sig(double v, int digits, int direction);
 /// at the payload range's two ends.
 std::vector<PlantPoint> uncertainty_corners(const Spec& spec);
 
+/// The position of result r in every array of the four results (result_infos() order).
+inline size_t index(Result r) { return static_cast<size_t>(r); }
+
 using RawBounds = std::array<double, 4>;  // N, M, N_inf, M_inf at one T_beta: indexed by BoundKind
 inline double& at(RawBounds& r, BoundKind k) { return r[static_cast<size_t>(k)]; }
 inline double at(const RawBounds& r, BoundKind k) { return r[static_cast<size_t>(k)]; }
@@ -33,14 +36,14 @@ struct Evaluation {
   Outer x;
   ProposedGains gains;  // with the inner choice of Delta, k_o
   std::vector<RawBounds> raw;
-  int result = -1;      // index into result_infos(); -1: none
+  std::optional<Result> result;  // the best result at these gains (none: no allowed one)
   InnerChoice choice;
   double objective = INFINITY, violation = INFINITY;
   std::string blocking;
   bool torque_checked = false;
   double torque_ratio = 0, torque_peak = 0;  // max tau_i/limit_i; max |tau_i|, N m
   std::string torque_note;
-  bool feasible() const { return violation <= 1e-12 && result >= 0; }
+  bool feasible() const { return violation <= 1e-12 && result.has_value(); }
 };
 
 class Searcher {
@@ -65,12 +68,12 @@ class Searcher {
 
   const std::vector<RawBounds>& bounds_for(const ProposedGains& g, long budget);
   Evaluation assess(const Outer& x, const std::vector<RawBounds>& raw, bool simulate);
-  InnerProblem inner_problem(int result, const ProposedGains& g, double stretch) const;
+  InnerProblem inner_problem(Result result, const ProposedGains& g, double stretch) const;
   std::array<ResultBounds, 4> result_bounds(const std::vector<RawBounds>& raw) const;
   void check_torque(Evaluation& e, const std::vector<int>& which);
   static bool better(const Evaluation& a, const Evaluation& b);
 
-  void restrict_result(int r) { only_result_ = r; }  // -1: every allowed result
+  void restrict_result(std::optional<Result> r) { only_result_ = r; }  // none: every allowed result
   void set_inflation(double n, double m) { inflation_N_ = n, inflation_M_ = m; }
   double inflation_N() const { return inflation_N_; }
   double inflation_M() const { return inflation_M_; }
@@ -80,7 +83,7 @@ class Searcher {
   const std::vector<double>& corner_ratio() const { return corner_ratio_; }
   long candidates() const { return candidates_; }
   long bound_evaluations() const { return bound_evaluations_; }
-  bool allowed(int r) const { return allowed_[r]; }
+  bool allowed(Result r) const { return allowed_[index(r)]; }
 
  private:
   Evaluation evaluate(const std::vector<double>& u, const std::string& stage);
@@ -91,7 +94,7 @@ class Searcher {
   void apply_scales(ProposedGains& g, const Outer& x) const;
   void choose_active_corners(Evaluation& probe);
   const LemmaConstants& lemma_for(const VecN& kv, const VecN& kp) const;
-  double analysis_objective(int result, const ProposedGains& g, const InnerChoice& c) const;
+  double analysis_objective(Result result, const ProposedGains& g, const InnerChoice& c) const;
   bool encode_matches(const Evaluation& e, const std::vector<double>& u) const;
   std::string progress_line(const std::string& stage, const Evaluation& e) const;
 
@@ -108,7 +111,7 @@ class Searcher {
   Outer base_;        // per_joint_: the scalar gains the scales multiply
   int joint_dims_ = 0;  // per_joint_: n for each of K_v, K_p that is varied
   double inflation_N_ = 1, inflation_M_ = 1;
-  int only_result_ = -1;
+  std::optional<Result> only_result_;
   std::vector<PlantPoint> corners_;
   std::vector<int> active_;
   std::vector<double> corner_ratio_;

@@ -60,7 +60,7 @@ std::vector<RawBounds> raw_of(const AnalysisResult& a) {
 
 // The rounded (Delta, k_o) of a feasible closed-form choice: Delta up, then k_o up from the
 // lower side at that Delta, Delta raised by one last-digit step while the margin fails.
-bool round_inner(const Searcher& s, const SynthesisOptions& o, int result, ProposedGains& g,
+bool round_inner(const Searcher& s, const SynthesisOptions& o, Result result, ProposedGains& g,
                  const ResultBounds& b, InnerChoice& choice) {
   const bool vary_delta = o.vary[static_cast<int>(Gain::Delta)], vary_ko = o.vary[static_cast<int>(Gain::Ko)];
   double delta = vary_delta ? round_sig(choice.delta, o.round_digits, +1) : g.delta;
@@ -83,7 +83,7 @@ bool round_inner(const Searcher& s, const SynthesisOptions& o, int result, Propo
 }
 
 std::vector<CornerRun> simulate_all(const Spec& spec, const SynthesisOptions& o, const Searcher& s,
-                                    const ProposedGains& g, int result) {
+                                    const ProposedGains& g, Result result) {
   std::vector<CornerRun> all;
   for (double tb : s.tbeta()) {
     std::vector<CornerRun> runs = simulate_corners(spec, g, controller_info(result_info(result).controller).name, tb, s.corners(), o.threads);
@@ -94,8 +94,8 @@ std::vector<CornerRun> simulate_all(const Spec& spec, const SynthesisOptions& o,
 
 // What the best infeasible candidate would need, in the bounds' own terms.
 std::string what_would_help(const Evaluation& e, const Spec& spec, const SynthesisOptions& o) {
-  if (e.result < 0 || e.raw.empty()) return "";
-  const ResultInfo& info = result_info(e.result);
+  if (!e.result || e.raw.empty()) return "";
+  const ResultInfo& info = result_info(*e.result);
   const bool theorem = info.theorem;
   double N = 0, M = 0;
   for (const RawBounds& r : e.raw) N = std::max(N, at(r, info.n_bound)), M = std::max(M, at(r, info.m_bound));
@@ -170,16 +170,16 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
     s.set_inflation(1, 1);
     s.restrict_result(best.result);  // verify the result the search chose, not a worse fallback
     Evaluation ev = s.assess(x, full, false);
-    s.restrict_result(-1);
+    s.restrict_result(std::nullopt);
     const std::array<ResultBounds, 4> full_bounds = s.result_bounds(full);
     s.set_inflation(keep_n, keep_m);
     ProposedGains g = ev.gains;
     InnerChoice choice = ev.choice;
-    const bool ok = ev.choice.feasible && round_inner(s, o, ev.result, g, full_bounds[ev.result], choice);
+    const bool ok = ev.choice.feasible && round_inner(s, o, *ev.result, g, full_bounds[index(*ev.result)], choice);
     out.seconds_verify += since(tv);
     if (!ok && ao.certify) {
       bool proven = true;
-      const ResultInfo& info = result_info(best.result);
+      const ResultInfo& info = result_info(*best.result);
       for (const RawBounds& r : full) proven = proven && std::isfinite(at(r, info.n_bound)) && std::isfinite(at(r, info.m_bound));
       if (!proven) {  // scaling the search's bounds cannot help: no upper bound was proven
         out.blocking = "not certified: no upper bound of " + std::string(to_string(info.n_bound)) + ", " + to_string(info.m_bound) +
@@ -217,20 +217,21 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
     out.certified = o.certify;
     out.sampled_pass = true;
     for (const TbetaAnalysis& run : out.verification.runs) {
-      out.certified = out.certified && run.variants.front().certified_conditions[ev.result].certified();
-      out.sampled_pass = out.sampled_pass && run.variants.front().conditions[ev.result].certified();
+      out.certified = out.certified && run.variants.front().certified_conditions[index(*ev.result)].certified();
+      out.sampled_pass = out.sampled_pass && run.variants.front().conditions[index(*ev.result)].certified();
     }
     out.gains = g;
-    out.result = result_info(ev.result).result;
+    out.result = ev.result;
+    const ResultInfo& info = result_info(*ev.result);
     out.choice = choice;
     for (const RawBounds& r : full)
-      out.N.push_back(at(r, result_info(ev.result).n_bound)), out.M.push_back(at(r, result_info(ev.result).m_bound));
+      out.N.push_back(at(r, info.n_bound)), out.M.push_back(at(r, info.m_bound));
     const LemmaConstants lemma = compute_lemma(g.kv, g.kp, spec.analysis.kappa);
-    out.bound = guaranteed_bound(neighbourhood(lemma, o.variant, result_info(ev.result).infinity_norm, g.gamma));
+    out.bound = guaranteed_bound(neighbourhood(lemma, o.variant, info.infinity_norm, g.gamma));
     out.objective = o.objective == SynthObjective::Bound ? out.bound.state : g.ko;
     if (o.simulate) {
       const auto ts = Clock::now();
-      out.corners = simulate_all(spec, o, s, g, ev.result);
+      out.corners = simulate_all(spec, o, s, g, *ev.result);
       out.seconds_simulate += since(ts);
       out.torque_checked = true;
       out.torque_ok = true;
@@ -271,14 +272,14 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
   }
   if (!out.feasible && out.blocking.empty()) {
     const Evaluation& best = *s.best();
-    out.gains = best.result >= 0 ? best.gains : spec.gains;
-    if (best.result >= 0) out.result = result_info(best.result).result;
+    out.gains = best.result ? best.gains : spec.gains;
+    out.result = best.result;
     out.choice = best.choice;
     out.blocking = best.blocking.empty() ? "no candidate was feasible" : best.blocking;
     const std::string help = what_would_help(best, spec, o);
     if (!help.empty()) out.blocking += "; " + help;
     // No result chosen: the 2-norm bounds N, M (Theorem 1's).
-    const ResultInfo& info = result_info(best.result >= 0 ? best.result : 0);
+    const ResultInfo& info = result_info(best.result.value_or(Result::Theorem1));
     for (const RawBounds& r : best.raw) out.N.push_back(at(r, info.n_bound)), out.M.push_back(at(r, info.m_bound));
   }
   if (!out.feasible && o.nominal) {
@@ -310,8 +311,8 @@ std::string Searcher::progress_line(const std::string& stage, const Evaluation& 
     const double v = g == Gain::Kv ? e.x.kv : g == Gain::Kp ? e.x.kp : g == Gain::Ks ? e.x.ks : e.x.gamma;
     o << " " << to_string(g) << "=" << v;
   }
-  if (e.result >= 0) {
-    o << " -> " << result_info(e.result).key << " delta=" << e.gains.delta << " ko=" << e.gains.ko;
+  if (e.result) {
+    o << " -> " << result_info(*e.result).key << " delta=" << e.gains.delta << " ko=" << e.gains.ko;
     if (e.feasible()) o << " feasible, objective " << e.objective;
     else o << " infeasible (violation " << e.violation << ")";
   }
