@@ -170,8 +170,18 @@ if(BUILD_TESTING)
     tests/drive_train_test.cpp tests/saturation_test.cpp tests/export_dynamics_test.cpp tests/export_generate_test.cpp tests/export_sil_test.cpp
     tests/nominal_test.cpp tests/robot_input_test.cpp tests/synthesis_per_joint_test.cpp)
   target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main)
-  if(CDCSYNTH_PCH)
-    target_precompile_headers(cdcsynth_tests PRIVATE ${CDCSYNTH_PCH_HEADERS} <gtest/gtest.h>)
+  # The test files are compiled a few at a time in one translation unit (a unity build): they
+  # share gtest, Eigen and the JSON templates, and compiling those once per batch instead of
+  # once per file is the largest saving in the build (measured with g++ 12, user time: four test
+  # files 20.3 s apart, 9.2 s together; a precompiled header saved nothing there, so the tests
+  # have none). So no two test files may define the same name at namespace scope (shared helpers
+  # live in tests/test_util.hpp). Off with -DCDCSYNTH_UNITY_TESTS=OFF. The interval tests keep
+  # their own -ffp-contract=off translation units.
+  option(CDCSYNTH_UNITY_TESTS "Compile the test files in unity batches" ON)
+  if(CDCSYNTH_UNITY_TESTS)
+    set_target_properties(cdcsynth_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+    set_source_files_properties(tests/interval_test.cpp tests/certify_eval_test.cpp tests/certify_test.cpp
+      PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   endif()
   target_compile_definitions(cdcsynth_tests PRIVATE
     CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDCSYNTH_EXE="$<TARGET_FILE:cdcsynth>")

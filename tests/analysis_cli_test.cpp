@@ -21,11 +21,6 @@ std::string without_times(nlohmann::json bounds) {
   return bounds.dump();
 }
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
 TEST(AnalysisCli, AnalyzeWritesTheIssueKeysAndIsDeterministic) {
   const std::string dir = temp_dir("analyze_json");
   const std::string spec = source_path("specs/planar2.yaml");

@@ -18,7 +18,7 @@
 namespace cdcsynth {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test::kPi;
 
 // A point mass m at distance l on a joint with a horizontal axis; hanging at q = -pi/2.
 // With no parameter error and a payload p in [0, P] at the tip, D = (m + p) l^2,

@@ -16,7 +16,7 @@
 namespace cdcsynth {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test::kPi;
 
 std::mt19937& rng_mt(int seed) {
   static std::mt19937 r;
@@ -26,7 +26,7 @@ std::mt19937& rng_mt(int seed) {
 
 // A point mass m at distance l; no parameter error, payload p in [0, P] at the tip:
 // D = (m + p) l^2 in every configuration, D^ = m l^2, so dD = -p / (m + p).
-Spec pendulum(double m, double l, double P) {
+Spec moving_pendulum(double m, double l, double P) {
   Spec s = test::point_mass_pendulum(m, l, P);
   s.trajectory.q_final = VecN::Constant(1, -kPi / 4);  // moving: t matters
   s.trajectory.duration = 0.5;
@@ -46,7 +46,7 @@ BoundTask make_task(const DisturbanceProblem& pr, const LemmaConstants& L, Lemma
 
 TEST(Certify, PendulumPayloadMaximumIsEnclosedWithinTolerance) {
   const double m = 1, l = 1, P = 1, exact = P / (m + P);
-  const Spec spec = pendulum(m, l, P);
+  const Spec spec = moving_pendulum(m, l, P);
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
   const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.05);
   CertifyOptions opt;

@@ -78,13 +78,13 @@ Desired cycloid(const V& qi, const V& qf, double T, double t) {
           dq * (w * std::sin(w * t) / T)};
 }
 
-struct Result {
+struct IndependentRun {
   double theta_max_deg = 0, theta_rms_deg = 0, tau_max = 0, tau_rms = 0, s_max = 0,
          x_err_max = 0, tau_variation = 0;
 };
 
 // controller: "ctm" (paper timing), "theorem1" or "theorem2"; tbeta in ticks.
-Result run(const Spec& spec, const std::string& controller, double payload, int tbeta_ticks) {
+IndependentRun run(const Spec& spec, const std::string& controller, double payload, int tbeta_ticks) {
   const double f = spec.true_plant.relative.empty() ? 1.0 : 1.0 + spec.true_plant.relative[0];
   const Arm model{0.0213, 0.782, 0.782, 0.23, 0.23};
   const Arm truth{0.0213 * f, 0.782 * f, 0.782 * f + payload, 0.23 * f, 0.23 * f};
@@ -101,7 +101,7 @@ Result run(const Spec& spec, const std::string& controller, double payload, int 
   V integral = V::Zero();
   std::vector<V> q_hist, qd_hist;  // measurements, for CTM's delay
   V e_max = V::Zero(), e_sq = V::Zero(), t_max = V::Zero(), t_sq = V::Zero(), tau_prev = V::Zero();
-  Result r;
+  IndependentRun r;
   for (long k = 0; k <= K; ++k) {
     const double t = k * Ta;
     q_hist.push_back(q);
@@ -181,7 +181,7 @@ TEST(IndependentPaper3dof, EveryTableIIRunAgreesWithASecondImplementation) {
   int compared = 0;
   for (const SimulationCase& c : table_cases(spec, {}, {}, {})) {
     const int tb = c.tbeta_s ? static_cast<int>(std::lround(*c.tbeta_s / spec.sampling.talpha)) : 1;
-    const Result theirs = run(spec, c.controller, c.payload_kg, tb);
+    const IndependentRun theirs = run(spec, c.controller, c.payload_kg, tb);
     const RunMetrics ours = simulate(spec, c).metrics;
     const std::string what = c.controller + " payload " + std::to_string(c.payload_kg) +
                              " T_beta ticks " + std::to_string(tb);

@@ -14,12 +14,6 @@ namespace {
 
 using nlohmann::json;
 
-json read_json(const std::string& path) {
-  std::ifstream in(path);
-  EXPECT_TRUE(in.good()) << path;
-  return json::parse(in);
-}
-
 const json& run_at(const json& runs, double tbeta_s) {
   for (const json& r : runs)
     if (r.at("tbeta_s").is_number() && std::abs(r.at("tbeta_s").get<double>() - tbeta_s) < 1e-12) return r;

@@ -21,7 +21,7 @@ std::string message_of(const std::string& spec) {
   return "(no error)";
 }
 
-const char* kPlanar =
+const char* kPlanarYaml =
     "robot:\n"
     "  gravity: [0, -9.81, 0]\n"
     "  links:\n"
@@ -31,22 +31,22 @@ const char* kPlanar =
 // Cycloidal: q'_d peaks at t = T/2 with 2|dq|/T; quintic with 15|dq|/(8T).
 TEST(VelocityLimits, ProfilePeakAboveTheLimitIsAnInputError) {
   const std::string dir = temp_dir("qd_limits");
-  std::ofstream(dir + "/a.yaml") << "name: a\n" << kPlanar
+  std::ofstream(dir + "/a.yaml") << "name: a\n" << kPlanarYaml
                                  << "trajectory: {type: cycloidal, q_init: [0, 0], q_final: [1.2, 0], duration: 2s}\n";
   const std::string m = message_of(dir + "/a.yaml");
   EXPECT_NE(m.find("a.yaml:7: trajectory.duration: joint 1 (joint1) at t = 1 s: the cycloidal profile's q'_d = 1.2 "
                    "rad/s exceeds its velocity limit 1 rad/s; a duration of at least 2.4 s keeps it within"),
             std::string::npos) << m;
   // The same motion as a quintic peaks at 15 x 1.2 / 16 = 1.125 rad/s: still too fast.
-  std::ofstream(dir + "/b.yaml") << "name: b\n" << kPlanar
+  std::ofstream(dir + "/b.yaml") << "name: b\n" << kPlanarYaml
                                  << "trajectory: {type: quintic, q_init: [0, 0], q_final: [1.2, 0], duration: 2s}\n";
   EXPECT_NE(message_of(dir + "/b.yaml").find("quintic profile's q'_d = 1.125 rad/s"), std::string::npos);
   // Exactly at the limit is allowed (cycloidal 2 x 1 / 2 = 1 rad/s).
-  std::ofstream(dir + "/c.yaml") << "name: c\n" << kPlanar
+  std::ofstream(dir + "/c.yaml") << "name: c\n" << kPlanarYaml
                                  << "trajectory: {type: cycloidal, q_init: [0, 0], q_final: [1, 3], duration: 2s}\n";
   EXPECT_EQ(message_of(dir + "/c.yaml"), "(no error)");
   // robot.velocity_limits overrides per joint: joint 2's 3 rad/s now exceeds 2.
-  std::ofstream(dir + "/d.yaml") << "name: d\n" << kPlanar << "  velocity_limits: [1, 2]\n"
+  std::ofstream(dir + "/d.yaml") << "name: d\n" << kPlanarYaml << "  velocity_limits: [1, 2]\n"
                                  << "trajectory: {type: cycloidal, q_init: [0, 0], q_final: [1, 3], duration: 2s}\n";
   EXPECT_NE(message_of(dir + "/d.yaml").find("joint 2 (joint2) at t = 1 s: the cycloidal profile's q'_d = 3 rad/s "
                                              "exceeds its velocity limit 2 rad/s"),

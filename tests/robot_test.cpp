@@ -16,7 +16,7 @@ using namespace cdcsynth;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using cdcsynth::test::kPi;
 constexpr double m = 0.782, l = 0.23, g0 = 9.81;
 
 Spec paper() { return load_spec(test::source_path("specs/paper3dof.yaml")); }

@@ -19,10 +19,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kPlanar = source_path("specs/planar2.yaml");
+const std::string kPlanarPath = source_path("specs/planar2.yaml");
 
 std::string spec_copy(const std::string& dir, const std::string& extra, const std::string& from = "", const std::string& to = "") {
-  std::string text = read_file(kPlanar);
+  std::string text = read_file(kPlanarPath);
   if (!from.empty()) text.replace(text.find(from), from.size(), to);
   const std::string path = dir + "/spec.yaml";
   std::ofstream(path) << text << extra;
@@ -43,22 +43,22 @@ TEST(RobustnessCli, CountsFromTheSpecAndOptionsHaveMaxima) {
   for (const char* cmd : {"analyze", "check", "simulate"})
     expect_refused(run_cli(std::string(cmd) + " " + long_run), "trajectory.duration: the number of simulation ticks");
   expect_refused(run_cli("analyze " + spec_copy(dir, "sampling: {talpha: 1e-300}\n")), "sampling.talpha");
-  expect_refused(run_cli("analyze " + kPlanar + " --threads 100000"), "--threads: must be an integer in 1..256");
-  expect_refused(run_cli("analyze " + kPlanar + " --budget 1000000000000"), "--budget: must be an integer in 100..10000000");
-  expect_refused(run_cli("simulate " + kPlanar + " --validate --samples 1000000000"), "--samples: must be an integer in 0..1000000");
-  expect_refused(run_cli("sweep " + kPlanar + " --tbeta 1ms:1e6s:1ms --out " + dir + "/s"), "above the maximum 100000");
+  expect_refused(run_cli("analyze " + kPlanarPath + " --threads 100000"), "--threads: must be an integer in 1..256");
+  expect_refused(run_cli("analyze " + kPlanarPath + " --budget 1000000000000"), "--budget: must be an integer in 100..10000000");
+  expect_refused(run_cli("simulate " + kPlanarPath + " --validate --samples 1000000000"), "--samples: must be an integer in 0..1000000");
+  expect_refused(run_cli("sweep " + kPlanarPath + " --tbeta 1ms:1e6s:1ms --out " + dir + "/s"), "above the maximum 100000");
   EXPECT_FALSE(fs::exists(dir + "/s"));
 }
 
 TEST(RobustnessCli, DegenerateOptionsAreRefused) {
-  expect_refused(run_cli("analyze " + kPlanar + " --threads 0"), "--threads: must be an integer in 1..256");
-  expect_refused(run_cli("report " + kPlanar + " --threads 0"), "--threads: must be an integer in 1..256");
-  expect_refused(run_cli("analyze " + kPlanar + " --seed -1"), "--seed: must be an integer in 0..4294967295");
-  expect_refused(run_cli("sweep " + kPlanar + " --seed -1"), "--seed: must be an integer in 0..4294967295");
-  expect_refused(run_cli("analyze " + kPlanar + " --ko nan"), "--ko: must be a finite number");
-  expect_refused(run_cli("analyze " + kPlanar + " --payload nan"), "--payload");
-  expect_refused(run_cli("simulate " + kPlanar + " --payload nan"), "--payload");
-  expect_refused(run_cli("sweep " + kPlanar + " --jobs 0"), "--jobs: must be an integer in 1..256");
+  expect_refused(run_cli("analyze " + kPlanarPath + " --threads 0"), "--threads: must be an integer in 1..256");
+  expect_refused(run_cli("report " + kPlanarPath + " --threads 0"), "--threads: must be an integer in 1..256");
+  expect_refused(run_cli("analyze " + kPlanarPath + " --seed -1"), "--seed: must be an integer in 0..4294967295");
+  expect_refused(run_cli("sweep " + kPlanarPath + " --seed -1"), "--seed: must be an integer in 0..4294967295");
+  expect_refused(run_cli("analyze " + kPlanarPath + " --ko nan"), "--ko: must be a finite number");
+  expect_refused(run_cli("analyze " + kPlanarPath + " --payload nan"), "--payload");
+  expect_refused(run_cli("simulate " + kPlanarPath + " --payload nan"), "--payload");
+  expect_refused(run_cli("sweep " + kPlanarPath + " --jobs 0"), "--jobs: must be an integer in 1..256");
 }
 
 TEST(RobustnessCli, YamlDuplicatesAndNonScalarKeysNameFileAndLine) {
@@ -72,15 +72,15 @@ TEST(RobustnessCli, OutputPathsAreCheckedBeforeTheWork) {
   const std::string dir = temp_dir("robust_cli_out");
   std::ofstream(dir + "/file") << "mine";
   // --out naming a file: exit 2 (was exit 3 "filesystem error"), the file untouched.
-  expect_refused(run_cli("report " + kPlanar + " --out " + dir + "/file"), "exists and is not a folder");
-  expect_refused(run_cli("sweep " + kPlanar + " --out " + dir + "/file"), "exists and is not a folder");
+  expect_refused(run_cli("report " + kPlanarPath + " --out " + dir + "/file"), "exists and is not a folder");
+  expect_refused(run_cli("sweep " + kPlanarPath + " --out " + dir + "/file"), "exists and is not a folder");
   EXPECT_EQ(read_file(dir + "/file"), "mine");
-  expect_refused(run_cli("analyze " + kPlanar + " --json " + dir + "/none/a.json"), "--json: cannot write");
-  expect_refused(run_cli("simulate " + kPlanar + " --csv " + dir + "/none/a.csv"), "--csv: cannot write");
-  expect_refused(run_cli("synth " + kPlanar + " --markdown " + dir), "--markdown: " + dir + " is a folder");
+  expect_refused(run_cli("analyze " + kPlanarPath + " --json " + dir + "/none/a.json"), "--json: cannot write");
+  expect_refused(run_cli("simulate " + kPlanarPath + " --csv " + dir + "/none/a.csv"), "--csv: cannot write");
+  expect_refused(run_cli("synth " + kPlanarPath + " --markdown " + dir), "--markdown: " + dir + " is a folder");
   // A sweep refused for a bad option creates no folder; the corrected run is then not
   // refused as "holds another sweep".
-  expect_refused(run_cli("sweep " + kPlanar + " --tbeta 1500us --out " + dir + "/sweep"), "--tbeta");
+  expect_refused(run_cli("sweep " + kPlanarPath + " --tbeta 1500us --out " + dir + "/sweep"), "--tbeta");
   EXPECT_FALSE(fs::exists(dir + "/sweep"));
   expect_refused(run_cli("merge --out " + dir + "/file " + dir), "exists and is not a folder");
   // merge into a non-empty folder that is no sweep.
@@ -128,7 +128,7 @@ TEST(RobustnessCli, AFailedWriteToStandardOutputIsAnError) {
 // Found by fuzz_cli_args: boost's error message for an unknown option that holds one of
 // its own placeholders looped forever.
 TEST(RobustnessCli, AnOptionHoldingBoostsPlaceholderIsRefusedNotHung) {
-  const RunResult r = run_shell("timeout 20 " + std::string(CDCSYNTH_EXE) + " analyze " + kPlanar +
+  const RunResult r = run_shell("timeout 20 " + std::string(CDCSYNTH_EXE) + " analyze " + kPlanarPath +
                                 " --sa%original_token%1. 2>&1");
   EXPECT_EQ(r.exit_code, 2) << r.out;  // 124: timeout killed it
   EXPECT_NE(r.out.find("cannot parse the argument '--sa%original_token%1.'"), std::string::npos) << r.out;
@@ -138,11 +138,11 @@ TEST(RobustnessCli, JsonThroughASymlinkOrDeviceKeepsIt) {
   const std::string dir = temp_dir("robust_cli_link");
   std::ofstream(dir + "/target.json") << "old";
   fs::create_symlink("target.json", dir + "/link.json");
-  const RunResult r = run_cli("dynamics " + kPlanar + " --json " + dir + "/link.json");
+  const RunResult r = run_cli("dynamics " + kPlanarPath + " --json " + dir + "/link.json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_TRUE(fs::is_symlink(dir + "/link.json"));
   EXPECT_NE(read_file(dir + "/target.json").find("\"D\""), std::string::npos);
-  ASSERT_EQ(run_cli("dynamics " + kPlanar + " --json /dev/null").exit_code, 0);
+  ASSERT_EQ(run_cli("dynamics " + kPlanarPath + " --json /dev/null").exit_code, 0);
   struct stat st {};
   ASSERT_EQ(::stat("/dev/null", &st), 0);
   EXPECT_TRUE(S_ISCHR(st.st_mode));
@@ -152,14 +152,14 @@ TEST(RobustnessCli, ReportRefusesAnotherSpecsOrAnUnfinishedSweep) {
   const std::string dir = temp_dir("robust_cli_report_sweep");
   const std::string sweep = dir + "/sweep";
   // A shard with no point of its own: done at once, and it must not claim plots.
-  const RunResult shard = run_cli("sweep " + kPlanar + " --tbeta 10ms,20ms --shard 3/3 --jobs 1 --budget 100 --out " + sweep);
+  const RunResult shard = run_cli("sweep " + kPlanarPath + " --tbeta 10ms,20ms --shard 3/3 --jobs 1 --budget 100 --out " + sweep);
   ASSERT_EQ(shard.exit_code, 0) << shard.out;
   EXPECT_EQ(shard.out.find("sweep_*.svg"), std::string::npos) << shard.out;
   EXPECT_NE(shard.out.find("no plots: this shard has no point"), std::string::npos) << shard.out;
   for (const auto& e : fs::directory_iterator(sweep)) EXPECT_NE(e.path().extension(), ".svg");
   expect_refused(run_cli("report " + source_path("specs/paper3dof.yaml") + " --out " + dir + "/r --sweep " + sweep),
                  "is a sweep of another spec (planar2");
-  expect_refused(run_cli("report " + kPlanar + " --out " + dir + "/r --sweep " + sweep), "holds one shard of a sweep");
+  expect_refused(run_cli("report " + kPlanarPath + " --out " + dir + "/r --sweep " + sweep), "holds one shard of a sweep");
   EXPECT_FALSE(fs::exists(dir + "/r"));
 }
 
@@ -167,7 +167,7 @@ TEST(RobustnessCli, SigtermDuringAReportExits143AndLeavesNoTemporary) {
   const std::string dir = temp_dir("robust_cli_sigterm");
   const pid_t pid = ::fork();
   if (pid == 0) {
-    ::execl(CDCSYNTH_EXE, CDCSYNTH_EXE, "report", kPlanar.c_str(), "--out", (dir + "/r").c_str(), "--budget", "200000",
+    ::execl(CDCSYNTH_EXE, CDCSYNTH_EXE, "report", kPlanarPath.c_str(), "--out", (dir + "/r").c_str(), "--budget", "200000",
             static_cast<char*>(nullptr));
     ::_exit(127);
   }

@@ -48,7 +48,7 @@ std::string spec_with(const std::string& dir, const std::string& text) {
   return path;
 }
 
-const std::string kPlanar = R"(name: t
+const std::string kPlanarText = R"(name: t
 robot:
   gravity: [0, -9.81, 0]
   links:
@@ -75,13 +75,13 @@ TEST(Robustness, CountsAreCheckedWhenTheSpecIsRead) {
                         Case{"analysis: {budget: 1e12}\n", "analysis.budget", "10000000"},
                         Case{"sampling: {substeps: 20000}\n", "sampling.substeps", "10000"},
                         Case{"ctm: {tgamma: 1e300s}\n", "ctm.tgamma", "100000000"}}) {
-    const std::string m = message_of([&] { load_spec(spec_with(dir, kPlanar + c.append)); });
+    const std::string m = message_of([&] { load_spec(spec_with(dir, kPlanarText + c.append)); });
     EXPECT_NE(m.find(dir + "/spec.yaml:"), std::string::npos) << m;
     EXPECT_NE(m.find(c.field), std::string::npos) << m;
     EXPECT_NE(m.find(c.max), std::string::npos) << m;
   }
   // duration 1e9 s: 1e12 ticks at 1 ms; the message names the duration's line.
-  std::string text = kPlanar;
+  std::string text = kPlanarText;
   text.replace(text.find("duration: 2s"), 12, "duration: 1e9s");
   const std::string m = message_of([&] { load_spec(spec_with(dir, text)); });
   EXPECT_NE(m.find("spec.yaml:7: trajectory.duration: the number of simulation ticks"), std::string::npos) << m;
@@ -91,12 +91,12 @@ TEST(Robustness, YamlKeysAreScalarAndUnique) {
   const std::string dir = test::temp_dir("robust_yaml");
   // Two gains: maps; yaml-cpp would silently use the first.
   const std::string dup = message_of([&] {
-    load_spec(spec_with(dir, kPlanar + "gains: {ks: 10}\ngains: {ks: 20}\n"));
+    load_spec(spec_with(dir, kPlanarText + "gains: {ks: 10}\ngains: {ks: 20}\n"));
   });
   EXPECT_NE(dup.find("spec.yaml:9: gains: duplicate key"), std::string::npos) << dup;
-  const std::string inner = message_of([&] { load_spec(spec_with(dir, kPlanar + "gains: {ks: 10, ks: 20}\n")); });
+  const std::string inner = message_of([&] { load_spec(spec_with(dir, kPlanarText + "gains: {ks: 10, ks: 20}\n")); });
   EXPECT_NE(inner.find("spec.yaml:8: gains.ks: duplicate key"), std::string::npos) << inner;
-  const std::string key = message_of([&] { load_spec(spec_with(dir, kPlanar + "gains: {[]: 1}\n")); });
+  const std::string key = message_of([&] { load_spec(spec_with(dir, kPlanarText + "gains: {[]: 1}\n")); });
   EXPECT_NE(key.find("spec.yaml:8: gains: a key must be a plain name"), std::string::npos) << key;
   const std::string top = message_of([&] { load_spec(spec_with(dir, "{[]: 1}\n")); });
   EXPECT_NE(top.find("spec.yaml:1: a key must be a plain name"), std::string::npos) << top;
@@ -125,15 +125,15 @@ TEST(Robustness, YamlNestingAndAliasBombsAreRefusedBeforeTheyCost) {
 TEST(Robustness, DegenerateSpecValuesAreRefused) {
   const std::string dir = test::temp_dir("robust_degenerate");
   struct Case { std::string text, message; };
-  std::string g = kPlanar;
+  std::string g = kPlanarText;
   g.replace(g.find("[0, -9.81, 0]"), 13, "[0, -1e300, 0]");
-  std::string slash = kPlanar;
+  std::string slash = kPlanarText;
   slash.replace(0, 7, "name: ../../etc");
-  for (const Case& c : {Case{kPlanar + "payloads: []\n", "payloads: expected at least one payload"},
-                        Case{kPlanar + "controllers: []\n", "controllers: expected a non-empty list"},
+  for (const Case& c : {Case{kPlanarText + "payloads: []\n", "payloads: expected at least one payload"},
+                        Case{kPlanarText + "controllers: []\n", "controllers: expected a non-empty list"},
                         Case{g, "robot.gravity: |gravity| must be at most 1000"},
                         Case{slash, "name: must not contain '/'"},
-                        Case{"name: ..\n" + kPlanar.substr(8), "name: must be 1..200 characters"}}) {
+                        Case{"name: ..\n" + kPlanarText.substr(8), "name: must be 1..200 characters"}}) {
     const std::string m = message_of([&] { load_spec(spec_with(dir, c.text)); });
     EXPECT_NE(m.find(c.message), std::string::npos) << m;
   }

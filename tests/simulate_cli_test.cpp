@@ -11,7 +11,7 @@ using namespace cdcsynth;
 
 namespace {
 
-std::string read(const std::string& path) { return test::read_file(path); }
+using cdcsynth::test::read;
 
 const std::string kSpec = test::source_path("specs/paper3dof.yaml");
 

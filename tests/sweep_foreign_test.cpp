@@ -18,10 +18,10 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string read(const fs::path& p) { return test::read_file(p.string()); }
+using test::read;
 
-struct Fixture : test::SweepSpec {
-  Fixture() : SweepSpec("planar2") {}
+struct ForeignSweep : test::SweepSpec {
+  ForeignSweep() : SweepSpec("planar2") {}
   SweepOptions options(long budget = 100) const {
     SweepOptions o;
     o.tbeta = {0.01, 0.05};
@@ -42,7 +42,7 @@ struct Fixture : test::SweepSpec {
 const std::string& sweep_dir(long budget) {
   static std::map<long, std::string> dirs;
   if (!dirs.count(budget)) {
-    Fixture f;
+    ForeignSweep f;
     dirs[budget] = test::temp_dir("foreign_ref_" + std::to_string(budget));
     f.sweep(f.options(budget), dirs[budget], f.quiet());
   }
@@ -57,7 +57,7 @@ std::vector<std::string> lines_of(const std::string& text) {
 }
 
 TEST(SweepForeign, ResumeKeepsOnlyThisSweepsRecordsOncePerPoint) {
-  Fixture f;
+  ForeignSweep f;
   const std::string dir = test::temp_dir("foreign_resume");
   fs::copy(sweep_dir(100), dir, fs::copy_options::recursive);
   const std::vector<std::string> mine = lines_of(read(fs::path(dir) / "points.jsonl"));
@@ -83,7 +83,7 @@ TEST(SweepForeign, ResumeKeepsOnlyThisSweepsRecordsOncePerPoint) {
 }
 
 TEST(SweepForeign, AGarbageLineInTheMiddleCostsOnlyItself) {
-  Fixture f;
+  ForeignSweep f;
   const std::string dir = test::temp_dir("foreign_garbage");
   fs::copy(sweep_dir(100), dir, fs::copy_options::recursive);
   const std::vector<std::string> mine = lines_of(read(fs::path(dir) / "points.jsonl"));
@@ -95,7 +95,7 @@ TEST(SweepForeign, AGarbageLineInTheMiddleCostsOnlyItself) {
 }
 
 TEST(SweepForeign, MergeTakesOnlyEachShardsOwnPoints) {
-  Fixture f;
+  ForeignSweep f;
   std::vector<std::string> shards;
   for (int k = 1; k <= 2; ++k) {
     SweepOptions o = f.options();
@@ -110,7 +110,7 @@ TEST(SweepForeign, MergeTakesOnlyEachShardsOwnPoints) {
   std::ofstream(fs::path(shards[0]) / "points.jsonl", std::ios::app) << other << ten.dump() << "\n";
   std::ostringstream log;
   const std::string merged = test::temp_dir("foreign_merged");
-  const SweepOutcome out = Fixture::merge(shards, merged, &log);
+  const SweepOutcome out = ForeignSweep::merge(shards, merged, &log);
   EXPECT_EQ(out.resumed, 2u);
   EXPECT_NE(log.str().find("dropped point 1, which is not one of shard 1/2's"), std::string::npos) << log.str();
   EXPECT_NE(log.str().find("index: 10 is outside"), std::string::npos) << log.str();
@@ -118,7 +118,7 @@ TEST(SweepForeign, MergeTakesOnlyEachShardsOwnPoints) {
 }
 
 TEST(SweepForeign, ManifestOrSweepJsonWithoutAKeyIsRefusedNamingIt) {
-  Fixture f;
+  ForeignSweep f;
   const std::string dir = test::temp_dir("foreign_keys");
   fs::copy(sweep_dir(100), dir, fs::copy_options::recursive);
   json m = json::parse(read(fs::path(dir) / "manifest.json"));

@@ -18,7 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& p) { return cdcsynth::test::read_file(p.string()); }
+using cdcsynth::test::read;
 
 size_t lines_in(const fs::path& p) {
   std::ifstream in(p);

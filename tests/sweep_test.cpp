@@ -15,7 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& p) { return test::read_file(p.string()); }
+using test::read;
 
 struct SweepFixture : test::SweepSpec {
   SweepFixture() : SweepSpec("paper3dof") {}

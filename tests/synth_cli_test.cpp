@@ -38,12 +38,12 @@ std::string arm_spec(const std::string& dir) {
   return path;
 }
 
-const std::string kFast = " --search-budget 200 --quiet";
+const std::string kFastSynth = " --search-budget 200 --quiet";
 
 TEST(SynthCli, WrittenSpecRoundTripsAndCheckCertifiesIt) {
   const std::string dir = temp_dir("synth_cli_write");
   const std::string spec = arm_spec(dir);
-  const RunResult r = run_cli("synth " + spec + " --vary ks,gamma,delta,ko --objective bound" + kFast + " --json " + dir +
+  const RunResult r = run_cli("synth " + spec + " --vary ks,gamma,delta,ko --objective bound" + kFastSynth + " --json " + dir +
                               "/s.json --markdown " + dir + "/s.md --write-spec " + dir + "/out.yaml");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("SYNTHESIZED, CERTIFIED by"), std::string::npos) << r.out;  // proven upper bounds
@@ -68,7 +68,7 @@ TEST(SynthCli, WrittenSpecRoundTripsAndCheckCertifiesIt) {
 
 TEST(SynthCli, InfeasibleExitsOneNamingTheBlockingConstraint) {
   const std::string spec = arm_spec(temp_dir("synth_cli_infeasible"));
-  const RunResult r = run_cli("synth " + spec + " --vary gamma,delta,ko --objective ko --margin 0.02 --no-simulation" + kFast);
+  const RunResult r = run_cli("synth " + spec + " --vary gamma,delta,ko --objective ko --margin 0.02 --no-simulation" + kFastSynth);
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("blocking: sampled-data margin"), std::string::npos) << r.out;
 }
@@ -77,7 +77,7 @@ TEST(SynthCli, BadInputExitsTwo) {
   const std::string spec = arm_spec(temp_dir("synth_cli_bad"));
   for (const char* args : {"--objective fastest", "--vary kq", "--range gamma=1:0.1", "--margin 0",
                                   "--ko-factor 1", "--lemma loose", "--result lemma3"}) {
-    const RunResult r = run_cli("synth " + spec + " " + args + kFast);
+    const RunResult r = run_cli("synth " + spec + " " + args + kFastSynth);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out;
   }
 }

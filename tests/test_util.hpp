@@ -1,8 +1,11 @@
 #pragma once
 // Shared helpers for the tests: paths into the source tree and running the CLI.
+#include <filesystem>
 #include <functional>
 #include <random>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "cdcsynth/model/spec.hpp"
 
@@ -28,8 +31,14 @@ struct RunResult {
 /// Runs the built cdcsynth with `args` (shell-quoted by the caller).
 RunResult run_cli(const std::string& args);
 
+inline constexpr double kPi = 3.14159265358979323846;
+
 /// The whole content of a file (binary), empty when it cannot be read.
 std::string read_file(const std::string& path);
+inline std::string read(const std::filesystem::path& p) { return read_file(p.string()); }
+
+/// A JSON file parsed; throws (the test fails) when it cannot be read or parsed.
+nlohmann::json read_json(const std::string& path);
 
 /// A point mass m (kg) at distance l (m) on one joint with a horizontal axis, at rest hanging at
 /// q = -pi/2 for 2 s, no parameter error, an unknown payload in [0, P] kg at the tip; K_v = 20,
