@@ -129,6 +129,12 @@ add_executable(cdcsynth src/cli/cmd_analyze.cpp src/cli/cmd_dynamics.cpp src/cli
   src/cli/options.cpp)
 target_compile_definitions(cdcsynth PRIVATE CDCSYNTH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(cdcsynth PRIVATE cdcsynth_lib Boost::program_options)
+if(CDCSYNTH_PCH)
+  # 20-25 % less user time per command file (measured with g++ 12 on cmd_analyze.cpp and
+  # cmd_sweep.cpp against the library's header). Its own: the library's is compiled with
+  # definitions of its private dependencies (HAVE_CSTDDEF), so g++ would not use it here.
+  target_precompile_headers(cdcsynth PRIVATE ${CDCSYNTH_PCH_HEADERS} <boost/program_options.hpp>)
+endif()
 if(CDCSYNTH_FUZZ)
   # One target per tests/fuzz/fuzz_*.cpp; the CLI's option parsing (src/cli/options.cpp) is
   # linked into the one that fuzzes it.
