@@ -186,7 +186,7 @@ endif()
 
 find_package(benchmark)
 if(benchmark_FOUND)
-  foreach(name analysis_bench certify_bench dynamics_bench simulation_bench)
+  foreach(name analysis_bench certify_bench dynamics_bench simulation_bench synthesis_bench)
     add_executable(${name} bench/${name}.cpp)
     target_link_libraries(${name} PRIVATE cdcsynth_lib benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE CDCSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,19 +1,31 @@
 // Analysis throughput: evaluations of the disturbance (34)-(35) per second, and the wall
-// time of a full `analyze` (all lemma variants, the spec's T_beta list, default budget).
+// time of a full `analyze`: sampled bounds only (all lemma variants, the spec's T_beta list,
+// default budget), and what `cdcsynth analyze SPEC` runs with its defaults (certified upper
+// bounds, then the nominal-point check when not certified), with each part also alone.
+// Medians: --benchmark_repetitions=3 --benchmark_report_aggregates_only=true.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <cmath>
+#include <algorithm>
 #include <string>
 #include <vector>
 
 #include "../src/analysis/disturbance_evaluator.hpp"
 #include "cdcsynth/analysis/analysis.hpp"
+#include "cdcsynth/analysis/nominal.hpp"
 
 namespace {
 
+using namespace cdcsynth;
+
 std::string spec_path(const char* name) { return std::string(CDCSYNTH_SOURCE_DIR) + "/specs/" + name + ".yaml"; }
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 void disturbance_evaluations(benchmark::State& state, const char* name) {
-  using namespace cdcsynth;
   const Spec spec = load_spec(spec_path(name));
   const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
   DisturbanceEvaluator ev(pr);
@@ -29,21 +41,88 @@ void disturbance_evaluations(benchmark::State& state, const char* name) {
   state.SetItemsProcessed(state.iterations());  // items/s = evaluations of n per second
 }
 
+// Sampled lower bounds only (`analyze --no-certify --no-nominal`).
 void full_analyze(benchmark::State& state, const char* name) {
-  using namespace cdcsynth;
   const Spec spec = load_spec(spec_path(name));
   for (auto _ : state) benchmark::DoNotOptimize(run_analysis(spec, AnalysisOptions{}).seconds);
 }
 
-BENCHMARK_CAPTURE(disturbance_evaluations, paper3dof, "paper3dof");
-BENCHMARK_CAPTURE(disturbance_evaluations, puma560, "puma560");
-BENCHMARK_CAPTURE(full_analyze, paper3dof, "paper3dof")->Unit(benchmark::kSecond)->Iterations(3);
-BENCHMARK_CAPTURE(full_analyze, puma560, "puma560")->Unit(benchmark::kSecond)->Iterations(1);
-// Published URDFs (issue 12's target: the 7-joint Panda in <= 5 s).
-BENCHMARK_CAPTURE(disturbance_evaluations, panda, "panda");
-BENCHMARK_CAPTURE(full_analyze, ur5, "ur5")->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK_CAPTURE(full_analyze, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1);
+// `cdcsynth analyze SPEC` with the CLI's defaults (src/cli/cmd_analyze.cpp): sampled bounds,
+// certified upper bounds, and the nominal check when the outcome is not certified. The
+// counters split the wall time into its parts (seconds).
+void analyze_cli_defaults(benchmark::State& state, const char* name) {
+  const Spec spec = load_spec(spec_path(name));
+  AnalysisOptions opt;
+  opt.certify = true;
+  double sampled = 0, certify = 0, nominal = 0;
+  for (auto _ : state) {
+    const AnalysisResult r = run_analysis(spec, opt);
+    sampled += r.seconds, certify += r.certify_seconds;
+    const CheckOutcome first = check_outcome(r);
+    if (!(first.certified && first.proven)) {
+      const auto t0 = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(cdcsynth::nominal_check(spec, opt).failures.size());
+      nominal += seconds_since(t0);
+    }
+  }
+  state.counters["sampled_s"] = benchmark::Counter(sampled, benchmark::Counter::kAvgIterations);
+  state.counters["certify_s"] = benchmark::Counter(certify, benchmark::Counter::kAvgIterations);
+  state.counters["nominal_s"] = benchmark::Counter(nominal, benchmark::Counter::kAvgIterations);
+}
+
+// The nominal-point check alone (nominal.hpp), as analyze runs it after a failed certification.
+void nominal_check(benchmark::State& state, const char* name) {
+  const Spec spec = load_spec(spec_path(name));
+  AnalysisOptions opt;
+  opt.certify = true;  // as analyze passes it; nominal_check turns certification off itself
+  for (auto _ : state) benchmark::DoNotOptimize(cdcsynth::nominal_check(spec, opt).failures.size());
+}
+
+// The baseline for nominal_check: the same runs with the three changes one after the other
+// (as nominal_check ran them before they ran side by side), from the public API: the
+// nominal runs, then gamma/10, T_beta/10 and no armature for the tight variant, the one
+// that fails at the Panda's nominal point (nominal_check's own choice, checked below).
+void nominal_check_serial_changes(benchmark::State& state, const char* name) {
+  const Spec spec = load_spec(spec_path(name));
+  AnalysisOptions opt;
+  opt.certify = false;
+  NominalOptions first_only;
+  first_only.what_if = false;
+  for (auto _ : state) {
+    const NominalCheck c = cdcsynth::nominal_check(spec, opt, first_only);
+    AnalysisOptions change = opt;
+    change.variants = {LemmaVariant::Tight};
+    Spec s = nominal_spec(spec);
+    const double tb = spec.sampling.tbeta.front();
+    change.tbeta = {tb};
+    s.gains.gamma *= 0.1;
+    benchmark::DoNotOptimize(run_analysis(s, change).seconds);
+    change.tbeta = {std::max(spec.sampling.talpha, std::round(0.1 * tb / spec.sampling.talpha) * spec.sampling.talpha)};
+    benchmark::DoNotOptimize(run_analysis(nominal_spec(spec), change).seconds);
+    s = nominal_spec(spec);
+    for (Body& b : s.robot.bodies) b.armature = 0.0;
+    change.tbeta = {tb};
+    benchmark::DoNotOptimize(run_analysis(s, change).seconds);
+    bool tight_only = !c.failures.empty();
+    for (const NominalFailure& f : c.failures)
+      tight_only = tight_only && (f.variant == LemmaVariant::Tight || f.variant == LemmaVariant::Paper);
+    if (!tight_only) state.SkipWithError("the failing variants are not {paper, tight}: not what nominal_check runs");
+  }
+}
 
 }  // namespace
+
+BENCHMARK_CAPTURE(disturbance_evaluations, paper3dof, "paper3dof");
+BENCHMARK_CAPTURE(disturbance_evaluations, puma560, "puma560");
+BENCHMARK_CAPTURE(full_analyze, paper3dof, "paper3dof")->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+BENCHMARK_CAPTURE(full_analyze, puma560, "puma560")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+// Published URDFs (issue 12's target: `cdcsynth analyze specs/panda.yaml`, i.e.
+// analyze_cli_defaults/panda, in <= 5 s).
+BENCHMARK_CAPTURE(disturbance_evaluations, panda, "panda");
+BENCHMARK_CAPTURE(full_analyze, ur5, "ur5")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(full_analyze, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(nominal_check, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(nominal_check_serial_changes, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(analyze_cli_defaults, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -7,6 +7,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <random>
 
 #include "../src/analysis/disturbance_evaluator.hpp"
 #include "../src/analysis/local_search.hpp"
@@ -269,6 +270,81 @@ TEST(Bounds, ProblemFromItsPartsEqualsTheProblemOfASpecWithThoseGains) {
     EXPECT_EQ(a.qbar[k], b.qbar[k]);
     EXPECT_EQ(a.Dhat[k], b.Dhat[k]);
     EXPECT_EQ(a.hhat[k], b.hhat[k]);
+  }
+}
+
+// The sampling's points are the digit-by-digit definition of quasi_random.hpp (radical
+// inverse in the j-th prime base, digit position pos permuted by its own seeded shuffle),
+// written out here independently of the class's flat tables and 32-bit division.
+TEST(Bounds, HaltonPointsAreTheDigitByDigitDefinition) {
+  const int dim = 12;
+  const std::uint64_t seed = 1 * 1000003ull + 2;
+  const ScrambledHalton sequence(dim, seed);
+  const int primes[dim] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37};
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 12345);
+  std::vector<std::vector<int>> perm(dim * 24);
+  for (int j = 0; j < dim; ++j)
+    for (int pos = 0; pos < 24; ++pos) {
+      std::vector<int>& p = perm[j * 24 + pos];
+      for (int i = 0; i < primes[j]; ++i) p.push_back(i);
+      for (int i = primes[j] - 1; i > 0; --i) std::swap(p[i], p[rng() % static_cast<std::uint64_t>(i + 1)]);
+    }
+  std::vector<double> u(dim);
+  for (std::uint64_t index : {1ull, 2ull, 17ull, 15000ull, 4294967295ull, 4294967296ull, 123456789012ull}) {
+    sequence.point(index, u.data());
+    for (int j = 0; j < dim; ++j) {
+      std::uint64_t k = index;
+      double scale = 1.0 / primes[j], value = 0.0;
+      for (int pos = 0; pos < 24 && scale > 1e-17; ++pos) {
+        value += perm[j * 24 + pos][k % primes[j]] * scale;
+        k /= primes[j];
+        scale /= primes[j];
+      }
+      EXPECT_EQ(u[j], value < 1.0 ? value : 0.9999999999999999) << "index " << index << ", coordinate " << j;
+    }
+  }
+}
+
+// Skipping the spectral norm (need_norm_dD = false, what every bound but M asks) changes no
+// other output; the norm is then NaN, never a stale value.
+TEST(Bounds, SpectralNormIsSkippedOnlyWhereNotAskedFor) {
+  const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.05);
+  DisturbanceEvaluator full(pr), lean(pr);
+  const SearchLayout at = pr.layout();
+  std::vector<double> x(at.size(), 0.0);
+  x[SearchLayout::time()] = 0.737;
+  for (int i = at.e(); i < at.relative(); ++i) x[i] = 0.003 * (i % 5) - 0.005;
+  for (int k = 0; k < pr.p; ++k) x[at.relative() + k] = (k % 2 ? -0.5 : 0.7) * spec.uncertainty.parameters[k].bound;
+  x[at.payload()] = 0.3;
+  const DisturbanceValue a = full.evaluate(x.data(), -1, true, true);
+  const DisturbanceValue& b = lean.evaluate(x.data(), -1, true, false);
+  EXPECT_TRUE(std::isnan(b.norm_dD));
+  EXPECT_GT(a.norm_dD, 0.0);
+  EXPECT_EQ(a.norm_n, b.norm_n);
+  EXPECT_EQ(a.sum_n, b.sum_n);
+  EXPECT_EQ(a.sum_dD, b.sum_dD);
+  EXPECT_EQ(a.n, b.n);
+  EXPECT_EQ(a.dD, b.dD);
+}
+
+// compute_bounds runs the largest budgets first; every result is still the one of its own
+// task, in task order, whatever the threads.
+TEST(Bounds, MixedBudgetsKeepEachResultWithItsTask) {
+  const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  std::vector<BoundTask> tasks;
+  tasks.push_back(task(pr, L, LemmaVariant::Split, BoundKind::M, 200));
+  tasks.push_back(task(pr, L, LemmaVariant::Split, BoundKind::N_inf, 900));
+  tasks.push_back(task(pr, L, LemmaVariant::Tight, BoundKind::M_inf, 300));
+  const std::vector<BoundResult> two = compute_bounds(tasks, 2);
+  ASSERT_EQ(two.size(), tasks.size());
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    const BoundResult alone = compute_bound(tasks[i]);
+    EXPECT_EQ(two[i].kind, tasks[i].kind) << i;
+    EXPECT_EQ(two[i].value, alone.value) << i;
+    EXPECT_EQ(two[i].evaluations, alone.evaluations) << i;
   }
 }
 

@@ -228,5 +228,25 @@ TEST(Lemma, BadGainsAndKappaAreInputErrors) {
   EXPECT_THROW(parse_variant("loose"), InputError);
 }
 
+// compute_lemma keeps its last results (a pure function of K_v, K_p, kappa): a repeated call
+// returns the same constants, a different kappa or gain is not served from the memory, and
+// bad gains still throw after good ones were kept.
+TEST(Lemma, RepeatedCallsReturnTheSameConstantsAndNeverAnotherKeys) {
+  const LemmaConstants a = compute_lemma(vec({20, 30}), vec({100, 200}));
+  const LemmaConstants b = compute_lemma(vec({20, 30}), vec({100, 200}));
+  EXPECT_EQ(a.kappa, b.kappa);
+  EXPECT_EQ(a.g, b.g);
+  EXPECT_EQ(a.L_e, b.L_e);
+  EXPECT_EQ(a.L_edot_joint, b.L_edot_joint);
+  const LemmaConstants fixed = compute_lemma(vec({20, 30}), vec({100, 200}), 0.5 * a.kappa);
+  EXPECT_EQ(fixed.kappa, 0.5 * a.kappa);
+  EXPECT_FALSE(fixed.kappa_chosen);
+  EXPECT_GT(fixed.log10_epsilon, a.log10_epsilon);  // a kappa off the optimum: a larger epsilon
+  const LemmaConstants other = compute_lemma(vec({20, 31}), vec({100, 200}));
+  EXPECT_EQ(other.kv[1], 31.0);
+  EXPECT_NE(other.L_e_joint[1], a.L_e_joint[1]);
+  EXPECT_THROW(compute_lemma(vec({20, -30}), vec({100, 200})), InputError);
+}
+
 }  // namespace
 }  // namespace cdcsynth

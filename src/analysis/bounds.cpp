@@ -157,11 +157,25 @@ BoundResult compute_bound(const BoundTask& task) {
 
 std::vector<BoundResult> compute_bounds(const std::vector<BoundTask>& tasks, int threads,
                                        const std::function<void()>& on_done) {
+  // Largest budgets first, the small ones (the paper variant's tenth) last, where they fill
+  // the gaps while the last large bound runs: the longest-first rule, which shortens the
+  // wall time when there are few more tasks than threads. Results stay in task order.
+  std::vector<size_t> order(tasks.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return tasks[a].budget > tasks[b].budget; });
   std::vector<BoundResult> results(tasks.size());
-  parallel_for(tasks.size(), threads, [&](size_t i) {
-    results[i] = compute_bound(tasks[i]);
-    if (on_done) on_done();
+  std::vector<std::exception_ptr> errors(tasks.size());
+  parallel_for(tasks.size(), threads, [&](size_t j) {
+    const size_t i = order[j];
+    try {
+      results[i] = compute_bound(tasks[i]);
+      if (on_done) on_done();
+    } catch (...) {
+      errors[i] = std::current_exception();  // rethrown below by task order, as before
+    }
   });
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
   return results;
 }
 

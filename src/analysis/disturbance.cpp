@@ -1,6 +1,7 @@
 #include "disturbance_evaluator.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "cdcsynth/dynamics/algorithms.hpp"
 #include "cdcsynth/io/errors.hpp"
@@ -117,7 +118,7 @@ void DisturbanceEvaluator::set_plant(const double* relative, double payload) {
   }
 }
 
-const DisturbanceValue& DisturbanceEvaluator::evaluate(const double* x, int sample, bool need_n) {
+const DisturbanceValue& DisturbanceEvaluator::evaluate(const double* x, int sample, bool need_n, bool need_norm_dD) {
   ++evaluations_;
   const int n = pr_.n;
   const double t = x[SearchLayout::time()];
@@ -134,9 +135,13 @@ const DisturbanceValue& DisturbanceEvaluator::evaluate(const double* x, int samp
     throw NumericalError("disturbance (34): the true plant's D(q) is not positive definite");
   out_.dD = llt_.solve(pr_.Dhat[k]);  // (35)
   out_.dD.diagonal().array() -= 1.0;
-  gram_.noalias() = out_.dD.transpose() * out_.dD;
-  eig_.compute(gram_, Eigen::EigenvaluesOnly);
-  out_.norm_dD = std::sqrt(std::max(0.0, eig_.eigenvalues()(n - 1)));
+  if (need_norm_dD) {  // (38): ||dD||_2 = sqrt(largest eigenvalue of dD^T dD)
+    gram_.noalias() = out_.dD.transpose() * out_.dD;
+    eig_.compute(gram_, Eigen::EigenvaluesOnly);
+    out_.norm_dD = std::sqrt(std::max(0.0, eig_.eigenvalues()(n - 1)));
+  } else {
+    out_.norm_dD = std::numeric_limits<double>::quiet_NaN();  // not computed: never a stale value
+  }
   out_.sum_dD = out_.dD.cwiseAbs().sum();
   if (need_n) {
     h_ = bias_torque(plant_, data_, q_, qd_);

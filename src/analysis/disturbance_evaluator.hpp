@@ -22,8 +22,10 @@ class DisturbanceEvaluator {
  public:
   explicit DisturbanceEvaluator(const DisturbanceProblem& problem);
   /// x in the full layout; `sample` = -1: the held sample of t, otherwise that sample.
-  /// `need_n` = false skips n (and h), for the M bounds.
-  const DisturbanceValue& evaluate(const double* x, int sample = -1, bool need_n = true);
+  /// `need_n` = false skips n (and h), for the M bounds. `need_norm_dD` = false skips the
+  /// spectral norm ||dD||_2 (an eigenvalue problem, the costliest part after D and h: only
+  /// the M bound reads it) and leaves norm_dD NaN.
+  const DisturbanceValue& evaluate(const double* x, int sample = -1, bool need_n = true, bool need_norm_dD = true);
   long evaluations() const { return evaluations_; }
   /// The true plant at the relative errors and payload of x (for tests).
   const Model& plant() const { return plant_; }

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <deque>
+#include <mutex>
 #include <queue>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -405,7 +407,9 @@ double log10_epsilon(double norm_A, double kappa, double g) {
   return ln_eps / kLn10;
 }
 
-LemmaConstants compute_lemma(const VecN& kv, const VecN& kp, std::optional<double> kappa) {
+namespace {
+
+LemmaConstants compute_lemma_uncached(const VecN& kv, const VecN& kp, std::optional<double> kappa) {
   if (kv.size() != kp.size() || kv.size() < 1)
     throw InputError("gains", "K_v and K_p need one entry per joint");
   for (int i = 0; i < kv.size(); ++i)
@@ -458,6 +462,38 @@ LemmaConstants compute_lemma(const VecN& kv, const VecN& kp, std::optional<doubl
   L.T = std::log(L.g / L.alpha_star) / L.kappa;  // (19)
   L.log10_epsilon = log10_epsilon(L.norm_A, L.kappa, L.g);  // (17)
   impulse_norms(L);
+  return L;
+}
+
+}  // namespace
+
+// The constants are a pure function of (K_v, K_p, kappa) and take about 0.1 s for 7 joints
+// (the kappa search and the impulse integrals); one analyze of a robot that fails asks for
+// the same ones five times (the analysis, then the nominal check's four runs), a synthesis
+// many more. The last few results are kept; only successful ones (bad gains throw again).
+LemmaConstants compute_lemma(const VecN& kv, const VecN& kp, std::optional<double> kappa) {
+  struct Entry {
+    VecN kv, kp;
+    std::optional<double> kappa;
+    LemmaConstants constants;
+  };
+  static std::mutex mutex;
+  static std::deque<Entry> recent;  // newest first
+  constexpr size_t kKept = 16;
+  auto same = [&](const Entry& e) {
+    return e.kv.size() == kv.size() && e.kp.size() == kp.size() && e.kv == kv && e.kp == kp && e.kappa == kappa;
+  };
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const Entry& e : recent)
+      if (same(e)) return e.constants;
+  }
+  LemmaConstants L = compute_lemma_uncached(kv, kp, kappa);  // outside the lock: threads compute in parallel
+  std::lock_guard<std::mutex> lock(mutex);
+  if (std::none_of(recent.begin(), recent.end(), same)) {
+    recent.push_front({kv, kp, kappa, L});
+    if (recent.size() > kKept) recent.pop_back();
+  }
   return L;
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cdcsynth/io/parallel.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
@@ -93,18 +94,38 @@ NominalCheck nominal_check(const Spec& spec, const AnalysisOptions& analysis, co
         std::find(opt.variants.begin(), opt.variants.end(), f.variant) == opt.variants.end())
       opt.variants.push_back(f.variant);
   if (opt.variants.empty()) return out;
+  struct Change {
+    Spec spec;
+    double tbeta;
+    std::string what;
+  };
+  std::vector<Change> changes;
   {
     Spec s = nominal;
     s.gains.gamma *= options.gamma_factor;
-    out.what_if.push_back(run_at(s, opt, tb, "at gamma = " + format_number(s.gains.gamma, 4) + " rad/s"));
+    std::string what = "at gamma = " + format_number(s.gains.gamma, 4) + " rad/s";
+    changes.push_back({std::move(s), tb, std::move(what)});
   }
   const double small = smaller_tbeta(tb, spec.sampling.talpha, options.tbeta_factor);
-  if (small < tb) out.what_if.push_back(run_at(nominal, opt, small, "at T_beta = " + format_duration(small)));
+  if (small < tb) changes.push_back({nominal, small, "at T_beta = " + format_duration(small)});
   if (options.toggle_armature && has_armature(nominal.robot)) {
     Spec s = nominal;
     for (Body& b : s.robot.bodies) b.armature = 0.0;
-    out.what_if.push_back(run_at(s, opt, tb, "without the armature"));
+    changes.push_back({std::move(s), tb, "without the armature"});
   }
+  // The changes are independent analyses of a few bounds each (one variant: 4 bounds of
+  // unequal cost). One after the other, 2 threads idle at the end of each; side by side
+  // (each on threads / changes workers, at least one) they stay busy until the last bound
+  // (bench/analysis_bench.cpp: nominal_check against nominal_check_serial_changes). With
+  // threads > 1 that is up to `changes` threads (3) where 2 were asked for; --threads 1
+  // stays serial. Every bound is a function of its task alone: the numbers do not change.
+  const int threads = std::max(1, analysis.threads);
+  const int outer = threads == 1 ? 1 : std::max(threads, static_cast<int>(changes.size()));
+  opt.threads = std::max(1, threads / static_cast<int>(changes.size()));
+  out.what_if.resize(changes.size());
+  parallel_for(changes.size(), outer, [&](size_t i) {
+    out.what_if[i] = run_at(changes[i].spec, opt, changes[i].tbeta, changes[i].what);
+  });
   return out;
 }
 

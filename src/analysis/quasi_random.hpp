@@ -4,6 +4,7 @@
 // (seeded, so the same seed gives the same points). The scrambling removes the
 // correlations between the higher bases that plain Halton shows beyond ~10 dimensions.
 // Randomness comes from std::mt19937_64 only (its output is fixed by the standard).
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -21,9 +22,18 @@ class ScrambledHalton {
 
  private:
   static constexpr int kDigits = 24;
+  template <typename Index>
+  void point_with(Index index, double* out) const;
   int dimension_;
   std::vector<int> base_;
-  std::vector<std::vector<std::uint16_t>> perm_;  // [dim * kDigits + position][digit]
+  // Flat tables (the sampling's hot loop reads them): the permutation of digit position
+  // `pos` of coordinate j starts at perm_[offset_[j * kDigits + pos]]; scale_ holds the
+  // weights 1/b, 1/b^2, ... of coordinate j's digits (computed once, by the same repeated
+  // division as before, so the points are bit for bit the same), digits_[j] how many count.
+  std::vector<std::uint16_t> perm_;
+  std::vector<std::size_t> offset_;
+  std::vector<double> scale_;  // [j * kDigits + pos]
+  std::vector<int> digits_;
 };
 
 struct SampledMaximum {

@@ -180,7 +180,7 @@ CellObjective::CellObjective(const SearchSpace& space, DisturbanceEvaluator& eva
 
 double CellObjective::value(const double* z) {
   space_.to_full(z, t_lo_, t_hi_, x_.data());
-  return space_.value(ev_.evaluate(x_.data(), sample_, space_.needs_n));
+  return space_.value(ev_.evaluate(x_.data(), sample_, space_.needs_n, space_.kind == BoundKind::M));
 }
 
 std::vector<double> CellObjective::z_of(const std::vector<double>& x) const {

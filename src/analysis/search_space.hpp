@@ -48,7 +48,7 @@ class SpanObjective final : public CubeObjective {
   int cube_dimension() const override { return space_.cube_dimension(); }
   double value_at(const double* u) override {
     space_.from_cube(u, x_.data());
-    return space_.value(ev_.evaluate(x_.data(), -1, space_.needs_n));
+    return space_.value(ev_.evaluate(x_.data(), -1, space_.needs_n, space_.kind == BoundKind::M));
   }
 
  private:

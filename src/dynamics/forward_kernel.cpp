@@ -148,6 +148,12 @@ class KernelN final : public ForwardKernel::Impl {
     for (int i = 0; i < N; ++i)
       armature_[i] = m.armature[i], viscous_[i] = m.viscous[i], coulomb_[i] = m.coulomb[i];
     vs2_ = m.coulomb_velocity * m.coulomb_velocity;
+    // Without friction (an armature alone, as Drake's Panda) its terms are zeros: skipping
+    // them saves a square root and a division a joint per evaluation (the sums are unchanged:
+    // adding 0 * finite is exact).
+    friction_ = false;
+    for (int i = 0; i < N; ++i) friction_ = friction_ || viscous_[i] != 0.0 || coulomb_[i] != 0.0;
+    friction_ = friction_ && drive_train_;
     p1_zero_ = N > 1 && p_[1].x == 0.0 && p_[1].y == 0.0 && p_[1].z == 0.0;
     // R_0 = R_placement_0 Rz(beta_0) Rz(q_0): acc_0 = -R_0^T g = -Rz(q_0 + beta_0)^T g0.
     g0_ = v3(Mat3(m.R_placement[0]).transpose() * m.gravity);
@@ -218,7 +224,7 @@ class KernelN final : public ForwardKernel::Impl {
                          double* qdd) const {
     double b[N];
     bias<P1Zero>(st.c, st.s, qd, b);
-    if (drive_train_) {  // joint friction, as detail::friction_torque (algorithms.hxx)
+    if (friction_) {  // joint friction, as detail::friction_torque (algorithms.hxx)
       CDC_UNROLL
       for (int i = 0; i < N; ++i)
         b[i] += viscous_[i] * qd[i] + coulomb_[i] * (qd[i] / std::sqrt(qd[i] * qd[i] + vs2_));
@@ -479,7 +485,7 @@ class KernelN final : public ForwardKernel::Impl {
   }
 
   double offset_[N], ca_[N], sa_[N], mass_[N];
-  bool drive_train_ = false;
+  bool drive_train_ = false, friction_ = false;
   double armature_[N], viscous_[N], coulomb_[N], vs2_ = 0.0;
   enum class Twist : unsigned char { none, plus90, half_turn, general };
   bool p1_zero_ = false;
