@@ -2,7 +2,9 @@
 // time of a full `analyze`: sampled bounds only (all lemma variants, the spec's T_beta list,
 // default budget), and what `cdcsynth analyze SPEC` runs with its defaults (certified upper
 // bounds, then the nominal-point check when not certified), with each part also alone.
-// Medians: --benchmark_repetitions=3 --benchmark_report_aggregates_only=true.
+// Medians: --benchmark_repetitions=3 --benchmark_report_aggregates_only=true. The CPU column of
+// the wall-time benches is the whole process's (every thread): on a shared machine the wall
+// time depends on the load, the CPU time much less.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -119,10 +121,10 @@ BENCHMARK_CAPTURE(full_analyze, puma560, "puma560")->Unit(benchmark::kSecond)->I
 // Published URDFs (issue 12's target: `cdcsynth analyze specs/panda.yaml`, i.e.
 // analyze_cli_defaults/panda, in <= 5 s).
 BENCHMARK_CAPTURE(disturbance_evaluations, panda, "panda");
-BENCHMARK_CAPTURE(full_analyze, ur5, "ur5")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-BENCHMARK_CAPTURE(full_analyze, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-BENCHMARK_CAPTURE(nominal_check, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-BENCHMARK_CAPTURE(nominal_check_serial_changes, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-BENCHMARK_CAPTURE(analyze_cli_defaults, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(full_analyze, ur5, "ur5")->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK_CAPTURE(full_analyze, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK_CAPTURE(nominal_check, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK_CAPTURE(nominal_check_serial_changes, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK_CAPTURE(analyze_cli_defaults, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -65,5 +65,5 @@ BENCHMARK_CAPTURE(theorem1_run, puma560_generic_engine, "puma560", PlantEngine::
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(table2)->Unit(benchmark::kMillisecond);
 BENCHMARK(table2_two_threads)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(panda_validate10)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(panda_validate10)->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK_MAIN();

@@ -33,7 +33,7 @@ void synth(benchmark::State& state, const char* name) {
 }  // namespace
 
 // The paper's 3-DOF arm as the small setting (seconds), then the 7-DOF Panda (a minute).
-BENCHMARK_CAPTURE(synth, paper3dof, "paper3dof")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-BENCHMARK_CAPTURE(synth, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(synth, paper3dof, "paper3dof")->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK_CAPTURE(synth, panda, "panda")->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 
 BENCHMARK_MAIN();
