@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "../src/analysis/disturbance_evaluator.hpp"
+#include "../src/analysis/lemma_cache.hpp"
 #include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/analysis/nominal.hpp"
 
@@ -46,7 +47,10 @@ void disturbance_evaluations(benchmark::State& state, const char* name) {
 // Sampled lower bounds only (`analyze --no-certify --no-nominal`).
 void full_analyze(benchmark::State& state, const char* name) {
   const Spec spec = load_spec(spec_path(name));
-  for (auto _ : state) benchmark::DoNotOptimize(run_analysis(spec, AnalysisOptions{}).seconds);
+  for (auto _ : state) {
+    forget_lemma_results();  // as in a fresh process
+    benchmark::DoNotOptimize(run_analysis(spec, AnalysisOptions{}).seconds);
+  }
 }
 
 // `cdcsynth analyze SPEC` with the CLI's defaults (src/cli/cmd_analyze.cpp): sampled bounds,
@@ -58,6 +62,7 @@ void analyze_cli_defaults(benchmark::State& state, const char* name) {
   opt.certify = true;
   double sampled = 0, certify = 0, nominal = 0;
   for (auto _ : state) {
+    forget_lemma_results();  // as in a fresh process: the analysis computes them, the nominal check reuses them
     const AnalysisResult r = run_analysis(spec, opt);
     sampled += r.seconds, certify += r.certify_seconds;
     const CheckOutcome first = check_outcome(r);
@@ -77,7 +82,10 @@ void nominal_check(benchmark::State& state, const char* name) {
   const Spec spec = load_spec(spec_path(name));
   AnalysisOptions opt;
   opt.certify = true;  // as analyze passes it; nominal_check turns certification off itself
-  for (auto _ : state) benchmark::DoNotOptimize(cdcsynth::nominal_check(spec, opt).failures.size());
+  for (auto _ : state) {
+    forget_lemma_results();  // as if alone in a fresh process (after an analyze they are known)
+    benchmark::DoNotOptimize(cdcsynth::nominal_check(spec, opt).failures.size());
+  }
 }
 
 // The baseline for nominal_check: the same runs with the three changes one after the other
@@ -91,6 +99,7 @@ void nominal_check_serial_changes(benchmark::State& state, const char* name) {
   NominalOptions first_only;
   first_only.what_if = false;
   for (auto _ : state) {
+    forget_lemma_results();
     const NominalCheck c = cdcsynth::nominal_check(spec, opt, first_only);
     AnalysisOptions change = opt;
     change.variants = {LemmaVariant::Tight};

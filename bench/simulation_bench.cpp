@@ -5,6 +5,7 @@
 // --benchmark_report_aggregates_only=true for medians.
 #include <benchmark/benchmark.h>
 
+#include "../src/analysis/lemma_cache.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 #include "cdcsynth/studies/validation.hpp"
 
@@ -48,7 +49,10 @@ void panda_validate10(benchmark::State& state) {
   ValidationOptions o;
   o.samples = 10;
   o.seed = s.analysis.seed;
-  for (auto _ : state) benchmark::DoNotOptimize(validate(s, o).exit_code());
+  for (auto _ : state) {
+    forget_lemma_results();  // as in a fresh process
+    benchmark::DoNotOptimize(validate(s, o).exit_code());
+  }
 }
 
 }  // namespace

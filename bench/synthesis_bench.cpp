@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "../src/analysis/lemma_cache.hpp"
 #include "cdcsynth/studies/synthesis.hpp"
 
 namespace {
@@ -18,6 +19,7 @@ void synth(benchmark::State& state, const char* name) {
   const SynthesisOptions o;
   double search = 0, verify = 0, simulate = 0, feasible = 0, candidates = 0;
   for (auto _ : state) {
+    forget_lemma_results();  // as in a fresh process
     const SynthesisResult r = synthesize(spec, o);
     search += r.seconds_search, verify += r.seconds_verify, simulate += r.seconds_simulate;
     feasible += r.feasible, candidates += r.candidates;

@@ -12,6 +12,7 @@
 #include <queue>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "lemma_cache.hpp"
 #include "lemma_exp.hpp"
 #include "matrix2.hpp"
 #include "cdcsynth/io/errors.hpp"
@@ -471,14 +472,27 @@ LemmaConstants compute_lemma_uncached(const VecN& kv, const VecN& kp, std::optio
 // (the kappa search and the impulse integrals); one analyze of a robot that fails asks for
 // the same ones five times (the analysis, then the nominal check's four runs), a synthesis
 // many more. The last few results are kept; only successful ones (bad gains throw again).
+namespace {
+
+struct LemmaEntry {
+  VecN kv, kp;
+  std::optional<double> kappa;
+  LemmaConstants constants;
+};
+std::mutex lemma_mutex;
+std::deque<LemmaEntry> lemma_recent;  // newest first
+
+}  // namespace
+
+void forget_lemma_results() {
+  std::lock_guard<std::mutex> lock(lemma_mutex);
+  lemma_recent.clear();
+}
+
 LemmaConstants compute_lemma(const VecN& kv, const VecN& kp, std::optional<double> kappa) {
-  struct Entry {
-    VecN kv, kp;
-    std::optional<double> kappa;
-    LemmaConstants constants;
-  };
-  static std::mutex mutex;
-  static std::deque<Entry> recent;  // newest first
+  using Entry = LemmaEntry;
+  std::mutex& mutex = lemma_mutex;
+  std::deque<Entry>& recent = lemma_recent;
   constexpr size_t kKept = 16;
   auto same = [&](const Entry& e) {
     return e.kv.size() == kv.size() && e.kp.size() == kp.size() && e.kv == kv && e.kp == kp && e.kappa == kappa;
