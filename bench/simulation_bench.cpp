@@ -5,6 +5,7 @@
 // --benchmark_report_aggregates_only=true for medians.
 #include <benchmark/benchmark.h>
 
+#include "../src/analysis/lemma_cache.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 #include "cdcsynth/studies/validation.hpp"
 
@@ -48,7 +49,10 @@ void panda_validate10(benchmark::State& state) {
   ValidationOptions o;
   o.samples = 10;
   o.seed = s.analysis.seed;
-  for (auto _ : state) benchmark::DoNotOptimize(validate(s, o).exit_code());
+  for (auto _ : state) {
+    forget_lemma_results();  // as in a fresh process
+    benchmark::DoNotOptimize(validate(s, o).exit_code());
+  }
 }
 
 }  // namespace
@@ -65,5 +69,5 @@ BENCHMARK_CAPTURE(theorem1_run, puma560_generic_engine, "puma560", PlantEngine::
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(table2)->Unit(benchmark::kMillisecond);
 BENCHMARK(table2_two_threads)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(panda_validate10)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(panda_validate10)->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK_MAIN();
