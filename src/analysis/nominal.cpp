@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
+#include "cdcsynth/io/parallel.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
@@ -43,6 +45,12 @@ UncertaintySet nominal_uncertainty(const UncertaintySet& set) {
   u.parameters.clear();         // relative errors all 0
   u.payload_max = u.payload_min;  // the range's lower end (0 kg usually)
   return u;
+}
+
+Spec nominal_spec(const Spec& spec) {
+  Spec s = spec;
+  s.uncertainty = nominal_uncertainty(spec.uncertainty);
+  return s;
 }
 
 DecidingValue deciding_value(const VariantAnalysis& va, int result, const ProposedGains& g, double rho) {
@@ -98,20 +106,41 @@ NominalCheck nominal_check(const AnalysisInputs& inputs, const AnalysisOptions& 
         std::find(opt.variants.begin(), opt.variants.end(), f.variant) == opt.variants.end())
       opt.variants.push_back(f.variant);
   if (opt.variants.empty()) return out;
+  struct Change {
+    AnalysisInputs inputs;  // the nominal inputs with one thing changed (no Spec copied)
+    double tbeta;
+    std::string what;
+  };
+  std::vector<Change> changes;
   {
     AnalysisInputs s = nominal;
     s.gains.gamma *= options.gamma_factor;
-    out.what_if.push_back(run_at(s, opt, tb, "at gamma = " + format_number(s.gains.gamma, 4) + " rad/s"));
+    std::string what = "at gamma = " + format_number(s.gains.gamma, 4) + " rad/s";
+    changes.push_back({s, tb, std::move(what)});
   }
   const double small = smaller_tbeta(tb, spec.sampling.talpha, options.tbeta_factor);
-  if (small < tb) out.what_if.push_back(run_at(nominal, opt, small, "at T_beta = " + format_duration(small)));
+  if (small < tb) changes.push_back({nominal, small, "at T_beta = " + format_duration(small)});
+  std::optional<RobotDescription> bare;  // the robot without its armature; outlives the runs below
   if (options.toggle_armature && has_armature(*nominal.robot)) {
-    RobotDescription bare = *nominal.robot;
-    for (Body& b : bare.bodies) b.armature = 0.0;
+    bare = *nominal.robot;
+    for (Body& b : bare->bodies) b.armature = 0.0;
     AnalysisInputs s = nominal;
-    s.robot = &bare;
-    out.what_if.push_back(run_at(s, opt, tb, "without the armature"));
+    s.robot = &*bare;
+    changes.push_back({s, tb, "without the armature"});
   }
+  // The changes are independent analyses of a few bounds each (one variant: 4 bounds of
+  // unequal cost). One after the other, 2 threads idle at the end of each; side by side
+  // (each on threads / changes workers, at least one) they stay busy until the last bound
+  // (bench/analysis_bench.cpp: nominal_check against nominal_check_serial_changes). With
+  // threads > 1 that is up to `changes` threads (3) where 2 were asked for; --threads 1
+  // stays serial. Every bound is a function of its task alone: the numbers do not change.
+  const int threads = std::max(1, analysis.threads);
+  const int outer = threads == 1 ? 1 : std::max(threads, static_cast<int>(changes.size()));
+  opt.threads = std::max(1, threads / static_cast<int>(changes.size()));
+  out.what_if.resize(changes.size());
+  parallel_for(changes.size(), outer, [&](size_t i) {
+    out.what_if[i] = run_at(changes[i].inputs, opt, changes[i].tbeta, changes[i].what);
+  });
   return out;
 }
 

@@ -58,6 +58,9 @@ struct NominalOptions {
 
 /// The set shrunk to its nominal point: no uncertain parameter, payload range [min, min].
 UncertaintySet nominal_uncertainty(const UncertaintySet& set);
+/// The spec with its uncertainty set at the nominal point (a copy: for callers that need a
+/// whole Spec, such as bench/analysis_bench.cpp's serial baseline; nominal_check copies none).
+Spec nominal_spec(const Spec& spec);
 
 /// The nominal check of `inputs` (its gains, robot and uncertainty set's nominal point) with
 /// the analysis options of `analysis` (budget, seed, kappa, threads, variants, T_beta list);
