@@ -116,12 +116,13 @@ NominalCheck nominal_check(const Spec& spec, const AnalysisOptions& analysis, co
   // The changes are independent analyses of a few bounds each (one variant: 4 bounds of
   // unequal cost). One after the other, 2 threads idle at the end of each; side by side
   // (each on threads / changes workers, at least one) they stay busy until the last bound
-  // (bench/analysis_bench.cpp: nominal_check against nominal_check_serial_changes). With
-  // threads > 1 that is up to `changes` threads (3) where 2 were asked for; --threads 1
-  // stays serial. Every bound is a function of its task alone: the numbers do not change.
+  // (bench/analysis_bench.cpp: nominal_check against nominal_check_serial_changes). At most
+  // `threads` run at once, as asked (outer changes side by side, each with threads / outer
+  // workers); --threads 1 stays serial. Every bound is a function of its task alone: the
+  // numbers do not change.
   const int threads = std::max(1, analysis.threads);
-  const int outer = threads == 1 ? 1 : std::max(threads, static_cast<int>(changes.size()));
-  opt.threads = std::max(1, threads / static_cast<int>(changes.size()));
+  const int outer = std::min(threads, static_cast<int>(changes.size()));
+  opt.threads = std::max(1, threads / outer);
   out.what_if.resize(changes.size());
   parallel_for(changes.size(), outer, [&](size_t i) {
     out.what_if[i] = run_at(changes[i].spec, opt, changes[i].tbeta, changes[i].what);
