@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cdcsynth/io/errors.hpp"
+#include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/units.hpp"
 #include "cdcsynth/sim/exported.hpp"
 #include "cdcsynth/sim/plant.hpp"
@@ -176,7 +177,7 @@ std::vector<SimulationCase> table_cases(const Spec& spec, const std::vector<std:
                                         const std::vector<double>& tbetas) {
   std::vector<std::string> names = controllers;
   if (names.empty()) names = spec.controllers;
-  if (names.empty()) names = {"ctm", "theorem1", "theorem2"};
+  if (names.empty()) names = default_controllers();  // CTM, Theorem 1, Theorem 2 (Table II)
   const std::vector<double>& masses = payloads.empty() ? spec.payloads : payloads;
   const std::vector<double>& periods = tbetas.empty() ? spec.sampling.tbeta : tbetas;
   std::vector<SimulationCase> cases;

@@ -34,7 +34,7 @@ struct OpCount {
 };
 
 struct ExportOptions {
-  std::string controller = "theorem1";  // theorem1 | theorem2 (the combined forms are refused)
+  std::string controller = "theorem1";  // theorem1 | theorem2; the combined forms with `online` only
   ExportScalar scalar = ExportScalar::Double;
   std::optional<double> tbeta;          // s; unset: the spec's first T_beta
   /// --feedforward online: cdc_latch computes (30)-(31) with the generated dynamics
