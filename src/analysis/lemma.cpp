@@ -490,23 +490,20 @@ void forget_lemma_results() {
 }
 
 LemmaConstants compute_lemma(const VecN& kv, const VecN& kp, std::optional<double> kappa) {
-  using Entry = LemmaEntry;
-  std::mutex& mutex = lemma_mutex;
-  std::deque<Entry>& recent = lemma_recent;
   constexpr size_t kKept = 16;
-  auto same = [&](const Entry& e) {
+  auto same = [&](const LemmaEntry& e) {  // sizes first: Eigen's == needs equal sizes
     return e.kv.size() == kv.size() && e.kp.size() == kp.size() && e.kv == kv && e.kp == kp && e.kappa == kappa;
   };
   {
-    std::lock_guard<std::mutex> lock(mutex);
-    for (const Entry& e : recent)
+    std::lock_guard<std::mutex> lock(lemma_mutex);
+    for (const LemmaEntry& e : lemma_recent)
       if (same(e)) return e.constants;
   }
   LemmaConstants L = compute_lemma_uncached(kv, kp, kappa);  // outside the lock: threads compute in parallel
-  std::lock_guard<std::mutex> lock(mutex);
-  if (std::none_of(recent.begin(), recent.end(), same)) {
-    recent.push_front({kv, kp, kappa, L});
-    if (recent.size() > kKept) recent.pop_back();
+  std::lock_guard<std::mutex> lock(lemma_mutex);
+  if (std::none_of(lemma_recent.begin(), lemma_recent.end(), same)) {
+    lemma_recent.push_front({kv, kp, kappa, L});
+    if (lemma_recent.size() > kKept) lemma_recent.pop_back();
   }
   return L;
 }

@@ -129,12 +129,11 @@ NominalCheck nominal_check(const AnalysisInputs& inputs, const AnalysisOptions& 
     changes.push_back({s, tb, "without the armature"});
   }
   // The changes are independent analyses of a few bounds each (one variant: 4 bounds of
-  // unequal cost). One after the other, 2 threads idle at the end of each; side by side
-  // (each on threads / changes workers, at least one) they stay busy until the last bound
-  // (bench/analysis_bench.cpp: nominal_check against nominal_check_serial_changes). At most
-  // `threads` run at once, as asked (outer changes side by side, each with threads / outer
-  // workers); --threads 1 stays serial. Every bound is a function of its task alone: the
-  // numbers do not change.
+  // unequal cost). One after the other, threads idle at the end of each; side by side they
+  // stay busy until the last bound (bench/analysis_bench.cpp: nominal_check against
+  // nominal_check_serial_changes). At most `threads` run at once, as asked: `outer` changes
+  // side by side, each with threads / outer workers; --threads 1 stays serial. Every bound is
+  // a function of its task alone: the numbers do not change.
   const int threads = std::max(1, analysis.threads);
   const int outer = std::min(threads, static_cast<int>(changes.size()));
   opt.threads = std::max(1, threads / outer);
