@@ -128,6 +128,7 @@ class Solver {
   std::vector<int> s_index_, edot_index_;
   std::vector<char> analytic_;
   double best_lower_ = 0;
+  std::vector<double> cell_lower_;  // per cell: the largest value attained there
   std::vector<double> best_x_;
   int best_sample_ = -1;
 };
@@ -139,6 +140,7 @@ void Solver<K>::try_lower(int cell, const double* zc) {
   if (!space_.feasible(z)) space_.project(z);
   space_.to_full(z, t_lo(cell), t_hi(cell), x);
   const double v = space_.value(ev_.evaluate(x, cell, space_.needs_n));
+  cell_lower_[cell] = std::max(cell_lower_[cell], v);
   if (v > best_lower_) {
     best_lower_ = v;
     best_x_.assign(x, x + pr_.dimension());
@@ -433,6 +435,8 @@ CertifiedBound Solver<K>::run(double lower) {
   CertifiedBound out;
   out.kind = space_.kind;
   best_lower_ = lower;
+  cell_lower_.assign(pr_.samples(), 0.0);
+  std::vector<double> cell_upper(pr_.samples(), 0.0);  // settled boxes, per cell
   const double tol = opt_.tol;
   // Box storage: lo then hi, m_ doubles each, in one pool with a free list.
   std::vector<double> pool;
@@ -465,6 +469,7 @@ CertifiedBound Solver<K>::run(double lower) {
     ++out.boxes;
     if (b.upper <= (1 + tol) * best_lower_) {
       settled = std::max(settled, b.upper);
+      cell_upper[cell] = std::max(cell_upper[cell], b.upper);
       return;
     }
     heap.push({b.upper, store(cell, lo, hi), b.split});
@@ -493,6 +498,7 @@ CertifiedBound Solver<K>::run(double lower) {
     int k = top.split;
     if (k < 0) {  // exact on the box yet above the threshold: the lower bound is the problem
       settled = std::max(settled, top.upper);
+      cell_upper[cell] = std::max(cell_upper[cell], top.upper);
       continue;
     }
     std::vector<double> l2 = l1, h2 = h1;
@@ -502,6 +508,12 @@ CertifiedBound Solver<K>::run(double lower) {
     consider(cell, l2.data(), h2.data());
   }
   out.upper = std::max(settled, heap.empty() ? 0.0 : heap.top().upper);
+  for (; !heap.empty(); heap.pop()) {
+    const int cell = cells[heap.top().id];
+    cell_upper[cell] = std::max(cell_upper[cell], heap.top().upper);
+  }
+  for (int cell = 0; cell < pr_.samples(); ++cell)
+    out.cells.push_back({cell, t_lo(cell), t_hi(cell), cell_lower_[cell], cell_upper[cell]});
   out.lower = best_lower_;
   out.lower_x = best_x_;
   out.lower_sample = best_sample_;
