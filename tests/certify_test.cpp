@@ -210,3 +210,65 @@ TEST(Certify, ASixJointArmsNBoundWithManyFreeCoordinates) {
   }
 }
 }  // namespace
+
+#include "../src/analysis/certify_norm.hpp"
+
+namespace {
+// The M bound's affine part (matrix_affine_upper): max ||A0 + sum_k w_k r_k J_k||_2 over the
+// box is attained at a vertex (the norm is convex), so enumerating the 2^m vertices gives the
+// exact maximum. The bound must be at or above it always, and its excess must be of second
+// order in r: with r ten times smaller the excess falls about a hundredfold (first order, as
+// the triangle inequality ||A0|| + ||sum |J_k| r_k|| is, would give tenfold).
+struct AffineCase {
+  cdcsynth::MatN A0;
+  std::vector<cdcsynth::MatN> J;
+  std::vector<double> r;
+};
+double vertex_maximum(const AffineCase& c, double f) {
+  const int m = static_cast<int>(c.J.size());
+  double best = 0;
+  for (long p = 0; p < (1L << m); ++p) {
+    cdcsynth::MatN A = c.A0;
+    for (int k = 0; k < m; ++k) A += ((p >> k) & 1 ? 1.0 : -1.0) * f * c.r[k] * c.J[k];
+    best = std::max(best, Eigen::JacobiSVD<cdcsynth::MatN>(A).singularValues()(0));
+  }
+  return best;
+}
+TEST(Certify, MatrixAffineUpperIsAboveTheVertexMaximumAndSecondOrderClose) {
+  std::mt19937 rng(17);
+  std::normal_distribution<double> nd;
+  int second_order = 0, trials = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const int n = 1 + trial % 6, m = 1 + trial % 7;
+    AffineCase c{cdcsynth::MatN(n, n), std::vector<cdcsynth::MatN>(m, cdcsynth::MatN(n, n)), std::vector<double>(m)};
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) c.A0(i, j) = nd(rng);
+    for (int k = 0; k < m; ++k) {
+      c.r[k] = (trial % 2 ? 0.01 : 0.3) * (0.5 + std::abs(nd(rng)));
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) c.J[k](i, j) = nd(rng);
+    }
+    std::vector<double> sign(m), smear(m);
+    double excess[2];
+    for (int s = 0; s < 2; ++s) {
+      const double f = s == 0 ? 1.0 : 0.1;
+      std::vector<double> rs(m);
+      for (int k = 0; k < m; ++k) rs[k] = f * c.r[k];
+      const double ub = cdcsynth::matrix_affine_upper(c.A0, c.J, rs.data(), sign.data(), smear.data());
+      const double best = vertex_maximum(c, f);
+      EXPECT_GE(ub, best) << trial;
+      cdcsynth::MatN A = c.A0;  // the vertex the bound names is feasible: at most the maximum
+      for (int k = 0; k < m; ++k) A += sign[k] * rs[k] * c.J[k];
+      EXPECT_LE(Eigen::JacobiSVD<cdcsynth::MatN>(A).singularValues()(0), best * (1 + 1e-12)) << trial;
+      excess[s] = ub - best;
+    }
+    const Eigen::JacobiSVD<cdcsynth::MatN> s0(c.A0);
+    if (trial % 2 && n > 1 && s0.singularValues()(0) > 1.2 * s0.singularValues()(1)) {
+      ++trials;
+      second_order += excess[1] <= 0.03 * excess[0] + 1e-12;
+    }
+  }
+  EXPECT_GE(trials, 20);
+  EXPECT_EQ(second_order, trials);
+}
+}  // namespace

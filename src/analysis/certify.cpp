@@ -281,6 +281,94 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       Interval nr(0.0);
       for (int i = 0; i < n; ++i) nr += sqr(Interval(ra[i]));
       upper = (Interval(core) + sqrt(nr)).hi;
+      // The s part by the structure of (34): n is affine in s with coefficient exactly
+      // -k_s gamma dD(y) (in z units), and dD(y) = A0 + sum_y J'_k (z_k - c_k) + rho' by its own
+      // mean-value form (G'_k = J'_k +- rad G'_k, the gradient enclosures of dD over the box).
+      // So B(y) s = -k_s gamma (A0 s + sum_k (z_k - c_k) J'_k s + rho' s): the first term is the
+      // s-ball block with columns -k_s gamma A0, each bilinear term (z_k - c_k) s lies in r_k
+      // times the unit ball (|z_k - c_k| <= r_k, ||s|| <= 1) and becomes a block of its own, and
+      // |(rho' s)_i| <= ||rho'_i||_2. The gradient enclosure G_s of n itself (used above) is of
+      // B over the whole box, so its width, first order in the box, enters the remainder; here
+      // only rho', second order, does.
+      {
+        const Interval ksg = Interval(pr_.ks) * Interval(space_.gamma);
+        const SearchLayout layout = pr_.layout();
+        std::vector<int> sj;  // joint of each s column
+        for (int k : s_index_) sj.push_back(layout.at(space_.full_index[k]).k);
+        MatN rho(n, n);
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) {
+            Interval acc(radius_about(iv_.dD(i, j), iv_.dD(i, j).mid()));
+            for (int k = 0; k < m_; ++k)
+              if (!analytic_[k] && r[k] > 0) {
+                const Interval& g = fo_.dD(i, j).g[k];
+                acc += Interval(radius_about(g, g.mid())) * Interval(r[k]);
+              }
+            rho(i, j) = acc.hi;
+          }
+        VecN ra2(n);
+        for (int i = 0; i < n; ++i) {
+          // ra[i] without the s columns' share, plus k_s gamma ||rho'_i||.
+          Interval acc(radius_about(iv_.n[i], a0[i]));
+          Interval re(0.0), rj(0.0), rr(0.0);
+          for (int k = 0; k < m_; ++k) {
+            const bool in_joint = joint_whole && std::find(joint_e.begin(), joint_e.end(), k) != joint_e.end();
+            const bool is_s = std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end();
+            if (in_joint || (joint_whole && analytic_[k] && !is_s)) rj += sqr(Interval(Rg(i, k)));
+            else if (!analytic_[k]) acc += Interval(Rg(i, k)) * Interval(r[k]);
+            else if (!is_s) re += sqr(Interval(Rg(i, k)));
+          }
+          for (int j = 0; j < n; ++j) rr += sqr(Interval(rho(i, j)));
+          acc += sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad[i].mag()) + ksg * sqrt(rr);
+          ra2[i] = acc.hi;
+        }
+        // Blocks: the same as above with the s block's columns from A0, then one block per
+        // box coordinate for its bilinear term. Products are rounded: their rounding errors
+        // (at most 2u of each) go to the remainder through `slack`.
+        Eigen::MatrixXd J2(n, w + n * m_);
+        std::vector<int> starts2{0};
+        int w2 = 0;
+        Interval slack(0.0);
+        for (size_t b = 0; b + 1 < starts.size(); ++b) {
+          for (int col = starts[b]; col < starts[b + 1]; ++col) {
+            const int k = cols[col];
+            const auto it = std::find(s_index_.begin(), s_index_.end(), k);
+            if (it != s_index_.end()) {
+              const int j = sj[it - s_index_.begin()];
+              for (int i = 0; i < n; ++i) {
+                const Interval v = -(ksg * iv_.dD(i, j).mid());
+                J2(i, w2) = v.mid();
+                slack += Interval(radius_about(v, v.mid()));
+              }
+            } else {
+              J2.col(w2) = J.col(col);
+            }
+            ++w2;
+          }
+          starts2.push_back(w2);
+        }
+        for (int k = 0; k < m_; ++k) {
+          if (analytic_[k] || !(r[k] > 0)) continue;
+          for (int j = 0; j < n; ++j) {
+            for (int i = 0; i < n; ++i) {
+              const Interval v = -(ksg * Interval(fo_.dD(i, j).g[k].mid()) * Interval(r[k]));
+              J2(i, w2) = v.mid();
+              slack += Interval(radius_about(v, v.mid()));
+            }
+            ++w2;
+          }
+          starts2.push_back(w2);
+        }
+        Eigen::VectorXd wmax2;
+        const double core2 = blocks_affine_upper(a0, J2.leftCols(w2), starts2, wmax2);
+        Interval nr2(0.0);
+        for (int i = 0; i < n; ++i) nr2 += sqr(Interval(ra2[i]));
+        const double upper2 = (Interval(core2) + sqrt(nr2) + slack).hi;
+        if (upper2 < upper) {
+          upper = upper2;
+          wmax = wmax2.head(w);
+        }
+      }
       // The lower-bound point: the maximiser of the linear model.
       for (size_t a = 0; a < cols.size(); ++a) cp[cols[a]] = c[cols[a]] + width[a] * wmax[a];
     }
@@ -306,6 +394,34 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           narrowed(i, j) = intersect(centred(i, j), fo_.dD(i, j).v);
         }
       upper = std::min(spectral_upper(centred), spectral_upper(narrowed));
+      // First-order exact: dD(z) = A0 + sum_k J_k (z_k - c_k) + rho, |rho_ij| <= rad dD_ij(c) +
+      // sum_k rad G_ij,k r_k (the mean value theorem with G_k = J_k +- rad G_k), and the
+      // affine part maximised over the box by the dilation bound (matrix_affine_upper).
+      MatN A0(n, n), Rm(n, n);
+      std::vector<MatN> Jk(m_, MatN(n, n));
+      double rsmear[K] = {};
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          A0(i, j) = iv_.dD(i, j).mid();
+          Interval acc(radius_about(iv_.dD(i, j), A0(i, j)));
+          for (int k = 0; k < m_; ++k) {
+            const Interval& g = fo_.dD(i, j).g[k];
+            Jk[k](i, j) = g.mid();
+            const Interval t = Interval(radius_about(g, Jk[k](i, j))) * Interval(r[k]);
+            acc += t;
+            rsmear[k] += t.hi;
+          }
+          Rm(i, j) = acc.hi;
+        }
+      double sign[K], gsmear[K];
+      const double dil = (Interval(matrix_affine_upper(A0, Jk, r, sign, gsmear)) + Interval(spectral_upper(Rm))).hi;
+      if (dil < upper) {
+        upper = dil;
+        for (int k = 0; k < m_; ++k) {
+          smear[k] = rsmear[k] + gsmear[k];
+          cp[k] = std::min(hi[k], std::max(lo[k], c[k] + sign[k] * r[k]));
+        }
+      }
     }
     MatNT<Interval> natural(n, n);
     for (int i = 0; i < n; ++i)
@@ -340,20 +456,64 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       std::vector<double> u(entries), am(entries);
       Eigen::MatrixXd Je(entries, m_);
       Interval remainder(0.0);
+      // N_inf, the s columns by the structure of (34) (see the N bound): the coefficient of s
+      // is -k_s gamma dD(y) = -k_s gamma (A0 + sum_y J'_k (z_k - c_k) + rho'), so for a sign
+      // pattern u, max over the s-box of u^T B s <= k_s gamma (sum_j |u^T A0_j| + sum_k r_k
+      // sum_j |u^T J'_k,j| + sum_ij |rho'_ij|). `remainder2` is the remainder without the s
+      // columns' gradient widths and with rho' instead; Js, Jb the columns.
+      const bool structured = vec && !s_index_.empty();
+      const Interval ksg = Interval(pr_.ks) * Interval(space_.gamma);
+      Interval remainder2(0.0);
+      Eigen::MatrixXd Js, Jb;
+      std::vector<int> bil;  // box coordinates with a bilinear term
+      if (structured) {
+        const SearchLayout layout = pr_.layout();
+        Js.resize(n, s_index_.size());
+        for (size_t a = 0; a < s_index_.size(); ++a) {
+          const int j = layout.at(space_.full_index[s_index_[a]]).k;
+          for (int i = 0; i < n; ++i) {
+            const Interval v = -(ksg * iv_.dD(i, j).mid());
+            Js(i, a) = v.mid();
+            remainder2 += Interval(radius_about(v, v.mid()));
+          }
+        }
+        for (int k = 0; k < m_; ++k)
+          if (!analytic_[k] && r[k] > 0) bil.push_back(k);
+        Jb.resize(n, n * bil.size());
+        for (size_t b = 0; b < bil.size(); ++b)
+          for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+              const Interval v = -(ksg * Interval(fo_.dD(i, j).g[bil[b]].mid()) * Interval(r[bil[b]]));
+              Jb(i, n * b + j) = v.mid();
+              remainder2 += Interval(radius_about(v, v.mid()));
+            }
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) {
+            Interval acc(radius_about(iv_.dD(i, j), iv_.dD(i, j).mid()));
+            for (int k : bil) {
+              const Interval& g = fo_.dD(i, j).g[k];
+              acc += Interval(radius_about(g, g.mid())) * Interval(r[k]);
+            }
+            remainder2 += ksg * acc;
+          }
+      }
       for (int e = 0; e < entries; ++e) {
         const F& f = fo_entry(e);
         const Interval& ac = vec ? iv_.n[e] : iv_.dD(e % n, e / n);
         am[e] = ac.mid();
         Interval acc(radius_about(ac, am[e]));
+        Interval acc2 = acc;
         for (int k = 0; k < m_; ++k) {
           const Interval& g = f.g[k];
           Je(e, k) = g.mid();
           const double rg = radius_about(g, Je(e, k));
           acc += Interval(rg) * Interval(width[k]);
+          if (std::find(s_index_.begin(), s_index_.end(), k) == s_index_.end()) acc2 += Interval(rg) * Interval(width[k]);
           if (vec && !analytic_[k]) smear[k] += (Interval(rg) * Interval(r[k])).hi;  // the remainder's source
         }
-        if (vec) acc += Interval(quad[e].mag());
+        if (vec) acc += Interval(quad[e].mag()), acc2 += Interval(quad[e].mag());
         remainder += acc;
+        remainder2 += acc2;
         // N_inf: the box's value is n at e' = s = 0 only, so no sign is fixed (all enumerated).
         u[e] = vec ? 0.0 : f.v.lo >= 0 ? 1.0 : f.v.hi <= 0 ? -1.0 : 0.0;
         if (u[e] == 0.0) ambiguous.push_back(e);
@@ -372,7 +532,28 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             val += Interval(d.mag()) * Interval(width[k]);
             sg[k] = d.mid() >= 0 ? 1.0 : -1.0;
           }
-          const double ub = (val + remainder).hi;
+          double ub = (val + remainder).hi;
+          if (structured) {
+            Interval val2(0.0);
+            for (int e = 0; e < entries; ++e) val2 += Interval(u[e]) * Interval(am[e]);
+            for (int k = 0; k < m_; ++k) {
+              if (std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end()) continue;
+              Interval d(0.0);
+              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Je(e, k));
+              val2 += Interval(d.mag()) * Interval(width[k]);
+            }
+            for (int col = 0; col < Js.cols(); ++col) {
+              Interval d(0.0);
+              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Js(e, col));
+              val2 += Interval(d.mag());
+            }
+            for (int col = 0; col < Jb.cols(); ++col) {
+              Interval d(0.0);
+              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Jb(e, col));
+              val2 += Interval(d.mag());
+            }
+            ub = std::min(ub, (val2 + remainder2).hi);
+          }
           if (!(enum_upper >= ub)) {  // the largest over the patterns (f is their maximum)
             enum_upper = ub;
             for (int k = 0; k < m_; ++k) enum_cp[k] = c[k] + sg[k] * width[k];
@@ -421,6 +602,19 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
     }
   }
   try_lower(cell, cp);
+  // Where D varies most, weighted by ||C||_inf (C ~ D^-1, the preconditioner): the width of
+  // every solve with D grows with ||C|| times D's variation, so a coordinate that moves D
+  // widens every gradient enclosure, not only its own.
+  {
+    double cn = 0;
+    for (int i = 0; i < n; ++i) { double rs = 0; for (int j = 0; j < n; ++j) rs += std::fabs(fo_.pre.C(i, j)); cn = std::max(cn, rs); }
+    for (int k = 0; k < m_; ++k) {
+      if (analytic_.size() && analytic_[k]) continue;
+      double dv = 0;
+      for (int i = 0; i < n; ++i) for (int j = 0; j < n; ++j) dv += fo_.D(i, j).g[k].mag() * r[k];
+      smear[k] += dv * cn;
+    }
+  }
   int split = -1;
   double most = 0;
   for (int k = 0; k < m_; ++k)

@@ -131,7 +131,8 @@ void narrow(FirstOrder<K>& f, const Interval& centre, const double* radius, int 
 }
 }  // namespace
 
-bool Preconditioner::init(const MatNT<Interval>& A) {
+bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centre,
+                          const std::vector<MatNT<Interval>>* gradients, const double* radius) {
   const int n = static_cast<int>(A.rows());
   MatN mid(n, n);
   for (int i = 0; i < n; ++i)
@@ -142,15 +143,31 @@ bool Preconditioner::init(const MatNT<Interval>& A) {
   C = mid.inverse();
   if (!C.allFinite()) return false;
   E.resize(n, n);
-  Interval worst(0.0);
-  for (int i = 0; i < n; ++i) {
-    Interval row(0.0);
+  for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       Interval acc(i == j ? 1.0 : 0.0);
       for (int k = 0; k < n; ++k) acc -= Interval(C(i, k)) * A(k, j);
       E(i, j) = acc;
-      row += Interval(acc.mag());
     }
+  if (centre && gradients && radius) {
+    // The mean-value form of I - C A(z): (I - C A(c)) - sum_k (C G_k) (z_k - c_k).
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        Interval acc(i == j ? 1.0 : 0.0);
+        for (int l = 0; l < n; ++l) acc -= Interval(C(i, l)) * (*centre)(l, j);
+        for (size_t k = 0; k < gradients->size(); ++k) {
+          if (!(radius[k] > 0)) continue;
+          Interval cg(0.0);
+          for (int l = 0; l < n; ++l) cg += Interval(C(i, l)) * (*gradients)[k](l, j);
+          acc -= cg * Interval(-radius[k], radius[k]);
+        }
+        E(i, j) = intersect(E(i, j), acc);
+      }
+  }
+  Interval worst(0.0);
+  for (int i = 0; i < n; ++i) {
+    Interval row(0.0);
+    for (int j = 0; j < n; ++j) row += Interval(E(i, j).mag());
     worst = Interval(std::max(worst.hi, row.hi));
   }
   eps = worst.hi;
@@ -215,10 +232,15 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
   preconditioned = false;
   if constexpr (!std::is_same<S, Interval>::value) {
     if (centre) {
-      MatNT<Interval> Dv(nn, nn);
+      MatNT<Interval> Dv(nn, nn), Dc(nn, nn);
+      std::vector<MatNT<Interval>> grads(m, MatNT<Interval>(nn, nn));
       for (int i = 0; i < nn; ++i)
-        for (int j = 0; j < nn; ++j) Dv(i, j) = D(i, j).v;
-      if (!pre.init(Dv)) return false;
+        for (int j = 0; j < nn; ++j) {
+          Dv(i, j) = D(i, j).v;
+          Dc(i, j) = centre->D(i, j);
+          for (int kk = 0; kk < m; ++kk) grads[kk](i, j) = D(i, j).g[kk];
+        }
+      if (!pre.init(Dv, &Dc, &grads, radius)) return false;
       preconditioned = true;
     }
   }

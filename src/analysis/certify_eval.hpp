@@ -24,7 +24,16 @@ void desired_enclosure(const TrajectorySpec& spec, const S& t, VecNT<S>& q, VecN
 /// When ||E||_inf >= 1 the spectral norm is tried (it is smaller where C is ill-conditioned).
 struct Preconditioner {
   /// False when eps >= 1: [A] is not proven to contain only nonsingular matrices.
-  bool init(const MatNT<Interval>& A);
+  /// With `centre`, `gradients` and `radius` (the mean-value data of A(z) over a box of m
+  /// coordinates: A(z) = A(c) + sum_k G_k (z_k - c_k) with A(c) in *centre, the gradient on the
+  /// box in gradients[k] and |z_k - c_k| <= radius[k]), E is also enclosed as
+  ///   (I - C A(c)) - sum_k (C G_k) [-r_k, r_k]
+  /// and intersected with I - C [A]. Each term keeps its coordinate's direction, so the
+  /// cancellation in C G_k = A^-1 dA/dz_k (a relative change of A) is not lost; I - C [A]
+  /// multiplies |C| by the entrywise widths instead, which is far larger where A is
+  /// ill-conditioned (paper3dof's arm near straight, and the payload's share of D).
+  bool init(const MatNT<Interval>& A, const MatNT<Interval>* centre = nullptr,
+            const std::vector<MatNT<Interval>>* gradients = nullptr, const double* radius = nullptr);
   void solve(const VecNT<Interval>& b, VecNT<Interval>& x) const;
   MatN C;
   MatNT<Interval> E;

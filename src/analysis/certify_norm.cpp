@@ -3,6 +3,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <limits>
 
 namespace cdcsynth {
 
@@ -137,6 +139,84 @@ double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::v
   for (int i = 0; i < n; ++i) total += Interval(a[i]) * sol[i];
   if (!(total.hi >= 0) || !std::isfinite(total.hi)) return fallback.hi;
   return std::min(fallback.hi, sqrt(Interval(std::max(0.0, total.lo), total.hi)).hi);
+}
+
+}  // namespace cdcsynth
+
+namespace cdcsynth {
+
+namespace {
+// For K (n x n, entries exact doubles) and x = (U; V) / nu (U, V the computed singular
+// vectors, nu = ||(U; V)|| exactly, enclosed by nu2 = nu^2): with F = [[0, K], [K^T, 0]],
+// q = x^T F x = 2 U^T K V / nu^2 and ||(I - x x^T) F x|| = ||(K V; K^T U) - q (U; V)|| / nu.
+void dilation_terms(const MatN& K, const VecNT<Interval>& U, const VecNT<Interval>& V, const Interval& nu2,
+                    Interval& q, Interval& perp) {
+  const int n = static_cast<int>(K.rows());
+  VecNT<Interval> KV(n), KtU(n);
+  Interval uKv(0.0);
+  for (int i = 0; i < n; ++i) {
+    Interval a(0.0), b(0.0);
+    for (int j = 0; j < n; ++j) a += Interval(K(i, j)) * V[j], b += Interval(K(j, i)) * U[j];
+    KV[i] = a, KtU[i] = b;
+    uKv += U[i] * a;
+  }
+  q = Interval(2.0) * uKv / nu2;
+  Interval sq(0.0);
+  for (int i = 0; i < n; ++i) sq += sqr(KV[i] - q * U[i]) + sqr(KtU[i] - q * V[i]);
+  perp = sqrt(sq) / sqrt(nu2);
+}
+}  // namespace
+
+double matrix_affine_upper(const MatN& A0, const std::vector<MatN>& J, const double* r, double* sign,
+                           double* smear) {
+  const int n = static_cast<int>(A0.rows());
+  const int m = static_cast<int>(J.size());
+  const Eigen::JacobiSVD<MatN> svd(A0, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const double s1 = svd.singularValues()(0);
+  VecNT<Interval> U(n), V(n);
+  Interval nu2(0.0);
+  for (int i = 0; i < n; ++i) {
+    U[i] = Interval(svd.matrixU()(i, 0)), V[i] = Interval(svd.matrixV()(i, 0));
+    nu2 += sqr(U[i]) + sqr(V[i]);
+  }
+  if (!(nu2.lo > 0)) return std::numeric_limits<double>::infinity();
+  // a: x^T H x <= x^T H0 x + sum_k r_k |x^T F_k x| (the exact maximum of a linear function
+  // over the box); g: ||(I - x x^T) H x|| <= ||(I - x x^T) H0 x|| + sum_k r_k ||(I - x x^T) F_k x||.
+  Interval q0, p0;
+  dilation_terms(A0, U, V, nu2, q0, p0);
+  Interval a = q0, g = p0;
+  // d: z^T H z over unit z orthogonal to x. H0 = dil(A0 - s1 U V^T) + s1 dil(U V^T) exactly,
+  // and z^T dil(U V^T) z = 2 (z1^T U)(V^T z2) = -2 (V^T z2)^2 <= 0 on x's orthogonal
+  // complement (z1^T U = -z2^T V there), so z^T H0 z <= ||A0 - s1 U V^T||_2.
+  MatNT<Interval> rest(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) rest(i, j) = Interval(A0(i, j)) - Interval(s1) * U[i] * V[j];
+  Interval d(spectral_upper(rest));
+  std::vector<double> gk(m, 0.0);
+  for (int k = 0; k < m; ++k) {
+    sign[k] = 1.0;
+    if (!(r[k] > 0)) continue;
+    Interval qk, pk, fro(0.0);
+    dilation_terms(J[k], U, V, nu2, qk, pk);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) fro += sqr(Interval(J[k](i, j)));
+    const Interval rk(r[k]);
+    a += Interval(qk.mag()) * rk;
+    g += pk * rk;
+    d += sqrt(fro) * rk;
+    sign[k] = qk.mid() >= 0 ? 1.0 : -1.0;
+    gk[k] = (pk * rk).hi;
+  }
+  // The largest eigenvalue of [[a, g], [g, d]] bounds y^T H y over unit y = alpha x + beta z
+  // (it is increasing in a, d and g >= 0).
+  const Interval half_sum = (Interval(a.hi) + Interval(d.hi)) / Interval(2.0);
+  const Interval half_diff = (Interval(a.hi) - Interval(d.hi)) / Interval(2.0);
+  const Interval phi = half_sum + sqrt(sqr(half_diff) + sqr(Interval(g.hi)));
+  // How much each coordinate's share of g lifts the bound above a (the part that splitting
+  // that coordinate removes): d phi / d g * g_k.
+  const double slope = g.hi / std::max(std::sqrt(half_diff.mag() * half_diff.mag() + g.hi * g.hi), 1e-300);
+  for (int k = 0; k < m; ++k) smear[k] = slope * gk[k];
+  return phi.hi;
 }
 
 }  // namespace cdcsynth

@@ -28,6 +28,18 @@ double spectral_upper(const MatNT<Interval>& A);
 /// the stationarity condition); the right side is evaluated in interval arithmetic with I - M
 /// proven positive definite by interval Cholesky. Fallback: ||a|| + sum_b ||J_b||.
 /// `argmax` (the columns' w) receives the maximiser of the linear model: w_b = J_b^T y / ||J_b^T y||.
+/// An upper bound of max ||A0 + sum_k w_k r_k J_k||_2 over w in [-1, 1]^m, first-order exact
+/// when A0's largest singular value is simple. With H the symmetric dilation [[0, A], [A^T, 0]]
+/// (largest eigenvalue ||A||_2) and x = (u; v)/sqrt(2) from A0's top singular pair, every unit
+/// y = alpha x + beta z (z orthogonal to x) has y^T H y <= lambda_max([[a, g], [g, d]]), with
+/// a >= x^T H x (maximised exactly over the box: linear in w), g >= ||(I - x x^T) H x|| and
+/// d >= z^T H z (the rest of A0's spectrum plus sum_k r_k ||J_k||_F). So the bound exceeds
+/// sigma_1 + sum_k r_k |u^T J_k v| only by O(g^2 / (sigma_1 - sigma_2)). All in interval arithmetic.
+/// `sign` receives the vertex that maximises the linear part (sign of u^T J_k v), `smear` each
+/// coordinate's share of the excess over a (for the choice of the coordinate to split).
+double matrix_affine_upper(const MatN& A0, const std::vector<MatN>& J, const double* r, double* sign,
+                           double* smear);
+
 double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::vector<int>& starts,
                            Eigen::VectorXd& argmax);
 
