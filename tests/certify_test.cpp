@@ -272,3 +272,107 @@ TEST(Certify, MatrixAffineUpperIsAboveTheVertexMaximumAndSecondOrderClose) {
   EXPECT_EQ(second_order, trials);
 }
 }  // namespace
+
+#include <filesystem>
+
+#include "../src/analysis/certify_eval.hpp"
+#include "cdcsynth/dynamics/algorithms.hpp"
+
+namespace {
+using cdcsynth::Interval;
+
+bool inside_slack(const Interval& I, double v) {
+  const double s = 1e-11 * (1 + std::fabs(v));
+  return I.lo - s <= v && v <= I.hi + s;
+}
+
+// The two enclosures the N bound's structured e' part rests on, on random boxes of every
+// shipped robot without a drive train, against point evaluations of the double code:
+// - edot_coefficient: the coefficient A of e' in (34), column j = (n(e' = +s_j e_j) -
+//   n(e' = -s_j e_j)) / 2 exactly (n is quadratic in e'); its value enclosure on the box and
+//   its mean-value form A(c) + sum_k G_k (x_k - c_k) must contain it;
+// - quadratic_velocity_ball: D^-1 Gamma(q)[w, w] for w = scale .* z, ||z|| <= radius.
+TEST(Certify, EdotCoefficientAndQuadraticBallEncloseThePointValues) {
+  using namespace cdcsynth;
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> nd;
+  int robots = 0;
+  for (const auto& f : std::filesystem::directory_iterator(test::source_path("specs"))) {
+    if (f.path().extension() != ".yaml") continue;
+    const Spec spec = load_spec(f.path().string());
+    if (spec.robot.has_drive_train()) continue;
+    ++robots;
+    const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+    const int n = pr.n, dim = pr.dimension();
+    ASSERT_LE(dim, 48);
+    DisturbanceEvaluator ev(pr);
+    DisturbanceEnclosure<FirstOrder<48>> fo(pr);
+    DisturbanceEnclosure<Interval> centre(pr);
+    VecN scale(n);
+    for (int i = 0; i < n; ++i) scale[i] = 0.1 + 0.2 * u(rng);
+    const double radius = 0.8;
+    for (int box = 0; box < 3; ++box) {
+      const int k = static_cast<int>(u(rng) * (pr.samples() - 1));
+      std::vector<double> lo(dim, 0.0), hi(dim, 0.0);  // e' and s held at 0, as in the boxes
+      lo[0] = k * pr.tbeta, hi[0] = std::min((k + 1) * pr.tbeta, pr.duration);
+      for (int i = 0; i < n; ++i) {
+        const double c = 0.01 * (2 * u(rng) - 1);
+        lo[1 + i] = c - 0.005, hi[1 + i] = c + 0.005;
+      }
+      for (int j = 0; j < pr.p; ++j) {
+        const double b = pr.uncertainty.parameters[j].bound, a = -b + 1.8 * b * u(rng);
+        lo[1 + 3 * n + j] = a, hi[1 + 3 * n + j] = a + 0.2 * b;
+      }
+      const double p0 = pr.uncertainty.payload_min, pw = pr.uncertainty.payload_max - p0;
+      lo[dim - 1] = p0 + 0.9 * pw * u(rng), hi[dim - 1] = lo[dim - 1] + 0.1 * pw;
+      std::vector<FirstOrder<48>> F(dim);
+      std::vector<Interval> C(dim);
+      std::vector<double> c(dim), rad(dim);
+      for (int j = 0; j < dim; ++j) {
+        F[j] = FirstOrder<48>::variable(Interval(lo[j], hi[j]), j);
+        c[j] = 0.5 * (lo[j] + hi[j]);
+        C[j] = Interval(c[j]);
+        rad[j] = std::max(hi[j] - c[j], c[j] - lo[j]) * (1 + 1e-15);
+      }
+      ASSERT_TRUE(centre.evaluate(C.data(), k, true));
+      ASSERT_TRUE(fo.evaluate(F.data(), k, true, &centre, rad.data(), dim)) << f.path();
+      MatNT<Interval> Ac;
+      MatNT<FirstOrder<48>> Ab;
+      centre.edot_coefficient(scale, Ac);
+      fo.edot_coefficient(scale, Ab);
+      VecNT<Interval> ball(n);
+      ASSERT_TRUE(fo.quadratic_velocity_ball(scale, radius, ball));
+      for (int p = 0; p < 300; ++p) {
+        std::vector<double> x(dim);
+        for (int j = 0; j < dim; ++j)
+          x[j] = p % 2 ? (u(rng) < 0.5 ? lo[j] : hi[j]) : lo[j] + (hi[j] - lo[j]) * u(rng);
+        for (int j = 0; j < n; ++j) {
+          std::vector<double> xp = x, xm = x;
+          xp[1 + n + j] = scale[j], xm[1 + n + j] = -scale[j];
+          const VecN np = ev.evaluate(xp.data(), k, true).n;
+          const VecN nm = ev.evaluate(xm.data(), k, true).n;
+          for (int i = 0; i < n; ++i) {
+            const double a = 0.5 * (np[i] - nm[i]);
+            Interval mv = Ac(i, j);
+            for (int l = 0; l < dim; ++l) mv += Ab(i, j).g[l] * (Interval(x[l]) - Interval(c[l]));
+            ASSERT_TRUE(inside_slack(Ab(i, j).v, a)) << f.path() << " A value " << i << j;
+            ASSERT_TRUE(inside_slack(mv, a)) << f.path() << " A mean value " << i << j;
+          }
+        }
+        ev.set_plant(x.data() + 1 + 3 * n, x[dim - 1]);
+        Model m = ev.plant();
+        m.gravity.setZero();
+        Data d(n);
+        VecN q = pr.trajectory->at(x[0]).q, z(n), w(n);
+        for (int i = 0; i < n; ++i) q[i] += x[1 + i], z[i] = nd(rng);
+        z *= radius * (p % 3 ? 1.0 : u(rng)) / z.norm();
+        for (int i = 0; i < n; ++i) w[i] = scale[i] * z[i];
+        const VecN g2 = mass_matrix(m, d, q).llt().solve(bias_torque(m, d, q, w));
+        for (int i = 0; i < n; ++i) ASSERT_TRUE(inside_slack(ball[i], g2[i])) << f.path() << " D^-1 Gamma " << i;
+      }
+    }
+  }
+  EXPECT_GE(robots, 4);
+}
+}  // namespace

@@ -232,6 +232,9 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       W[a] = Interval(-w, w);
     }
     if (have_quad && fo_.quadratic_velocity(W, quad)) {
+      VecNT<Interval> ball(n);
+      if (fo_.quadratic_velocity_ball(space_.scale_edot, rho_e, ball))
+        for (int i = 0; i < n; ++i) quad[i] = intersect(quad[i], ball[i]);
       VecN a0(n), ra(n);
       for (int i = 0; i < n; ++i) {
         a0[i] = iv_.n[i].mid();
@@ -281,62 +284,79 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       Interval nr(0.0);
       for (int i = 0; i < n; ++i) nr += sqr(Interval(ra[i]));
       upper = (Interval(core) + sqrt(nr)).hi;
-      // The s part by the structure of (34): n is affine in s with coefficient exactly
-      // -k_s gamma dD(y) (in z units), and dD(y) = A0 + sum_y J'_k (z_k - c_k) + rho' by its own
-      // mean-value form (G'_k = J'_k +- rad G'_k, the gradient enclosures of dD over the box).
-      // So B(y) s = -k_s gamma (A0 s + sum_k (z_k - c_k) J'_k s + rho' s): the first term is the
-      // s-ball block with columns -k_s gamma A0, each bilinear term (z_k - c_k) s lies in r_k
-      // times the unit ball (|z_k - c_k| <= r_k, ||s|| <= 1) and becomes a block of its own, and
-      // |(rho' s)_i| <= ||rho'_i||_2. The gradient enclosure G_s of n itself (used above) is of
-      // B over the whole box, so its width, first order in the box, enters the remainder; here
-      // only rho', second order, does.
+      // The e' and s parts by the structure of (34). n is affine in s with coefficient exactly
+      // B(y) = -k_s gamma dD(y) (z units), and its part linear in e' has the coefficient
+      // A(y) = -dD K_v S - D^-1 dh/dq' S (edot_coefficient). Each has its own mean-value form
+      // over the box, e.g. dD(y) = A0 + sum_k J'_k (z_k - c_k) + rho' (G'_k = J'_k +- rad G'_k),
+      // so B(y) s = -k_s gamma (A0 s + sum_k (z_k - c_k) J'_k s + rho' s): the first term is the
+      // s-ball block, each bilinear term (z_k - c_k) s lies in r_k times the unit ball
+      // (|z_k - c_k| <= r_k, ||s|| <= 1) and becomes a block of its own, and |(rho' s)_i| <=
+      // ||rho'_i||_2; the same for e' with its ball's radius. The gradient enclosures of n in
+      // e' and s used above are of A and B over the whole box, so their widths (first order in
+      // the box) enter the remainder; here only rho', of second order, does.
+      MatNT<Interval> Ac;
+      MatNT<F> Ab;
+      if (!edot_index_.empty()) {
+        iv_.edot_coefficient(space_.scale_edot, Ac);
+        fo_.edot_coefficient(space_.scale_edot, Ab);
+      }
       {
         const Interval ksg = Interval(pr_.ks) * Interval(space_.gamma);
         const SearchLayout layout = pr_.layout();
-        std::vector<int> sj;  // joint of each s column
-        for (int k : s_index_) sj.push_back(layout.at(space_.full_index[k]).k);
-        MatN rho(n, n);
-        for (int i = 0; i < n; ++i)
-          for (int j = 0; j < n; ++j) {
-            Interval acc(radius_about(iv_.dD(i, j), iv_.dD(i, j).mid()));
-            for (int k = 0; k < m_; ++k)
-              if (!analytic_[k] && r[k] > 0) {
-                const Interval& g = fo_.dD(i, j).g[k];
-                acc += Interval(radius_about(g, g.mid())) * Interval(r[k]);
+        auto joint_of = [&](int k) { return layout.at(space_.full_index[k]).k; };
+        auto is_s = [&](int k) { return std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end(); };
+        auto is_edot = [&](int k) { return std::find(edot_index_.begin(), edot_index_.end(), k) != edot_index_.end(); };
+        // The exact coefficient of analytic column k (e' or s of joint j) at the centre, and its
+        // gradient on the box in box coordinate kk.
+        auto centre_coef = [&](int k, int i) {
+          return is_s(k) ? -(ksg * iv_.dD(i, joint_of(k))) : Ac(i, joint_of(k));
+        };
+        auto coef_grad = [&](int k, int i, int kk) {
+          return is_s(k) ? -(ksg * fo_.dD(i, joint_of(k)).g[kk]) : Ab(i, joint_of(k)).g[kk];
+        };
+        // rho(i, k): the second-order remainder of column k's coefficient, row i.
+        Eigen::MatrixXd rho = Eigen::MatrixXd::Zero(n, m_);
+        for (int k = 0; k < m_; ++k) {
+          if (!analytic_[k]) continue;
+          for (int i = 0; i < n; ++i) {
+            const Interval cc = centre_coef(k, i);
+            Interval acc(radius_about(cc, cc.mid()));
+            for (int kk = 0; kk < m_; ++kk)
+              if (!analytic_[kk] && r[kk] > 0) {
+                const Interval g = coef_grad(k, i, kk);
+                acc += Interval(radius_about(g, g.mid())) * Interval(r[kk]);
               }
-            rho(i, j) = acc.hi;
+            rho(i, k) = acc.hi;
           }
+        }
         VecN ra2(n);
         for (int i = 0; i < n; ++i) {
-          // ra[i] without the s columns' share, plus k_s gamma ||rho'_i||.
           Interval acc(radius_about(iv_.n[i], a0[i]));
-          Interval re(0.0), rj(0.0), rr(0.0);
+          Interval re(0.0), rj(0.0), rs(0.0);
           for (int k = 0; k < m_; ++k) {
             const bool in_joint = joint_whole && std::find(joint_e.begin(), joint_e.end(), k) != joint_e.end();
-            const bool is_s = std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end();
-            if (in_joint || (joint_whole && analytic_[k] && !is_s)) rj += sqr(Interval(Rg(i, k)));
+            if (in_joint) rj += sqr(Interval(Rg(i, k)));
             else if (!analytic_[k]) acc += Interval(Rg(i, k)) * Interval(r[k]);
-            else if (!is_s) re += sqr(Interval(Rg(i, k)));
+            else if (is_s(k)) rs += sqr(Interval(rho(i, k)));
+            else if (joint_whole) rj += sqr(Interval(rho(i, k)));
+            else re += sqr(Interval(rho(i, k)));
           }
-          for (int j = 0; j < n; ++j) rr += sqr(Interval(rho(i, j)));
-          acc += sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad[i].mag()) + ksg * sqrt(rr);
+          acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad[i].mag());
           ra2[i] = acc.hi;
         }
-        // Blocks: the same as above with the s block's columns from A0, then one block per
-        // box coordinate for its bilinear term. Products are rounded: their rounding errors
-        // (at most 2u of each) go to the remainder through `slack`.
-        Eigen::MatrixXd J2(n, w + n * m_);
+        // Blocks: the same as above with the analytic columns from the centre's coefficients,
+        // then, per box coordinate, one block for its bilinear term with e' (radius rho_e) and
+        // one with s. Rounding of the products goes to `slack`.
+        Eigen::MatrixXd J2(n, w + 2 * n * m_);
         std::vector<int> starts2{0};
         int w2 = 0;
         Interval slack(0.0);
-        for (size_t b = 0; b + 1 < starts.size(); ++b) {
-          for (int col = starts[b]; col < starts[b + 1]; ++col) {
+        for (size_t bb = 0; bb + 1 < starts.size(); ++bb) {
+          for (int col = starts[bb]; col < starts[bb + 1]; ++col) {
             const int k = cols[col];
-            const auto it = std::find(s_index_.begin(), s_index_.end(), k);
-            if (it != s_index_.end()) {
-              const int j = sj[it - s_index_.begin()];
+            if (analytic_[k]) {
               for (int i = 0; i < n; ++i) {
-                const Interval v = -(ksg * iv_.dD(i, j).mid());
+                const Interval v = centre_coef(k, i) * Interval(width[col]);
                 J2(i, w2) = v.mid();
                 slack += Interval(radius_about(v, v.mid()));
               }
@@ -347,17 +367,24 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           }
           starts2.push_back(w2);
         }
-        for (int k = 0; k < m_; ++k) {
-          if (analytic_[k] || !(r[k] > 0)) continue;
-          for (int j = 0; j < n; ++j) {
-            for (int i = 0; i < n; ++i) {
-              const Interval v = -(ksg * Interval(fo_.dD(i, j).g[k].mid()) * Interval(r[k]));
-              J2(i, w2) = v.mid();
-              slack += Interval(radius_about(v, v.mid()));
+        const double edot_radius = joint_whole ? 1.0 : rho_e;
+        for (int kk = 0; kk < m_; ++kk) {
+          if (analytic_[kk] || !(r[kk] > 0)) continue;
+          for (int pass = 0; pass < 2; ++pass) {  // e', then s
+            const double radius = pass == 0 ? edot_radius : 1.0;
+            if (!(radius > 0)) continue;
+            const int before = w2;
+            for (int k = 0; k < m_; ++k) {
+              if (!analytic_[k] || is_s(k) != (pass == 1)) continue;
+              for (int i = 0; i < n; ++i) {
+                const Interval v = Interval(coef_grad(k, i, kk).mid()) * Interval(r[kk]) * Interval(radius);
+                J2(i, w2) = v.mid();
+                slack += Interval(radius_about(v, v.mid()));
+              }
+              ++w2;
             }
-            ++w2;
+            if (w2 > before) starts2.push_back(w2);
           }
-          starts2.push_back(w2);
         }
         Eigen::VectorXd wmax2;
         const double core2 = blocks_affine_upper(a0, J2.leftCols(w2), starts2, wmax2);

@@ -244,30 +244,7 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
       preconditioned = true;
     }
   }
-  auto solve = [&](VecNT<S>& b) {
-    if constexpr (!std::is_same<S, Interval>::value) {
-      if (preconditioned) {
-        VecNT<Interval> bv(nn), xv(nn), rhs(nn), g(nn);
-        for (int i = 0; i < nn; ++i) bv[i] = b[i].v;
-        pre.solve(bv, xv);
-        for (int kk = 0; kk < m; ++kk) {
-          for (int i = 0; i < nn; ++i) {
-            Interval acc = b[i].g[kk];
-            for (int l = 0; l < nn; ++l) acc -= D(i, l).g[kk] * xv[l];
-            rhs[i] = acc;
-          }
-          pre.solve(rhs, g);
-          for (int i = 0; i < nn; ++i) b[i].g[kk] = g[i];
-        }
-        for (int i = 0; i < nn; ++i) {
-          b[i].v = xv[i];
-          for (int kk = m; kk < static_cast<int>(b[i].g.size()); ++kk) b[i].g[kk] = Interval(0.0);
-        }
-        return;
-      }
-    }
-    interval_cholesky_solve(L, b);
-  };
+  m_ = m;
   if (!preconditioned && !interval_cholesky(D, L)) return false;
   // (35) as D^-1 (D^_d - D): the same matrix as D^-1 D^_d - I, with a much narrower
   // enclosure because D^_d - D is small where the model is close to the plant.
@@ -293,6 +270,56 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
     n[i] = acc;
   }
   return true;
+}
+
+template <class S>
+void DisturbanceEnclosure<S>::solve(VecNT<S>& b) const {
+  const int nn = pr.n;
+  const int m = m_;
+  if constexpr (!std::is_same<S, Interval>::value) {
+    if (preconditioned) {
+      VecNT<Interval> bv(nn), xv(nn), rhs(nn), g(nn);
+      for (int i = 0; i < nn; ++i) bv[i] = b[i].v;
+      pre.solve(bv, xv);
+      for (int kk = 0; kk < m; ++kk) {
+        for (int i = 0; i < nn; ++i) {
+          Interval acc = b[i].g[kk];
+          for (int l = 0; l < nn; ++l) acc -= D(i, l).g[kk] * xv[l];
+          rhs[i] = acc;
+        }
+        pre.solve(rhs, g);
+        for (int i = 0; i < nn; ++i) b[i].g[kk] = g[i];
+      }
+      for (int i = 0; i < nn; ++i) {
+        b[i].v = xv[i];
+        for (int kk = m; kk < static_cast<int>(b[i].g.size()); ++kk) b[i].g[kk] = Interval(0.0);
+      }
+      return;
+    }
+  }
+  interval_cholesky_solve(L, b);
+}
+
+template <class S>
+void DisturbanceEnclosure<S>::edot_coefficient(const VecN& scale, MatNT<S>& A) {
+  const int nn = pr.n;
+  A.resize(nn, nn);
+  // Gravity cancels in the difference; in interval arithmetic it would not (the widths of
+  // both evaluations add), so it is left out.
+  const Vec3T<S> gravity = plant.gravity;
+  plant.gravity = Vec3T<S>(S(0.0), S(0.0), S(0.0));
+  for (int j = 0; j < nn; ++j) {
+    VecNT<S> vp = qd, vm = qd;  // qd holds q'_d + e' of the last evaluate() (e' = 0 here)
+    vp[j] = vp[j] + S(scale[j]);
+    vm[j] = vm[j] - S(scale[j]);
+    const VecNT<S> hp = bias_torque(plant, data, q, vp);
+    const VecNT<S> hm = bias_torque(plant, data, q, vm);
+    VecNT<S> col(nn);
+    for (int i = 0; i < nn; ++i) col[i] = -((hp[i] - hm[i]) * S(0.5));
+    solve(col);
+    for (int i = 0; i < nn; ++i) A(i, j) = col[i] - dD(i, j) * S(pr.kv[j]) * S(scale[j]);
+  }
+  plant.gravity = gravity;
 }
 
 namespace {
@@ -330,6 +357,59 @@ bool DisturbanceEnclosure<S>::quadratic_velocity(const VecNT<Interval>& W, VecNT
     }
     const VecNT<Interval> b = bias_torque(box_plant, box_data, qv, W);  // Gamma(q)[W, W]
     pre.solve(b, out);
+    return true;
+  }
+}
+
+template <class S>
+bool DisturbanceEnclosure<S>::quadratic_velocity_ball(const VecN& scale, double radius, VecNT<Interval>& out) {
+  if constexpr (std::is_same<S, Interval>::value) {
+    return false;
+  } else {
+    if (!preconditioned) return false;
+    const int nn = pr.n;
+    VecNT<Interval> qv(nn);
+    for (int i = 0; i < nn; ++i) {
+      box_plant.p_placement[i] = value_of(plant.p_placement[i]);
+      box_plant.mass[i] = value_of(plant.mass[i]);
+      box_plant.com[i] = value_of(plant.com[i]);
+      box_plant.first_moment[i] = value_of(plant.first_moment[i]);
+      box_plant.inertia_origin[i] = value_of(plant.inertia_origin[i]);
+      qv[i] = value_of(q[i]);
+    }
+    auto bias = [&](int j, double sj, int k, double sk) {  // b(sj e_j + sk e_k), gravity zero
+      VecNT<Interval> w(nn);
+      for (int i = 0; i < nn; ++i) w[i] = Interval(0.0);
+      w[j] = w[j] + Interval(sj);
+      if (k >= 0) w[k] = w[k] + Interval(sk);
+      return VecNT<Interval>(bias_torque(box_plant, box_data, qv, w));
+    };
+    std::vector<VecNT<Interval>> plus(nn);
+    for (int j = 0; j < nn; ++j) plus[j] = bias(j, scale[j], -1, 0);
+    // x_jk = D^-1 Gamma(q)[S e_j, S e_k] for every D, q of the box.
+    std::vector<std::vector<VecNT<Interval>>> x(nn, std::vector<VecNT<Interval>>(nn));
+    for (int j = 0; j < nn; ++j)
+      for (int k = j; k < nn; ++k) {
+        VecNT<Interval> g(nn);
+        if (j == k) {
+          const VecNT<Interval> minus = bias(j, -scale[j], -1, 0);
+          for (int i = 0; i < nn; ++i) g[i] = (plus[j][i] + minus[i]) * Interval(0.5);
+        } else {
+          const VecNT<Interval> both = bias(j, scale[j], k, scale[k]);
+          for (int i = 0; i < nn; ++i) g[i] = (both[i] - plus[j][i] - plus[k][i]) * Interval(0.5);
+        }
+        pre.solve(g, x[j][k]);
+        x[k][j] = x[j][k];
+      }
+    out.resize(nn);
+    const Interval r2 = sqr(Interval(radius));
+    for (int i = 0; i < nn; ++i) {
+      MatNT<Interval> Ni(nn, nn);
+      for (int j = 0; j < nn; ++j)
+        for (int k = 0; k < nn; ++k) Ni(j, k) = x[j][k][i];
+      const double b = (r2 * Interval(spectral_upper(Ni))).hi;
+      out[i] = Interval(-b, b);
+    }
     return true;
   }
 }

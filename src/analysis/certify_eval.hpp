@@ -60,6 +60,21 @@ struct DisturbanceEnclosure {
   /// of D^-1 h(q, q') quadratic in q' (h with gravity zero is exactly Gamma(q)[q', q'] when
   /// there is no drive train). False otherwise (Interval scalar, or no preconditioner).
   bool quadratic_velocity(const VecNT<Interval>& W, VecNT<Interval>& out);
+  /// The same over the ball w = scale .* z, ||z||_2 <= radius, handled exactly: with the
+  /// symmetric matrices N_i = S (D^-1 Gamma)_i S of the quadratic form (polarisation of the
+  /// bias torque with gravity zero: Gamma_jj = (b(e_j) + b(-e_j))/2, Gamma_jk = (b(e_j + e_k) -
+  /// b(e_j) - b(e_k))/2, in which any term linear in q' cancels), |(D^-1 Gamma[w, w])_i| <=
+  /// radius^2 ||N_i||_2. The bounding box of the ball used by quadratic_velocity is up to n
+  /// times larger in a quadratic. out_i = [-bound_i, bound_i].
+  bool quadratic_velocity_ball(const VecN& scale, double radius, VecNT<Interval>& out);
+
+  /// After evaluate() succeeded with need_n: the coefficient of e' in (34) at e' = 0 (the
+  /// Jacobian dn/de' for e' scaled per joint by `scale`: column j is dn/de'_j times scale[j]),
+  ///   A(y) = -dD K_v S - D^-1 dh/dq' S,
+  /// with dh/dq' S e_j = (h(q, q'_d + scale_j e_j) - h(q, q'_d - scale_j e_j)) / 2, which is
+  /// exact because h is quadratic in q' (Coriolis, centrifugal) plus terms linear in it (no
+  /// Coulomb friction). For a first-order S the gradients in the box's coordinates come with it.
+  void edot_coefficient(const VecN& scale, MatNT<S>& A);
 
   const DisturbanceProblem& pr;
   ModelTpl<S> plant;
@@ -75,6 +90,9 @@ struct DisturbanceEnclosure {
 
  private:
   void set_plant(const S* relative, const S& payload);
+  /// b <- D^-1 b on the last evaluate()'s box or point (gradients too for a first-order S).
+  void solve(VecNT<S>& b) const;
+  int m_ = 0;  // gradient variables of the last evaluate()
 };
 
 extern template struct DisturbanceEnclosure<Interval>;

@@ -62,17 +62,27 @@ double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::v
   const int nb = static_cast<int>(starts.size()) - 1;
   argmax = Eigen::VectorXd::Zero(J.cols());
   auto block = [&](int b) { return J.middleCols(starts[b], starts[b + 1] - starts[b]); };
-  // The fallback, always valid: ||a|| + sum_b ||J_b||_2 (triangle inequality).
-  Interval fallback(0.0), norm_a(0.0);
+  // The fallback, always valid: ||a|| + sum_b ||J_b||_2 (triangle inequality), with the
+  // Frobenius norm (rounded up) for ||J_b||_2 unless the dual form fails; the spectral norms
+  // (an eigenvalue problem per block) are computed only then.
+  Interval norm_a(0.0);
   for (int i = 0; i < n; ++i) norm_a += sqr(Interval(a[i]));
-  fallback = sqrt(norm_a);
+  Interval fallback = sqrt(norm_a);
   std::vector<double> fro(nb, 0.0);
   double S = 0;
   for (int b = 0; b < nb; ++b) {
-    fro[b] = block(b).norm();
+    Interval f(0.0);
+    for (int c = starts[b]; c < starts[b + 1]; ++c)
+      for (int i = 0; i < n; ++i) f += sqr(Interval(J(i, c)));
+    fro[b] = sqrt(f).hi;
     S += fro[b];
-    fallback += Interval(spectral_upper_rect(block(b)));
+    fallback += Interval(fro[b]);
   }
+  auto spectral_fallback = [&] {
+    Interval f = sqrt(norm_a);
+    for (int b = 0; b < nb; ++b) f += Interval(spectral_upper_rect(block(b)));
+    return f.hi;
+  };
   if (!(S > 0)) return fallback.hi;  // no block moves n: the bound is ||a||
   // Starting point, feasible by construction: M <= sum_b ||J_b||_F^2 / lambda_b I < I.
   std::vector<double> lam(nb), best_lam;
@@ -111,7 +121,7 @@ double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::v
         lam[b] = std::sqrt(lam[b] * target);
       }
   }
-  if (best_lam.empty()) return fallback.hi;
+  if (best_lam.empty()) return spectral_fallback();
   for (int b = 0; b < nb; ++b) {
     const Eigen::VectorXd w = block(b).transpose() * best_y;
     const double nw = w.norm();
@@ -133,11 +143,11 @@ double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::v
       }
       P(i, j) = P(j, i) = acc;
     }
-  if (!interval_cholesky(P, L)) return fallback.hi;
+  if (!interval_cholesky(P, L)) return spectral_fallback();
   for (int i = 0; i < n; ++i) sol[i] = Interval(a[i]);
   interval_cholesky_solve(L, sol);
   for (int i = 0; i < n; ++i) total += Interval(a[i]) * sol[i];
-  if (!(total.hi >= 0) || !std::isfinite(total.hi)) return fallback.hi;
+  if (!(total.hi >= 0) || !std::isfinite(total.hi)) return spectral_fallback();
   return std::min(fallback.hi, sqrt(Interval(std::max(0.0, total.lo), total.hi)).hi);
 }
 
