@@ -59,7 +59,8 @@ TEST(AnalysisCli, AnalyzeWritesTheIssueKeysAndIsDeterministic) {
 
 TEST(AnalysisCli, CheckExitCodes) {
   const std::string spec = source_path("specs/planar2.yaml");
-  const RunResult no = run_cli("check " + spec + kFast + " --lemma split --ko 1");
+  // (k_o = 1 fails with any bounds: a small certification budget keeps the test quick.)
+  const RunResult no = run_cli("check " + spec + kFast + " --lemma split --ko 1 --certify-budget 4000");
   EXPECT_EQ(no.exit_code, 1) << no.out;
   EXPECT_NE(no.out.find("Nearest fix"), std::string::npos);
   // A tiny payload range and 1 % errors: Corollary 1 (split) certifies a large k_o.
@@ -118,7 +119,7 @@ namespace {
 TEST(AnalysisCli, OverflowingEpsilonGivesAnInfiniteVacuousBound) {
   const std::string dir = cdcsynth::test::temp_dir("analysis_overflow");
   const auto r = cdcsynth::test::run_cli("check " + cdcsynth::test::source_path("specs/planar2.yaml") +
-                                         " --kv 0.5 --kp 100 --budget 200 --json " + dir + "/o.json");
+                                         " --kv 0.5 --kp 100 --budget 200 --certify-budget 2000 --json " + dir + "/o.json");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("10^408.9"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("inf (vacuous)"), std::string::npos) << r.out;
