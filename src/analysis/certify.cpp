@@ -174,13 +174,24 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   to_full(zc, cell, xc);
   const bool centre_ok = iv_.evaluate(xc, cell, space_.needs_n);
   if (!fo_.evaluate(x, cell, space_.needs_n, centre_ok ? &iv_ : nullptr, r, m_)) {
-    // D not proven positive definite on the box: split where D varies most.
+    // D not proven positive definite on the box: split where D varies most, relative to D
+    // (||C G_k|| r_k with C ~ D^-1, each coordinate's share of eps in the preconditioner's
+    // mean-value form) when the preconditioner got that far, else in absolute terms.
+    const bool relative = fo_.pre.C.rows() == n && fo_.pre.C.allFinite();
     int w = -1;
     double most = 0;
     for (int k = 0; k < m_; ++k) {
       double sm = 0;
       for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) sm += fo_.D(i, j).g[k].mag() * r[k];
+        for (int j = 0; j < n; ++j) {
+          if (relative) {
+            double cg = 0;
+            for (int l = 0; l < n; ++l) cg += fo_.pre.C(i, l) * fo_.D(l, j).g[k].mid();
+            sm += std::fabs(cg) * r[k];
+          } else {
+            sm += fo_.D(i, j).g[k].mag() * r[k];
+          }
+        }
       if (sm > most) most = sm, w = k;
     }
     return {kInf, w < 0 ? widest() : w};

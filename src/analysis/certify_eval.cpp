@@ -2,6 +2,7 @@
 // (interval.hpp explains why).
 #include "certify_eval.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <type_traits>
 
@@ -171,11 +172,44 @@ bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centr
     worst = Interval(std::max(worst.hi, row.hi));
   }
   eps = worst.hi;
-  two_norm = false;
+  two_norm = false, weighted = false;
   if (eps < 1.0) return true;
   const double e2 = spectral_upper(E);
-  if (!(e2 < 1.0)) return false;
-  eps = e2, two_norm = true;
+  if (e2 < 1.0) {
+    eps = e2, two_norm = true;
+    return true;
+  }
+  // The norm ||x||_T = ||T x||_2 with T the upper Cholesky factor of mid(A) (mid A ~ T^T T):
+  // T E T^-1 ~ -T^-T dA T^-1 is the perturbation relative to A, which stays small where A is
+  // badly scaled (puma560: diagonal entries from 1e-4 to 3 kg m^2) and ||E||_inf, ||E||_2 do
+  // not. T^-1 is enclosed by interval back substitution, so eps >= ||T E' T^-1||_2 for every
+  // E' in E, and ||x||_T <= ||C b||_T / (1 - eps) as before.
+  const Eigen::LLT<MatN> llt(mid);
+  if (llt.info() != Eigen::Success) return false;
+  T = llt.matrixU();
+  Tinv.resize(n, n);
+  for (int j = 0; j < n; ++j)  // column j of T^-1: T x = e_j, T upper triangular
+    for (int i = n - 1; i >= 0; --i) {
+      Interval acc(i == j ? 1.0 : 0.0);
+      for (int k = i + 1; k < n; ++k) acc -= Interval(T(i, k)) * Tinv(k, j);
+      Tinv(i, j) = acc / Interval(T(i, i));
+    }
+  MatNT<Interval> TE(n, n), TET(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Interval acc(0.0);
+      for (int k = i; k < n; ++k) acc += Interval(T(i, k)) * E(k, j);
+      TE(i, j) = acc;
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Interval acc(0.0);
+      for (int k = 0; k <= j; ++k) acc += TE(i, k) * Tinv(k, j);
+      TET(i, j) = acc;
+    }
+  const double eT = spectral_upper(TET);
+  if (!(eT < 1.0)) return false;
+  eps = eT, weighted = true;
   return true;
 }
 
@@ -190,12 +224,30 @@ void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
     ymax = two_norm ? (Interval(ymax) + sqr(Interval(acc.mag()))).hi : std::max(ymax, acc.mag());
   }
   if (two_norm) ymax = sqrt(Interval(ymax)).hi;  // ||C b||_2, rounded up
-  const double r = (Interval(ymax) / (Interval(1.0) - Interval(eps))).hi;
+  std::vector<double> rv(n);
+  if (weighted) {
+    // ||C b||_T = ||T y||_2 over the box of y; then |x_i| <= ||(T^-1)_i,:||_2 ||x||_T.
+    Interval ty(0.0);
+    for (int i = 0; i < n; ++i) {
+      Interval acc(0.0);
+      for (int k = i; k < n; ++k) acc += Interval(T(i, k)) * y[k];
+      ty += sqr(Interval(acc.mag()));
+    }
+    const Interval R = sqrt(ty) / (Interval(1.0) - Interval(eps));
+    for (int i = 0; i < n; ++i) {
+      Interval row(0.0);
+      for (int k = 0; k < n; ++k) row += sqr(Interval(Tinv(i, k).mag()));
+      rv[i] = (sqrt(row) * Interval(R.hi)).hi;
+    }
+  } else {
+    const double r = (Interval(ymax) / (Interval(1.0) - Interval(eps))).hi;
+    for (int i = 0; i < n; ++i) rv[i] = r;
+  }
   x.resize(n);
   for (int i = 0; i < n; ++i) {
     Interval acc = y[i];
-    for (int j = 0; j < n; ++j) acc += E(i, j) * Interval(-r, r);
-    x[i] = intersect(acc, Interval(-r, r));
+    for (int j = 0; j < n; ++j) acc += E(i, j) * Interval(-rv[j], rv[j]);
+    x[i] = intersect(acc, Interval(-rv[i], rv[i]));
   }
   // One refinement step x <- (y + E x) intersected with x.
   VecNT<Interval> x2(n);

@@ -41,6 +41,11 @@ struct Preconditioner {
   /// True when eps is ||E||_2 (used when ||E||_inf >= 1 but ||E||_2 < 1: the same argument in
   /// the 2-norm, ||x||_inf <= ||x||_2 <= ||C b||_2 / (1 - eps)).
   bool two_norm = false;
+  /// True when eps is ||T E T^-1||_2 (T the upper Cholesky factor of mid A), tried last: the
+  /// bound then holds in the norm ||T x||_2 (see init).
+  bool weighted = false;
+  MatN T;
+  MatNT<Interval> Tinv;
 };
 
 template <class S>
