@@ -73,7 +73,7 @@ set(CDCSYNTH_LIB_SOURCES
   src/studies/synthesis_spec.cpp src/studies/synthesis_verify.cpp src/studies/validation.cpp
   src/studies/synthesis_per_joint.cpp
   src/report/analysis_text.cpp src/report/export_text.cpp src/report/plot.cpp src/report/progress.cpp src/report/report_data.cpp
-  src/report/report_markdown.cpp src/report/report_markdown_sim.cpp src/report/report_plots.cpp
+  src/report/report_markdown.cpp src/report/report_markdown_bounds.cpp src/report/report_markdown_sim.cpp src/report/report_plots.cpp
   src/report/simulation_text.cpp src/report/sweep_plots.cpp src/report/sweep_table.cpp src/report/synthesis_text.cpp
   src/report/table2.cpp src/report/validation_text.cpp)
 add_library(cdcsynth_lib STATIC ${CDCSYNTH_LIB_SOURCES})
@@ -180,7 +180,7 @@ if(BUILD_TESTING)
     tests/spec_test.cpp tests/sweep_foreign_test.cpp tests/sweep_kill_test.cpp tests/sweep_test.cpp tests/synth_cli_test.cpp
     tests/synthesis_test.cpp tests/trajectory_test.cpp tests/urdf_test.cpp tests/urdf_dynamics_test.cpp
     tests/drive_train_test.cpp tests/saturation_test.cpp tests/export_dynamics_test.cpp tests/export_generate_test.cpp tests/export_sil_test.cpp
-    tests/nominal_test.cpp tests/robot_input_test.cpp tests/synthesis_per_joint_test.cpp)
+    tests/nominal_test.cpp tests/robot_input_test.cpp tests/synthesis_per_joint_test.cpp tests/certified_outputs_test.cpp)
   target_link_libraries(cdcsynth_tests PRIVATE cdcsynth_lib GTest::gtest_main)
   # The test files are compiled a few at a time in one translation unit (a unity build): they
   # share gtest, Eigen and the JSON templates, and compiling those once per batch instead of

@@ -35,10 +35,11 @@ const json& simulated(const json& runs, const json& like, double tbeta_s) {
 TEST(JsonSchema, AnalyzeReportSweepAndSimulateAgreeKeyForKey) {
   const std::string dir = temp_dir("json_schema");
   const std::string spec = source_path("specs/paper3dof.yaml");
-  const std::string same = " --budget 300 --seed 3";
+  // All three certify, with the same small box budget (a box count, not a time: the same
+  // upper bounds whatever the thread count).
+  const std::string same = " --budget 300 --seed 3 --certify-budget 300";
   const double tbeta = 0.05;
-  // report and sweep do not certify (yet): compare with analyze's sampled-only output.
-  ASSERT_EQ(run_cli("analyze " + spec + same + " --no-certify --tbeta 50ms --json " + dir + "/analyze.json").exit_code, 0);
+  ASSERT_EQ(run_cli("analyze " + spec + same + " --tbeta 50ms --json " + dir + "/analyze.json").exit_code, 0);
   ASSERT_EQ(run_cli("report " + spec + same + " --no-plots --out " + dir + "/report").exit_code, 0);
   ASSERT_EQ(run_cli("sweep " + spec + same + " --tbeta 50ms --jobs 1 --no-plots --out " + dir + "/sweep").exit_code, 0);
   ASSERT_EQ(run_cli("simulate " + spec + " --tbeta 50ms --json " + dir + "/simulate.json").exit_code, 0);
@@ -51,12 +52,23 @@ TEST(JsonSchema, AnalyzeReportSweepAndSimulateAgreeKeyForKey) {
   ASSERT_TRUE(std::getline(points, line));
   const json sweep = json::parse(line);
 
+  // The time a bound took differs from run to run; a sweep record keeps no clock (null) and no
+  // per-cell columns (docs/json.md), the rest is equal.
+  auto timeless = [](json b) {
+    b.erase("certify_seconds");
+    return b;
+  };
   int compared = 0;
   for (const char* v : {"paper", "tight", "split"}) {
     for (const char* b : {"N", "M", "N_inf", "M_inf"}) {
-      const json& a = analyze.at("variants").at(v).at("bounds").at(b);
-      EXPECT_EQ(a, report.at("variants").at(v).at("bounds").at(b)) << v << " " << b;
-      EXPECT_EQ(a, sweep.at("variants").at(v).at("bounds").at(b)) << v << " " << b;
+      const json a = timeless(analyze.at("variants").at(v).at("bounds").at(b));
+      EXPECT_EQ(a, timeless(report.at("variants").at(v).at("bounds").at(b))) << v << " " << b;
+      json in_sweep = sweep.at("variants").at(v).at("bounds").at(b);
+      EXPECT_TRUE(in_sweep.at("certify_seconds").is_null()) << v << " " << b;
+      EXPECT_FALSE(in_sweep.contains("cells")) << v << " " << b;
+      json without_cells = a;
+      without_cells.erase("cells");
+      EXPECT_EQ(without_cells, timeless(in_sweep)) << v << " " << b;
       EXPECT_TRUE(a.at("value").is_number() || a.at("vacuous").get<bool>()) << v << " " << b;
       ++compared;
     }

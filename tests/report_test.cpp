@@ -39,6 +39,7 @@ const std::string& report_dir() {
     const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
     ReportOptions o;
     o.budget = 200;
+    o.certify_options.max_boxes = 200;  // certified, on a small budget
     o.command_line = "cdcsynth report (test)";
     o.date = "2000-01-01T00:00:00Z";
     o.spec_sha256 = sha256_file(spec.path);
@@ -83,11 +84,11 @@ TEST(Report, EveryNumberInTheMarkdownTablesIsAValueOfTheJson) {
 TEST(Report, ChangingAJsonValueChangesTheMarkdown) {
   json j = json::parse(read(fs::path(report_dir()) / "report.json"));
   json& n = j["analysis"]["runs"][0]["variants"]["tight"]["bounds"]["N"]["value"];
-  const std::string before = "| tight | " + report_number(n.get<double>()) + " |";
+  const std::string before = "| tight | N | " + report_number(n.get<double>()) + " rad/s^2 |";
   EXPECT_NE(report_markdown(j.dump()).find(before), std::string::npos);
   n = 123456.5;
   const std::string md = report_markdown(j.dump());
-  EXPECT_NE(md.find("| tight | 1.235e+05 |"), std::string::npos);
+  EXPECT_NE(md.find("| tight | N | 1.235e+05 rad/s^2 |"), std::string::npos);
   EXPECT_EQ(md.find(before), std::string::npos);
 }
 

@@ -127,7 +127,7 @@ TEST(UrdfSource, Ur5FramesAndInertiasAsInTheFile) {
 // The report shows the same numbers, in full, and says what was merged.
 TEST(UrdfSource, ReportShowsTheFilesNumbers) {
   const std::string dir = temp_dir("ur5_report");
-  const RunResult r = run_cli("report " + source_path("specs/ur5.yaml") + " --out " + dir + "/r --budget 200");
+  const RunResult r = run_cli("report " + source_path("specs/ur5.yaml") + " --out " + dir + "/r --budget 200 --no-certify");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const std::string md = read_file(dir + "/r/report.md");
   EXPECT_NE(md.find("| 2 | `shoulder_lift_joint` | [0.0, 0.13585, 0.0] | [0.0, 1.57079632679, 0.0] | [0.0, 1.0, 0.0] |"),

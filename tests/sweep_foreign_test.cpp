@@ -27,6 +27,7 @@ struct ForeignSweep : test::SweepSpec {
     o.tbeta = {0.01, 0.05};
     o.payloads = {0.0};
     o.budget = budget;
+    o.certify_options.max_boxes = 100;
     return o;
   }
   SweepRun quiet(bool resume = false, std::ostream* log = nullptr) const {

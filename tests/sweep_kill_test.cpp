@@ -30,7 +30,7 @@ size_t lines_in(const fs::path& p) {
 
 const std::vector<std::string> kArgs = {"sweep", cdcsynth::test::source_path("specs/paper3dof.yaml"),
                                         "--tbeta", "10ms:100ms:10ms", "--payload", "0",
-                                        "--budget", "200", "--no-plots"};
+                                        "--budget", "200", "--certify-budget", "100", "--no-plots"};
 
 pid_t start_sweep(const std::string& out, const std::string& jobs, bool resume) {
   std::vector<std::string> args = kArgs;

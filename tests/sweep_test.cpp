@@ -25,6 +25,7 @@ struct SweepFixture : test::SweepSpec {
     o.payloads = {0.0};
     o.budget = 200;
     o.seed = 1;
+    o.certify_options.max_boxes = 100;  // certified as the CLI does, on a small budget
     return o;
   }
   SweepRun quiet(int jobs = 1) const {
@@ -146,7 +147,7 @@ TEST(Sweep, RefusesToMixSweeps) {
 TEST(Sweep, CliExitsWith2OnAnotherSweepAndResumesWithForce) {
   const std::string dir = test::temp_dir("sweep_cli");
   const std::string base = "sweep " + test::source_path("specs/paper3dof.yaml") +
-                           " --tbeta 10ms --payload 0 --no-plots --jobs 1 --out " + dir;
+                           " --tbeta 10ms --payload 0 --no-plots --jobs 1 --certify-budget 100 --out " + dir;
   ASSERT_EQ(test::run_cli(base + " --budget 200").exit_code, 0);
   const test::RunResult mixed = test::run_cli(base + " --budget 300 --resume");
   EXPECT_EQ(mixed.exit_code, 2);

@@ -73,6 +73,11 @@ void certify_results(const std::vector<BoundTask>& tasks, std::vector<BoundResul
     b.certify_seconds = c.seconds;
     b.certify_status = c.status;
     b.certify_note = c.reason;
+    b.cells = c.cells;
+    // The sampled value is attained in its argmax's cell (the branch and bound's per-cell
+    // lower bounds count only its own box centres).
+    for (CellBound& cell : b.cells)
+      if (cell.sample == b.argmax.sample) cell.lower = std::max(cell.lower, b.value);
   }
 }
 

@@ -26,13 +26,10 @@ void add_common_options(po::options_description& opts) {
     ("kappa", po::value<double>(), "fix kappa of (8), 1/s, in (0, decay rate) (default: minimise epsilon)")
     ("payload", po::value<std::string>(), "override the payload range, kg, MIN:MAX (e.g. 0:0.5)")
     ("threads", po::value<long>()->default_value(2), "worker threads for the bounds")
-    ("tol", po::value<double>()->default_value(0.01), "certified bounds: stop when upper <= (1 + tol) lower (default 1 %)")
-    ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 40000)")
-    ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit, so results do not depend on the load)")
-    ("no-certify", "sampled lower bounds only (faster); then nothing is called certified")
     ("json", po::value<std::string>(), "also write every number to this JSON file")
     ("summary", "print only the verdicts, the bounds and the nearest fix (a few lines)")
     ("no-nominal", "when not certified, skip the bounds at the nominal point (which say whether any k_o, k_s could certify)");
+  add_certify_options(opts);
   add_gain_options(opts);
 }
 
@@ -58,20 +55,7 @@ AnalysisOptions apply_options(const po::variables_map& vm, Spec& spec) {
   if (vm.count("budget")) opt.budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
   if (vm.count("kappa")) opt.kappa = vm["kappa"].as<double>();
   opt.threads = static_cast<int>(ranged_option(vm, "threads", 1, limits::kMaxThreads));
-  opt.certify = !vm.count("no-certify");  // analyze and check prove upper bounds by default
-  const double tol = vm["tol"].as<double>();
-  if (!(tol > 0 && tol < 1)) throw InputError("--tol", "must be in (0, 1), e.g. 0.01 for 1 %");
-  opt.certify_options.tol = tol;
-  if (vm.count("certify-budget")) {
-    const long boxes = vm["certify-budget"].as<long>();
-    if (boxes < 1) throw InputError("--certify-budget", "must be at least 1 box");
-    opt.certify_options.max_boxes = boxes;
-  }
-  if (vm.count("certify-seconds")) {
-    const double s = vm["certify-seconds"].as<double>();
-    if (!(s > 0)) throw InputError("--certify-seconds", "must be > 0 s");
-    opt.certify_options.max_seconds = s;
-  }
+  opt.certify = apply_certify_options(vm, opt.certify_options);  // analyze and check prove upper bounds by default
   return opt;
 }
 

@@ -32,6 +32,7 @@ int run(const std::vector<std::string>& args) {
     ("threads", po::value<long>()->default_value(2), "threads for the bounds")
     ("sweep", po::value<std::string>(), "a finished sweep folder (cdcsynth sweep --out) to summarise in the report")
     ("no-plots", "skip the SVG plots");
+  add_certify_options(opts);  // the conclusion rests on proven upper bounds, as check's
   po::variables_map vm;
   std::string spec_path;
   if (!parse_options("report", "SPEC --out DIR [--budget N] [--seed S] [--sweep DIR]", opts, args, vm, &spec_path))
@@ -41,6 +42,7 @@ int run(const std::vector<std::string>& args) {
   if (vm.count("budget")) o.budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
   if (vm.count("seed")) o.seed = seed_option(vm);
   o.threads = static_cast<int>(ranged_option(vm, "threads", 1, limits::kMaxThreads));
+  o.certify = apply_certify_options(vm, o.certify_options);
   o.command_line = "cdcsynth report";
   for (const std::string& a : args) o.command_line += " " + a;
   o.date = utc_now();

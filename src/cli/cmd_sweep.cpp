@@ -45,6 +45,7 @@ int run(const std::vector<std::string>& args) {
     ("force", "replace what --out holds, even another sweep")
     ("shard", po::value<std::string>(), "K/N: compute only the K-th of N interleaved parts (then cdcsynth merge)")
     ("no-plots", "skip the SVG plots");
+  add_certify_options(opts);  // every point proves upper bounds too, as analyze does
   po::variables_map vm;
   std::string spec_path;
   if (!parse_options("sweep", "SPEC [--tbeta 5ms:100ms:5ms] [--payload 0,0.3,0.5] [--jobs N] [--out DIR] "
@@ -66,6 +67,7 @@ int run(const std::vector<std::string>& args) {
                                        "); CTM does not depend on T_beta");
   o.budget = vm.count("budget") ? ranged_option(vm, "budget", 100, limits::kMaxBudget) : spec.analysis.budget;
   o.seed = vm.count("seed") ? seed_option(vm) : spec.analysis.seed;
+  o.certify = apply_certify_options(vm, o.certify_options);
   if (vm.count("shard")) std::tie(o.shard_index, o.shard_count) = parse_shard(vm["shard"].as<std::string>());
   SweepRun run;
   run.jobs = static_cast<int>(ranged_option(vm, "jobs", 1, limits::kMaxThreads));
@@ -81,7 +83,11 @@ int run(const std::vector<std::string>& args) {
 
   std::cerr << "sweep " << spec_path << ": " << shard_points(o).size() << " of " << o.tbeta.size() << " points"
             << (o.shard_count > 1 ? " (shard " + vm["shard"].as<std::string>() + ")" : "") << ", budget " << o.budget
-            << " evaluations per bound, seed " << o.seed << ", " << run.jobs << " worker(s), into " << dir << "\n";
+            << " evaluations per bound, seed " << o.seed << ", "
+            << (o.certify ? "certified upper bounds (tol " + format_number(100 * o.certify_options.tol) + " %, " +
+                                std::to_string(o.certify_options.max_boxes) + " boxes per bound)"
+                          : std::string("sampled lower bounds only (--no-certify)"))
+            << ", " << run.jobs << " worker(s), into " << dir << "\n";
   const SweepOutcome out = run_sweep(spec, sha256_file(spec_path), o, dir, run);
   const SweepTables tables = write_sweep_tables(dir, out, plots);
   std::cout << tables.summary;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cdcsynth/analysis/certify.hpp"
 #include "cdcsynth/model/spec.hpp"
 
 namespace cdcsynth::cli {
@@ -48,6 +49,13 @@ void add_gain_options(po::options_description& options);
 /// Applies the overrides given to `gains` (a robot of n joints); each is checked as the
 /// spec's own gains are (InputError naming the option and what is allowed).
 void apply_gain_options(const po::variables_map& vm, int n, ProposedGains& gains);
+
+/// The certification options, the same for analyze, check, sweep and report: --tol,
+/// --certify-budget, --certify-seconds, --no-certify (defaults: certify.hpp's).
+void add_certify_options(po::options_description& options);
+/// Reads them into `out`; returns false for --no-certify. InputError naming the option for a
+/// value out of range.
+bool apply_certify_options(const po::variables_map& vm, CertifyOptions& out);
 
 }  // namespace cdcsynth::cli
 

@@ -129,4 +129,29 @@ void apply_gain_options(const po::variables_map& vm, int n, ProposedGains& g) {
   if (vm.count("kp")) g.kp = gain_vector(vm, "kp", n, "1/s^2");
 }
 
+void add_certify_options(po::options_description& opts) {
+  opts.add_options()
+    ("tol", po::value<double>()->default_value(CertifyOptions{}.tol), "certified bounds: stop when upper <= (1 + tol) lower (default 1 %)")
+    ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 40000)")
+    ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit, so results do not depend on the load)")
+    ("no-certify", "sampled lower bounds only (faster); then nothing is called certified");
+}
+
+bool apply_certify_options(const po::variables_map& vm, CertifyOptions& out) {
+  const double tol = vm["tol"].as<double>();
+  if (!(tol > 0 && tol < 1)) throw InputError("--tol", "must be in (0, 1), e.g. 0.01 for 1 %");
+  out.tol = tol;
+  if (vm.count("certify-budget")) {
+    const long boxes = vm["certify-budget"].as<long>();
+    if (boxes < 1) throw InputError("--certify-budget", "must be at least 1 box");
+    out.max_boxes = boxes;
+  }
+  if (vm.count("certify-seconds")) {
+    const double s = vm["certify-seconds"].as<double>();
+    if (!(s > 0)) throw InputError("--certify-seconds", "must be > 0 s");
+    out.max_seconds = s;
+  }
+  return !vm.count("no-certify");
+}
+
 }  // namespace cdcsynth::cli

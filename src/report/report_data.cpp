@@ -121,23 +121,32 @@ json sweep_section(const ReportOptions& o) {
   json tbeta_ms = json::array();
   for (const json& p : s["points"]) tbeta_ms.push_back(1e3 * p["tbeta_s"].get<double>());
   auto ms = [](const json& seconds) { return seconds.is_number() ? json(1e3 * seconds.get<double>()) : json(nullptr); };
-  json certified = json::array(), within = json::array();
-  for (const ResultInfo& result : result_infos())
-    for (const char* v : {"paper", "tight", "split"}) {
-      const char* c = result.key;
-      const json& r = s["largest_certified"][v][c];
-      certified.push_back({{"condition", c}, {"variant", v}, {"largest_ms", ms(r["largest_tbeta_s"])},
-                           {"up_to_ms", ms(r["certified_up_to_s"])}, {"passing_points", r["passing_points"]}});
-    }
+  // largest_certified: from the proven upper bounds (absent for a --no-certify sweep);
+  // largest_sampled_optimistic: what the sampled lower bounds would allow.
+  auto summary = [&](const char* key) {
+    json out = json::array();
+    for (const ResultInfo& result : result_infos())
+      for (const char* v : {"paper", "tight", "split"}) {
+        const char* c = result.key;
+        const json& r = s[key][v][c];
+        out.push_back({{"condition", c}, {"variant", v}, {"largest_ms", ms(r["largest_tbeta_s"])},
+                       {"up_to_ms", ms(r["up_to_s"])}, {"passing_points", r["passing_points"]}});
+      }
+    return out;
+  };
+  const bool proven = s.contains("largest_certified");
+  json within = json::array();
   for (const auto& [name, r] : s["simulation_within_gamma"].items()) {
     within.push_back({{"controller", name}, {"metric", r["metric"]}, {"payload_kg", nullptr},
-                      {"up_to_ms", ms(r["every_payload"]["certified_up_to_s"])}});
+                      {"up_to_ms", ms(r["every_payload"]["up_to_s"])}});
     for (const json& p : r["by_payload"])
       within.push_back({{"controller", name}, {"metric", r["metric"]}, {"payload_kg", p["payload_kg"]},
-                        {"up_to_ms", ms(p["certified_up_to_s"])}});
+                        {"up_to_ms", ms(p["up_to_s"])}});
   }
   return {{"folder", o.sweep_link.empty() ? o.sweep_dir : o.sweep_link}, {"identity", s["sweep"]},
-          {"points", s["points"].size()}, {"tbeta_ms", tbeta_ms}, {"largest_certified_ms", certified},
+          {"points", s["points"].size()}, {"tbeta_ms", tbeta_ms}, {"certify", proven},
+          {"largest_certified_ms", proven ? summary("largest_certified") : json::array()},
+          {"largest_sampled_optimistic_ms", summary("largest_sampled_optimistic")},
           {"simulation_within_gamma_ms", within}, {"note", s["note"]}};
 }
 
@@ -164,8 +173,11 @@ std::string write_report(const Spec& spec, const ReportOptions& o, const std::st
   ao.budget = o.budget;
   ao.seed = o.seed;
   ao.threads = o.threads;
+  ao.certify = o.certify;
+  ao.certify_options = o.certify_options;
   AnalysisResult analysis = run_analysis(spec, ao);
-  if (!check_outcome(analysis).certified)  // why not: the bounds at the nominal point (nominal.hpp)
+  const CheckOutcome outcome = check_outcome(analysis);
+  if (!(outcome.certified && outcome.proven))  // why not: the bounds at the nominal point (nominal.hpp)
     analysis.nominal = std::make_shared<const NominalCheck>(nominal_check(spec, ao));
   json j;
   j["meta"] = {{"tool", "cdcsynth"}, {"version", CDCSYNTH_VERSION}, {"spec_path", spec.path},

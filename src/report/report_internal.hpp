@@ -1,6 +1,7 @@
 #pragma once
-// Shared by the report's data (report_data.cpp) and its figures (report_plots.cpp).
+// Shared by the report's data (report_data.cpp), its figures (report_plots.cpp) and report.md.
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -31,5 +32,11 @@ class SeriesRecorder final : public SampleObserver {
 /// order the report shows them.
 nlohmann::json report_plots(const std::string& dir, const nlohmann::json& report,
                             const std::vector<RunSeries>& series);
+
+/// report.md (report_markdown*.cpp): a JSON list of numbers as "[a, b, c]" (report_value).
+std::string report_list(const nlohmann::json& v);
+/// Every figure of `plots` in `section` (and at this T_beta, when given), with its caption.
+void report_figure(std::ostringstream& o, const nlohmann::json& plots, const std::string& section,
+                   const nlohmann::json* tbeta = nullptr);
 
 }  // namespace cdcsynth

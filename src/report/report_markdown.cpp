@@ -8,6 +8,7 @@
 #include "cdcsynth/analysis/conditions.hpp"
 #include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/report.hpp"
+#include "report_internal.hpp"
 
 namespace cdcsynth {
 
@@ -23,32 +24,32 @@ std::string report_value(const nlohmann::json& v, const char* null_text) {
   return v.is_number() ? report_number(v.get<double>()) : null_text;
 }
 
+std::string report_list(const nlohmann::json& v) {
+  std::string out = "[";
+  for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + report_value(v[i]);
+  return out + "]";
+}
+
+void report_figure(std::ostringstream& o, const nlohmann::json& plots, const std::string& section,
+                   const nlohmann::json* tbeta) {
+  for (const nlohmann::json& p : plots)
+    if (p.at("section") == section && (!tbeta || (p.contains("tbeta_s") && p.at("tbeta_s") == *tbeta)))
+      o << "![" << p.at("caption").get<std::string>() << "](" << p.at("file").get<std::string>() << ")\n\n*"
+        << p.at("caption").get<std::string>() << ".*\n\n";
+}
+
 namespace {
 
 using nlohmann::json;
 
 std::string num(const json& v, const char* null_text = "—") { return report_value(v, null_text); }
 
-std::string list(const json& v) {
-  std::string out = "[";
-  for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + num(v[i]);
-  return out + "]";
-}
-
-std::string yes(bool b) { return b ? "yes" : "no"; }
+std::string list(const json& v) { return report_list(v); }
 
 void row(std::ostringstream& o, const std::vector<std::string>& cells) { markdown_row(o, cells); }
 void table_head(std::ostringstream& o, const std::vector<std::string>& cells) { markdown_table_head(o, cells); }
 
-const char* kKinds[] = {"N", "M", "N_inf", "M_inf"};
 const char* kVariants[] = {"paper", "tight", "split"};
-
-void figure(std::ostringstream& o, const json& plots, const std::string& section, const json* tbeta = nullptr) {
-  for (const json& p : plots)
-    if (p.at("section") == section && (!tbeta || (p.contains("tbeta_s") && p.at("tbeta_s") == *tbeta)))
-      o << "![" << p.at("caption").get<std::string>() << "](" << p.at("file").get<std::string>() << ")\n\n*"
-        << p.at("caption").get<std::string>() << ".*\n\n";
-}
 
 void header(std::ostringstream& o, const json& j) {
   const json& m = j.at("meta");
@@ -111,26 +112,57 @@ void nominal_bullets(std::ostringstream& o, const json& a) {
   o << "\n";
 }
 
+// "T_β = 10 ms: Corollary 1 (48), split" for every condition whose `key` is true in `which`
+// ("conditions": from the upper bounds; "conditions_sampled": from the lower ones).
+std::vector<std::string> passing(const json& a, const char* which, const char* key) {
+  std::vector<std::string> out;
+  for (const json& run : a.at("runs"))
+    for (const auto& [v, va] : run.at("variants").items())
+      for (const auto& [c, k] : va.at(which).items())
+        if (k.at(key).get<bool>())
+          out.push_back("T_β = " + num(run.at("tbeta_ms")) + " ms: " + k.at("label").get<std::string>() + ", " + v);
+  return out;
+}
+
 void conclusion(std::ostringstream& o, const json& j) {
-  const json& check = j.at("analysis").at("check");
+  const json& a = j.at("analysis");
+  const json& check = a.at("check");
   const double ko = j.at("gains").at("ko"), gamma = j.at("gains").at("gamma");
+  const bool proven = a.at("certify").get<bool>();
   o << "## Conclusion\n\n";
-  if (check.at("certified").get<bool>()) {
-    o << "- **Certified (if the sampled maxima are the true ones):** the spec's gains (k_o = " << num(ko)
+  if (!proven) {
+    o << "- **Nothing is certified:** this report computed no upper bounds (`--no-certify`), so no verdict below is "
+         "a guarantee.\n";
+  } else if (check.at("certified").get<bool>()) {
+    o << "- **Certified** (with proven upper bounds of N, M, N∞, M∞; branch and bound to a relative gap of "
+      << num(a.at("tol")) << "): the spec's gains (k_o = " << num(ko)
       << " rad/s²) satisfy a gain condition at every analysed T_β:\n";
     for (const json& c : check.at("certified_by")) o << "  - " << c.get<std::string>() << "\n";
   } else {
-    o << "- **Not certified:** no gain condition holds for the spec's k_o = " << num(ko)
-      << " rad/s² at every analysed T_β. Nearest fix: " << check.at("nearest_fix").get<std::string>() << ".\n";
+    o << "- **Not certified** (with proven upper bounds of N, M, N∞, M∞): no gain condition holds for the spec's k_o = "
+      << num(ko) << " rad/s² at every analysed T_β. Nearest fix: " << check.at("nearest_fix").get<std::string>() << ".\n";
     if (!check.at("certified_by").empty()) {
-      o << "  Conditions that do hold at some T_β:\n";
+      o << "  Conditions certified at some T_β:\n";
       for (const json& c : check.at("certified_by")) o << "  - " << c.get<std::string>() << "\n";
     }
   }
+  // What the sampled lower bounds would allow (optimistic), separately.
+  const std::vector<std::string> sampled = passing(a, "conditions_sampled", "sampled_pass");
+  o << "- **What the sampled bounds would allow** (optimistic: the sampled maxima are lower bounds of the true ones, "
+       "so this is no guarantee): "
+    << (check.at("sampled_pass").get<bool>() ? "the spec's gains pass at every analysed T_β"
+                                             : "the spec's gains do not pass at every analysed T_β")
+    << (check.at("plausible").get<std::string>().empty() ? "" : " (" + check.at("plausible").get<std::string>() + ")")
+    << (sampled.empty() ? "; no condition passes with them.\n" : "; conditions that pass with them:\n");
+  for (const std::string& s : sampled) o << "  - " << s << "\n";
   nominal_bullets(o, j.at("analysis"));
-  o << "- **What 'certified' rests on:** N, M, N∞, M∞ are maxima found by sampling and local search, so they are "
-       "lower bounds of the true suprema; the k_o intervals computed from them are optimistic. Only an upper bound "
-       "(interval arithmetic over the set) would make them a guarantee.\n"
+  o << "- **What 'certified' rests on:** "
+    << (proven ? "each of N, M, N∞, M∞ has an attained lower bound (sampling and local search) and a proven upper "
+                 "bound (interval branch and bound over the same set, `docs/analysis.md` §4a); the certified k_o "
+                 "intervals use the upper bounds. The bounds table below gives lower, upper, gap and status, and the "
+                 "per-cell figure where each bound is decided.\n"
+               : "N, M, N∞, M∞ are maxima found by sampling and local search, lower bounds of the true suprema; "
+                 "the k_o intervals computed from them are optimistic.\n")
     << "- **The paper's Lemma 2 is vacuous here:** ε of (17) is 10^" << num(j.at("analysis").at("lemma").at("log10_epsilon"))
     << ", so its neighbourhood has radius 10^" << num(j.at("analysis").at("lemma").at("log10_paper_radius"))
     << " and contains every configuration; the `tight` (ε_tight = " << num(j.at("analysis").at("lemma").at("epsilon_tight"))
@@ -151,14 +183,23 @@ void conclusion(std::ostringstream& o, const json& j) {
        "certifies nothing about the rest of the uncertainty set.\n"
     << "- **Sampling:** " << j.at("simulation").at("sampling_flag").at("message").get<std::string>() << "\n";
   if (j.contains("sweep")) {
-    std::string any;
-    for (const json& r : j.at("sweep").at("largest_certified_ms"))
-      if (r.at("up_to_ms").is_number())
-        any += std::string(any.empty() ? "" : ", ") + r.at("condition").get<std::string>() + " (" +
-               r.at("variant").get<std::string>() + ") up to " + num(r.at("up_to_ms")) + " ms";
-    o << "- **T_β sweep** (" << num(j.at("sweep").at("points")) << " points, " << num(j.at("sweep").at("tbeta_ms").front())
-      << " to " << num(j.at("sweep").at("tbeta_ms").back()) << " ms): "
-      << (any.empty() ? "no result certifies the spec's k_o at any swept T_β" : "certified " + any) << ".\n";
+    const json& sw = j.at("sweep");
+    auto up_to = [&](const char* key) {
+      std::string any;
+      for (const json& r : sw.at(key))
+        if (r.at("up_to_ms").is_number())
+          any += std::string(any.empty() ? "" : ", ") + r.at("condition").get<std::string>() + " (" +
+                 r.at("variant").get<std::string>() + ") up to " + num(r.at("up_to_ms")) + " ms";
+      return any;
+    };
+    const std::string certified = up_to("largest_certified_ms"), sampled_up_to = up_to("largest_sampled_optimistic_ms");
+    o << "- **T_β sweep** (" << num(sw.at("points")) << " points, " << num(sw.at("tbeta_ms").front()) << " to "
+      << num(sw.at("tbeta_ms").back()) << " ms): "
+      << (!sw.at("certify").get<bool>() ? "no upper bounds computed (`--no-certify`), nothing certified"
+          : certified.empty()           ? "no result certifies the spec's k_o at any swept T_β"
+                                        : "certified " + certified)
+      << "; with the sampled bounds (optimistic) "
+      << (sampled_up_to.empty() ? "none passes at any swept T_β" : sampled_up_to) << ".\n";
   }
   o << "\n";
 }
@@ -287,58 +328,11 @@ void lemma_tables(std::ostringstream& o, const json& j) {
   o << "\n";
 }
 
-void bounds_tables(std::ostringstream& o, const json& j) {
-  o << "## Disturbance bounds N, M (37)–(38), N∞, M∞ (57)–(58)\n\n"
-    << "Each value is the largest found by quasi-random sampling then local refinement: a **lower bound** of the "
-       "true maximum. `vacuous` marks a maximum over a neighbourhood that contains every configuration.\n\n";
-  for (const json& run : j.at("analysis").at("runs")) {
-    o << "### T_β = " << num(run.at("tbeta_ms")) << " ms\n\n";
-    table_head(o, {"variant", "N [rad/s²]", "M [1]", "N∞ [rad/s²]", "M∞ [1]"});
-    for (const auto& [v, va] : run.at("variants").items()) {
-      std::vector<std::string> cells{v};
-      for (const char* k : kKinds)
-        cells.push_back(num(va.at("bounds").at(k).at("value")) + (va.at("bounds").at(k).at("vacuous").get<bool>() ? " (vacuous)" : ""));
-      row(o, cells);
-    }
-    o << "\nWhere each maximum was attained (the full point, with the parameter errors, is in report.json):\n\n";
-    table_head(o, {"variant", "bound", "value", "t [s]", "q [rad]", "q' [rad/s]", "s [rad/s]", "payload [kg]",
-                   "evaluations", "best at", "refined by"});
-    for (const auto& [v, va] : run.at("variants").items())
-      for (const char* k : kKinds) {
-        const json& b = va.at("bounds").at(k);
-        const json& a = b.at("argmax");
-        row(o, {v, k, num(b.at("value")), num(a.at("t")), list(a.at("q")), list(a.at("qd")), list(a.at("s")), num(a.at("payload_kg")),
-                num(b.at("evaluations")), num(b.at("best_at")), b.at("refinement").get<std::string>()});
-      }
-    o << "\n";
-    figure(o, j.at("plots"), "bounds", &run.at("tbeta_s"));
-  }
-}
-
-void conditions_tables(std::ostringstream& o, const json& j) {
-  const double ko = j.at("gains").at("ko");
-  o << "## Gain conditions on k_o\n\n"
-    << "Each condition gives an interval for k_o from the bounds above (optimistic, since the bounds are lower "
-       "bounds); a result certifies the spec's gains when k_o = " << num(ko)
-    << " rad/s² lies inside and the initial conditions hold.\n\n";
-  for (const json& run : j.at("analysis").at("runs")) {
-    o << "### T_β = " << num(run.at("tbeta_ms")) << " ms\n\n";
-    table_head(o, {"condition", "variant", "k_o > [rad/s²]", "k_o < [rad/s²]", "non-empty", "contains k_o",
-                   "initial conditions", "certified"});
-    for (const ResultInfo& c : result_infos())
-      for (const auto& [v, va] : run.at("variants").items()) {
-        const json& k = va.at("conditions").at(c.key);
-        row(o, {k.at("label").get<std::string>(), v, num(k.at("lower"), "∞"), num(k.at("upper"), "∞"), yes(k.at("feasible")),
-                yes(k.at("contains_ko")), yes(k.at("initial_ok")),
-                std::string(k.at("certified").get<bool>() ? "**yes**" : "no") + (k.at("vacuous").get<bool>() ? " (vacuous)" : "")});
-      }
-    o << "\n";
-  }
-}
-
 }  // namespace
 
 void simulation_tables(std::ostringstream& o, const json& j);  // report_markdown_sim.cpp
+void bounds_tables(std::ostringstream& o, const json& j);      // report_markdown_bounds.cpp
+void conditions_tables(std::ostringstream& o, const json& j);
 void sweep_and_errata(std::ostringstream& o, const json& j);
 
 std::string report_markdown(const std::string& text) {

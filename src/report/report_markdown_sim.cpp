@@ -75,20 +75,37 @@ void sweep_and_errata(std::ostringstream& o, const json& j) {
     o << "## T_β sweep\n\n"
       << num(s.at("points")) << " points from " << num(s.at("tbeta_ms").front()) << " to " << num(s.at("tbeta_ms").back())
       << " ms, budget " << num(s.at("identity").at("budget")) << " evaluations per bound and point, seed "
-      << num(s.at("identity").at("seed")) << " (folder `" << dir << "`: `sweep.csv`, `sweep.json`). Largest T_β at which "
-         "each result certifies the spec's gains; 'every T_β up to' also needs every smaller swept T_β to certify. "
-      << s.at("note").get<std::string>() << ".\n\n";
-    table_head(o, {"condition", "variant", "largest certified T_β [ms]", "every T_β up to [ms]", "points certified"});
-    for (const json& r : s.at("largest_certified_ms"))
-      row(o, {r.at("condition").get<std::string>(), r.at("variant").get<std::string>(), num(r.at("largest_ms"), "none"),
-              num(r.at("up_to_ms"), "none"), num(r.at("passing_points"))});
+      << num(s.at("identity").at("seed")) << " (folder `" << dir << "`: `sweep.csv`, `sweep.json`). "
+      << (s.at("certify").get<bool>()
+              ? "Largest T_β at which each result is **certified** (from the proven upper bounds of N, M, N∞, M∞) and, "
+                "separately, the largest at which it passes with the sampled lower bounds (optimistic: it holds only "
+                "if the sampled maxima are the true ones)"
+              : "The sweep computed no upper bounds (`--no-certify`): nothing is certified; the largest T_β at which "
+                "each result passes with the sampled lower bounds (optimistic)")
+      << "; 'up to' also needs every smaller swept T_β to pass. " << s.at("note").get<std::string>() << ".\n\n";
+    table_head(o, {"condition", "variant", "certified: largest T_β [ms]", "certified: every T_β up to [ms]",
+                   "certified: points", "sampled (optimistic): largest T_β [ms]", "sampled: up to [ms]", "sampled: points"});
+    const json& certified = s.at("largest_certified_ms");
+    const json& sampled = s.at("largest_sampled_optimistic_ms");
+    for (size_t k = 0; k < sampled.size(); ++k) {
+      const json& q = sampled[k];
+      std::vector<std::string> cells{q.at("condition").get<std::string>(), q.at("variant").get<std::string>()};
+      if (k < certified.size())
+        for (const char* key : {"largest_ms", "up_to_ms"}) cells.push_back(num(certified[k].at(key), "none"));
+      else
+        cells.insert(cells.end(), {"not computed", "not computed"});
+      cells.push_back(k < certified.size() ? num(certified[k].at("passing_points")) : "—");
+      for (const char* key : {"largest_ms", "up_to_ms"}) cells.push_back(num(q.at(key), "none"));
+      cells.push_back(num(q.at("passing_points")));
+      row(o, cells);
+    }
     o << "\nSimulation on the true plant: the largest T_β up to which the theorem's ‖s‖ stays within γ:\n\n";
     table_head(o, {"controller", "norm", "payload [kg]", "every T_β up to [ms]"});
     for (const json& r : s.at("simulation_within_gamma_ms"))
       row(o, {r.at("controller").get<std::string>(), r.at("metric").get<std::string>(),
               r.at("payload_kg").is_null() ? "every payload" : num(r.at("payload_kg")), num(r.at("up_to_ms"), "none")});
     o << "\n";
-    const char* files[][2] = {{"sweep_bounds.svg", "N, M, N∞, M∞ against T_β"},
+    const char* files[][2] = {{"sweep_bounds.svg", "N, M, N∞, M∞ against T_β: attained lower and proven upper bounds"},
                               {"sweep_ko.svg", "k_o intervals against T_β, with the spec's k_o"},
                               {"sweep_error.svg", "simulated θ_M and max ‖s‖ against T_β, with γ"}};
     for (const auto& f : files) o << "![" << f[1] << "](" << dir << "/" << f[0] << ")\n\n*" << f[1] << ".*\n\n";

@@ -1,5 +1,7 @@
-// The report's figures: convergence of each bound, each joint's error and torque against
-// time per controller (the paper's Figures 4-6), and ||s(t)|| against gamma.
+// The report's figures: convergence of each bound, the certified and attained bounds per
+// held-sample cell, each joint's error and torque against time per controller (the paper's
+// Figures 4-6), and ||s(t)|| against gamma.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -58,6 +60,57 @@ json convergence_figure(const std::string& dir, const json& run) {
                       "value, against evaluations: quasi-random samples, then local refinement)"}};
 }
 
+// Over t, per held-sample cell: the proven upper and the attained lower bound of N and M for
+// each variant that was certified, the worst cell (largest upper: where the bound is decided)
+// marked. Issue 11 section 7.
+json cells_figure(const std::string& dir, const json& run) {
+  const std::string tag = ms_tag(run["tbeta_s"]);
+  const std::string file = "cells_tbeta" + tag + ".svg";
+  PlotFigure f{"Certified upper (solid) and attained lower (dashed) bound per held-sample cell, T_{β} = " +
+                   tag.substr(0, tag.size() - 2) + " ms",
+               1, 2, 1100, 520, {}, false};
+  const char* kinds[] = {"N", "M"};
+  const char* titles[] = {"N (37) per cell", "M (38) per cell"};
+  const char* ylabels[] = {"N [rad/s^2]", "M [1]"};
+  bool any = false;
+  for (int k = 0; k < 2; ++k) {
+    PlotPanel p{titles[k], "t [s]", ylabels[k], false, {}, {}, {}, {}, "top right"};
+    for (const auto& [variant, v] : run["variants"].items()) {
+      const json& b = v["bounds"][kinds[k]];
+      const json& cells = b["cells"];
+      if (cells["t_lo_s"].empty() || b["worst_cell"].is_null()) continue;  // nothing proven
+      const int colour = variant == "paper" ? 0 : variant == "tight" ? 1 : 2;
+      PlotSeries upper{variant + " upper", {}, {}, "steps", 1, 2, colour};
+      PlotSeries lower{variant + " lower", {}, {}, "steps", 2, 2, colour};
+      const size_t n = cells["t_lo_s"].size();
+      auto y = [](const json& value) { return value.is_number() && value.get<double>() > 0 ? value.get<double>() : NAN; };
+      for (size_t c = 0; c <= n; ++c) {  // steps: each value held from its cell's start; one more point at the end
+        const size_t i = std::min(c, n - 1);
+        const double t = c < n ? cells["t_lo_s"][i].get<double>() : cells["t_hi_s"][i].get<double>();
+        upper.x.push_back(t), upper.y.push_back(y(cells["upper"][i]));
+        lower.x.push_back(t), lower.y.push_back(y(cells["lower"][i]));
+      }
+      p.series.push_back(upper);
+      p.series.push_back(lower);
+      const json& w = b["worst_cell"];
+      if (w.is_object() && w["upper"].is_number()) {
+        PlotSeries mark{variant + " worst cell", {0.5 * (w["t_lo_s"].get<double>() + w["t_hi_s"].get<double>())},
+                        {w["upper"].get<double>()}, "points", 1, 3, colour};
+        p.series.push_back(mark);
+      }
+      any = true;
+    }
+    if (p.series.empty()) p.note = "no certified bound of this kind";
+    f.panels.push_back(p);
+  }
+  if (!any) return nullptr;
+  render_svg(f, (fs::path(dir) / file).string());
+  return {{"file", file}, {"section", "cells"}, {"tbeta_s", run["tbeta_s"]},
+          {"caption", "Per held-sample cell over the trajectory: the proven upper bound (solid) and the largest value "
+                      "attained in the cell (dashed) of N and M, per lemma variant; the marker is the worst cell, "
+                      "where the certified bound is decided"}};
+}
+
 // One controller at one T_beta: rows = joints, columns = error and torque, one line per payload.
 json tracking_figure(const std::string& dir, const std::vector<const RunSeries*>& runs) {
   const SimulationCase& c = runs[0]->c;
@@ -111,7 +164,11 @@ json s_figure(const std::string& dir, const std::vector<std::vector<const RunSer
 
 nlohmann::json report_plots(const std::string& dir, const json& report, const std::vector<RunSeries>& series) {
   json out = json::array();
-  for (const json& run : report["analysis"]["runs"]) out.push_back(convergence_figure(dir, run));
+  for (const json& run : report["analysis"]["runs"]) {
+    out.push_back(convergence_figure(dir, run));
+    const json cells = cells_figure(dir, run);
+    if (!cells.is_null()) out.push_back(cells);
+  }
   std::vector<std::vector<const RunSeries*>> groups;  // by (controller, T_beta), in first-seen order
   for (const RunSeries& r : series) {
     if (r.t.empty()) continue;  // diverged at the first tick

@@ -28,7 +28,11 @@ void sweep_plots(const std::string& dir, const std::string& text) {
   const std::string x_label = "T_{β} [ms]";
   const std::string omitted = " (paper variant left out: vacuous, near 10^{34}; in sweep.csv)";
 
-  PlotFigure bounds{"Disturbance bounds against T_{β} (sampled lower bounds of the maxima)" + omitted, 2, 2, 1100, 800, {}};
+  const bool proven = j["sweep"].contains("certify") && j["sweep"]["certify"]["enabled"].get<bool>();
+  PlotFigure bounds{std::string(proven ? "Disturbance bounds against T_{β}: attained lower (solid) and proven upper (dashed)"
+                                       : "Disturbance bounds against T_{β} (sampled lower bounds only: --no-certify)") +
+                        omitted,
+                    2, 2, 1100, 800, {}};
   const char* kinds[] = {"N", "M", "N_inf", "M_inf"};
   const char* ylabels[] = {"N [rad/s^2]", "M [1]", "N_{∞} [rad/s^2]", "M_{∞} [1]"};
   const char* titles[] = {"N (37)", "M (38)", "N_{∞} (57)", "M_{∞} (58)"};
@@ -36,9 +40,14 @@ void sweep_plots(const std::string& dir, const std::string& text) {
     PlotPanel panel{titles[k], x_label, ylabels[k], false, {}, {}, {}, {}, "top left"};
     for (int vi = 0; vi < 2; ++vi) {
       const char* v = kShown[vi];
-      PlotSeries s{v, ms, {}, "linespoints", 1, 2, vi};
-      for (const json& p : points) s.y.push_back(value_or_nan(p["variants"][v]["bounds"][kinds[k]]["value"]));
+      PlotSeries s{std::string(v) + " lower", ms, {}, "linespoints", 1, 2, vi};
+      PlotSeries u{std::string(v) + " upper", ms, {}, "linespoints", 2, 2, vi};
+      for (const json& p : points) {
+        s.y.push_back(value_or_nan(p["variants"][v]["bounds"][kinds[k]]["value"]));
+        u.y.push_back(value_or_nan(p["variants"][v]["bounds"][kinds[k]]["upper"]));
+      }
       panel.series.push_back(s);
+      if (proven) panel.series.push_back(u);
     }
     if (k % 2 == 1) {
       panel.levels.push_back({"1 (the corollaries need M < 1)", 1.0});
@@ -49,7 +58,10 @@ void sweep_plots(const std::string& dir, const std::string& text) {
   render_svg(bounds, (std::filesystem::path(dir) / "sweep_bounds.svg").string());
 
   const double ko = j["sweep"]["gains"]["ko"];
-  PlotFigure ko_fig{"k_o intervals against T_{β}: certified where k_o lies between lower and upper" + omitted, 2, 2, 1100, 800, {}};
+  PlotFigure ko_fig{std::string(proven ? "k_o intervals against T_{β} from the proven upper bounds: certified where k_o lies inside"
+                                       : "k_o intervals against T_{β} from the sampled lower bounds (optimistic, not certified)") +
+                        omitted,
+                    2, 2, 1100, 800, {}};
   for (const ResultInfo& c : result_infos()) {
     PlotPanel panel{c.label, x_label, "k_o [rad/s^2]", true, {}, {}, {}, {}, "top left"};
     std::string empty;

@@ -48,16 +48,21 @@ const char* s_metric(const std::string& controller) {
   return controller_info(controller).infinity_norm ? "s_max_inf" : "s_max";
 }
 
+// Whether the sweep proved upper bounds (a manifest of before certification has no key).
+bool certifies(const json& identity) {
+  return identity.contains("certify") && identity["certify"]["enabled"].get<bool>();
+}
+
 // Largest T_beta, and the end of the run of passing points from the smallest T_beta.
 json largest(const std::vector<std::pair<double, bool>>& sorted_pass) {
-  json out = {{"largest_tbeta_s", nullptr}, {"certified_up_to_s", nullptr}, {"passing_points", 0}};
+  json out = {{"largest_tbeta_s", nullptr}, {"up_to_s", nullptr}, {"passing_points", 0}};
   bool contiguous = true;
   int count = 0;
   for (const auto& [tb, pass] : sorted_pass) {
     if (pass) {
       out["largest_tbeta_s"] = tb;
       ++count;
-      if (contiguous) out["certified_up_to_s"] = tb;
+      if (contiguous) out["up_to_s"] = tb;
     } else {
       contiguous = false;
     }
@@ -71,13 +76,17 @@ json largest(const std::vector<std::pair<double, bool>>& sorted_pass) {
 std::string sweep_csv_header(const std::string& manifest) {
   const json id = json::parse(manifest)["sweep"];
   std::ostringstream o;
+  // Bounds: the attained (sampled) lower and the proven upper ("inf": none proven). Conditions:
+  // the k_o interval and `certified` from the upper bounds (from the lower ones with
+  // --no-certify, and then certified is 0), `sampled_pass` from the lower bounds (optimistic).
   o << "index,tbeta_s";
   for (const char* v : kVariants)
-    for (const char* b : kBounds) o << "," << v << "_" << b;
+    for (const char* b : kBounds) o << "," << v << "_" << b << "_lower," << v << "_" << b << "_upper";
   for (const char* v : kVariants)
     for (const ResultInfo& r : result_infos()) {
       const char* c = r.key;
-      o << "," << v << "_" << c << "_lower," << v << "_" << c << "_upper," << v << "_" << c << "_certified";
+      o << "," << v << "_" << c << "_lower," << v << "_" << c << "_upper," << v << "_" << c << "_certified," << v
+        << "_" << c << "_sampled_pass";
     }
   // The order of table_cases(): payloads outer, controllers inner.
   for (const json& kg : id["payloads_kg"])
@@ -92,11 +101,15 @@ std::string sweep_csv_row(const std::string& record) {
   std::ostringstream o;
   o << r["index"].get<size_t>() << "," << cell(r["tbeta_s"], "nan");
   for (const char* v : kVariants)
-    for (const char* b : kBounds) o << "," << cell(r["variants"][v]["bounds"][b]["value"], "nan");
+    for (const char* b : kBounds) {
+      const json& bound = r["variants"][v]["bounds"][b];
+      o << "," << cell(bound["value"], "nan") << "," << cell(bound["upper"], "inf");
+    }
   for (const char* v : kVariants)
     for (const ResultInfo& c : result_infos()) {
       const json& k = r["variants"][v]["conditions"][c.key];
-      o << "," << cell(k["lower"], "inf") << "," << cell(k["upper"], "inf") << "," << cell(k["certified"], "0");
+      o << "," << cell(k["lower"], "inf") << "," << cell(k["upper"], "inf") << "," << cell(k["certified"], "0") << ","
+        << cell(k["sampled_pass"], "0");
     }
   for (const json& run : r["simulation"])
     for (const char* m : kMetrics) o << "," << (run["metrics"].is_null() ? "diverged" : cell(run["metrics"][m], "nan"));
@@ -136,9 +149,15 @@ std::string sweep_json(const std::string& manifest, const std::vector<std::strin
   const double gamma = m["sweep"]["gains"]["gamma"];
   json out;
   out["sweep"] = m["sweep"];
-  out["note"] = "N, M, N_inf, M_inf are sampled LOWER bounds of the true maxima (quasi-random sampling + local "
-                "refinement), so every k_o interval is optimistic and 'certified' holds only if the sampled "
-                "maximum is the true one; simulated metrics use the spec's true_plant point";
+  const bool proven = certifies(m["sweep"]);
+  out["note"] = std::string(proven ? "bounds: lower (value: sampled, attained) and upper (proven by interval branch and "
+                                     "bound); largest_certified and each condition's 'certified' come from the upper "
+                                     "bounds, largest_sampled_optimistic and 'sampled_pass' from the lower ones (an "
+                                     "optimistic T_beta: it holds only if the sampled maxima are the true ones)"
+                                   : "sampled only (--no-certify): N, M, N_inf, M_inf are LOWER bounds of the true "
+                                     "maxima, nothing is certified; largest_sampled_optimistic is what the sampled "
+                                     "bounds would allow") +
+                "; simulated metrics use the spec's true_plant point";
   out["units"] = {{"tbeta_s", "s"}, {"N", "rad/s^2"}, {"N_inf", "rad/s^2"}, {"M", "1"}, {"M_inf", "1"},
                   {"lower", "rad/s^2"}, {"upper", "rad/s^2 (null: unbounded)"}, {"theta_max_deg", "deg"},
                   {"theta_rms_deg", "deg"}, {"tau_max_Nm", "N m"}, {"tau_rms_Nm", "N m"}, {"s_max", "rad/s"},
@@ -146,10 +165,14 @@ std::string sweep_json(const std::string& manifest, const std::vector<std::strin
   for (const char* v : kVariants)
     for (const ResultInfo& r : result_infos()) {
       const char* c = r.key;
-      std::vector<std::pair<double, bool>> pass;
-      for (size_t i : by_tbeta)
-        pass.push_back({recs[i]["tbeta_s"], recs[i]["variants"][v]["conditions"][c]["certified"].get<bool>()});
-      out["largest_certified"][v][c] = largest(pass);
+      std::vector<std::pair<double, bool>> pass, sampled;
+      for (size_t i : by_tbeta) {
+        const json& cond = recs[i]["variants"][v]["conditions"][c];
+        pass.push_back({recs[i]["tbeta_s"], cond["certified"].get<bool>()});
+        sampled.push_back({recs[i]["tbeta_s"], cond["sampled_pass"].get<bool>()});
+      }
+      if (proven) out["largest_certified"][v][c] = largest(pass);
+      out["largest_sampled_optimistic"][v][c] = largest(sampled);
     }
   if (!recs.empty()) {
     std::vector<std::string> controllers;
@@ -194,29 +217,48 @@ std::string sweep_summary(const std::string& text) {
   const json j = json::parse(text);
   auto at = [](const json& v) { return v.is_null() ? std::string("none") : format_duration(v.get<double>()); };
   std::ostringstream o;
-  o << "Largest T_beta at which each result certifies the spec's gains (k_o = " << j["sweep"]["gains"]["ko"].get<double>()
-    << " rad/s^2), over " << j["points"].size() << " points; 'up to' = every smaller T_beta certifies too:\n";
-  for (const char* v : kVariants)
-    for (const ResultInfo& result : result_infos()) {
-      const char* c = result.key;
-      const json& r = j["largest_certified"][v][c];
-      char line[160];
-      std::snprintf(line, sizeof line, "  %-6s %-11s largest %-8s up to %-8s (%d points)\n", v, c,
-                    at(r["largest_tbeta_s"]).c_str(), at(r["certified_up_to_s"]).c_str(), r["passing_points"].get<int>());
-      o << line;
-    }
+  const bool proven = j.contains("largest_certified");
+  auto table = [&](const json& largest_of) {
+    o << "  variant result      largest  up to    (points)\n";
+    for (const char* v : kVariants)
+      for (const ResultInfo& result : result_infos()) {
+        const char* c = result.key;
+        const json& r = largest_of[v][c];
+        char line[160];
+        std::snprintf(line, sizeof line, "  %-7s %-11s %-8s %-8s (%d)\n", v, c, at(r["largest_tbeta_s"]).c_str(),
+                      at(r["up_to_s"]).c_str(), r["passing_points"].get<int>());
+        o << line;
+      }
+  };
+  const std::string over = " (k_o = " + format_number(j["sweep"]["gains"]["ko"].get<double>()) + " rad/s^2), over " +
+                           std::to_string(j["points"].size()) + " points; 'up to' = every smaller T_beta passes too:\n";
+  if (proven) {
+    o << "Certified (with proven upper bounds of N, M, N_inf, M_inf): largest T_beta at which each result certifies "
+         "the spec's gains" << over;
+    table(j["largest_certified"]);
+  } else {
+    o << "Nothing certified (--no-certify: no upper bounds were computed).\n";
+  }
+  o << "Sampled (optimistic, not certified: holds only if the sampled maxima are the true ones): largest T_beta at "
+       "which each result passes with the sampled lower bounds" << over;
+  table(j["largest_sampled_optimistic"]);
   o << "Simulation (the spec's true_plant, every payload) keeps the theorem's ||s|| within gamma = "
     << j["sweep"]["gains"]["gamma"].get<double>() << " rad/s:\n";
   if (j.contains("simulation_within_gamma"))
     for (const auto& [name, r] : j["simulation_within_gamma"].items()) {
       o << "  " << name << " (" << r["metric"].get<std::string>() << "): every payload up to "
-        << at(r["every_payload"]["certified_up_to_s"]) << ";";
+        << at(r["every_payload"]["up_to_s"]) << ";";
       for (const json& p : r["by_payload"])
-        o << " " << p["payload_kg"].get<double>() << " kg up to " << at(p["certified_up_to_s"]) << ";";
+        o << " " << p["payload_kg"].get<double>() << " kg up to " << at(p["up_to_s"]) << ";";
       o << "\n";
     }
-  o << "(bounds are sampled lower bounds: these T_beta are optimistic; budget "
-    << j["sweep"]["budget"].get<long>() << " evaluations per bound)\n";
+  o << "(sampled: " << j["sweep"]["budget"].get<long>() << " evaluations per bound";
+  if (proven) {
+    const json& c = j["sweep"]["certify"];
+    o << "; certified: tol " << format_number(100 * c["tol"].get<double>()) << " %, " << c["boxes_per_bound"].get<long>()
+      << " boxes per bound" << (c["seconds_per_bound"].is_number() ? ", " + format_number(c["seconds_per_bound"].get<double>()) + " s per bound" : "");
+  }
+  o << ")\n";
   return o.str();
 }
 

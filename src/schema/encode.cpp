@@ -14,6 +14,31 @@ json vector_json(const VecN& v) { return std::vector<double>(v.data(), v.data() 
 
 namespace {
 bool is_acceleration(BoundKind k) { return k == BoundKind::N || k == BoundKind::N_inf; }
+
+json cells_json(const std::vector<CellBound>& cells) {
+  json sample = json::array(), t_lo = json::array(), t_hi = json::array(), lower = json::array(),
+       upper = json::array();
+  for (const CellBound& c : cells) {
+    sample.push_back(c.sample), t_lo.push_back(c.t_lo), t_hi.push_back(c.t_hi);
+    lower.push_back(c.lower), upper.push_back(finite_json(c.upper));
+  }
+  return {{"sample", sample}, {"t_lo_s", t_lo}, {"t_hi_s", t_hi}, {"lower", lower}, {"upper", upper}};
+}
+
+json worst_cell_json(const std::vector<CellBound>& cells) {
+  // The cell whose proven upper bound is the bound's (the largest; the first of equals); none
+  // when some cell has no finite upper bound (then nothing is proven: upper is null).
+  if (cells.empty()) return nullptr;
+  size_t w = 0;
+  for (size_t k = 0; k < cells.size(); ++k) {
+    if (!std::isfinite(cells[k].upper)) return nullptr;
+    if (cells[k].upper > cells[w].upper) w = k;
+  }
+  const CellBound& c = cells[w];
+  const double gap = c.lower > 0 ? (c.upper - c.lower) / c.lower : INFINITY;
+  return {{"sample", c.sample}, {"t_lo_s", c.t_lo}, {"t_hi_s", c.t_hi}, {"lower", c.lower},
+          {"upper", finite_json(c.upper)}, {"gap", finite_json(gap)}};
+}
 }  // namespace
 
 json to_json(const BoundResult& b, const UncertaintySet& u) {
@@ -44,7 +69,10 @@ json to_json(const BoundResult& b, const UncertaintySet& u) {
           {"boxes", b.boxes},
           {"certify_seconds", b.certify_seconds},
           {"status", b.certify_status},
-          {"status_note", b.certify_note}};
+          {"status_note", b.certify_note},
+          // Per held-sample cell: columns of equal length, time order (docs/json.md).
+          {"cells", cells_json(b.cells)},
+          {"worst_cell", worst_cell_json(b.cells)}};
 }
 
 json to_json(const GainCondition& c, LemmaVariant variant, double ko, bool proven) {
@@ -56,9 +84,9 @@ json to_json(const GainCondition& c, LemmaVariant variant, double ko, bool prove
           {"feasible", c.feasible},
           {"contains_ko", c.contains_ko},
           {"initial_ok", c.initial_ok},
-          // proven: from proven upper bounds; otherwise from the sampled lower bounds (report,
-          // sweep and synth do not certify yet: their "certified" is the sampled verdict).
-          {"certified", c.certified()},
+          // Only a condition from proven upper bounds is ever called certified; whether the
+          // sampled lower bounds pass is "sampled_pass" (added by the variant's encoder).
+          {"certified", proven && c.certified()},
           {"from", proven ? "upper bounds" : "sampled lower bounds"},
           {"vacuous", c.vacuous},
           {"empty_because", c.empty_because},
@@ -108,10 +136,16 @@ json neighbourhood_json(const Neighbourhood& ball, const Neighbourhood& box) {
 json to_json(const VariantAnalysis& va, const AnalysisResult& r) {
   // "conditions": from the proven upper bounds when they were computed, else from the sampled
   // lower bounds (marked by "from"); "conditions_sampled" always the latter.
+  // Both carry "sampled_pass": the sampled lower bounds' verdict (optimistic).
   json conditions = json::object(), sampled = json::object();
-  for (const GainCondition& c : r.certify ? va.certified_conditions : va.conditions)
+  for (size_t k = 0; k < va.conditions.size(); ++k) {
+    const GainCondition& c = r.certify ? va.certified_conditions[k] : va.conditions[k];
+    const GainCondition& s = va.conditions[k];
     conditions[c.key] = to_json(c, va.variant, r.gains.ko, r.certify);
-  for (const GainCondition& c : va.conditions) sampled[c.key] = to_json(c, va.variant, r.gains.ko, false);
+    conditions[c.key]["sampled_pass"] = s.certified();
+    sampled[s.key] = to_json(s, va.variant, r.gains.ko, false);
+    sampled[s.key]["sampled_pass"] = s.certified();
+  }
   return {{"neighbourhood", neighbourhood_json(va.ball, va.box)},
           {"bounds",
            {{"N", to_json(va.N, r.uncertainty)}, {"M", to_json(va.M, r.uncertainty)},

@@ -63,12 +63,33 @@ std::vector<size_t> shard_points(const SweepOptions& o) {
   return out;
 }
 
+namespace {
+// What the certification of every point depends on (null seconds: no wall-clock limit).
+json certify_identity(const SweepOptions& o) {
+  const CertifyOptions& c = o.certify_options;
+  return {{"enabled", o.certify}, {"tol", c.tol}, {"boxes_per_bound", c.max_boxes},
+          {"seconds_per_bound", std::isfinite(c.max_seconds) ? json(c.max_seconds) : json(nullptr)}};
+}
+
+// A record holds no clock and no per-cell columns: its bytes depend on the options and the
+// point only (a resumed or merged sweep writes the same files), and 4 bounds x 3 variants x
+// up to 400 cells would make a 5 ms record 0.4 MB. `worst_cell` stays.
+void strip_bounds(json& rec) {
+  for (auto& [v, variant] : rec["variants"].items())
+    for (auto& [k, bound] : variant["bounds"].items()) {
+      bound["certify_seconds"] = nullptr;
+      bound.erase("cells");
+    }
+}
+}  // namespace
+
 std::string sweep_manifest(const Spec& spec, const std::string& spec_sha256, const SweepOptions& o) {
   json identity = {{"tool", "cdcsynth"},        {"version", CDCSYNTH_VERSION},
                    {"spec_name", spec.name},    {"spec_sha256", spec_sha256},
                    {"tbeta_s", o.tbeta},        {"payloads_kg", o.payloads},
                    {"controllers", o.controllers}, {"budget", o.budget},
                    {"seed", o.seed},            {"variants", {"paper", "tight", "split"}},
+                   {"certify", certify_identity(o)},
                    {"gains", {{"ko", spec.gains.ko}, {"ks", spec.gains.ks}, {"gamma", spec.gains.gamma},
                               {"delta", spec.gains.delta}}}};
   json m = {{"sweep", identity},
@@ -84,10 +105,13 @@ std::string compute_sweep_point(const Spec& spec, const SweepOptions& o, size_t 
   ao.budget = o.budget;
   ao.seed = o.seed;
   ao.threads = 1;  // the sweep parallelises over points, in processes (see run_sweep)
+  ao.certify = o.certify;
+  ao.certify_options = o.certify_options;
   const AnalysisResult a = run_analysis(spec, ao);
   // The record is the analysis of this T_beta in the one schema (docs/json.md), with the
   // point's index and its simulated runs.
   json rec = to_json(a.runs.at(0), a);
+  strip_bounds(rec);
   rec["index"] = index;
   rec["tbeta_s"] = tb;
   rec["simulation"] = json::array();

@@ -206,6 +206,10 @@ void check_sweep_options(const Spec& spec, const SweepOptions& o) {
     if (!(m >= 0 && std::isfinite(m))) throw InputError("--payload", "payloads must be finite and >= 0 kg");
   if (o.controllers.empty()) throw InputError("--controller", "give at least one proposed controller");
   check_range(o.budget, 100, limits::kMaxBudget, "--budget");
+  if (!(o.certify_options.tol > 0 && o.certify_options.tol < 1))
+    throw InputError("--tol", "must be in (0, 1), e.g. 0.01 for 1 %");
+  if (o.certify_options.max_boxes < 1) throw InputError("--certify-budget", "must be at least 1 box");
+  if (!(o.certify_options.max_seconds > 0)) throw InputError("--certify-seconds", "must be > 0 s");
   if (o.shard_count < 1 || o.shard_index < 1 || o.shard_index > o.shard_count)
     throw InputError("--shard", "needs 1 <= K <= N");
 }

@@ -66,7 +66,17 @@ void check_identity_(const json& id) {
   need(id, "seed", "sweep", "an integer", [](const json& v) { return v.is_number_integer(); });
   const json& gains = need_object(id, "gains", "sweep");
   for (const char* g : {"ko", "ks", "gamma", "delta"}) need_number(gains, g, "sweep.gains");
+  // A sweep written before certification has no "certify" (it differs from every new one).
+  if (id.contains("certify")) {
+    const json& c = need_object(id, "certify", "sweep");
+    need(c, "enabled", "sweep.certify", "true or false", [](const json& v) { return v.is_boolean(); });
+    need_number(c, "tol", "sweep.certify");
+    need(c, "boxes_per_bound", "sweep.certify", "an integer", [](const json& v) { return v.is_number_integer(); });
+    need_number_or_null(c, "seconds_per_bound", "sweep.certify");
+  }
 }
+
+bool certifies(const json& id) { return id.contains("certify") && id.at("certify").at("enabled").get<bool>(); }
 
 void check_record_(const json& r, const json& id, const std::string& hash) {
   if (!r.is_object()) throw Bad{"", "a record is a JSON object"};
@@ -83,7 +93,11 @@ void check_record_(const json& r, const json& id, const std::string& hash) {
     const std::string vp = std::string("variants.") + v;
     const json& variant = need_object(variants, v, "variants");
     const json& bounds = need_object(variant, "bounds", vp);
-    for (const char* b : kBounds) need_number_or_null(need_object(bounds, b, vp + ".bounds"), "value", vp + ".bounds." + b);
+    for (const char* b : kBounds) {
+      const json& bound = need_object(bounds, b, vp + ".bounds");
+      need_number_or_null(bound, "value", vp + ".bounds." + b);
+      need_number_or_null(bound, "upper", vp + ".bounds." + b);
+    }
     const json& conditions = need_object(variant, "conditions", vp);
     for (const ResultInfo& result : result_infos()) {
       const char* c = result.key;
@@ -92,6 +106,7 @@ void check_record_(const json& r, const json& id, const std::string& hash) {
       need_number_or_null(cond, "lower", cp);
       need_number_or_null(cond, "upper", cp);
       need(cond, "certified", cp, "true or false", [](const json& v) { return v.is_boolean(); });
+      need(cond, "sampled_pass", cp, "true or false", [](const json& v) { return v.is_boolean(); });
     }
   }
   // One run per payload (outer) and controller (inner), in the order of table_cases().
@@ -151,24 +166,29 @@ void check_sweep_json(const json& s, const std::string& file) {
         throw Bad{"points[" + std::to_string(k) + "]" + (b.path.empty() ? "" : "." + b.path), b.what};
       }
     }
-    const json& largest = need_object(s, "largest_certified", "");
-    for (const char* v : kVariants)
-      for (const ResultInfo& result : result_infos()) {
-        const char* c = result.key;
-        const std::string p = std::string("largest_certified.") + v + "." + c;
-        const json& r = need_object(need_object(largest, v, "largest_certified"), c, std::string("largest_certified.") + v);
-        need_number_or_null(r, "largest_tbeta_s", p);
-        need_number_or_null(r, "certified_up_to_s", p);
-        need(r, "passing_points", p, "an integer", [](const json& x) { return x.is_number_integer(); });
-      }
+    // largest_certified only when the sweep proved upper bounds (--no-certify certifies nothing).
+    std::vector<std::string> summaries{"largest_sampled_optimistic"};
+    if (certifies(id)) summaries.push_back("largest_certified");
+    for (const std::string& key : summaries) {
+      const json& largest = need_object(s, key, "");
+      for (const char* v : kVariants)
+        for (const ResultInfo& result : result_infos()) {
+          const char* c = result.key;
+          const std::string p = key + "." + v + "." + c;
+          const json& r = need_object(need_object(largest, v, key), c, key + "." + v);
+          need_number_or_null(r, "largest_tbeta_s", p);
+          need_number_or_null(r, "up_to_s", p);
+          need(r, "passing_points", p, "an integer", [](const json& x) { return x.is_number_integer(); });
+        }
+    }
     if (s.contains("simulation_within_gamma")) {
       for (const auto& [name, r] : need_object(s, "simulation_within_gamma", "").items()) {
         const std::string p = "simulation_within_gamma." + name;
         need(r, "metric", p, "a name", [](const json& x) { return x.is_string(); });
-        need_number_or_null(need_object(r, "every_payload", p), "certified_up_to_s", p + ".every_payload");
+        need_number_or_null(need_object(r, "every_payload", p), "up_to_s", p + ".every_payload");
         for (const json& q : need_array(r, "by_payload", p)) {
           need_number(q, "payload_kg", p + ".by_payload");
-          need_number_or_null(q, "certified_up_to_s", p + ".by_payload");
+          need_number_or_null(q, "up_to_s", p + ".by_payload");
         }
       }
     }

@@ -31,6 +31,19 @@ struct ConvergencePoint {
   double best;
 };
 
+/// One held-sample cell's share of a certified bound (certify.hpp): t in [t_lo, t_hi] with
+/// sample k held.
+/// `upper` is proven over the cell (the largest upper bound of its boxes when the search
+/// stopped; a cell settled early below the stopping threshold keeps that coarser value), `lower`
+/// the largest value attained at a point of the cell during the branch and bound (0 when no
+/// box centre of the cell was evaluated).
+struct CellBound {
+  int sample = 0;
+  double t_lo = 0, t_hi = 0;  // s
+  double lower = 0;
+  double upper = std::numeric_limits<double>::infinity();
+};
+
 struct BoundResult {
   BoundKind kind = BoundKind::N;
   double value = 0;    // rad/s^2 for N, N_inf; dimensionless for M, M_inf
@@ -50,6 +63,9 @@ struct BoundResult {
   double certify_seconds = 0;
   std::string certify_status = "not run";  // converged | budget | vacuous | unsupported | not run
   std::string certify_note;
+  // Per held-sample cell (CellBound above), in time order; the sampled value counts as
+  // attained in its argmax's cell. Empty when not certified.
+  std::vector<CellBound> cells;
 };
 
 struct BoundTask {

@@ -21,18 +21,6 @@ struct CertifyOptions {
   double max_seconds = std::numeric_limits<double>::infinity();  // wall-clock seconds, per bound
 };
 
-/// One held-sample cell's share of a certified bound: t in [t_lo, t_hi] with sample k held.
-/// `upper` is proven over the cell (the largest upper bound of its boxes when the search
-/// stopped; a cell settled early below the stopping threshold keeps that coarser value), `lower`
-/// the largest value attained at a point of the cell during the branch and bound (0 when no
-/// box centre of the cell was evaluated).
-struct CellBound {
-  int sample = 0;
-  double t_lo = 0, t_hi = 0;  // s
-  double lower = 0;
-  double upper = std::numeric_limits<double>::infinity();
-};
-
 struct CertifiedBound {
   BoundKind kind = BoundKind::M;
   double lower = 0;  // attained: the sampled value or a better box centre
@@ -44,7 +32,7 @@ struct CertifiedBound {
   std::string reason;             // for unsupported: why no upper bound was attempted
   std::vector<double> lower_x;    // full layout of the lower point when a box centre beat `lower`
   int lower_sample = -1;
-  std::vector<CellBound> cells;   // per held-sample cell, in time order (empty: not run)
+  std::vector<CellBound> cells;   // per held-sample cell (bounds.hpp), in time order (empty: not run)
 };
 
 /// Whether this kind is certified by this version (all four).

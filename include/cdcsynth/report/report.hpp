@@ -2,14 +2,15 @@
 // `cdcsynth report SPEC --out DIR`: the analysis and the simulation of a spec as
 //   DIR/report.json  every number of the report (the single source),
 //   DIR/report.md    rendered from report.json's text alone (report_markdown),
-//   DIR/*.svg        gnuplot figures (convergence of the bounds, the paper's Figures 4-6,
-//                    ||s(t)|| against gamma).
+//   DIR/*.svg        gnuplot figures (convergence of the bounds, the certified and attained
+//                    bounds per held-sample cell, the paper's Figures 4-6, ||s(t)|| against gamma).
 // Keys and derivations: docs/report.md.
 #include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "cdcsynth/analysis/certify.hpp"
 #include "cdcsynth/model/spec.hpp"
 
 namespace cdcsynth {
@@ -18,6 +19,9 @@ struct ReportOptions {
   std::optional<long> budget;     // evaluations per bound (unset: the spec's)
   std::optional<unsigned> seed;   // unset: the spec's
   int threads = 2;                // for the bounds
+  // Proven upper bounds, as `analyze` (its defaults); false: sampled only, nothing certified.
+  bool certify = true;
+  CertifyOptions certify_options;
   std::string command_line;       // as the user typed it, for the header
   std::string date;               // UTC, ISO 8601; the caller reads the clock
   std::string spec_sha256;

@@ -7,7 +7,8 @@
 //   manifest.json  what makes two sweeps the same (spec SHA-256, options) and the shard
 //   points.jsonl   one JSON record per finished point, appended and flushed at once
 //   sweep.csv      one row per point (appended as points finish, sorted when the sweep ends)
-//   sweep.json     every record in point order and the largest certified T_beta per result
+//   sweep.json     every record in point order, the largest certified T_beta per result (from
+//                  the proven upper bounds) and the largest the sampled bounds would allow
 //   sweep_*.svg    bounds, k_o intervals and simulated error against T_beta
 // This layer writes manifest.json and points.jsonl and keeps sweep.csv's rows while points
 // finish (in the format SweepRun::table gives); sweep.csv whole, sweep.json and the plots
@@ -19,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "cdcsynth/analysis/certify.hpp"
 #include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/spec.hpp"
 
@@ -38,6 +40,11 @@ struct SweepOptions {
   std::vector<std::string> controllers = default_controllers(true);  // theorem1, theorem2
   long budget = 0;                           // evaluations per bound
   unsigned seed = 1;
+  // Proven upper bounds at every point, as `analyze` (its defaults: 1 %, 40000 boxes per
+  // bound); false (--no-certify): sampled lower bounds only, and nothing is called certified.
+  // A wall-clock limit (max_seconds) makes a point's record depend on the machine's load.
+  bool certify = true;
+  CertifyOptions certify_options;
   int shard_index = 1, shard_count = 1;      // --shard K/N: points K-1, K-1+N, ... (0-based)
 };
 
@@ -52,7 +59,7 @@ std::vector<size_t> shard_points(const SweepOptions& options);
 
 /// The manifest (JSON text): {"sweep": identity, "shard": {...}}. Two sweeps are the same
 /// when their identities are equal: tool version, spec SHA-256, T_beta list, payloads,
-/// controllers, budget, seed.
+/// controllers, budget, seed, certification (on or off, tolerance, boxes and seconds per bound).
 std::string sweep_manifest(const Spec& spec, const std::string& spec_sha256, const SweepOptions& options);
 
 /// One point's record (a single JSON line, no newline). Deterministic. A diverged
