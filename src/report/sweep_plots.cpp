@@ -37,7 +37,8 @@ void sweep_plots(const std::string& dir, const std::string& text) {
   const char* ylabels[] = {"N [rad/s^2]", "M [1]", "N_{∞} [rad/s^2]", "M_{∞} [1]"};
   const char* titles[] = {"N (37)", "M (38)", "N_{∞} (57)", "M_{∞} (58)"};
   for (int k = 0; k < 4; ++k) {
-    PlotPanel panel{titles[k], x_label, ylabels[k], false, {}, {}, {}, {}, "top left"};
+    // Log axis when certified: at small T_beta the upper bounds are far above the lower ones.
+    PlotPanel panel{titles[k], x_label, ylabels[k], proven, {}, {}, {}, {}, "top left"};
     for (int vi = 0; vi < 2; ++vi) {
       const char* v = kShown[vi];
       PlotSeries s{std::string(v) + " lower", ms, {}, "linespoints", 1, 2, vi};
