@@ -18,10 +18,13 @@ std::string sweep_csv_row(const std::string& record);
 std::string sweep_csv(const std::string& manifest, const std::vector<std::string>& records);
 /// sweep.csv as the runner keeps it while points finish (SweepRun::table).
 const SweepRowTable& sweep_csv_table();
-/// sweep.json: identity, records in point order, largest certified T_beta per result.
+/// sweep.json: identity, records in point order, largest certified T_beta per result (from the
+/// proven upper bounds; absent for a --no-certify sweep) and the largest the sampled bounds
+/// would allow (largest_sampled_optimistic).
 std::string sweep_json(const std::string& manifest, const std::vector<std::string>& records);
 /// The human-readable summary printed at the end: the largest T_beta at which each
-/// result still certifies the spec's gains, and where simulation keeps ||s|| <= gamma.
+/// result is certified (upper bounds), apart the one the sampled bounds would allow, and
+/// where simulation keeps ||s|| <= gamma.
 std::string sweep_summary(const std::string& sweep_json_text);
 
 /// Draws sweep_bounds.svg, sweep_ko.svg and sweep_error.svg from sweep.json's text.
