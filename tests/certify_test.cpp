@@ -8,6 +8,8 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/LU>
+
 #include "cdcsynth/analysis/lemma.hpp"
 #include "../src/analysis/disturbance_evaluator.hpp"
 #include "cdcsynth/model/spec.hpp"
@@ -374,5 +376,55 @@ TEST(Certify, EdotCoefficientAndQuadraticBallEncloseThePointValues) {
     }
   }
   EXPECT_GE(robots, 4);
+}
+}  // namespace
+
+namespace {
+// The preconditioned solve on a badly scaled interval matrix (diagonal from 1e-4 to 3, like
+// puma560's wrist against its shoulder), each entry +-0.8 % wide: ||I - C[A]||_inf and _2 are
+// >= 1 there, so only the weighted norm ||T x||_2 proves every member nonsingular; then the
+// enclosure of A^-1 b must contain the solution for symmetric members sampled from [A].
+TEST(Certify, WeightedPreconditionerEnclosesSolutionsOfABadlyScaledMatrix) {
+  using namespace cdcsynth;
+  std::mt19937 rng(29);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> u(-1, 1);
+  int weighted = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 6;
+    MatN Q(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) Q(i, j) = nd(rng);
+    VecN d(n);
+    for (int i = 0; i < n; ++i) d[i] = std::sqrt(3.0 * std::pow(1e-4 / 3.0, i / 5.0));
+    const MatN A0 = d.asDiagonal() * (Q * Q.transpose() + n * MatN::Identity(n, n)) * d.asDiagonal();
+    MatNT<Interval> A(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double w = 0.008 * std::sqrt(A0(i, i) * A0(j, j));
+        A(i, j) = Interval(A0(i, j) - w, A0(i, j) + w);
+      }
+    Preconditioner pre;
+    if (!pre.init(A)) continue;
+    weighted += pre.weighted;
+    VecNT<Interval> b(n), x(n);
+    VecN bv(n);
+    for (int i = 0; i < n; ++i) bv[i] = nd(rng), b[i] = Interval(bv[i]);
+    pre.solve(b, x);
+    for (int s = 0; s < 200; ++s) {
+      MatN As = A0;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j) {
+          const double w = 0.008 * std::sqrt(A0(i, i) * A0(j, j)) * u(rng);
+          As(i, j) += w;
+          if (j != i) As(j, i) += w;
+        }
+      const VecN xs = As.lu().solve(bv);
+      for (int i = 0; i < n; ++i)
+        ASSERT_TRUE(x[i].lo - 1e-9 * std::fabs(xs[i]) <= xs[i] && xs[i] <= x[i].hi + 1e-9 * std::fabs(xs[i]))
+            << trial << " " << i << ": " << xs[i] << " not in [" << x[i].lo << ", " << x[i].hi << "]";
+    }
+  }
+  EXPECT_GE(weighted, 10);  // the weighted norm was what proved it, in most trials
 }
 }  // namespace
