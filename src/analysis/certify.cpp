@@ -754,29 +754,31 @@ CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyO
     out.reason = std::string(to_string(task.kind)) + " is not certified by this version";
     return out;
   }
-  // The interval evaluation (certify_eval.cpp) does not yet enclose the drive-train terms
-  // (armature, viscous and Coulomb friction, and their uncertain parameters) soundly: refuse
-  // rather than certify a function other than the plant's (tests/certify_eval_test.cpp).
+  // The interval evaluation (certify_eval.cpp) encloses the whole drive train, but the N
+  // bounds' exact treatment of e' needs n to be n(y, 0, 0) + A(y) e' + B(y) s minus the
+  // quadratic D^-1 Gamma[e', e'] (docs/analysis.md §4a): the armature (in D) and viscous
+  // friction (linear in q') keep that form, Coulomb friction c q'/sqrt(q'^2 + v_s^2) does not.
+  // M and M_inf depend on D only, so they are certified with Coulomb friction present.
   const DisturbanceProblem& pr = *task.problem;
-  bool drive_train = false;
-  for (int i = 0; i < pr.n; ++i)
-    drive_train = drive_train || pr.model.armature[i] != 0 || pr.model.viscous[i] != 0 || pr.model.coulomb[i] != 0;
-  for (const UncertainParameter& u : pr.uncertainty.parameters)
-    drive_train = drive_train || u.kind == ParameterKind::Armature || u.kind == ParameterKind::Viscous ||
-                  u.kind == ParameterKind::Coulomb;
-  if (drive_train) {
-    out.status = "unsupported";
-    out.reason = "the robot has drive-train terms (armature, friction), which the interval evaluation does not "
-                 "enclose yet";
-    return out;
+  if (task.kind == BoundKind::N || task.kind == BoundKind::N_inf) {
+    bool coulomb = false;
+    for (int i = 0; i < pr.n; ++i) coulomb = coulomb || pr.model.coulomb[i] != 0;
+    for (const UncertainParameter& u : pr.uncertainty.parameters) coulomb = coulomb || u.kind == ParameterKind::Coulomb;
+    if (coulomb) {
+      out.status = "unsupported";
+      out.reason = std::string(to_string(task.kind)) + ": the robot has Coulomb friction, which is neither affine nor "
+                   "quadratic in e' (the form the certified N bounds rely on); M and M_inf are certified";
+      return out;
+    }
   }
   const SearchSpace space(*task.problem, task.neighbourhood, task.gamma, task.kind);
   const int m = space.free();
   if (m <= 16) return Solver<16>(task, options).run(lower);
   if (m <= 24) return Solver<24>(task, options).run(lower);
   if (m <= 48) return Solver<48>(task, options).run(lower);
+  if (m <= 56) return Solver<56>(task, options).run(lower);  // the Panda's N: 51
   out.status = "unsupported";
-  out.reason = std::to_string(m) + " free variables: at most 48 are supported";
+  out.reason = std::to_string(m) + " free variables: at most 56 are supported";
   return out;
 }
 

@@ -46,6 +46,11 @@ DisturbanceEnclosure<S>::DisturbanceEnclosure(const DisturbanceProblem& problem)
     : pr(problem), plant(problem.model.template cast<S>()), data(problem.n),
       box_plant(problem.model.template cast<Interval>()), box_data(problem.n) {
   box_plant.gravity = Vec3T<Interval>(Interval(0.0), Interval(0.0), Interval(0.0));
+  // quadratic_velocity encloses only Gamma(q)[w, w]: no friction (its viscous part is linear
+  // in q', in the N bound's A(y) e'), and bias_torque never reads the armature (a = 0).
+  box_plant.drive_train = false;
+  for (int i = 0; i < pr.n; ++i)
+    box_plant.armature[i] = box_plant.viscous[i] = box_plant.coulomb[i] = Interval(0.0);
   const int n = pr.n;
   D.resize(n, n), L.resize(n, n), dD.resize(n, n);
   this->n.resize(n), q.resize(n), qd.resize(n), qdd_d.resize(n), qdes.resize(n), h.resize(n),
@@ -85,6 +90,9 @@ void DisturbanceEnclosure<S>::set_plant(const S* relative, const S& payload) {
     I[i] = pr.inertia_com[i].template cast<S>();
   }
   Vec3T<S> tool = pr.tool_p.template cast<S>();
+  // The drive train (armature on D's diagonal, friction in h) scaled as set_plant does.
+  std::array<S, kMaxDof> arm, vis, cou;
+  for (int i = 0; i < nb; ++i) arm[i] = S(pr.armature[i]), vis[i] = S(pr.viscous[i]), cou[i] = S(pr.coulomb[i]);
   for (int k = 0; k < pr.p; ++k) {
     const UncertainParameter& par = pr.uncertainty.parameters[k];
     const S f = S(1.0) + relative[k];
@@ -95,15 +103,17 @@ void DisturbanceEnclosure<S>::set_plant(const S* relative, const S& payload) {
         c[par.body] = c[par.body] * f;
         if (par.body + 1 < nb) pp[par.body + 1] = pp[par.body + 1] * f; else tool = tool * f;
         break;
-      case ParameterKind::Armature:
-      case ParameterKind::Viscous:
-      case ParameterKind::Coulomb:
-        // Not enclosed yet: certify_bound refuses a problem with drive-train terms.
-        throw std::logic_error("certify_eval: drive-train parameters are not enclosed");
+      // armature_i (1 + rel) enters D (35), viscous_i (1 + rel) q'_i and the Coulomb term h (34).
+      case ParameterKind::Armature: arm[par.body] = arm[par.body] * f; break;
+      case ParameterKind::Viscous: vis[par.body] = vis[par.body] * f; break;
+      case ParameterKind::Coulomb: cou[par.body] = cou[par.body] * f; break;
     }
   }
   const bool with_payload = payload_free || pr.uncertainty.payload_min > 0;
   for (int i = 0; i < nb; ++i) {
+    // Read by mass_matrix and bias_torque when plant.drive_train (as the double plant's
+    // model.drive_train: pr.model's, copied by cast()).
+    plant.armature[i] = arm[i], plant.viscous[i] = vis[i], plant.coulomb[i] = cou[i];
     plant.p_placement[i] = pp[i];
     Mat3T<S> Io = I[i] + parallel_axis(m[i], c[i]);
     Vec3T<S> h1 = m[i] * c[i];
@@ -422,6 +432,7 @@ CDCSYNTH_CERTIFY_INSTANTIATE(Interval)
 CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<16>)
 CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<24>)
 CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<48>)
+CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<56>)
 #undef CDCSYNTH_CERTIFY_INSTANTIATE
 
 }  // namespace cdcsynth

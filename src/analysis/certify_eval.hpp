@@ -57,8 +57,10 @@ struct DisturbanceEnclosure {
 
   /// After evaluate() succeeded on a first-order box through the preconditioned solve: an
   /// enclosure of D^-1 Gamma(q)[w, w] for every D and q of the box and every w in W, the part
-  /// of D^-1 h(q, q') quadratic in q' (h with gravity zero is exactly Gamma(q)[q', q'] when
-  /// there is no drive train). False otherwise (Interval scalar, or no preconditioner).
+  /// of D^-1 h(q, q') quadratic in q' (h with gravity and friction zero is exactly
+  /// Gamma(q)[q', q']; the armature is in D, viscous friction is linear in q' and so in the
+  /// N bound's A(y) e'; Coulomb friction is neither, and certify_bound refuses N, N_inf with
+  /// it). False otherwise (Interval scalar, or no preconditioner).
   bool quadratic_velocity(const VecNT<Interval>& W, VecNT<Interval>& out);
   /// The same over the ball w = scale .* z, ||z||_2 <= radius, handled exactly: with the
   /// symmetric matrices N_i = S (D^-1 Gamma)_i S of the quadratic form (polarisation of the
@@ -99,5 +101,6 @@ extern template struct DisturbanceEnclosure<Interval>;
 extern template struct DisturbanceEnclosure<FirstOrder<16>>;
 extern template struct DisturbanceEnclosure<FirstOrder<24>>;
 extern template struct DisturbanceEnclosure<FirstOrder<48>>;
+extern template struct DisturbanceEnclosure<FirstOrder<56>>;
 
 }  // namespace cdcsynth

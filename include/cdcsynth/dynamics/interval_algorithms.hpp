@@ -10,8 +10,9 @@
 
 namespace cdcsynth {
 
-/// Gradient sizes the first-order form is instantiated for (the bound's free variables).
-constexpr int kFirstOrderSizes[] = {16, 24, 48};
+/// Gradient sizes the first-order form is instantiated for (the bound's free variables; 56
+/// covers a 7-joint arm with mass, length, inertia and armature errors: 1 + 3*7 + 28 + 1 = 51).
+constexpr int kFirstOrderSizes[] = {16, 24, 48, 56};
 
 #define CDCSYNTH_INTERVAL_EXTERN(S)                                                          \
   extern template const VecNT<S>& rnea(const ModelTpl<S>&, DataTpl<S>&, const VecNT<S>&,   \
@@ -23,6 +24,7 @@ CDCSYNTH_INTERVAL_EXTERN(Interval)
 CDCSYNTH_INTERVAL_EXTERN(FirstOrder<16>)
 CDCSYNTH_INTERVAL_EXTERN(FirstOrder<24>)
 CDCSYNTH_INTERVAL_EXTERN(FirstOrder<48>)
+CDCSYNTH_INTERVAL_EXTERN(FirstOrder<56>)
 #undef CDCSYNTH_INTERVAL_EXTERN
 
 /// The interval lower end of a scalar (the value's, for a first-order form).
