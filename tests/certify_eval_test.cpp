@@ -27,22 +27,30 @@ bool inside(const Interval& I, double v) {
   return I.lo - s <= v && v <= I.hi + s;
 }
 
-// The shipped robots the interval evaluation supports: those without a drive train (for the
-// others certify_bound() answers "unsupported", checked in certify_test.cpp).
+// Every shipped robot, the Panda with its armature and its 10 % armature uncertainty among them.
 std::vector<std::string> shipped_specs() {
   std::vector<std::string> out;
   for (const auto& f : std::filesystem::directory_iterator(test::source_path("specs")))
-    if (f.path().extension() == ".yaml" && !load_spec(f.path().string()).robot.has_drive_train())
-      out.push_back(f.path().string());
+    if (f.path().extension() == ".yaml") out.push_back(f.path().string());
   std::sort(out.begin(), out.end());
+  return out;
+}
+
+// ... and paper3dof with a drive train of armature, viscous and Coulomb friction, all uncertain
+// (n is enclosed with Coulomb friction too; only the N bounds' structure excludes it).
+std::vector<std::string> specs_with_drive_trains() {
+  std::vector<std::string> out = shipped_specs();
+  out.push_back(test::paper3dof_with_drive_train("certify_eval_viscous",
+                                                "armature: [0.02, 0.01, 0.005], viscous: [0.8, 0.5, 0.3], coulomb: [0.3, 0.2, 0.1]",
+                                                "armature: 0.1\n  viscous: 0.2\n  coulomb: 0.1"));
   return out;
 }
 
 TEST(IntervalDynamics, RneaMassMatrixAndInverseEncloseEveryPointOnShippedRobots) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0, 1);
-  const auto specs = shipped_specs();
-  ASSERT_GE(specs.size(), 4u);
+  const auto specs = specs_with_drive_trains();
+  ASSERT_GE(specs.size(), 5u);
   for (const std::string& path : specs) {
     const Spec spec = load_spec(path);
     const int n = spec.dof();
@@ -99,14 +107,20 @@ TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) 
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(0, 1);
   int naturals = 0;
-  for (const std::string& path : shipped_specs()) {
+  bool panda = false, viscous = false, coulomb = false;
+  for (const std::string& path : specs_with_drive_trains()) {
     const Spec spec = load_spec(path);
+    for (const UncertainParameter& u : spec.uncertainty.parameters) {
+      panda = panda || (u.kind == ParameterKind::Armature && spec.dof() == 7);
+      viscous = viscous || u.kind == ParameterKind::Viscous;
+      coulomb = coulomb || u.kind == ParameterKind::Coulomb;
+    }
     const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
     const int n = pr.n, dim = pr.dimension();
-    ASSERT_LE(dim, 48);
+    ASSERT_LE(dim, 56);
     DisturbanceEvaluator ev(pr);
     DisturbanceEnclosure<Interval> iv(pr);
-    DisturbanceEnclosure<FirstOrder<48>> fo(pr);
+    DisturbanceEnclosure<FirstOrder<56>> fo(pr);
     DisturbanceEnclosure<Interval> centre(pr);
     for (int box = 0; box < 3; ++box) {
       const int k = static_cast<int>(u(rng) * (pr.samples() - 1));
@@ -126,12 +140,12 @@ TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) 
       const double p0 = pr.uncertainty.payload_min, pw = pr.uncertainty.payload_max - p0;
       lo[dim - 1] = p0 + 0.98 * pw * u(rng), hi[dim - 1] = lo[dim - 1] + 0.02 * pw;
       std::vector<Interval> X(dim);
-      std::vector<FirstOrder<48>> F(dim);
+      std::vector<FirstOrder<56>> F(dim);
       std::vector<Interval> C(dim);
       std::vector<double> c(dim), radius(dim);
       for (int j = 0; j < dim; ++j) {
         X[j] = Interval(lo[j], hi[j]);
-        F[j] = FirstOrder<48>::variable(X[j], j);
+        F[j] = FirstOrder<56>::variable(X[j], j);
         c[j] = 0.5 * (lo[j] + hi[j]);
         C[j] = Interval(c[j]);
         radius[j] = std::max(hi[j] - c[j], c[j] - lo[j]) * (1 + 1e-15);
@@ -153,12 +167,13 @@ TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) 
           x[j] = p % 2 ? (u(rng) < 0.5 ? lo[j] : hi[j]) : lo[j] + (hi[j] - lo[j]) * u(rng);
         {
           ev.set_plant(x.data() + 1 + 3 * n, x[dim - 1]);
-          Model m = ev.plant();
+          Model m = ev.plant();  // D with the armature; Gamma[w, w] without gravity and friction
           m.gravity.setZero();
           Data d(n);
           VecN q = pr.trajectory->at(x[0]).q, w(n);
           for (int i = 0; i < n; ++i) q[i] += x[1 + i], w[i] = 0.3 * (2 * u(rng) - 1);
           const MatN Dq = mass_matrix(m, d, q);
+          m.viscous.fill(0.0), m.coulomb.fill(0.0);
           const VecN g2 = Dq.llt().solve(bias_torque(m, d, q, w));
           for (int i = 0; i < n; ++i) ASSERT_TRUE(inside(quad[i], g2[i])) << path << " D^-1 Gamma[w, w] " << i;
         }
@@ -182,6 +197,7 @@ TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) 
     }
   }
   EXPECT_GE(naturals, 9);  // the natural extension was checked on most boxes
+  EXPECT_TRUE(panda && viscous && coulomb);  // the drive-train cases were among them
 }
 
 // The dual bound of max ||a + sum_b J_b w_b|| over ||w_b|| <= 1 (the N bound's core): above

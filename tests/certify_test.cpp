@@ -63,10 +63,8 @@ TEST(Certify, PendulumPayloadMaximumIsEnclosedWithinTolerance) {
 
 // Every value of the bound at random points of the set (and the sampled maximum) is below
 // the certified upper bound; where `converges`, the gap closes to the tolerance.
-void check_against_scan(const std::string& spec_file, LemmaVariant variant, BoundKind kind,
-                        double tbeta, double payload_max, double seconds, bool converges,
-                        long boxes = 400000) {
-  Spec spec = load_spec(test::source_path(spec_file));
+void check_against_scan(Spec spec, LemmaVariant variant, BoundKind kind, double tbeta, double payload_max,
+                        double seconds, bool converges, long boxes = 400000) {
   spec.uncertainty.payload_max = payload_max;
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
   const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, tbeta);
@@ -131,6 +129,12 @@ void check_against_scan(const std::string& spec_file, LemmaVariant variant, Boun
   EXPECT_GT(scan, 0.5 * c.lower);  // the scan saw the same magnitude (the test is not vacuous)
 }
 
+void check_against_scan(const std::string& spec_file, LemmaVariant variant, BoundKind kind, double tbeta,
+                        double payload_max, double seconds, bool converges, long boxes = 400000) {
+  check_against_scan(load_spec(test::source_path(spec_file)), variant, kind, tbeta, payload_max, seconds, converges,
+                     boxes);
+}
+
 TEST(Certify, Paper3dofSplitMConvergesWithoutPayload) {
   check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.0, 1e9, true);
 }
@@ -158,27 +162,35 @@ TEST(Certify, Planar2TightNinfIsAboveEverySampledValue) {
   check_against_scan("specs/planar2.yaml", LemmaVariant::Tight, BoundKind::N_inf, 0.05, 0.0, 1e9, false, 15000);
 }
 
+// The drive train in the interval plant (docs/analysis.md §4a): the Panda's armature with its
+// 10 % uncertainty (M over 37 free coordinates), viscous friction in N (linear in e', in the
+// A(y) e' term), and Coulomb friction, which the N bounds refuse and M, M_inf do not need.
+TEST(Certify, PandasMWithItsArmatureIsAboveEverySampledValue) {
+  const Spec spec = load_spec(test::source_path("specs/panda.yaml"));
+  ASSERT_TRUE(spec.robot.has_drive_train());
+  check_against_scan(spec, LemmaVariant::Split, BoundKind::M, 0.05, spec.uncertainty.payload_max, 1e9, false, 1500);
+}
+TEST(Certify, ViscousFrictionSplitNIsAboveEverySampledValue) {
+  const Spec spec = load_spec(test::paper3dof_with_drive_train(
+      "certify_viscous", "armature: [0.02, 0.01, 0.005], viscous: [0.8, 0.5, 0.3]", "armature: 0.1\n  viscous: 0.2"));
+  check_against_scan(spec, LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 1e9, false, 15000);
+}
+TEST(Certify, CoulombFrictionRefusesTheNBoundsAndCertifiesM) {
+  const Spec spec = load_spec(test::paper3dof_with_drive_train("certify_coulomb", "coulomb: 0.2", "coulomb: 0.1"));
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.05);
+  for (BoundKind k : {BoundKind::N, BoundKind::N_inf}) {
+    const CertifiedBound c = certify_bound(make_task(pr, L, LemmaVariant::Split, k, spec.gains.gamma), 1.0, CertifyOptions{});
+    EXPECT_EQ(c.status, "unsupported") << to_string(k);
+    EXPECT_FALSE(std::isfinite(c.upper));
+    EXPECT_NE(c.reason.find("Coulomb"), std::string::npos) << c.reason;
+  }
+  check_against_scan(spec, LemmaVariant::Split, BoundKind::M, 0.05, 0.0, 1e9, true);
+}
 }  // namespace
 }  // namespace cdcsynth
 
 namespace {
-// The interval evaluation does not enclose the drive train yet: a robot with one (the
-// shipped Panda: armature and friction from its URDF) gets no upper bound, and says why.
-TEST(Certify, ARobotWithADriveTrainIsRefusedNotCertified) {
-  const cdcsynth::Spec spec = cdcsynth::load_spec(cdcsynth::test::source_path("specs/panda.yaml"));
-  ASSERT_TRUE(spec.robot.has_drive_train());
-  const cdcsynth::LemmaConstants L = cdcsynth::compute_lemma(spec.gains.kv, spec.gains.kp);
-  const cdcsynth::DisturbanceProblem pr = cdcsynth::make_disturbance_problem(spec, spec.gains, 0.01);
-  cdcsynth::BoundTask task;
-  task.problem = &pr;
-  task.neighbourhood = cdcsynth::neighbourhood(L, cdcsynth::LemmaVariant::Split, false, spec.gains.gamma);
-  task.gamma = spec.gains.gamma;
-  task.kind = cdcsynth::BoundKind::M;
-  const cdcsynth::CertifiedBound c = cdcsynth::certify_bound(task, 0.5, cdcsynth::CertifyOptions{});
-  EXPECT_EQ(c.status, "unsupported");
-  EXPECT_FALSE(std::isfinite(c.upper));
-  EXPECT_NE(c.reason.find("drive-train"), std::string::npos) << c.reason;
-}
 // A 6-joint arm: the N bound has far more free coordinates (t, e, the parameters) than
 // joints. The linear part's n x m matrices once had kMaxDof columns at most, and the
 // certifier wrote past them on the stack (analyze specs/puma560.yaml crashed; ASan reports

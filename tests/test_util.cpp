@@ -60,6 +60,21 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(in);
 }
 
+std::string paper3dof_with_drive_train(const std::string& name, const std::string& drive_train,
+                                       const std::string& uncertainty) {
+  std::string text = read_file(source_path("specs/paper3dof.yaml"));
+  const auto put_after = [&](const std::string& anchor, const std::string& what) {
+    const size_t at = text.find(anchor);
+    if (at == std::string::npos) throw std::runtime_error("specs/paper3dof.yaml has no '" + anchor + "'");
+    text.insert(at + anchor.size(), what);
+  };
+  put_after("robot:\n", "  drive_train: {" + drive_train + "}\n");
+  put_after("uncertainty:", "\n  " + uncertainty);
+  const std::string file = temp_dir(name) + "/paper3dof-drive.yaml";
+  std::ofstream(file) << text;
+  return file;
+}
+
 std::string temp_dir(const std::string& name) {
   namespace fs = std::filesystem;
   // One folder per test process: ctest runs each test case in its own process, in

@@ -45,6 +45,13 @@ nlohmann::json read_json(const std::string& path);
 /// K_p = 100, k_s = 100, gamma = 0.1. D = (m + p) l^2 in every configuration, D^ = m l^2.
 Spec point_mass_pendulum(double m, double l, double P);
 
+/// specs/paper3dof.yaml with `drive_train: {drive_train}` under robot: and `uncertainty` (YAML
+/// lines such as "viscous: 0.2") added to its uncertainty set, written to a fresh folder
+/// temp_dir(name); returns the file's path. Throws when the shipped file no longer has the
+/// anchors it is edited at.
+std::string paper3dof_with_drive_train(const std::string& name, const std::string& drive_train,
+                                       const std::string& uncertainty);
+
 /// A fresh empty directory under the build tree's temporary folder.
 std::string temp_dir(const std::string& name);
 

@@ -53,6 +53,14 @@ inline void update_rotations(const ModelTpl<S>& model, DataTpl<S>& data, const V
   for (int i = 0; i < model.n; ++i) joint_rotation(model.R_placement[i], q[i], data.R[i]);
 }
 
+/// x^2. The interval scalars overload it (cdcsynth::square in interval_algorithms.hpp, found
+/// by argument-dependent lookup) with an enclosure that is >= 0: x * x of an interval that
+/// contains 0 has a negative lower end, and sqrt of it would be NaN.
+template <class S>
+inline S square(const S& x) {
+  return x * x;
+}
+
 /// Joint i's friction torque at q'_i = qd: viscous plus Coulomb, the sign function
 /// smoothed as qd / sqrt(qd^2 + v_s^2) (odd, |.| < 1, within 1 % of sign(qd) beyond
 /// 7 v_s; sqrt rather than tanh so that every scalar type the engine runs on has it).
@@ -60,7 +68,7 @@ template <class S>
 inline S friction_torque(const ModelTpl<S>& model, int i, const S& qd) {
   using std::sqrt;
   const S& vs = model.coulomb_velocity;
-  return model.viscous[i] * qd + model.coulomb[i] * (qd / sqrt(qd * qd + vs * vs));
+  return model.viscous[i] * qd + model.coulomb[i] * (qd / sqrt(square(qd) + square(vs)));
 }
 
 /// Newton-Euler passes on up-to-date data.R, with optional velocity and acceleration (null:
