@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -24,23 +25,29 @@ using nlohmann::json;
 
 // planar2 with small errors, no payload and a large k_o: its split corollaries pass with the
 // sampled bounds, and with 1000 boxes per bound with the proven ones too.
-std::string certified_outputs_spec() {
-  static const std::string path = [] {
-    const std::string dir = test::temp_dir("certified_outputs_spec");
+std::string certified_outputs_spec(double ko = 2000) {
+  static std::map<double, std::string> paths;
+  if (paths.count(ko)) return paths[ko];
+  const std::string path = [ko] {
+    // temp_dir clears its folder: one folder per spec.
+    const std::string dir = test::temp_dir("certified_outputs_spec" + std::to_string(paths.size()));
     std::string text = test::read(test::source_path("specs/planar2.yaml"));
     for (const auto& [from, to] : {std::pair<std::string, std::string>{"payload: [0, 0.5]", "payload: [0, 0]"},
                                    {"mass: 0.05", "mass: 0.01"}, {"inertia: 0.05", "inertia: 0.01"}})
       text.replace(text.find(from), from.size(), to);
-    const std::string p = dir + "/planar2_ko2000.yaml";
-    std::ofstream(p) << text << "gains: {kv: 20, kp: 100, ks: 100, ko: 2000, gamma: 0.1, delta: 0.01}\n";
+    std::ostringstream ko_text;
+    ko_text.precision(17);
+    ko_text << ko;
+    const std::string p = dir + "/planar2_ko" + ko_text.str() + ".yaml";
+    std::ofstream(p) << text << "gains: {kv: 20, kp: 100, ks: 100, ko: " << ko_text.str() << ", gamma: 0.1, delta: 0.01}\n";
     return p;
   }();
-  return path;
+  return paths[ko] = path;
 }
 
 // One point at 50 ms, sampled budget 400, with `boxes` per certified bound; returns sweep.json.
-json certified_outputs_sweep(const std::string& name, long boxes) {
-  const std::string path = certified_outputs_spec();
+json certified_outputs_sweep(const std::string& name, long boxes, double ko = 2000) {
+  const std::string path = certified_outputs_spec(ko);
   const Spec spec = load_spec(path);
   SweepOptions o;
   o.tbeta = {0.05};
@@ -75,9 +82,14 @@ int check_summaries_follow_verdicts(const json& s) {
 }
 
 TEST(CertifiedOutputs, SweepCertifiesFromUpperBoundsAndReportsTheSampledApart) {
-  // One box per bound: the upper bounds stay loose, so the split conditions that pass with
-  // the sampled bounds are not certified.
-  const json loose = certified_outputs_sweep("certified_outputs_loose", 1);
+  // One box per bound (each cell's root box) with k_o just above the sampled threshold of
+  // Corollary 1 (split): the proven upper bounds lie above the sampled ones, so that condition
+  // passes with the sampled bounds and is not certified. (N, M do not depend on k_o, so the
+  // threshold is the one of the k_o = 2000 sweep.)
+  const json first = certified_outputs_sweep("certified_outputs_threshold", 1);
+  const double threshold =
+      first.at("points").at(0).at("variants").at("split").at("conditions_sampled").at("corollary1").at("lower");
+  const json loose = certified_outputs_sweep("certified_outputs_loose", 1, threshold * (1 + 1e-6));
   EXPECT_EQ(loose.at("sweep").at("certify").at("boxes_per_bound"), 1);
   const json& n = loose.at("points").at(0).at("variants").at("split").at("bounds").at("N");
   EXPECT_EQ(n.at("status"), "budget");

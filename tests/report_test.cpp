@@ -48,6 +48,23 @@ const std::string& report_dir() {
   return dir;
 }
 
+// How many T_beta of the report have an N or M bound proven in every cell (worst_cell set):
+// those get a per-cell figure. How many depends on the certifier's progress within the
+// fixture's small box budget, so the figure tests count it from report.json.
+int proven_cell_figures() {
+  const json j = json::parse(read(fs::path(report_dir()) / "report.json"));
+  int count = 0;
+  for (const json& run : j["analysis"]["runs"]) {
+    bool any = false;
+    for (const auto& [variant, v] : run["variants"].items())
+      for (const char* b : {"N", "M"})
+        any = any || (v["bounds"].contains(b) && v["bounds"][b].contains("worst_cell") &&
+                      !v["bounds"][b]["worst_cell"].is_null());
+    count += any;
+  }
+  return count;
+}
+
 void collect_numbers(const json& j, std::set<std::string>& out) {
   if (j.is_number()) out.insert(report_number(j.get<double>()));
   if (j.is_structured())
@@ -144,15 +161,30 @@ TEST(Report, SvgFiguresAreWellFormedAndDrawData) {
     }
     return false;
   };
+  // The per-cell figures colour each lemma variant by its own palette entry (paper first),
+  // and only variants with proven cells are drawn: there a step line over the cells (one
+  // point per cell edge, far more than an axis box's 4) in any colour is the data.
+  auto draws_steps = [](const std::string& svg) {
+    const std::string start = "<path stroke='rgb(";
+    for (size_t at = svg.find(start); at != std::string::npos; at = svg.find(start, at + 1)) {
+      const size_t d = svg.find("d='", at), end = svg.find('\'', d + 3);
+      if (d == std::string::npos || end == std::string::npos) return false;
+      if (std::count(svg.begin() + d, svg.begin() + end, 'L') >= 10) return true;
+    }
+    return false;
+  };
   for (const auto& entry : fs::directory_iterator(report_dir())) {
     if (entry.path().extension() != ".svg") continue;
     ++figures;
     const std::string svg = read(entry.path());
     std::string why;
     EXPECT_TRUE(well_formed_xml(svg, &why)) << entry.path() << ": " << why;
-    EXPECT_TRUE(draws_data(svg)) << entry.path() << " has no data line";
+    const bool cells = entry.path().filename().string().rfind("cells_", 0) == 0;
+    EXPECT_TRUE(cells ? draws_steps(svg) : draws_data(svg)) << entry.path() << " has no data line";
   }
-  EXPECT_EQ(figures, 2 + 5 + 1);  // convergence per T_beta, tracking per controller and T_beta, ||s||
+  // convergence per T_beta, tracking per controller and T_beta, ||s||, and a per-cell figure
+  // for each T_beta where some N or M has a proven upper bound in every cell
+  EXPECT_EQ(figures, 2 + 5 + 1 + proven_cell_figures());
   std::string why;
   EXPECT_FALSE(well_formed_xml("<svg><g></svg>", &why));
 }
@@ -163,7 +195,7 @@ TEST(Report, EveryLinkedFigureExists) {
   int links = 0;
   for (auto it = std::sregex_iterator(md.begin(), md.end(), link); it != std::sregex_iterator(); ++it, ++links)
     EXPECT_TRUE(fs::exists(fs::path(report_dir()) / (*it)[1].str())) << (*it)[1].str();
-  EXPECT_EQ(links, 8);
+  EXPECT_EQ(links, 2 + 5 + 1 + proven_cell_figures());
 }
 
 }  // namespace

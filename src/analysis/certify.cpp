@@ -174,24 +174,15 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   to_full(zc, cell, xc);
   const bool centre_ok = iv_.evaluate(xc, cell, space_.needs_n);
   if (!fo_.evaluate(x, cell, space_.needs_n, centre_ok ? &iv_ : nullptr, r, m_)) {
-    // D not proven positive definite on the box: split where D varies most, relative to D
-    // (||C G_k|| r_k with C ~ D^-1, each coordinate's share of eps in the preconditioner's
-    // mean-value form) when the preconditioner got that far, else in absolute terms.
-    const bool relative = fo_.pre.C.rows() == n && fo_.pre.C.allFinite();
+    // D not proven positive definite on the box: split where D varies most. (Weighting the
+    // variation by C ~ D^-1 was tried: on paper3dof's tight variant it left boxes unproven
+    // within 15000 boxes, and on puma560 it gave N <= 3538 against 1250 at 10000 boxes.)
     int w = -1;
     double most = 0;
     for (int k = 0; k < m_; ++k) {
       double sm = 0;
       for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
-          if (relative) {
-            double cg = 0;
-            for (int l = 0; l < n; ++l) cg += fo_.pre.C(i, l) * fo_.D(l, j).g[k].mid();
-            sm += std::fabs(cg) * r[k];
-          } else {
-            sm += fo_.D(i, j).g[k].mag() * r[k];
-          }
-        }
+        for (int j = 0; j < n; ++j) sm += fo_.D(i, j).g[k].mag() * r[k];
       if (sm > most) most = sm, w = k;
     }
     return {kInf, w < 0 ? widest() : w};
@@ -695,9 +686,12 @@ CertifiedBound Solver<K>::run(double lower) {
     std::copy(hi, hi + m_, pool.begin() + 2L * m_ * id + m_);
     return id;
   };
-  auto consider = [&](int cell, double* lo, double* hi) {
+  // `parent`: the upper bound of the box this one was split from, which holds on it too (a
+  // child's own bound can come out larger: the forms are not monotone in the box).
+  auto consider = [&](int cell, double* lo, double* hi, double parent) {
     if (!tighten(lo, hi)) return;  // misses the ball: no point of the set
-    const Bounded b = bound(cell, lo, hi);
+    Bounded b = bound(cell, lo, hi);
+    b.upper = std::min(b.upper, parent);
     ++out.boxes;
     if (b.upper <= (1 + tol) * best_lower_) {
       settled = std::max(settled, b.upper);
@@ -711,7 +705,7 @@ CertifiedBound Solver<K>::run(double lower) {
     for (int j = 0; j < m_; ++j) lo[j] = space_.z_lower[j], hi[j] = 1.0;
     for (int j : s_index_) lo[j] = hi[j] = 0.0;
     for (int j : edot_index_) lo[j] = hi[j] = 0.0;
-    consider(cell, lo.data(), hi.data());
+    consider(cell, lo.data(), hi.data(), std::numeric_limits<double>::infinity());
   }
   out.status = "budget";
   while (true) {
@@ -736,8 +730,8 @@ CertifiedBound Solver<K>::run(double lower) {
     std::vector<double> l2 = l1, h2 = h1;
     const double mid = 0.5 * l1[k] + 0.5 * h1[k];
     h1[k] = mid, l2[k] = mid;
-    consider(cell, l1.data(), h1.data());
-    consider(cell, l2.data(), h2.data());
+    consider(cell, l1.data(), h1.data(), top.upper);
+    consider(cell, l2.data(), h2.data(), top.upper);
   }
   out.upper = std::max(settled, heap.empty() ? 0.0 : heap.top().upper);
   for (; !heap.empty(); heap.pop()) {
