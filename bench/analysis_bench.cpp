@@ -30,7 +30,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 void disturbance_evaluations(benchmark::State& state, const char* name) {
   const Spec spec = load_spec(spec_path(name));
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
   DisturbanceEvaluator ev(pr);
   const SearchLayout at = pr.layout();
   std::vector<double> x(at.size(), 0.0);
@@ -49,7 +49,7 @@ void full_analyze(benchmark::State& state, const char* name) {
   const Spec spec = load_spec(spec_path(name));
   for (auto _ : state) {
     forget_lemma_results();  // as in a fresh process
-    benchmark::DoNotOptimize(run_analysis(spec, AnalysisOptions{}).seconds);
+    benchmark::DoNotOptimize(run_analysis(run_inputs(spec), AnalysisOptions{}).seconds);
   }
 }
 
@@ -63,12 +63,12 @@ void analyze_cli_defaults(benchmark::State& state, const char* name) {
   double sampled = 0, certify = 0, nominal = 0;
   for (auto _ : state) {
     forget_lemma_results();  // as in a fresh process: the analysis computes them, the nominal check reuses them
-    const AnalysisResult r = run_analysis(spec, opt);
+    const AnalysisResult r = run_analysis(run_inputs(spec), opt);
     sampled += r.seconds, certify += r.certify_seconds;
     const CheckOutcome first = check_outcome(r);
     if (!(first.certified && first.proven)) {
       const auto t0 = std::chrono::steady_clock::now();
-      benchmark::DoNotOptimize(cdcsynth::nominal_check(spec, opt).failures.size());
+      benchmark::DoNotOptimize(cdcsynth::nominal_check(run_inputs(spec), opt).failures.size());
       nominal += seconds_since(t0);
     }
   }
@@ -84,7 +84,7 @@ void nominal_check(benchmark::State& state, const char* name) {
   opt.certify = true;  // as analyze passes it; nominal_check turns certification off itself
   for (auto _ : state) {
     forget_lemma_results();  // as if alone in a fresh process (after an analyze they are known)
-    benchmark::DoNotOptimize(cdcsynth::nominal_check(spec, opt).failures.size());
+    benchmark::DoNotOptimize(cdcsynth::nominal_check(run_inputs(spec), opt).failures.size());
   }
 }
 
@@ -100,18 +100,23 @@ void nominal_check_serial_changes(benchmark::State& state, const char* name) {
   first_only.what_if = false;
   for (auto _ : state) {
     forget_lemma_results();
-    const NominalCheck c = cdcsynth::nominal_check(spec, opt, first_only);
+    const NominalCheck c = cdcsynth::nominal_check(run_inputs(spec), opt, first_only);
     AnalysisOptions change = opt;
     change.variants = {LemmaVariant::Tight};
-    Spec s = nominal_spec(spec);
+    const UncertaintySet point = nominal_uncertainty(spec.uncertainty);
+    RunInputs nominal = run_inputs(spec);
+    nominal.uncertainty = &point;
+    RunInputs s = nominal;
     const double tb = spec.sampling.tbeta.front();
     change.tbeta = {tb};
     s.gains.gamma *= 0.1;
     benchmark::DoNotOptimize(run_analysis(s, change).seconds);
     change.tbeta = {std::max(spec.sampling.talpha, std::round(0.1 * tb / spec.sampling.talpha) * spec.sampling.talpha)};
-    benchmark::DoNotOptimize(run_analysis(nominal_spec(spec), change).seconds);
-    s = nominal_spec(spec);
-    for (Body& b : s.robot.bodies) b.armature = 0.0;
+    benchmark::DoNotOptimize(run_analysis(nominal, change).seconds);
+    RobotDescription bare = spec.robot;
+    for (Body& b : bare.bodies) b.armature = 0.0;
+    s = nominal;
+    s.robot = &bare;
     change.tbeta = {tb};
     benchmark::DoNotOptimize(run_analysis(s, change).seconds);
     bool tight_only = !c.failures.empty();

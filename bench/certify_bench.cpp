@@ -20,7 +20,7 @@ struct Setup {
   Setup(const char* name, double tbeta)
       : spec(load_spec(std::string(CDCSYNTH_SOURCE_DIR) + "/specs/" + name + ".yaml")),
         lemma(compute_lemma(spec.gains.kv, spec.gains.kp)),
-        problem(make_disturbance_problem(spec, spec.gains, tbeta)) {}
+        problem(make_disturbance_problem(run_inputs(spec), spec.gains, tbeta)) {}
   BoundTask task(BoundKind k, LemmaVariant v) const {
     BoundTask t;
     t.problem = &problem;

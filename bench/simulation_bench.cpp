@@ -23,22 +23,22 @@ void theorem1_run(benchmark::State& state, const char* name, PlantEngine engine)
   const Spec& s = spec(name);
   SimulationCase c{"theorem1", s.payloads.back(), 0.01, s.true_plant.relative, false};
   c.engine = engine;
-  for (auto _ : state) benchmark::DoNotOptimize(simulate(s, c).metrics.theta_max_deg);
+  for (auto _ : state) benchmark::DoNotOptimize(simulate(run_inputs(s), c).metrics.theta_max_deg);
 }
 
 void table2(benchmark::State& state) {
   const Spec& s = spec("paper3dof");
-  const auto cases = table_cases(s, {}, {}, {});
+  const auto cases = table_cases(run_inputs(s), {}, {}, {});
   for (auto _ : state)
-    for (const SimulationCase& c : cases) benchmark::DoNotOptimize(simulate(s, c).metrics.tau_rms_Nm);
+    for (const SimulationCase& c : cases) benchmark::DoNotOptimize(simulate(run_inputs(s), c).metrics.tau_rms_Nm);
 }
 
 // The same 15 runs spread over the machine's 2 cores (simulate_all), against the serial
 // loop above as the baseline in the same process.
 void table2_two_threads(benchmark::State& state) {
   const Spec& s = spec("paper3dof");
-  const auto cases = table_cases(s, {}, {}, {});
-  for (auto _ : state) benchmark::DoNotOptimize(simulate_all(s, cases, 2).size());
+  const auto cases = table_cases(run_inputs(s), {}, {}, {});
+  for (auto _ : state) benchmark::DoNotOptimize(simulate_all(run_inputs(s), cases, 2).size());
 }
 
 // `simulate --validate --samples 10` on Drake's Panda (issue 12's target: <= 20 s): the

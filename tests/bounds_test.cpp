@@ -42,7 +42,7 @@ TEST(Bounds, PendulumSplitMaximaAreFoundAndNeverExceeded) {
   const double m = 1, l = 1, P = 1, g = 9.81, cmax = P / (m + P);
   const Spec spec = pendulum(m, l, P);
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
   const double a = L.L_e * 0.1, b = L.L_edot * 0.1;
   // K_p c_max > g/l: n increases with e, so the maximum is at the corner (a, b, gamma, P).
   const double N_exact = cmax * (20 * b + 100 * a + 100 * 0.1) - g / l * std::sin(a);
@@ -65,7 +65,7 @@ TEST(Bounds, PendulumTightBallMaximumMatchesADenseSearch) {
   const double m = 1, l = 1, P = 1, g = 9.81, cmax = P / (m + P);
   const Spec spec = pendulum(m, l, P);
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
   // n is linear in e' and s: the maximum has s = gamma and [e; e'] on the circle of radius R.
   const double R = L.epsilon_tight * 0.1;
   auto n_on_circle = [&](double th) {
@@ -91,7 +91,7 @@ TEST(Bounds, PendulumTightBallMaximumMatchesADenseSearch) {
 
 TEST(Bounds, PerturbedPlantMatchesPerturbedDescription) {
   const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
   DisturbanceEvaluator ev(pr);
   const PlantPoint point = corner(spec.uncertainty, std::string("+-+-+").substr(0, spec.uncertainty.size()), 0.37);
   ev.set_plant(point.relative.data(), point.payload);
@@ -109,7 +109,7 @@ TEST(Bounds, PerturbedPlantMatchesPerturbedDescription) {
 TEST(Bounds, DisturbanceMatchesDirectFormula34Corrected) {
   const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
   const double tbeta = 0.05;
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, tbeta);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, tbeta);
   DisturbanceEvaluator ev(pr);
   const int n = 3, p = spec.uncertainty.size();
   const SearchLayout at = pr.layout();
@@ -146,7 +146,7 @@ TEST(Bounds, DisturbanceMatchesDirectFormula34Corrected) {
 TEST(Bounds, SameSeedSameNumbersWhateverTheThreads) {
   const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
   std::vector<BoundTask> tasks;
   for (BoundKind k : {BoundKind::N, BoundKind::M_inf}) tasks.push_back(task(pr, L, LemmaVariant::Split, k, 1500));
   const std::vector<BoundResult> one = compute_bounds(tasks, 1), two = compute_bounds(tasks, 2);
@@ -230,7 +230,7 @@ TEST(Bounds, HeldSampleFollowsTheTickScheduleNotAFloatingFloor) {
   Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
   ASSERT_EQ(spec.sampling.talpha, 0.001);
   const double tbeta = 0.03;
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, tbeta);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, tbeta);
   ASSERT_EQ(pr.period.ticks, 30);
   ASSERT_GT(pr.samples(), 60);
   int floor_misses = 0;
@@ -248,20 +248,20 @@ TEST(Bounds, HeldSampleFollowsTheTickScheduleNotAFloatingFloor) {
   EXPECT_GT(floor_misses, 0);  // the case this rule is for occurs on this grid
   EXPECT_EQ(pr.sample_index(-1.0), 0);
   EXPECT_EQ(pr.sample_index(1e300), pr.samples() - 1);
-  EXPECT_THROW(make_disturbance_problem(spec, spec.gains, 0.0305), InputError);  // no whole tick count
+  EXPECT_THROW(make_disturbance_problem(run_inputs(spec), spec.gains, 0.0305), InputError);  // no whole tick count
 }
 
 // The problem is built from what it uses (robot, uncertainty set, trajectory, the run's gains,
-// sampling): other gains need no copied Spec, and give the problem a Spec carrying them gives.
-TEST(Bounds, ProblemFromItsPartsEqualsTheProblemOfASpecWithThoseGains) {
+// sampling): other gains need no copied Spec, and give the problem a RunInputs carrying them gives.
+TEST(Bounds, ProblemFromItsPartsEqualsTheProblemOfARunWithThoseGains) {
   const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
   ProposedGains other = spec.gains;
   other.kv *= 2.0, other.ks = 37.0;
   const DisturbanceProblem a = make_disturbance_problem(spec.robot, spec.uncertainty, spec.trajectory, other, 0.05,
                                                         spec.sampling.talpha);
-  Spec copied = spec;
-  copied.gains = other;
-  const DisturbanceProblem b = make_disturbance_problem(copied, copied.gains, 0.05);
+  RunInputs run = run_inputs(spec);
+  run.gains = other;
+  const DisturbanceProblem b = make_disturbance_problem(run, run.gains, 0.05);
   EXPECT_EQ(a.kv, other.kv);
   EXPECT_EQ(a.ks, 37.0);
   EXPECT_EQ(a.period.ticks, 50);
@@ -309,7 +309,7 @@ TEST(Bounds, HaltonPointsAreTheDigitByDigitDefinition) {
 // other output; the norm is then NaN, never a stale value.
 TEST(Bounds, SpectralNormIsSkippedOnlyWhereNotAskedFor) {
   const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.05);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
   DisturbanceEvaluator full(pr), lean(pr);
   const SearchLayout at = pr.layout();
   std::vector<double> x(at.size(), 0.0);
@@ -333,7 +333,7 @@ TEST(Bounds, SpectralNormIsSkippedOnlyWhereNotAskedFor) {
 TEST(Bounds, MixedBudgetsKeepEachResultWithItsTask) {
   const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
   std::vector<BoundTask> tasks;
   tasks.push_back(task(pr, L, LemmaVariant::Split, BoundKind::M, 200));
   tasks.push_back(task(pr, L, LemmaVariant::Split, BoundKind::N_inf, 900));

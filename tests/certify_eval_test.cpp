@@ -101,7 +101,7 @@ TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) 
   int naturals = 0;
   for (const std::string& path : shipped_specs()) {
     const Spec spec = load_spec(path);
-    const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+    const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
     const int n = pr.n, dim = pr.dimension();
     ASSERT_LE(dim, 48);
     DisturbanceEvaluator ev(pr);

@@ -48,7 +48,7 @@ TEST(Certify, PendulumPayloadMaximumIsEnclosedWithinTolerance) {
   const double m = 1, l = 1, P = 1, exact = P / (m + P);
   const Spec spec = moving_pendulum(m, l, P);
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.05);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
   CertifyOptions opt;
   opt.tol = 1e-3;
   for (BoundKind k : {BoundKind::M, BoundKind::M_inf}) {
@@ -69,7 +69,7 @@ void check_against_scan(const std::string& spec_file, LemmaVariant variant, Boun
   Spec spec = load_spec(test::source_path(spec_file));
   spec.uncertainty.payload_max = payload_max;
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, tbeta);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, tbeta);
   const BoundTask task = make_task(pr, L, variant, kind, spec.gains.gamma);
   const BoundResult sampled = compute_bound(task);
   CertifyOptions opt;
@@ -168,7 +168,7 @@ TEST(Certify, ARobotWithADriveTrainIsRefusedNotCertified) {
   const cdcsynth::Spec spec = cdcsynth::load_spec(cdcsynth::test::source_path("specs/panda.yaml"));
   ASSERT_TRUE(spec.robot.has_drive_train());
   const cdcsynth::LemmaConstants L = cdcsynth::compute_lemma(spec.gains.kv, spec.gains.kp);
-  const cdcsynth::DisturbanceProblem pr = cdcsynth::make_disturbance_problem(spec, spec.gains, 0.01);
+  const cdcsynth::DisturbanceProblem pr = cdcsynth::make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
   cdcsynth::BoundTask task;
   task.problem = &pr;
   task.neighbourhood = cdcsynth::neighbourhood(L, cdcsynth::LemmaVariant::Split, false, spec.gains.gamma);
@@ -188,7 +188,7 @@ TEST(Certify, ASixJointArmsNBoundWithManyFreeCoordinates) {
   ASSERT_EQ(spec.dof(), 6u);
   ASSERT_FALSE(spec.robot.has_drive_train());
   const cdcsynth::LemmaConstants L = cdcsynth::compute_lemma(spec.gains.kv, spec.gains.kp);
-  const cdcsynth::DisturbanceProblem pr = cdcsynth::make_disturbance_problem(spec, spec.gains, 0.01);
+  const cdcsynth::DisturbanceProblem pr = cdcsynth::make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
   for (cdcsynth::LemmaVariant v : {cdcsynth::LemmaVariant::Split, cdcsynth::LemmaVariant::Tight}) {
     cdcsynth::BoundTask task;
     task.problem = &pr;

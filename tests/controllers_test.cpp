@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "cdcsynth/dynamics/algorithms.hpp"
+#include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/sim/plant.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 
@@ -221,7 +222,7 @@ TEST(Controllers, ConstantDisturbanceGivesTheBoundaryLayerSteadyState) {
   const double s_expected = std::copysign((-B + std::sqrt(B * B + 4 * g.ks * a * g.delta)) / (2 * g.ks), c);
   for (const char* name : {"theorem1", "theorem2", "theorem1-combined", "theorem2-combined"}) {
     LastSample last;
-    simulate(spec, {name, p, 0.01, {}, false}, &last);
+    simulate(run_inputs(spec), {name, p, 0.01, {}, false}, &last);
     EXPECT_NEAR(last.s, s_expected, 1e-6 * std::fabs(s_expected)) << name;
     EXPECT_LT(std::fabs(last.e), 1e-6) << name;
   }
@@ -235,7 +236,7 @@ TEST(Controllers, CtmSteadyStateErrorUnderAConstantDisturbance) {
   for (int i = 0; i < 50; ++i) e = -p * kG * std::cos(q + e) / (100.0 * m * l);
   for (const char* name : {"ctm", "ctm-delay"}) {
     LastSample last;
-    simulate(spec, {name, p, std::nullopt, {}, false}, &last);
+    simulate(run_inputs(spec), {name, p, std::nullopt, {}, false}, &last);
     EXPECT_NEAR(last.e, e, 1e-6 * std::fabs(e)) << name;
   }
 }

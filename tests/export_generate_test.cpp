@@ -16,7 +16,17 @@
 namespace cdcsynth::test {
 namespace {
 
-Spec paper3dof() { return load_spec(source_path("specs/paper3dof.yaml")); }
+const Spec& paper3dof() {
+  static const Spec s = load_spec(source_path("specs/paper3dof.yaml"));
+  return s;
+}
+
+// The export of the spec file at `path` (generate_export reads a RunInputs, which points
+// into a Spec that must outlive it).
+GeneratedExport generate_from_file(const std::string& path, const ExportOptions& o) {
+  const Spec spec = load_spec(path);
+  return generate_export(run_inputs(spec), o);
+}
 
 void write_all(const GeneratedExport& g, const std::string& dir) {
   for (const auto& f : g.files) std::ofstream(dir + "/" + f.first) << f.second;
@@ -28,13 +38,13 @@ TEST(ExportGenerate, TableHasOneRowPerTbetaSampleOfTheTrajectory) {
   const Spec spec = paper3dof();
   ExportOptions o;
   o.tbeta = 0.05;
-  const GeneratedExport g = generate_export(spec, o);
+  const GeneratedExport g = generate_export(run_inputs(spec), o);
   EXPECT_EQ(g.table_rows, 41);  // 2 s / 50 ms + 1
   EXPECT_EQ(g.ticks_per_latch, 50);
   // Per row: tau_ff (3), D^_d's upper triangle (6), cos and sin of the phase (2); 8 bytes each.
   EXPECT_EQ(g.table_bytes, 41 * 11 * 8);
   o.scalar = ExportScalar::Float;
-  EXPECT_EQ(generate_export(spec, o).table_bytes, 41 * 11 * 4);
+  EXPECT_EQ(generate_export(run_inputs(spec), o).table_bytes, 41 * 11 * 4);
 }
 
 TEST(ExportGenerate, RefusesTheCombinedFormsCtmAndCsvTrajectories) {
@@ -42,31 +52,31 @@ TEST(ExportGenerate, RefusesTheCombinedFormsCtmAndCsvTrajectories) {
   ExportOptions o;
   for (const char* name : {"theorem1-combined", "theorem2-combined", "ctm"}) {
     o.controller = name;
-    EXPECT_THROW(generate_export(spec, o), InputError) << name;  // the table cannot hold the combined forms
+    EXPECT_THROW(generate_export(run_inputs(spec), o), InputError) << name;  // the table cannot hold the combined forms
   }
   o.online = true;
   o.controller = "theorem1-combined";
-  EXPECT_NO_THROW(generate_export(spec, o));
+  EXPECT_NO_THROW(generate_export(run_inputs(spec), o));
   o.scalar = ExportScalar::Fixed;
-  EXPECT_THROW(generate_export(spec, o), InputError);  // online needs sin and cos
+  EXPECT_THROW(generate_export(run_inputs(spec), o), InputError);  // online needs sin and cos
   o.scalar = ExportScalar::Double;
   o.online = false;
   o.controller = "theorem1";
   spec.trajectory.type = "csv";
-  EXPECT_THROW(generate_export(spec, o), InputError);
+  EXPECT_THROW(generate_export(run_inputs(spec), o), InputError);
   spec.trajectory.type = "cycloidal";
   o.tbeta = 0.0105;  // not a multiple of T_alpha
-  EXPECT_THROW(generate_export(spec, o), InputError);
+  EXPECT_THROW(generate_export(run_inputs(spec), o), InputError);
 }
 
 TEST(ExportGenerate, NotCertifiedSaysSoInTheReadmesFirstLine) {
   ExportOptions o;
   o.certification = "test";
-  const GeneratedExport g = generate_export(paper3dof(), o);
+  const GeneratedExport g = generate_export(run_inputs(paper3dof()), o);
   const std::string readme = g.files.at(2).second;
   EXPECT_EQ(readme.rfind("**NOT CERTIFIED", 0), 0u) << readme.substr(0, 80);
   o.certified = true;
-  EXPECT_NE(generate_export(paper3dof(), o).files.at(2).second.rfind("**NOT CERTIFIED", 0), 0u);
+  EXPECT_NE(generate_export(run_inputs(paper3dof()), o).files.at(2).second.rfind("**NOT CERTIFIED", 0), 0u);
 }
 
 // -std=c99 -Wall -Wextra -pedantic -Werror, every controller and scalar, with gcc and clang.
@@ -88,7 +98,7 @@ TEST(ExportGenerate, CompilesWithoutWarningsWithGccAndClang) {
           o.online = online;
           o.controller = online && scalar == ExportScalar::Float ? std::string(controller) + "-combined" : controller;
           const std::string dir = temp_dir("export_warnings");
-          write_all(generate_export(spec, o), dir);
+          write_all(generate_export(run_inputs(spec), o), dir);
           for (const std::string& cc : compilers)
             for (const char* src : {"cdc_controller.c", "cdc_dynamics.c"}) {
               if (!online && std::string(src) == "cdc_dynamics.c") continue;
@@ -116,7 +126,7 @@ TEST(ExportGenerate, FloatCompilesWithoutWarningsForAvrAndCortexM4) {
       o.controller = controller;
       o.scalar = scalar;
       const std::string dir = temp_dir("export_cross");
-      write_all(generate_export(load_spec(source_path(file)), o), dir);
+      write_all(generate_from_file(source_path(file), o), dir);
       const std::string flags = " -Os -std=c99 -Wall -Wextra -pedantic -Werror -c " + dir + "/cdc_controller.c -o " +
                                 dir + "/cdc.o 2>" + dir + "/log";
       if (avr) {
@@ -141,7 +151,7 @@ TEST(ExportGenerate, SimavrCountsTheCalibrationLoopAndTheStep) {
   o.controller = "theorem2";
   o.scalar = ExportScalar::Float;
   const std::string dir = temp_dir("export_simavr");
-  write_all(generate_export(load_spec(source_path("specs/paper3dof.yaml")), o), dir);
+  write_all(generate_from_file(source_path("specs/paper3dof.yaml"), o), dir);
   const std::string bench = source_path("bench/export");
   const std::string cmd = "gcc -std=c99 -O2 -I/usr/include/simavr " + bench + "/simavr_cycles.c -o " + dir +
                           "/cycles -lsimavr 2>" + dir + "/log && avr-gcc -mmcu=atmega328p -Os -std=c99 -I" + dir +
@@ -232,7 +242,7 @@ TEST(ExportGenerate, PrintedOpCountsEqualThoseOfTheRunningCode) {
     for (const char* controller : {"theorem1", "theorem2"}) {
       ExportOptions o;
       o.controller = controller;
-      const GeneratedExport g = generate_export(load_spec(source_path(file)), o);
+      const GeneratedExport g = generate_from_file(source_path(file), o);
       const std::string dir = temp_dir("export_counts");
       write_all(g, dir);
       const auto counted = run_counter(dir);
@@ -260,7 +270,7 @@ TEST(ExportGenerate, OnlineLatchOpCountsEqualThoseOfTheRunningCode) {
       ExportOptions o;
       o.controller = controller;
       o.online = true;
-      const GeneratedExport g = generate_export(load_spec(source_path(file)), o);
+      const GeneratedExport g = generate_from_file(source_path(file), o);
       const std::string dir = temp_dir("export_online_counts");
       write_all(g, dir);
       const auto counted = run_counter(dir, true);
@@ -308,7 +318,7 @@ TEST(ExportGenerate, FixedPointOpCountsEqualThoseOfTheRunningCode) {
       ExportOptions o;
       o.controller = controller;
       o.scalar = ExportScalar::Fixed;
-      const GeneratedExport g = generate_export(load_spec(source_path(file)), o);
+      const GeneratedExport g = generate_from_file(source_path(file), o);
       const std::string dir = temp_dir("export_fixed_counts");
       write_all(g, dir);
       std::ofstream(dir + "/counter.c") << kFixedCounter;

@@ -38,15 +38,15 @@ Pair run_both(const Spec& spec, const std::string& controller, ExportScalar scal
   o.scalar = scalar;
   o.online = online;
   const std::string dir = temp_dir("export_sil");
-  write_export(generate_export(spec, o), dir, false);
+  write_export(generate_export(run_inputs(spec), o), dir, false);
   SimulationCase c;
   c.controller = controller;
   c.payload_kg = payload;
   c.tbeta_s = spec.sampling.tbeta.front();
   c.relative = spec.true_plant.relative;
-  const RunMetrics a = simulate(spec, c).metrics;
+  const RunMetrics a = simulate(run_inputs(spec), c).metrics;
   c.exported_dir = dir;
-  return {a, simulate(spec, c).metrics};
+  return {a, simulate(run_inputs(spec), c).metrics};
 }
 
 void expect_equal_metrics(const Pair& p, const std::string& what) {
@@ -139,12 +139,12 @@ TEST(ExportSil, FloatAndFixedDifferLittleAndStayWithinGammaWhereTheBuiltInDoes) 
 TEST(ExportSil, NoCompilerIsAClearInputError) {
   const Spec spec = shortened("specs/paper3dof.yaml", 0.1);
   const std::string dir = temp_dir("export_nocc");
-  write_export(generate_export(spec, ExportOptions{}), dir, false);
+  write_export(generate_export(run_inputs(spec), ExportOptions{}), dir, false);
   const char* old = std::getenv("CC");
   const std::string saved = old ? old : "";
   ::setenv("CC", "/nonexistent/cdcsynth-cc", 1);
   try {
-    make_exported_controller(dir, spec);
+    make_exported_controller(dir, spec.dof(), spec.sampling.talpha);
     ADD_FAILURE() << "no error without a compiler";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no C compiler: '/nonexistent/cdcsynth-cc' ($CC)"), std::string::npos)

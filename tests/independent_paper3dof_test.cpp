@@ -179,10 +179,10 @@ TEST(IndependentPaper3dof, EveryTableIIRunAgreesWithASecondImplementation) {
   ASSERT_EQ(spec.ctm.timing, "paper");
 
   int compared = 0;
-  for (const SimulationCase& c : table_cases(spec, {}, {}, {})) {
+  for (const SimulationCase& c : table_cases(run_inputs(spec), {}, {}, {})) {
     const int tb = c.tbeta_s ? static_cast<int>(std::lround(*c.tbeta_s / spec.sampling.talpha)) : 1;
     const IndependentRun theirs = run(spec, c.controller, c.payload_kg, tb);
-    const RunMetrics ours = simulate(spec, c).metrics;
+    const RunMetrics ours = simulate(run_inputs(spec), c).metrics;
     const std::string what = c.controller + " payload " + std::to_string(c.payload_kg) +
                              " T_beta ticks " + std::to_string(tb);
     expect_close(ours.theta_max_deg, theirs.theta_max_deg, what + " theta_max_deg");

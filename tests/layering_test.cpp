@@ -36,6 +36,11 @@ std::string include_violation(const std::string& file_layer, const std::string& 
   if (to->second > from->second) return "includes the higher layer '" + to->first + "'";
   if (to->second == from->second && to->first != from->first)
     return "includes its sibling layer '" + to->first + "'";
+  // Below studies the layers take typed inputs (model/run_inputs.hpp), never the Spec: the
+  // one place a Spec becomes a RunInputs is run_inputs() in model/spec.hpp.
+  if (included == "cdcsynth/model/spec.hpp" && from->first != "model" && from->second < rank.at("studies"))
+    return "includes cdcsynth/model/spec.hpp: below studies a layer reads a RunInputs "
+           "(cdcsynth/model/run_inputs.hpp), not the Spec";
   return "";
 }
 
@@ -78,6 +83,11 @@ TEST(Layering, TheCheckerSeesAnUpwardASiblingAndAnUnknownInclude) {
   EXPECT_EQ(include_violation("report", "cdcsynth/analysis/analysis.hpp"), "");
   EXPECT_EQ(include_violation("io", "cdcsynth/io/errors.hpp"), "");
   EXPECT_EQ(include_violation("analysis", "search_space.hpp"), "");
+  for (const char* below : {"dynamics", "control", "analysis", "sim", "codegen", "schema"})
+    EXPECT_NE(include_violation(below, "cdcsynth/model/spec.hpp"), "") << below;
+  for (const char* above : {"model", "studies", "report", "cli"})
+    EXPECT_EQ(include_violation(above, "cdcsynth/model/spec.hpp"), "") << above;
+  EXPECT_EQ(include_violation("sim", "cdcsynth/model/run_inputs.hpp"), "");
 }
 
 }  // namespace

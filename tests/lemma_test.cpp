@@ -228,6 +228,35 @@ TEST(Lemma, BadGainsAndKappaAreInputErrors) {
   EXPECT_THROW(parse_variant("loose"), InputError);
 }
 
+// The one table of lemma variants: every key parses back to its variant, in the enum's order,
+// the keys the sweep, the report and the plots iterate are the table's, and only the paper's
+// Lemma 2 is left out of the rigorous ones (its neighbourhood holds every configuration).
+TEST(Lemma, VariantsAreNamedOnceInTheirTable) {
+  const auto& table = lemma_variants();
+  ASSERT_EQ(table.size(), 3u);
+  const std::vector<std::string> keys{"paper", "tight", "split"};  // docs/json.md's keys
+  for (size_t i = 0; i < table.size(); ++i) {
+    EXPECT_EQ(static_cast<size_t>(table[i].variant), i);
+    EXPECT_EQ(table[i].key, keys[i]);
+    EXPECT_EQ(to_string(table[i].variant), keys[i]);
+    EXPECT_EQ(parse_variant(keys[i]), table[i].variant);
+    EXPECT_EQ(&variant_info(table[i].variant), &table[i]);
+    EXPECT_NE(std::string(table[i].label), "");
+    EXPECT_EQ(table[i].rigorous, table[i].variant != LemmaVariant::Paper);
+  }
+  const std::vector<const char*> all = lemma_variant_keys();
+  EXPECT_EQ(std::vector<std::string>(all.begin(), all.end()), keys);
+  const std::vector<const char*> rigorous = lemma_variant_keys(true);
+  EXPECT_EQ(std::vector<std::string>(rigorous.begin(), rigorous.end()), (std::vector<std::string>{"tight", "split"}));
+  EXPECT_EQ(default_variants(), (std::vector<LemmaVariant>{LemmaVariant::Paper, LemmaVariant::Tight, LemmaVariant::Split}));
+  try {
+    variant_info("loose", "--lemma");
+    FAIL() << "an unknown key must be refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("use paper, tight, split or all"), std::string::npos) << e.what();
+  }
+}
+
 // compute_lemma keeps its last results (a pure function of K_v, K_p, kappa): a repeated call
 // returns the same constants, a different kappa or gain is not served from the memory, and
 // bad gains still throw after good ones were kept.

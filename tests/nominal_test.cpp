@@ -56,7 +56,7 @@ TEST(Nominal, UncertaintyIsTheSetShrunkToItsNominalPoint) {
 TEST(Nominal, PendulumClosedFormAtTheRangesLowerEnd) {
   Spec spec = point_mass_pendulum(1.0, 0.5, 2.0);
   spec.uncertainty.payload_min = 0.5;
-  const NominalCheck n = nominal_check(spec, fast());
+  const NominalCheck n = nominal_check(run_inputs(spec), fast());
   ASSERT_EQ(n.runs.size(), 1u);
   EXPECT_EQ(n.payload, 0.5);
   const VariantAnalysis& va = n.runs[0].analysis.runs.at(0).variants.at(0);
@@ -69,7 +69,7 @@ TEST(Nominal, PendulumClosedFormAtTheRangesLowerEnd) {
 
 TEST(Nominal, NothingFailsOnPlanar2AsShipped) {
   const Spec spec = load_spec(source_path("specs/planar2.yaml"));
-  const NominalCheck n = nominal_check(spec, fast());
+  const NominalCheck n = nominal_check(run_inputs(spec), fast());
   EXPECT_TRUE(n.failures.empty());
   const VariantAnalysis& va = n.runs[0].analysis.runs.at(0).variants.at(0);
   EXPECT_LT(va.M.value, 1.0);
@@ -80,14 +80,14 @@ TEST(Nominal, NothingFailsOnPlanar2AsShipped) {
 TEST(Nominal, FailureIsAttainedInTheFullSetAndChangesAreComputed) {
   const std::string dir = temp_dir("nominal_fail");
   const Spec spec = load_spec(failing_spec(dir));
-  const NominalCheck n = nominal_check(spec, fast());
+  const NominalCheck n = nominal_check(run_inputs(spec), fast());
   const VariantAnalysis& va = n.runs.at(0).analysis.runs.at(0).variants.at(0);
   ASSERT_GE(va.M.value, 1.0) << "the test spec no longer fails; widen gamma";
   bool corollary1 = false;
-  for (const NominalFailure& f : n.failures) corollary1 |= f.result == 1 && f.variant == LemmaVariant::Split;
+  for (const NominalFailure& f : n.failures) corollary1 |= f.result == Result::Corollary1 && f.variant == LemmaVariant::Split;
   EXPECT_TRUE(corollary1);
 
-  const DisturbanceProblem full = make_disturbance_problem(spec, spec.gains, spec.sampling.tbeta[0]);
+  const DisturbanceProblem full = make_disturbance_problem(run_inputs(spec), spec.gains, spec.sampling.tbeta[0]);
   ASSERT_GT(full.p, 0);
   const BoundArgmax& a = va.M.argmax;
   std::vector<double> x{a.t};
@@ -107,7 +107,7 @@ TEST(Nominal, FailureIsAttainedInTheFullSetAndChangesAreComputed) {
   EXPECT_DOUBLE_EQ(n.what_if[1].tbeta, 0.005);
   const VariantAnalysis& small_gamma = n.what_if[0].analysis.runs.at(0).variants.at(0);
   EXPECT_LT(small_gamma.M.value, va.M.value);
-  EXPECT_EQ(deciding_value(va, 1, spec.gains, 0).value, va.M.value);
+  EXPECT_EQ(deciding_value(va, Result::Corollary1, spec.gains, 0).value, va.M.value);
 }
 
 // With an armature the change "without the armature" is the nominal check of the same spec
@@ -115,7 +115,7 @@ TEST(Nominal, FailureIsAttainedInTheFullSetAndChangesAreComputed) {
 TEST(Nominal, ArmatureChangeIsTheSpecWithoutIt) {
   const std::string dir = temp_dir("nominal_armature");
   const Spec with = load_spec(failing_spec(dir, "  drive_train: {armature: 0.05}\n"));
-  const NominalCheck n = nominal_check(with, fast());
+  const NominalCheck n = nominal_check(run_inputs(with), fast());
   ASSERT_FALSE(n.failures.empty());
   ASSERT_EQ(n.what_if.size(), 3u);
   EXPECT_EQ(n.what_if[2].what, "without the armature");
@@ -124,7 +124,7 @@ TEST(Nominal, ArmatureChangeIsTheSpecWithoutIt) {
   for (Body& b : without.robot.bodies) b.armature = 0;
   NominalOptions plain;
   plain.what_if = false;
-  const NominalCheck m = nominal_check(without, fast(), plain);
+  const NominalCheck m = nominal_check(run_inputs(without), fast(), plain);
   EXPECT_EQ(n.what_if[2].analysis.runs.at(0).variants.at(0).M.value, m.runs[0].analysis.runs.at(0).variants.at(0).M.value);
   // The armature adds a constant to D's diagonal, so D varies relatively less: M is smaller with it.
   EXPECT_LT(n.runs[0].analysis.runs.at(0).variants.at(0).M.value, m.runs[0].analysis.runs.at(0).variants.at(0).M.value);
@@ -172,7 +172,7 @@ TEST(NearestFix, CitesTheSpecsControllerFamilyOnly) {
   o.tbeta = {0.05};
   auto fix = [&](std::vector<std::string> controllers) {
     spec.controllers = std::move(controllers);
-    return check_outcome(run_analysis(spec, o)).nearest_fix;
+    return check_outcome(run_analysis(run_inputs(spec), o)).nearest_fix;
   };
   const std::string one = fix({"ctm", "theorem1"}), two = fix({"theorem2-combined"});
   EXPECT_NE(one.find(" 1 ("), std::string::npos) << one;

@@ -260,7 +260,7 @@ TEST(Robustness, LongWorkShowsProgressShortWorkIsSilent) {
   TickProgress p(none, "simulate", run_ticks(spec));
   {
     ProgressObserver o(p);
-    const RunResult r = simulate(spec, SimulationCase{"theorem1", 0.0, 0.01, spec.true_plant.relative}, &o);
+    const RunResult r = simulate(run_inputs(spec), SimulationCase{"theorem1", 0.0, 0.01, spec.true_plant.relative}, &o);
     EXPECT_EQ(r.metrics.samples, run_ticks(spec));
   }
   EXPECT_EQ(p.done(), run_ticks(spec));
@@ -319,7 +319,7 @@ TEST(Robustness, AnalysisReportsEveryBoundToItsProgress) {
     while (done > m && !max_done.compare_exchange_weak(m, done)) {}
     printer(done, total);
   };
-  run_analysis(spec, o);
+  run_analysis(run_inputs(spec), o);
   const long bounds = 2 * 2 * 4;  // T_beta x variants x (N, M, N_inf, M_inf)
   EXPECT_EQ(zero_calls.load(), 1);
   EXPECT_EQ(calls.load(), 2 * bounds);  // sampled, then certified
@@ -331,7 +331,7 @@ TEST(Robustness, AnalysisReportsEveryBoundToItsProgress) {
   o.certify = false;  // sampled only: each bound once
   calls = 0;
   o.progress = [&](long done, long total) { calls += done > 0; last_total = total; };
-  run_analysis(spec, o);
+  run_analysis(run_inputs(spec), o);
   EXPECT_EQ(calls.load(), bounds);
   EXPECT_EQ(last_total.load(), bounds);
 }

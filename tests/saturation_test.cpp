@@ -32,7 +32,7 @@ TEST(Saturation, ALimitNeverReachedChangesNothing) {
   const Spec free = planar2();
   Spec limited = free;
   limited.robot.torque_limit = {1e3, 1e3};
-  const RunMetrics a = simulate(free, ctm_case()).metrics, b = simulate(limited, ctm_case()).metrics;
+  const RunMetrics a = simulate(run_inputs(free), ctm_case()).metrics, b = simulate(run_inputs(limited), ctm_case()).metrics;
   EXPECT_EQ(a.theta_max_deg, b.theta_max_deg);
   EXPECT_EQ(b.saturated_fraction, (std::vector<double>{0.0, 0.0}));
 }
@@ -40,13 +40,13 @@ TEST(Saturation, ALimitNeverReachedChangesNothing) {
 TEST(Saturation, CommandsPastTheLimitAreClippedAndCounted) {
   Spec s = planar2();
   Peak peak;
-  const RunMetrics free = simulate(s, ctm_case(), &peak).metrics;
+  const RunMetrics free = simulate(run_inputs(s), ctm_case(), &peak).metrics;
   // Joint 1 needs up to peak.tau0 N m; allow half of it.
   s.robot.torque_limit = {0.5 * peak.tau0, INFINITY};
-  const RunMetrics clipped = simulate(s, ctm_case()).metrics;
+  const RunMetrics clipped = simulate(run_inputs(s), ctm_case()).metrics;
   SimulationCase off = ctm_case();
   off.saturate = false;
-  const RunMetrics unclipped = simulate(s, off).metrics;
+  const RunMetrics unclipped = simulate(run_inputs(s), off).metrics;
   EXPECT_GT(clipped.saturated_fraction[0], 0.0);
   EXPECT_LT(clipped.saturated_fraction[0], 1.0);
   EXPECT_EQ(clipped.saturated_fraction[1], 0.0);  // no limit, never counted
@@ -60,7 +60,7 @@ TEST(Saturation, SpeedsPastTheVelocityLimitAreCounted) {
   Spec s = planar2();
   // The cycloid 0 -> 0.5 rad in 2 s peaks at 2 * 0.5 / 2 = 0.5 rad/s at t = 1 s.
   s.robot.qd_limit = {0.4, 1.0};
-  const RunMetrics m = simulate(s, ctm_case()).metrics;
+  const RunMetrics m = simulate(run_inputs(s), ctm_case()).metrics;
   EXPECT_NEAR(m.qd_max_per_joint[0], 0.5, 0.01);
   EXPECT_GT(m.velocity_exceeded_fraction[0], 0.1);
   EXPECT_EQ(m.velocity_exceeded_fraction[1], 0.0);

@@ -29,7 +29,7 @@ TEST(Simulation, HalvingTheIntegrationStepChangesEveryMetricBelow1e6) {
   fine.sampling.substeps *= 2;
   for (const SimulationCase& c : {paper_case("ctm", 0.5, std::nullopt), paper_case("theorem1", 0.5, 0.05),
                                   paper_case("theorem2", 0.3, 0.01)}) {
-    const RunMetrics a = simulate(paper3dof(), c).metrics, b = simulate(fine, c).metrics;
+    const RunMetrics a = simulate(run_inputs(paper3dof()), c).metrics, b = simulate(run_inputs(fine), c).metrics;
     for (const MetricField& f : metric_fields()) {
       const double x = a.*f.member, y = b.*f.member;
       EXPECT_LT(std::fabs(x - y), 1e-6 * std::fabs(y)) << c.controller << " " << f.key << ": " << x << " vs " << y;
@@ -41,11 +41,11 @@ TEST(Simulation, HalvingTheIntegrationStepChangesEveryMetricBelow1e6) {
 TEST(Simulation, SimulateAllMatchesTheSerialLoopWhateverTheThreadCount) {
   Spec shortened = paper3dof();
   shortened.trajectory.duration = 0.3;  // keep the test fast
-  const auto cases = table_cases(shortened, {}, {0.0, 0.5}, {0.01});
-  const auto parallel = simulate_all(shortened, cases, 3);
+  const auto cases = table_cases(run_inputs(shortened), {}, {0.0, 0.5}, {0.01});
+  const auto parallel = simulate_all(run_inputs(shortened), cases, 3);
   ASSERT_EQ(parallel.size(), cases.size());
   for (size_t i = 0; i < cases.size(); ++i) {
-    const RunMetrics serial = simulate(shortened, cases[i]).metrics;
+    const RunMetrics serial = simulate(run_inputs(shortened), cases[i]).metrics;
     EXPECT_EQ(parallel[i].c.controller, cases[i].controller);
     EXPECT_EQ(parallel[i].c.payload_kg, cases[i].payload_kg);
     EXPECT_EQ(parallel[i].metrics.theta_max_deg, serial.theta_max_deg);
@@ -54,7 +54,7 @@ TEST(Simulation, SimulateAllMatchesTheSerialLoopWhateverTheThreadCount) {
 }
 
 TEST(Simulation, TableCasesAreTableTwo) {
-  const auto cases = table_cases(paper3dof(), {}, {}, {});
+  const auto cases = table_cases(run_inputs(paper3dof()), {}, {}, {});
   ASSERT_EQ(cases.size(), 15u);  // 3 payloads x (CTM + 2 theorems x 2 T_beta)
   int ctm = 0;
   for (const SimulationCase& c : cases) {
@@ -68,7 +68,7 @@ TEST(Simulation, TableCasesAreTableTwo) {
     EXPECT_EQ(c.relative, paper3dof().true_plant.relative);
   }
   EXPECT_EQ(ctm, 3);
-  EXPECT_EQ(table_cases(paper3dof(), {"theorem2"}, {0.3}, {0.05}).size(), 1u);
+  EXPECT_EQ(table_cases(run_inputs(paper3dof()), {"theorem2"}, {0.3}, {0.05}).size(), 1u);
 }
 
 struct FirstSamples : SampleObserver {
@@ -83,7 +83,7 @@ struct FirstSamples : SampleObserver {
 // The plant starts on the trajectory; the samples are k = 0..K with both ends.
 TEST(Simulation, StartsOnTheTrajectoryAndSamplesBothEnds) {
   FirstSamples obs;
-  const RunResult r = simulate(paper3dof(), paper_case("theorem1", 0.3, 0.01), &obs);
+  const RunResult r = simulate(run_inputs(paper3dof()), paper_case("theorem1", 0.3, 0.01), &obs);
   EXPECT_EQ(obs.e_norm[0], 0.0);
   EXPECT_GT(obs.e_norm[2], 0.0);
   EXPECT_DOUBLE_EQ(obs.t[1], 1e-3);
@@ -99,7 +99,7 @@ TEST(Simulation, DivergenceIsANumericalErrorNamingTimeAndJoint) {
   SimulationCase c = paper_case("theorem1", 0.0, 0.01);
   c.saturate = false;  // saturated at the torque limits, the loop stays bounded
   try {
-    simulate(s, c);
+    simulate(run_inputs(s), c);
     FAIL() << "expected divergence";
   } catch (const NumericalError& e) {
     const std::string what = e.what();
@@ -107,17 +107,17 @@ TEST(Simulation, DivergenceIsANumericalErrorNamingTimeAndJoint) {
     EXPECT_NE(what.find("t = "), std::string::npos) << what;
     EXPECT_NE(what.find("joint "), std::string::npos) << what;
   }
-  EXPECT_EQ(sampling_flag(s).level, "above 2");
+  EXPECT_EQ(sampling_flag(s.gains, s.sampling.talpha).level, "above 2");
 }
 
 TEST(Simulation, SamplingFlagOfThePaperGains) {
-  const SamplingFlag f = sampling_flag(paper3dof());
+  const SamplingFlag f = sampling_flag(paper3dof().gains, paper3dof().sampling.talpha);
   EXPECT_NEAR(f.gain_times_talpha, (100 + 10 / 0.01) * 1e-3, 1e-12);
   EXPECT_EQ(f.level, "overshoot");
 }
 
 TEST(Simulation, PeriodsThatAreNotMultiplesOfTalphaAreInputErrors) {
-  EXPECT_THROW(simulate(paper3dof(), paper_case("theorem1", 0.0, 0.0015)), InputError);
+  EXPECT_THROW(simulate(run_inputs(paper3dof()), paper_case("theorem1", 0.0, 0.0015)), InputError);
 }
 
 }  // namespace

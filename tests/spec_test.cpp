@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <type_traits>
+#include <utility>
 
 #include "cdcsynth/io/errors.hpp"
 #include "test_util.hpp"
@@ -53,6 +55,50 @@ void expect_rejected(const std::string& name, const std::string& text, const std
   EXPECT_NE(r.out.find(path + ":" + where), std::string::npos)
       << name << ": expected '" << path << ":" << where << "' in: " << r.out;
   EXPECT_FALSE(std::filesystem::exists(json)) << name << ": output written on error";
+}
+
+// run_inputs is the one place a Spec becomes what the lower layers read: it points at the
+// spec's robot and uncertainty set (a study swaps those pointers, never copies the Spec),
+// copies every setting, and refuses a temporary spec at compile time (it would dangle).
+template <class T, class = void>
+struct RunInputsAccepts : std::false_type {};
+template <class T>
+struct RunInputsAccepts<T, std::void_t<decltype(run_inputs(std::declval<T>()))>> : std::true_type {};
+static_assert(RunInputsAccepts<const Spec&>::value, "run_inputs takes a spec that outlives it");
+static_assert(!RunInputsAccepts<Spec&&>::value, "run_inputs must refuse a temporary spec");
+
+TEST(Spec, RunInputsPointIntoTheSpecAndCopyEverySetting) {
+  Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  spec.initial_q = VecN::Constant(spec.dof(), 0.1);   // none of the shipped specs sets these
+  spec.initial_qd = VecN::Constant(spec.dof(), -0.2);
+  spec.analysis.kappa = 3.0;
+  const RunInputs r = run_inputs(spec);
+  EXPECT_EQ(r.robot, &spec.robot);
+  EXPECT_EQ(r.uncertainty, &spec.uncertainty);
+  EXPECT_EQ(r.dof(), spec.dof());
+  EXPECT_EQ(r.spec_path, spec.path);
+  EXPECT_EQ(r.name, spec.name);
+  EXPECT_EQ(r.true_plant.relative, spec.true_plant.relative);
+  EXPECT_EQ(r.payloads, spec.payloads);
+  EXPECT_EQ(r.controllers, spec.controllers);
+  EXPECT_EQ(r.trajectory.type, spec.trajectory.type);
+  EXPECT_EQ(r.trajectory.q_final, spec.trajectory.q_final);
+  EXPECT_EQ(r.trajectory.duration, spec.trajectory.duration);
+  EXPECT_EQ(r.ctm.kp, spec.ctm.kp);
+  EXPECT_EQ(r.ctm.tgamma, spec.ctm.tgamma);
+  EXPECT_EQ(r.gains.kv, spec.gains.kv);
+  EXPECT_EQ(r.gains.ko, spec.gains.ko);
+  EXPECT_EQ(r.gains.gamma, spec.gains.gamma);
+  EXPECT_EQ(r.sampling.talpha, spec.sampling.talpha);
+  EXPECT_EQ(r.sampling.tbeta, spec.sampling.tbeta);
+  EXPECT_EQ(r.sampling.substeps, spec.sampling.substeps);
+  EXPECT_EQ(r.analysis.seed, spec.analysis.seed);
+  EXPECT_EQ(r.analysis.budget, spec.analysis.budget);
+  EXPECT_EQ(r.analysis.rho, spec.analysis.rho);
+  EXPECT_EQ(r.analysis.kappa, spec.analysis.kappa);
+  ASSERT_TRUE(r.initial_q && r.initial_qd);
+  EXPECT_EQ(*r.initial_q, *spec.initial_q);
+  EXPECT_EQ(*r.initial_qd, *spec.initial_qd);
 }
 
 TEST(Spec, GoodSpecLoads) {

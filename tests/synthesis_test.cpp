@@ -68,11 +68,11 @@ TEST(Synthesis, BoundsOfTheOneDofArmMatchTheClosedForm) {
   const Spec spec = load_spec(arm_spec(temp_dir("synth_bounds"), 0.2));
   const ArmClosedForm cf(0.2, 5.0);
   for (double gamma : {0.02, 0.3, 2.0}) {
-    Spec s = spec;
-    s.gains.gamma = gamma;
+    RunInputs run = run_inputs(spec);
+    run.gains.gamma = gamma;
     AnalysisOptions ao;
     ao.variants = {LemmaVariant::Split};
-    const AnalysisResult a = run_analysis(s, ao);
+    const AnalysisResult a = run_analysis(run, ao);
     EXPECT_NEAR(a.runs[0].variants[0].N.value, cf.N(gamma), 1e-7 * cf.N(gamma)) << gamma;
     EXPECT_NEAR(a.runs[0].variants[0].M.value, cf.M, 1e-9) << gamma;
   }

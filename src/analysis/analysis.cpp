@@ -14,26 +14,25 @@ namespace cdcsynth {
 namespace {
 
 // The start of the motion with the run's gains: e(t0), e'(t0) and s(t0) = e'(t0) + K_v e(t0).
-InitialState initial_state(const Spec& spec, const ProposedGains& gains) {
-  const auto traj = make_trajectory(spec.trajectory, spec.dof());
+InitialState initial_state(const RunInputs& in, const ProposedGains& gains) {
+  const auto traj = make_trajectory(in.trajectory, in.dof());
   const TrajectoryPoint d = traj->at(0.0);
   InitialState st;
-  st.e = spec.initial_q ? VecN(*spec.initial_q - d.q) : VecN::Zero(spec.dof());
-  st.edot = spec.initial_qd ? VecN(*spec.initial_qd - d.qd) : VecN::Zero(spec.dof());
+  st.e = in.initial_q ? VecN(*in.initial_q - d.q) : VecN::Zero(in.dof());
+  st.edot = in.initial_qd ? VecN(*in.initial_qd - d.qd) : VecN::Zero(in.dof());
   st.s = st.edot + gains.kv.cwiseProduct(st.e);  // (4) at t0, the integral is zero
   return st;
 }
 
-void validate(const AnalysisInputs& in, const std::vector<double>& tbeta, long budget) {
-  const Spec& spec = *in.spec;
+void validate(const RunInputs& in, const std::vector<double>& tbeta, long budget) {
   const ProposedGains& g = in.gains;
   if (!(g.gamma > 0)) throw InputError("gamma", "must be > 0 rad/s (the bound on ||s|| to certify)");
   if (!(g.delta >= 0)) throw InputError("delta", "must be >= 0 rad/s (the boundary-layer width)");
   if (!(g.ks > 0)) throw InputError("ks", "must be > 0 1/s");
   if (!(g.ko >= 0)) throw InputError("ko", "must be >= 0 rad/s^2");
-  if (g.kv.size() != spec.dof() || g.kp.size() != spec.dof())
+  if (g.kv.size() != in.dof() || g.kp.size() != in.dof())
     throw InputError("gains", "kv and kp need one entry per joint");
-  const double ta = spec.sampling.talpha;
+  const double ta = in.sampling.talpha;
   for (double tb : tbeta) tick_period(tb, ta, "--tbeta");  // the spec's own were checked when it was loaded
   const UncertaintySet& u = *in.uncertainty;
   if (!(u.payload_min >= 0 && u.payload_max >= u.payload_min))
@@ -78,22 +77,21 @@ void certify_results(const std::vector<BoundTask>& tasks, std::vector<BoundResul
 
 }  // namespace
 
-AnalysisResult run_analysis(const AnalysisInputs& in, const AnalysisOptions& opt) {
-  const Spec& spec = *in.spec;
+AnalysisResult run_analysis(const RunInputs& in, const AnalysisOptions& opt) {
   const ProposedGains& gains = in.gains;
   AnalysisResult r;
-  r.spec_path = spec.path;
+  r.spec_path = in.spec_path;
   r.gains = gains;
-  r.talpha = spec.sampling.talpha;
-  r.rho = spec.analysis.rho;
+  r.talpha = in.sampling.talpha;
+  r.rho = in.analysis.rho;
   r.uncertainty = *in.uncertainty;
-  r.controllers = spec.controllers;
-  r.budget = opt.budget.value_or(spec.analysis.budget);
-  r.seed = opt.seed.value_or(spec.analysis.seed);
-  const std::vector<double> tbeta = opt.tbeta.empty() ? spec.sampling.tbeta : opt.tbeta;
+  r.controllers = in.controllers;
+  r.budget = opt.budget.value_or(in.analysis.budget);
+  r.seed = opt.seed.value_or(in.analysis.seed);
+  const std::vector<double> tbeta = opt.tbeta.empty() ? in.sampling.tbeta : opt.tbeta;
   validate(in, tbeta, r.budget);
-  r.lemma = compute_lemma(gains.kv, gains.kp, opt.kappa ? opt.kappa : spec.analysis.kappa);
-  r.start = initial_state(spec, gains);
+  r.lemma = compute_lemma(gains.kv, gains.kp, opt.kappa ? opt.kappa : in.analysis.kappa);
+  r.start = initial_state(in, gains);
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<DisturbanceProblem>> problems;
@@ -101,7 +99,7 @@ AnalysisResult run_analysis(const AnalysisInputs& in, const AnalysisOptions& opt
   const BoundKind kinds[4] = {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf};
   for (double tb : tbeta) {
     problems.push_back(std::make_unique<DisturbanceProblem>(make_disturbance_problem(
-        *in.robot, *in.uncertainty, spec.trajectory, gains, tb, spec.sampling.talpha)));
+        *in.robot, *in.uncertainty, in.trajectory, gains, tb, in.sampling.talpha)));
     TbetaAnalysis run{tb, {}};
     for (LemmaVariant v : opt.variants) {
       VariantAnalysis va;

@@ -27,9 +27,9 @@ int DisturbanceProblem::sample_index(double t) const {
   return static_cast<int>(std::min<long>(tick / period.ticks, samples() - 1));
 }
 
-DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGains& gains,
+DisturbanceProblem make_disturbance_problem(const RunInputs& run, const ProposedGains& gains,
                                             double tbeta) {
-  return make_disturbance_problem(spec.robot, spec.uncertainty, spec.trajectory, gains, tbeta, spec.sampling.talpha);
+  return make_disturbance_problem(*run.robot, *run.uncertainty, run.trajectory, gains, tbeta, run.sampling.talpha);
 }
 
 DisturbanceProblem make_disturbance_problem(const RobotDescription& robot, const UncertaintySet& uncertainty,

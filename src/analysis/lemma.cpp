@@ -10,6 +10,7 @@
 #include <deque>
 #include <mutex>
 #include <queue>
+#include <stdexcept>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "lemma_cache.hpp"
@@ -516,21 +517,45 @@ LemmaConstants impulse_norm_bounds(const VecN& kv, const VecN& kp, double steps_
   return L;
 }
 
-const char* to_string(LemmaVariant v) {
-  switch (v) {
-    case LemmaVariant::Paper: return "paper";
-    case LemmaVariant::Tight: return "tight";
-    case LemmaVariant::Split: return "split";
-  }
-  return "?";
+const std::array<LemmaVariantInfo, 3>& lemma_variants() {
+  static const std::array<LemmaVariantInfo, 3> table{{
+      {LemmaVariant::Paper, "paper", "Lemma 2 as published: one ball of radius epsilon gamma, epsilon of (17)", false},
+      {LemmaVariant::Tight, "tight", "one ball of radius epsilon_tight gamma (notes.md)", true},
+      {LemmaVariant::Split, "split", "an e-ball of radius L_e gamma times an e'-ball of radius L_edot gamma (notes.md)", true},
+  }};
+  return table;
 }
 
-LemmaVariant parse_variant(const std::string& text) {
-  if (text == "paper") return LemmaVariant::Paper;
-  if (text == "tight") return LemmaVariant::Tight;
-  if (text == "split") return LemmaVariant::Split;
-  throw InputError("--lemma", "'" + text + "' is not a lemma variant; use paper, tight, split or all");
+const LemmaVariantInfo& variant_info(LemmaVariant v) {
+  for (const LemmaVariantInfo& i : lemma_variants())
+    if (i.variant == v) return i;
+  throw std::logic_error("variant_info: a LemmaVariant without an entry in lemma_variants()");
 }
+
+const LemmaVariantInfo& variant_info(const std::string& key, const std::string& option) {
+  for (const LemmaVariantInfo& i : lemma_variants())
+    if (key == i.key) return i;
+  std::string keys;
+  for (const char* k : lemma_variant_keys()) keys += std::string(k) + ", ";
+  throw InputError(option, "'" + key + "' is not a lemma variant; use " + keys.substr(0, keys.size() - 2) + " or all");
+}
+
+std::vector<const char*> lemma_variant_keys(bool rigorous_only) {
+  std::vector<const char*> keys;
+  for (const LemmaVariantInfo& i : lemma_variants())
+    if (i.rigorous || !rigorous_only) keys.push_back(i.key);
+  return keys;
+}
+
+std::vector<LemmaVariant> default_variants() {
+  std::vector<LemmaVariant> all;
+  for (const LemmaVariantInfo& i : lemma_variants()) all.push_back(i.variant);
+  return all;
+}
+
+const char* to_string(LemmaVariant v) { return variant_info(v).key; }
+
+LemmaVariant parse_variant(const std::string& text) { return variant_info(text).variant; }
 
 Neighbourhood neighbourhood(const LemmaConstants& L, LemmaVariant variant, bool infinity_norm,
                             double gamma) {

@@ -1,6 +1,6 @@
 // The bounds at the nominal point and what would change them (nominal.hpp; docs/analysis.md
 // section 6). Only the public analysis API: every number is a run_analysis of
-// the spec with its gains, robot or uncertainty set changed (AnalysisInputs).
+// the run with its gains, robot or uncertainty set changed (RunInputs).
 #include "cdcsynth/analysis/nominal.hpp"
 
 #include <algorithm>
@@ -19,7 +19,7 @@ bool has_armature(const RobotDescription& r) {
   return false;
 }
 
-NominalRun run_at(const AnalysisInputs& nominal, AnalysisOptions opt, double tbeta, std::string what) {
+NominalRun run_at(const RunInputs& nominal, AnalysisOptions opt, double tbeta, std::string what) {
   opt.tbeta = {tbeta};
   opt.certify = false;  // a failure is proven by the attained (lower) values; no upper bound needed
   opt.progress = nullptr;  // the caller's progress counts its own analysis only
@@ -47,13 +47,7 @@ UncertaintySet nominal_uncertainty(const UncertaintySet& set) {
   return u;
 }
 
-Spec nominal_spec(const Spec& spec) {
-  Spec s = spec;
-  s.uncertainty = nominal_uncertainty(spec.uncertainty);
-  return s;
-}
-
-DecidingValue deciding_value(const VariantAnalysis& va, int result, const ProposedGains& g, double rho) {
+DecidingValue deciding_value(const VariantAnalysis& va, Result result, const ProposedGains& g, double rho) {
   const ResultInfo& info = result_info(result);
   const BoundResult& n = info.infinity_norm ? va.N_inf : va.N;
   const BoundResult& m = info.infinity_norm ? va.M_inf : va.M;
@@ -66,26 +60,24 @@ DecidingValue deciding_value(const VariantAnalysis& va, int result, const Propos
   return {"N" + suffix + "(1+Delta/gamma)M" + suffix + "/((k_s-rho)(Delta+gamma))", ratio};
 }
 
-NominalCheck nominal_check(const AnalysisInputs& inputs, const AnalysisOptions& analysis,
+NominalCheck nominal_check(const RunInputs& inputs, const AnalysisOptions& analysis,
                            const NominalOptions& options) {
-  const Spec& spec = *inputs.spec;
   NominalCheck out;
   const UncertaintySet point = nominal_uncertainty(*inputs.uncertainty);
-  AnalysisInputs nominal = inputs;
+  RunInputs nominal = inputs;
   nominal.uncertainty = &point;
   out.payload = point.payload_min;
-  const std::vector<double> tbetas = analysis.tbeta.empty() ? spec.sampling.tbeta : analysis.tbeta;
+  const std::vector<double> tbetas = analysis.tbeta.empty() ? inputs.sampling.tbeta : analysis.tbeta;
   for (double tb : tbetas) {
     out.runs.push_back(run_at(nominal, analysis, tb, "as analysed"));
     bool all_empty = true;
     for (const VariantAnalysis& va : out.runs.back().analysis.runs.at(0).variants)
-      for (int k = 0; k < 4; ++k) {
-        const GainCondition& c = va.conditions[k];
+      for (const GainCondition& c : va.conditions) {
         if (c.feasible) {
           all_empty = false;
           continue;
         }
-        out.failures.push_back({tb, va.variant, k, c.empty_because});
+        out.failures.push_back({tb, va.variant, c.result, c.empty_because});
       }
     if (all_empty && !out.none_possible) {
       out.none_possible = true;
@@ -102,29 +94,29 @@ NominalCheck nominal_check(const AnalysisInputs& inputs, const AnalysisOptions& 
   // T_beta are (its N is vacuous, its M a maximum over all configurations), so the changes
   // below would only repeat it.
   for (const NominalFailure& f : out.failures)
-    if (f.tbeta == tb && f.variant != LemmaVariant::Paper &&
+    if (f.tbeta == tb && variant_info(f.variant).rigorous &&
         std::find(opt.variants.begin(), opt.variants.end(), f.variant) == opt.variants.end())
       opt.variants.push_back(f.variant);
   if (opt.variants.empty()) return out;
   struct Change {
-    AnalysisInputs inputs;  // the nominal inputs with one thing changed (no Spec copied)
+    RunInputs inputs;  // the nominal inputs with one thing changed
     double tbeta;
     std::string what;
   };
   std::vector<Change> changes;
   {
-    AnalysisInputs s = nominal;
+    RunInputs s = nominal;
     s.gains.gamma *= options.gamma_factor;
     std::string what = "at gamma = " + format_number(s.gains.gamma, 4) + " rad/s";
     changes.push_back({s, tb, std::move(what)});
   }
-  const double small = smaller_tbeta(tb, spec.sampling.talpha, options.tbeta_factor);
+  const double small = smaller_tbeta(tb, inputs.sampling.talpha, options.tbeta_factor);
   if (small < tb) changes.push_back({nominal, small, "at T_beta = " + format_duration(small)});
   std::optional<RobotDescription> bare;  // the robot without its armature; outlives the runs below
   if (options.toggle_armature && has_armature(*nominal.robot)) {
     bare = *nominal.robot;
     for (Body& b : bare->bodies) b.armature = 0.0;
-    AnalysisInputs s = nominal;
+    RunInputs s = nominal;
     s.robot = &*bare;
     changes.push_back({s, tb, "without the armature"});
   }

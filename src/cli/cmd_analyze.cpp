@@ -89,14 +89,14 @@ int run_common(const std::string& command, const std::vector<std::string>& args)
   // Progress on stderr once the bounds take longer than 5 s (Ctrl-C stops at once).
   LazyProgress progress(std::cerr, command, opt.certify ? "bounds, sampled then certified" : "bounds, sampled");
   opt.progress = progress.callback();
-  AnalysisResult result = run_analysis(spec, opt);
+  AnalysisResult result = run_analysis(run_inputs(spec), opt);
   progress.stop();  // its last line before the printout
   {
     // Not certified: is it the robot at this gamma and T_beta, or the uncertainty? (nominal.hpp)
     const CheckOutcome first = check_outcome(result);
     opt.progress = nullptr;  // the nominal runs print no progress of their own
     if (!(first.certified && first.proven) && !vm.count("no-nominal"))
-      result.nominal = std::make_shared<const NominalCheck>(nominal_check(spec, opt));
+      result.nominal = std::make_shared<const NominalCheck>(nominal_check(run_inputs(spec), opt));
   }
   if (vm.count("summary")) {
     std::cout << format_analysis_summary(result, command);

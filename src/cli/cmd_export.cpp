@@ -30,7 +30,8 @@ int simulate_exported(const Spec& spec, const std::string& dir, const std::vecto
     c.exported_dir = dir;
     exported.push_back(c);
   }
-  const std::vector<RunResult> a = simulate_all(spec, builtin, jobs), b = simulate_all(spec, exported, jobs);
+  const RunInputs run = run_inputs(spec);
+  const std::vector<RunResult> a = simulate_all(run, builtin, jobs), b = simulate_all(run, exported, jobs);
   std::cout << exported_comparison_text(info, a, b, spec.gains.gamma);
   return 0;
 }
@@ -49,7 +50,7 @@ void certify(const Spec& spec, const po::variables_map& vm, ExportOptions& o) {
   a.certify = true;
   if (vm.count("budget")) a.budget = ranged_option(vm, "budget", 100, limits::kMaxBudget);
   a.threads = static_cast<int>(ranged_option(vm, "jobs", 1, limits::kMaxThreads));
-  const CheckOutcome out = check_outcome(run_analysis(spec, a));
+  const CheckOutcome out = check_outcome(run_analysis(run_inputs(spec), a));
   const ControllerInfo& exported = controller_info(o.controller);
   for (size_t i = 0; i < out.certified_by.size(); ++i)
     if (certifies(out.certified_results[i], exported)) o.certified_by.push_back(out.certified_by[i]);
@@ -95,12 +96,12 @@ int run(const std::vector<std::string>& args) {
   o.scalar = parse_scalar(vm["scalar"].as<std::string>());
   o.online = ff == "online";
   if (vm.count("tbeta")) o.tbeta = duration_option("--tbeta", vm["tbeta"].as<std::string>());
-  generate_export(spec, o);  // every input error before the (slow) check
+  generate_export(run_inputs(spec), o);  // every input error before the (slow) check
   certify(spec, vm, o);
   if (!o.certified && !force)
     throw InputError(spec.path, 0, "gains", o.controller + " is not certified (" + o.certification +
                      "); add --force to export it anyway (its README then says so in its first line)");
-  const GeneratedExport g = generate_export(spec, o);
+  const GeneratedExport g = generate_export(run_inputs(spec), o);
   write_export(g, dir, force);
   const OpCount fb = g.costs.feedback_total(), d = g.costs.desired;
   std::cout << "cdcsynth export " << spec_path << ": " << o.controller << ", " << scalar_name(o.scalar) << ", "

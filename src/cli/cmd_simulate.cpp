@@ -91,7 +91,7 @@ int run(const std::vector<std::string>& args) {
     if (!(m >= 0)) throw InputError("--payload", "payloads must be >= 0 kg");
   const std::vector<double> tbetas =
       vm.count("tbeta") ? tbeta_list(vm["tbeta"].as<std::string>()) : std::vector<double>{};
-  const SamplingFlag flag = sampling_flag(spec);
+  const SamplingFlag flag = sampling_flag(spec.gains, spec.sampling.talpha);
   const int jobs = static_cast<int>(ranged_option(vm, "jobs", 1, 64));
 
   if (vm.count("validate")) {
@@ -116,7 +116,7 @@ int run(const std::vector<std::string>& args) {
     return report.exit_code();
   }
 
-  std::vector<SimulationCase> cases = table_cases(spec, controllers, payloads, tbetas);
+  std::vector<SimulationCase> cases = table_cases(run_inputs(spec), controllers, payloads, tbetas);
   if (vm.count("interpolate-feedforward"))
     for (SimulationCase& c : cases) c.interpolate_feedforward = true;
   if (vm.count("no-saturation"))
@@ -131,7 +131,7 @@ int run(const std::vector<std::string>& args) {
     {
       TickProgress progress(std::cerr, "simulate", run_ticks(spec));
       ProgressObserver observer(progress, &recorder);
-      runs.push_back(simulate(spec, cases.front(), &observer));
+      runs.push_back(simulate(run_inputs(spec), cases.front(), &observer));
     }
     csv = recorder.text();
   } else {

@@ -39,11 +39,11 @@ struct Table {
   int width = 0;
 };
 
-Table feedforward_table(const Spec& spec, const Trajectory& traj, const TickPeriod& beta, bool phase) {
-  const int n = spec.dof();
-  const Model model = build_model(spec.robot);
+Table feedforward_table(const RunInputs& run, const Trajectory& traj, const TickPeriod& beta, bool phase) {
+  const int n = run.dof();
+  const Model model = build_model(*run.robot);
   Data data(n);
-  const double T = traj.duration(), talpha = spec.sampling.talpha;
+  const double T = traj.duration(), talpha = run.sampling.talpha;
   const long last = static_cast<long>(std::ceil(T / beta.seconds - 1e-9));  // t_J >= T: at rest after
   Table tab;
   tab.width = n + n * (n + 1) / 2 + (phase ? 2 : 0);
@@ -76,8 +76,8 @@ int tri_index(int n, int r, int c) {
 // The one Q format of --scalar fixed: enough integer bits for twice the largest magnitude the
 // code holds - its constants (gains, trajectory, every table entry), the saturation factor's
 // bound k_s + k_o / Delta and the joints' torque limits - the rest fractional.
-void choose_q_format(const Spec& spec, const Table& tab, GeneratedExport& g) {
-  const ProposedGains& k = spec.gains;
+void choose_q_format(const RunInputs& run, const Table& tab, GeneratedExport& g) {
+  const ProposedGains& k = run.gains;
   double largest = 0;
   std::string what;
   const auto see = [&](double v, const std::string& name) {
@@ -86,11 +86,11 @@ void choose_q_format(const Spec& spec, const Table& tab, GeneratedExport& g) {
   for (int i = 0; i < k.kv.size(); ++i) see(k.kv[i], "K_v"), see(k.kp[i], "K_p");
   see(k.ks, "k_s"), see(k.ko, "k_o");
   if (k.delta > 0) see(k.ks + k.ko / k.delta, "k_s + k_o / Delta, the saturation factor's bound");
-  for (int i = 0; i < spec.trajectory.q_init.size(); ++i)
-    see(spec.trajectory.q_init[i], "q_init"), see(spec.trajectory.q_final[i], "q_final");
+  for (int i = 0; i < run.trajectory.q_init.size(); ++i)
+    see(run.trajectory.q_init[i], "q_init"), see(run.trajectory.q_final[i], "q_final");
   for (const auto& row : tab.rows)
     for (double v : row) see(v, "a feedforward table entry");
-  for (double v : spec.robot.torque_limit) see(v, "a torque limit");
+  for (double v : run.robot->torque_limit) see(v, "a torque limit");
   see(30, "the quintic's coefficient 30");
   const int int_bits = std::max(1, static_cast<int>(std::ceil(std::log2(2 * largest))));
   if (int_bits > 24)
@@ -103,7 +103,7 @@ void choose_q_format(const Spec& spec, const Table& tab, GeneratedExport& g) {
 
 }  // namespace
 
-GeneratedExport generate(const Spec& spec, const ExportOptions& o) {
+GeneratedExport generate(const RunInputs& run, const ExportOptions& o) {
   const ControllerInfo& info = controller_info(o.controller);
   if (info.ctm)
     throw InputError("--controller", o.controller + " is not a proposed controller; export theorem1 or theorem2");
@@ -112,18 +112,18 @@ GeneratedExport generate(const Spec& spec, const ExportOptions& o) {
                      "((46)-(47), (67)-(68)), which a table of T_beta samples cannot hold: export it with "
                      "--feedforward online, or export theorem1 or theorem2");
   const bool combined = info.combined;
-  if (spec.trajectory.type == "csv")
-    throw InputError(spec.path, 0, "trajectory.type", "export evaluates q_d(t) in C in closed form: "
+  if (run.trajectory.type == "csv")
+    throw InputError(run.spec_path, 0, "trajectory.type", "export evaluates q_d(t) in C in closed form: "
                      "cycloidal and quintic are supported, a CSV trajectory is not");
   const bool theorem1 = !info.infinity_norm;
-  const bool cycloidal = spec.trajectory.type != "quintic";
-  const int n = spec.dof();
-  const double talpha = spec.sampling.talpha;
-  const double tbeta = o.tbeta ? *o.tbeta : spec.sampling.tbeta.front();
+  const bool cycloidal = run.trajectory.type != "quintic";
+  const int n = run.dof();
+  const double talpha = run.sampling.talpha;
+  const double tbeta = o.tbeta ? *o.tbeta : run.sampling.tbeta.front();
   const TickPeriod beta = tick_period(tbeta, talpha, "--tbeta");
-  const auto traj = make_trajectory(spec.trajectory, n);
+  const auto traj = make_trajectory(run.trajectory, n);
   const double T = traj->duration();
-  const ProposedGains& k = spec.gains;
+  const ProposedGains& k = run.gains;
 
   GeneratedExport g;
   g.dof = n;
@@ -132,15 +132,15 @@ GeneratedExport generate(const Spec& spec, const ExportOptions& o) {
   g.ticks_per_latch = beta.ticks;
   if (o.online && o.scalar == ExportScalar::Fixed)
     throw InputError("--feedforward", "online needs sin and cos of the joint angles: export double or float");
-  const Table tab = o.online ? Table() : feedforward_table(spec, *traj, beta, cycloidal);
+  const Table tab = o.online ? Table() : feedforward_table(run, *traj, beta, cycloidal);
   g.table_rows = static_cast<long>(tab.rows.size());
   g.table_bytes = g.table_rows * tab.width * (o.scalar == ExportScalar::Double ? 8 : 4);
-  if (o.scalar == ExportScalar::Fixed) choose_q_format(spec, tab, g);
+  if (o.scalar == ExportScalar::Fixed) choose_q_format(run, tab, g);
   const long traj_ticks = tick_period(T, talpha, "trajectory.duration").ticks;
 
   CEmitter em(o.scalar, g.frac_bits);
   std::ostringstream c;
-  c << "/* cdc_controller.c: generated by `cdcsynth export` from " << spec.path
+  c << "/* cdc_controller.c: generated by `cdcsynth export` from " << run.spec_path
     << "; do not edit, regenerate. See README.md. */\n"
     << "#include \"cdc_controller.h\"\n";
   if (o.online)
@@ -166,8 +166,8 @@ GeneratedExport generate(const Spec& spec, const ExportOptions& o) {
     << "#define CDC_TRAJ_TICKS " << traj_ticks << "L  /* the trajectory's duration T / T_alpha */\n";
   // The desired trajectory, (4)'s q_d: the spec's profile in closed form.
   const TrajectoryPoint end = traj->at(T);
-  const VecN dq = spec.trajectory.q_final - spec.trajectory.q_init;
-  c << "static const cdc_real CDC_QI[CDC_N] = " << array_init(em, spec.trajectory.q_init) << ";  /* q_d(0): rad */\n"
+  const VecN dq = run.trajectory.q_final - run.trajectory.q_init;
+  c << "static const cdc_real CDC_QI[CDC_N] = " << array_init(em, run.trajectory.q_init) << ";  /* q_d(0): rad */\n"
     << "static const cdc_real CDC_DQ[CDC_N] = " << array_init(em, dq) << ";  /* q_final - q_init: rad */\n"
     << "static const cdc_real CDC_QEND[CDC_N] = " << array_init(em, end.q) << ";  /* q_d(t >= T): rad */\n"
     << "static const cdc_real CDC_INV_T = " << em.lit(1.0 / T) << ";  /* 1/T: 1/s */\n";
@@ -204,8 +204,8 @@ GeneratedExport generate(const Spec& spec, const ExportOptions& o) {
 
   GeneratedDynamics dyn;
   if (o.online) {
-    dyn = generate_dynamics(spec.robot, o.scalar);
-    emit_online_latch(em, c, spec, T, traj_ticks, cycloidal, combined, g.costs.latch);
+    dyn = generate_dynamics(*run.robot, o.scalar);
+    emit_online_latch(em, c, run, T, traj_ticks, cycloidal, combined, g.costs.latch);
     g.costs.rnea = dyn.rnea;
     g.costs.crba = dyn.crba;
     g.costs.latch_sin_cos = cycloidal ? 2 : 0;
@@ -243,7 +243,7 @@ GeneratedExport generate(const Spec& spec, const ExportOptions& o) {
       c << "      " << var("qdes", i) << " = " << idx("CDC_QEND", i) << ";\n      " << var("qddes", i)
         << " = " << em.lit(0) << ";\n";
   };
-  c << "  {\n    /* q_d(t_k), q'_d(t_k): " << spec.trajectory.type << " profile, rad and rad/s */\n";
+  c << "  {\n    /* q_d(t_k), q'_d(t_k): " << run.trajectory.type << " profile, rad and rad/s */\n";
   if (cycloidal) {
     c << "    const cdc_real pc = st->phase_c, ps = st->phase_s;\n"
       << "    if (k >= CDC_TRAJ_TICKS) {\n";
@@ -359,17 +359,17 @@ GeneratedExport generate(const Spec& spec, const ExportOptions& o) {
   }
   c << "  }\n  st->tick = k + 1;\n}\n";
 
-  g.files.push_back({"cdc_controller.h", header_text(spec, o, g, cycloidal)});
+  g.files.push_back({"cdc_controller.h", header_text(run, o, g, cycloidal)});
   g.files.push_back({"cdc_controller.c", c.str()});
   if (o.online) g.files.push_back({"cdc_dynamics.c", dyn.c_text});
-  g.files.push_back({"README.md", readme_text(spec, o, g, theorem1, cycloidal)});
+  g.files.push_back({"README.md", readme_text(run, o, g, theorem1, cycloidal)});
   return g;
 }
 
 }  // namespace codegen
 
-GeneratedExport generate_export(const Spec& spec, const ExportOptions& options) {
-  return codegen::generate(spec, options);
+GeneratedExport generate_export(const RunInputs& run, const ExportOptions& options) {
+  return codegen::generate(run, options);
 }
 
 }  // namespace cdcsynth

@@ -10,14 +10,14 @@ namespace cdcsynth::codegen {
 
 /// DIR/README.md: the certification (first line), the calling contract, the timing, the
 /// memory, and the operation counts beside the paper's Table I and RNEA counts.
-std::string readme_text(const Spec& spec, const ExportOptions& o, const GeneratedExport& g, bool theorem1,
+std::string readme_text(const RunInputs& run, const ExportOptions& o, const GeneratedExport& g, bool theorem1,
                         bool cycloidal);
 
 /// cdc_controller.h.
-std::string header_text(const Spec& spec, const ExportOptions& o, const GeneratedExport& g, bool cycloidal);
+std::string header_text(const RunInputs& run, const ExportOptions& o, const GeneratedExport& g, bool cycloidal);
 
 /// --feedforward online's cdc_latch (and the constants it needs), counted into `ops`.
-void emit_online_latch(CEmitter& em, std::ostream& c, const Spec& spec, double T, long traj_ticks, bool cycloidal,
+void emit_online_latch(CEmitter& em, std::ostream& c, const RunInputs& run, double T, long traj_ticks, bool cycloidal,
                        bool combined, OpCount& ops);
 
 }  // namespace cdcsynth::codegen

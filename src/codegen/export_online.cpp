@@ -11,9 +11,9 @@ constexpr double kPi = 3.14159265358979323846;
 std::string idx(const char* name, int i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
 }  // namespace
 
-void emit_online_latch(CEmitter& em, std::ostream& c, const Spec& spec, double T, long traj_ticks, bool cycloidal,
+void emit_online_latch(CEmitter& em, std::ostream& c, const RunInputs& run, double T, long traj_ticks, bool cycloidal,
                        bool combined, OpCount& ops) {
-  const int n = spec.dof();
+  const int n = run.dof();
   em.count_into(&ops);
   const bool flt = std::string(em.type()) == "float";
   c << "static const cdc_real CDC_INV_T2 = " << em.lit(1.0 / (T * T)) << ";  /* 1/T^2: 1/s^2 */\n";

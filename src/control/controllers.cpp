@@ -36,18 +36,18 @@ const VecN& run_tick(DiscreteController& controller, long k, const Measurement& 
 
 
 
-std::unique_ptr<DiscreteController> make_controller(const std::string& name, const Spec& spec,
+std::unique_ptr<DiscreteController> make_controller(const std::string& name, const RunInputs& run,
                                                     const ProposedGains& gains,
                                                     const Trajectory& trajectory,
                                                     std::optional<double> tbeta,
                                                     bool interpolate_feedforward) {
   const ControllerInfo& info = controller_info(name);
-  const Model model = build_model(spec.robot);
-  const double talpha = spec.sampling.talpha;
+  const Model model = build_model(*run.robot);
+  const double talpha = run.sampling.talpha;
   if (info.ctm) {
     const CtmTiming timing =
-        (info.kind == ControllerKind::CtmDelay || spec.ctm.timing == "delay") ? CtmTiming::Delay : CtmTiming::Paper;
-    return make_computed_torque(model, spec.ctm, timing, talpha, trajectory, name);
+        (info.kind == ControllerKind::CtmDelay || run.ctm.timing == "delay") ? CtmTiming::Delay : CtmTiming::Paper;
+    return make_computed_torque(model, run.ctm, timing, talpha, trajectory, name);
   }
   ProposedOptions o;
   o.saturation = info.infinity_norm ? Saturation::PerJoint : Saturation::VectorNorm;  // (53) : (32)

@@ -385,6 +385,25 @@ Spec load_spec(const std::string& path) {
 
 namespace cdcsynth {
 
+RunInputs run_inputs(const Spec& spec) {
+  RunInputs r;
+  r.spec_path = spec.path;
+  r.name = spec.name;
+  r.robot = &spec.robot;
+  r.uncertainty = &spec.uncertainty;
+  r.true_plant = spec.true_plant;
+  r.payloads = spec.payloads;
+  r.controllers = spec.controllers;
+  r.trajectory = spec.trajectory;
+  r.ctm = spec.ctm;
+  r.gains = spec.gains;
+  r.sampling = spec.sampling;
+  r.analysis = spec.analysis;
+  r.initial_q = spec.initial_q;
+  r.initial_qd = spec.initial_qd;
+  return r;
+}
+
 RobotDescription plant_description(const Spec& spec, const std::string& which, double payload) {
   PlantPoint p;
   if (which == "nominal") {

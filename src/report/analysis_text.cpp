@@ -237,7 +237,7 @@ std::string format_nominal_summary(const NominalCheck& n) {
   o << "PROVEN impossible:";
   size_t shown = 0;
   for (const NominalFailure& f : n.failures) {
-    if (result_info(f.result).theorem && f.variant == LemmaVariant::Paper) continue;  // N vacuous there
+    if (result_info(f.result).theorem && !variant_info(f.variant).rigorous) continue;  // N vacuous there
     if (shown++ < 6) o << (shown > 1 ? ";" : "") << " " << failure_name(f) << " at T_beta = " << format_duration(f.tbeta);
   }
   if (shown > 6) o << "; and " << shown - 6 << " more";
@@ -290,7 +290,7 @@ std::string format_nominal(const NominalCheck& n) {
   for (const NominalRun& r : n.runs)
     if (r.tbeta == n.failures.front().tbeta) base = &r;
   for (const NominalFailure& f : n.failures) {
-    if (f.tbeta != n.failures.front().tbeta || !base || f.variant == LemmaVariant::Paper) continue;
+    if (f.tbeta != n.failures.front().tbeta || !base || !variant_info(f.variant).rigorous) continue;
     const VariantAnalysis* va = variant_of(*base, f.variant);
     const DecidingValue d = deciding_value(*va, f.result, base->analysis.gains, base->analysis.rho);
     o << "    " << failure_name(f) << ": " << d.name << " = " << num(d.value, 4) << " as analysed";

@@ -54,12 +54,13 @@ long run_ticks(const Spec& spec) {
 std::vector<RunResult> simulate_with_progress(const Spec& spec, const std::vector<SimulationCase>& cases, int threads,
                                               std::ostream& out) {
   const long per_run = run_ticks(spec);
+  const RunInputs run = run_inputs(spec);
   TickProgress progress(out, "simulate", per_run * static_cast<long>(cases.size()));
   std::vector<std::optional<RunResult>> results(cases.size());
   // The one thread pool: every case runs, the failure of the lowest index is rethrown.
   parallel_for(cases.size(), threads, [&](size_t i) {
     ProgressObserver observer(progress);
-    results[i] = simulate(spec, cases[i], &observer);
+    results[i] = simulate(run, cases[i], &observer);
   });
   std::vector<RunResult> runs;
   for (std::optional<RunResult>& r : results) runs.push_back(std::move(*r));

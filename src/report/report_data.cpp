@@ -70,12 +70,12 @@ json simulation_section(const Spec& spec, std::vector<RunSeries>& series) {
   const long ticks = std::lround(spec.trajectory.duration / spec.sampling.talpha);
   const long stride = std::max(1L, ticks / 1000);
   int proposed = 0, within = 0;
-  for (const SimulationCase& c : table_cases(spec, {}, {}, {})) {
+  for (const SimulationCase& c : table_cases(run_inputs(spec), {}, {}, {})) {
     series.push_back(RunSeries{c, {}, {}, {}, {}, {}});
     SeriesRecorder recorder(series.back(), spec.dof(), stride);
     json run = to_json(c);
     try {
-      run["metrics"] = to_json(simulate(spec, c, &recorder).metrics);
+      run["metrics"] = to_json(simulate(run_inputs(spec), c, &recorder).metrics);
       run["diverged"] = nullptr;
     } catch (const NumericalError& e) {
       run["metrics"] = nullptr;
@@ -90,7 +90,7 @@ json simulation_section(const Spec& spec, std::vector<RunSeries>& series) {
     }
     runs.push_back(run);
   }
-  const SamplingFlag flag = sampling_flag(spec);
+  const SamplingFlag flag = sampling_flag(spec.gains, spec.sampling.talpha);
   return {{"runs", runs}, {"proposed_runs", proposed}, {"proposed_runs_within_gamma", within},
           {"talpha_ms", 1e3 * spec.sampling.talpha}, {"rk4_step_ms", 1e3 * spec.sampling.talpha / spec.sampling.substeps},
           {"tgamma_ms", 1e3 * spec.ctm.tgamma}, {"ctm_timing", spec.ctm.timing}, {"figure_stride", stride},
@@ -123,7 +123,7 @@ json sweep_section(const ReportOptions& o) {
   auto ms = [](const json& seconds) { return seconds.is_number() ? json(1e3 * seconds.get<double>()) : json(nullptr); };
   json certified = json::array(), within = json::array();
   for (const ResultInfo& result : result_infos())
-    for (const char* v : {"paper", "tight", "split"}) {
+    for (const char* v : lemma_variant_keys()) {
       const char* c = result.key;
       const json& r = s["largest_certified"][v][c];
       certified.push_back({{"condition", c}, {"variant", v}, {"largest_ms", ms(r["largest_tbeta_s"])},
@@ -164,9 +164,9 @@ std::string write_report(const Spec& spec, const ReportOptions& o, const std::st
   ao.budget = o.budget;
   ao.seed = o.seed;
   ao.threads = o.threads;
-  AnalysisResult analysis = run_analysis(spec, ao);
+  AnalysisResult analysis = run_analysis(run_inputs(spec), ao);
   if (!check_outcome(analysis).certified)  // why not: the bounds at the nominal point (nominal.hpp)
-    analysis.nominal = std::make_shared<const NominalCheck>(nominal_check(spec, ao));
+    analysis.nominal = std::make_shared<const NominalCheck>(nominal_check(run_inputs(spec), ao));
   json j;
   j["meta"] = {{"tool", "cdcsynth"}, {"version", CDCSYNTH_VERSION}, {"spec_path", spec.path},
                {"spec_sha256", o.spec_sha256}, {"spec_name", spec.name}, {"seed", analysis.seed},

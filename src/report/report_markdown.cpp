@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cdcsynth/analysis/conditions.hpp"
+#include "cdcsynth/analysis/lemma.hpp"
 #include "cdcsynth/io/output.hpp"
 #include "cdcsynth/report/report.hpp"
 
@@ -41,7 +42,6 @@ void row(std::ostringstream& o, const std::vector<std::string>& cells) { markdow
 void table_head(std::ostringstream& o, const std::vector<std::string>& cells) { markdown_table_head(o, cells); }
 
 const char* kKinds[] = {"N", "M", "N_inf", "M_inf"};
-const char* kVariants[] = {"paper", "tight", "split"};
 
 void figure(std::ostringstream& o, const json& plots, const std::string& section, const json* tbeta = nullptr) {
   for (const json& p : plots)
@@ -98,7 +98,7 @@ void nominal_bullets(std::ostringstream& o, const json& a) {
   for (const json& run : n.at("runs")) {
     if (run.at("tbeta_s").get<double>() != tb) continue;
     for (const json& f : failures) {
-      if (f.at("tbeta_s").get<double>() != tb || f.at("variant") == "paper") continue;
+      if (f.at("tbeta_s").get<double>() != tb || !variant_info(f.at("variant").get<std::string>()).rigorous) continue;
       const std::string v = f.at("variant"), key = f.at("result");
       const json& d = run.at("variants").at(v).at("conditions").at(key).at("deciding");
       o << "    | " << f.at("label").get<std::string>() << ", " << v << " | " << d.at("name").get<std::string>() << " | "
@@ -276,7 +276,7 @@ void lemma_tables(std::ostringstream& o, const json& j) {
   o << "\nThe neighbourhood of x_d each variant certifies while ‖s‖ ≤ γ (2-norm form for Theorem 1, per-joint box for "
        "Theorem 2):\n\n";
   table_head(o, {"variant", "2-norm set", "box: |e_i| ≤ [rad]", "box: |ė_i| ≤ [rad/s]"});
-  for (const char* v : kVariants) {
+  for (const char* v : lemma_variant_keys()) {
     if (!run0.contains(v)) continue;
     const json& n = run0.at(v).at("neighbourhood");
     const std::string ball = n.at("joint_ball").get<bool>()

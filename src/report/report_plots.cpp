@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "cdcsynth/analysis/lemma.hpp"
 #include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/report/plot.hpp"
 #include "report_internal.hpp"
@@ -43,7 +44,7 @@ json convergence_figure(const std::string& dir, const json& run) {
     for (const auto& [variant, v] : run["variants"].items()) {
       const json& b = v["bounds"][kinds[k]];
       if (!b["value"].is_number() || b["value"].get<double>() == 0) continue;
-      PlotSeries s{variant, {}, {}, "steps", 1, 2, variant == "paper" ? 0 : variant == "tight" ? 1 : 2};
+      PlotSeries s{variant, {}, {}, "steps", 1, 2, static_cast<int>(variant_info(variant).variant)};
       for (const json& h : b["history"]) {
         s.x.push_back(h.at("evaluations").get<double>());
         s.y.push_back(h.at("best").get<double>() / b.at("value").get<double>());

@@ -16,7 +16,7 @@ double value_or_nan(const json& v) { return v.is_number() ? v.get<double>() : NA
 
 // The paper variant's N and intervals sit near 1e34 (its neighbourhood covers everything):
 // on one axis with the others they would flatten them, so these plots leave it out.
-const char* kShown[] = {"tight", "split"};
+const std::vector<const char*> kShown = lemma_variant_keys(/*rigorous_only=*/true);
 
 }  // namespace
 

@@ -76,7 +76,7 @@ std::string format_validation(const ValidationReport& r, const Spec& spec) {
   if (r.certified_claim_violated) {
     o << "ERROR: a claim the analysis CERTIFIED was violated: N, M or a lemma constant was\n"
          "ERROR: underestimated (the sampled bounds are lower bounds of the true maxima), or the\n"
-         "ERROR: sampled loop broke the continuous-time theorem: " << sampling_flag(spec).message << "\n";
+         "ERROR: sampled loop broke the continuous-time theorem: " << sampling_flag(spec.gains, spec.sampling.talpha).message << "\n";
   }
   if (r.lemma_implication_violated)
     o << "ERROR: a lemma implication was violated: a lemma constant was underestimated.\n";

@@ -157,7 +157,7 @@ json nominal_run_json(const NominalRun& run) {
     json conditions = json::object();
     for (int k = 0; k < 4; ++k) {
       const GainCondition& c = va.conditions[k];
-      const DecidingValue d = deciding_value(va, k, run.analysis.gains, run.analysis.rho);
+      const DecidingValue d = deciding_value(va, c.result, run.analysis.gains, run.analysis.rho);
       conditions[c.key] = {{"label", c.label},     {"empty", !c.feasible},
                            {"empty_because", c.empty_because},
                            {"deciding", {{"name", d.name}, {"value", finite_json(d.value)}}}};

@@ -103,13 +103,13 @@ std::string read_text(const std::string& path) {
 
 class Exported final : public DiscreteController {
  public:
-  Exported(const ExportedInfo& info, const Spec& spec) : info_(info), name_("exported:" + info.dir) {
-    if (info.dof != spec.dof())
+  Exported(const ExportedInfo& info, int dof, double talpha) : info_(info), name_("exported:" + info.dir) {
+    if (info.dof != dof)
       throw InputError("--controller", name_ + " has " + std::to_string(info.dof) + " joints; the spec's robot has " +
-                       std::to_string(spec.dof()));
-    if (std::fabs(info.talpha - spec.sampling.talpha) > 1e-12 * spec.sampling.talpha)
+                       std::to_string(dof));
+    if (std::fabs(info.talpha - talpha) > 1e-12 * talpha)
       throw InputError("--controller", name_ + " runs at T_alpha = " + std::to_string(info.talpha) +
-                       " s; the spec's is " + std::to_string(spec.sampling.talpha) + " s");
+                       " s; the spec's is " + std::to_string(talpha) + " s");
     timing_.feedback_period = info.talpha;  // the C code latches its own T_beta
     load();
     tau_ = VecN::Zero(info.dof);
@@ -218,8 +218,8 @@ ExportedInfo read_exported(const std::string& dir, const std::string& option) {
   return info;
 }
 
-std::unique_ptr<DiscreteController> make_exported_controller(const std::string& dir, const Spec& spec) {
-  return std::make_unique<Exported>(read_exported(dir), spec);
+std::unique_ptr<DiscreteController> make_exported_controller(const std::string& dir, int dof, double talpha) {
+  return std::make_unique<Exported>(read_exported(dir), dof, talpha);
 }
 
 }  // namespace cdcsynth

@@ -105,25 +105,25 @@ void check_state(const RobotDescription& robot, const RigidBodyPlant& plant, dou
 
 }  // namespace
 
-RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* observer) {
-  const int n = spec.dof();
-  const auto trajectory = make_trajectory(spec.trajectory, n);
-  const ProposedGains& gains = c.gains ? *c.gains : spec.gains;
+RunResult simulate(const RunInputs& run, const SimulationCase& c, SampleObserver* observer) {
+  const int n = run.dof();
+  const auto trajectory = make_trajectory(run.trajectory, n);
+  const ProposedGains& gains = c.gains ? *c.gains : run.gains;
   const auto controller = c.exported_dir.empty()
-                              ? make_controller(c.controller, spec, gains, *trajectory, c.tbeta_s,
+                              ? make_controller(c.controller, run, gains, *trajectory, c.tbeta_s,
                                                 c.interpolate_feedforward)
-                              : make_exported_controller(c.exported_dir, spec);
+                              : make_exported_controller(c.exported_dir, run.dof(), run.sampling.talpha);
   PlantPoint point;
   point.relative = c.relative;
   point.payload = c.payload_kg;
-  const RobotDescription truth = perturbed(spec.robot, spec.uncertainty, point);
+  const RobotDescription truth = perturbed(*run.robot, *run.uncertainty, point);
   RigidBodyPlant plant(truth, c.engine);
 
-  const double talpha = spec.sampling.talpha;
+  const double talpha = run.sampling.talpha;
   const long K = tick_period(trajectory->duration(), talpha, "trajectory.duration").ticks;
   const TrajectoryPoint start = trajectory->at(0.0);
-  plant.set_state(spec.initial_q ? *spec.initial_q : start.q,
-                  spec.initial_qd ? *spec.initial_qd : start.qd);
+  plant.set_state(run.initial_q ? *run.initial_q : start.q,
+                  run.initial_qd ? *run.initial_qd : start.qd);
 
   SlidingSurface surface(gains.kv, gains.kp, talpha);  // the metric's s, (74)-(75)
   MetricsAccumulator metrics(n);
@@ -151,7 +151,7 @@ RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* ob
     if (observer) observer->on_sample({k, t, y, d, e, edot, s, command});
     if (k == K) break;
     try {
-      plant.advance(tau, talpha, spec.sampling.substeps);
+      plant.advance(tau, talpha, run.sampling.substeps);
     } catch (const NumericalError& err) {
       std::ostringstream o;
       o << "simulate: " << describe(c) << " diverged between t = " << t << " s and "
@@ -163,30 +163,30 @@ RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* ob
   return {c, metrics.finish()};
 }
 
-std::vector<RunResult> simulate_all(const Spec& spec, const std::vector<SimulationCase>& cases,
+std::vector<RunResult> simulate_all(const RunInputs& run, const std::vector<SimulationCase>& cases,
                                     int threads) {
   std::vector<std::optional<RunResult>> results(cases.size());
-  parallel_for(cases.size(), threads, [&](size_t i) { results[i] = simulate(spec, cases[i]); });
+  parallel_for(cases.size(), threads, [&](size_t i) { results[i] = simulate(run, cases[i]); });
   std::vector<RunResult> out;
   for (std::optional<RunResult>& r : results) out.push_back(std::move(*r));
   return out;
 }
 
-std::vector<SimulationCase> table_cases(const Spec& spec, const std::vector<std::string>& controllers,
+std::vector<SimulationCase> table_cases(const RunInputs& run, const std::vector<std::string>& controllers,
                                         const std::vector<double>& payloads,
                                         const std::vector<double>& tbetas) {
   std::vector<std::string> names = controllers;
-  if (names.empty()) names = spec.controllers;
+  if (names.empty()) names = run.controllers;
   if (names.empty()) names = default_controllers();  // CTM, Theorem 1, Theorem 2 (Table II)
-  const std::vector<double>& masses = payloads.empty() ? spec.payloads : payloads;
-  const std::vector<double>& periods = tbetas.empty() ? spec.sampling.tbeta : tbetas;
+  const std::vector<double>& masses = payloads.empty() ? run.payloads : payloads;
+  const std::vector<double>& periods = tbetas.empty() ? run.sampling.tbeta : tbetas;
   std::vector<SimulationCase> cases;
   for (double m : masses)
     for (const std::string& name : names) {
       SimulationCase c;
       c.controller = name;
       c.payload_kg = m;
-      c.relative = spec.true_plant.relative;
+      c.relative = run.true_plant.relative;
       if (is_ctm(name)) {
         cases.push_back(c);
         continue;
@@ -199,11 +199,10 @@ std::vector<SimulationCase> table_cases(const Spec& spec, const std::vector<std:
   return cases;
 }
 
-SamplingFlag sampling_flag(const Spec& spec) {
+SamplingFlag sampling_flag(const ProposedGains& g, double talpha) {
   SamplingFlag f;
-  const ProposedGains& g = spec.gains;
   const double slope = g.delta > 0 ? g.ks + g.ko / g.delta : INFINITY;
-  f.gain_times_talpha = slope * spec.sampling.talpha;
+  f.gain_times_talpha = slope * talpha;
   std::ostringstream o;
   o << "(k_s + k_o/Delta) T_alpha = " << f.gain_times_talpha;
   if (f.gain_times_talpha < 1) {

@@ -68,7 +68,7 @@ std::string sweep_manifest(const Spec& spec, const std::string& spec_sha256, con
                    {"spec_name", spec.name},    {"spec_sha256", spec_sha256},
                    {"tbeta_s", o.tbeta},        {"payloads_kg", o.payloads},
                    {"controllers", o.controllers}, {"budget", o.budget},
-                   {"seed", o.seed},            {"variants", {"paper", "tight", "split"}},
+                   {"seed", o.seed},            {"variants", lemma_variant_keys()},
                    {"gains", {{"ko", spec.gains.ko}, {"ks", spec.gains.ks}, {"gamma", spec.gains.gamma},
                               {"delta", spec.gains.delta}}}};
   json m = {{"sweep", identity},
@@ -84,17 +84,17 @@ std::string compute_sweep_point(const Spec& spec, const SweepOptions& o, size_t 
   ao.budget = o.budget;
   ao.seed = o.seed;
   ao.threads = 1;  // the sweep parallelises over points, in processes (see run_sweep)
-  const AnalysisResult a = run_analysis(spec, ao);
+  const AnalysisResult a = run_analysis(run_inputs(spec), ao);
   // The record is the analysis of this T_beta in the one schema (docs/json.md), with the
   // point's index and its simulated runs.
   json rec = to_json(a.runs.at(0), a);
   rec["index"] = index;
   rec["tbeta_s"] = tb;
   rec["simulation"] = json::array();
-  for (const SimulationCase& c : table_cases(spec, o.controllers, o.payloads, {tb})) {
+  for (const SimulationCase& c : table_cases(run_inputs(spec), o.controllers, o.payloads, {tb})) {
     json run = to_json(c);
     try {
-      run["metrics"] = to_json(simulate(spec, c).metrics);
+      run["metrics"] = to_json(simulate(run_inputs(spec), c).metrics);
       run["diverged"] = nullptr;
     } catch (const NumericalError& e) {
       run["metrics"] = nullptr;

@@ -45,7 +45,7 @@ double round_sig(double v, int digits, int direction) {
   return r / scale;
 }
 
-Searcher::Searcher(const Spec& spec, const SynthesisOptions& o) : spec_(spec), o_(o) {
+Searcher::Searcher(const Spec& spec, const SynthesisOptions& o) : spec_(spec), run_(run_inputs(spec)), o_(o) {
   tbeta_ = o.tbeta.empty() ? spec.sampling.tbeta : o.tbeta;
   for (Result r : o.results) allowed_[index(r)] = true;
   for (Gain g : {Gain::Kv, Gain::Kp, Gain::Ks, Gain::Gamma})
@@ -150,7 +150,7 @@ const std::vector<RawBounds>& Searcher::bounds_for(const ProposedGains& g, long 
     if (allowed_[index(r.result)])
       needed[static_cast<size_t>(r.n_bound)] = needed[static_cast<size_t>(r.m_bound)] = true;
   for (double tb : tbeta_) {
-    problems.push_back(std::make_unique<DisturbanceProblem>(make_disturbance_problem(spec_, g, tb)));
+    problems.push_back(std::make_unique<DisturbanceProblem>(make_disturbance_problem(run_, g, tb)));
     for (BoundKind k : {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf}) {
       if (!needed[static_cast<size_t>(k)]) continue;
       const bool is_inf = k == BoundKind::N_inf || k == BoundKind::M_inf;
@@ -257,14 +257,14 @@ Evaluation Searcher::assess(const Outer& x, const std::vector<RawBounds>& raw, b
 }
 
 void Searcher::check_torque(Evaluation& e, const std::vector<int>& which) {
-  const std::string controller = controller_info(result_info(*e.result).controller).name;
+  const ControllerKind controller = result_info(*e.result).controller;
   std::vector<PlantPoint> points;
   for (int i : which) points.push_back(corners_[i]);
   e.torque_checked = true;
   e.torque_peak = 0;
   double worst = 0;
   for (double tb : tbeta_) {
-    const std::vector<CornerRun> runs = simulate_corners(spec_, e.gains, controller, tb, points, o_.threads);
+    const std::vector<CornerRun> runs = simulate_corners(run_, e.gains, controller, tb, points, o_.threads);
     for (size_t k = 0; k < runs.size(); ++k) {
       const CornerRun& run = runs[k];
       double ratio = run.diverged ? 1e3 : 0;

@@ -99,6 +99,7 @@ class Searcher {
   std::string progress_line(const std::string& stage, const Evaluation& e) const;
 
   const Spec& spec_;
+  const RunInputs run_;  // run_inputs(spec_), for the analysis and the simulations
   const SynthesisOptions& o_;
   std::vector<double> tbeta_;
   std::array<bool, 4> allowed_{};

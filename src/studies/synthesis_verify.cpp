@@ -86,7 +86,7 @@ std::vector<CornerRun> simulate_all(const Spec& spec, const SynthesisOptions& o,
                                     const ProposedGains& g, Result result) {
   std::vector<CornerRun> all;
   for (double tb : s.tbeta()) {
-    std::vector<CornerRun> runs = simulate_corners(spec, g, controller_info(result_info(result).controller).name, tb, s.corners(), o.threads);
+    std::vector<CornerRun> runs = simulate_corners(run_inputs(spec), g, result_info(result).controller, tb, s.corners(), o.threads);
     all.insert(all.end(), runs.begin(), runs.end());
   }
   return all;
@@ -160,7 +160,8 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
     const auto tv = Clock::now();
     Outer x = best.x;
     for (double* v : {&x.kv, &x.kp, &x.ks, &x.gamma}) *v = round_sig(*v, o.round_digits, 0);
-    AnalysisInputs trial(spec, s.gains_at(x));  // the candidate's gains, the spec's everything else
+    RunInputs trial = run_inputs(spec);  // the candidate's gains, the spec's everything else
+    trial.gains = s.gains_at(x);
     trial.gains.delta = best.gains.delta, trial.gains.ko = best.gains.ko;  // placeholders: the bounds ignore them
     say("synth: verifying with the full budget (" + std::to_string(o.final_budget.value_or(spec.analysis.budget)) +
         " evaluations per bound)");
@@ -286,7 +287,8 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
     // Is it these gains or any? The nominal bounds of the returned set; the smaller gamma
     // tried is the range's lower end when gamma is varied (nominal.hpp).
     say("synth: no set found; the bounds at the nominal point of the returned gains");
-    const AnalysisInputs at(spec, out.gains);
+    RunInputs at = run_inputs(spec);
+    at.gains = out.gains;
     NominalOptions no;
     const GainRange& gr = o.range[static_cast<int>(Gain::Gamma)];
     if (o.vary[static_cast<int>(Gain::Gamma)] && gr.lo < at.gains.gamma) no.gamma_factor = gr.lo / at.gains.gamma;

@@ -105,7 +105,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
     if (!is_ctm(n)) names.push_back(n);
   if (names.empty()) names = default_controllers(true);
   const std::vector<double>& tbetas = o.tbetas.empty() ? spec.sampling.tbeta : o.tbetas;
-  const std::vector<LemmaVariant> variants{LemmaVariant::Paper, LemmaVariant::Tight, LemmaVariant::Split};
+  const std::vector<LemmaVariant> variants = default_variants();
 
   // Which claims are certified: the analysis' gain conditions at the spec's gains.
   std::optional<AnalysisResult> analysis;
@@ -115,7 +115,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
     ao.variants = variants;
     ao.budget = o.analysis_budget;
     ao.threads = o.threads;
-    analysis = run_analysis(spec, ao);
+    analysis = run_analysis(run_inputs(spec), ao);
     report.analysis_ran = true;
   }
   auto certified_by = [&](const std::string& controller, double tb, LemmaVariant variant) {
@@ -163,7 +163,7 @@ ValidationReport validate(const Spec& spec, const ValidationOptions& o) {
           ClaimObserver obs(at_gamma, unit, report.gamma, check.infinity_norm);
           PointResult& r = results[i];
           try {
-            simulate(spec, c, &obs);
+            simulate(run_inputs(spec), c, &obs);
           } catch (const NumericalError&) {
             r.diverged = true;
           }

@@ -12,7 +12,7 @@
 #include "cdcsynth/analysis/certify.hpp"
 #include "cdcsynth/analysis/conditions.hpp"
 #include "cdcsynth/analysis/lemma.hpp"
-#include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/run_inputs.hpp"
 
 namespace cdcsynth {
 
@@ -20,7 +20,7 @@ struct NominalCheck;  // nominal.hpp
 
 struct AnalysisOptions {
   std::vector<double> tbeta;           // s; empty: the spec's list
-  std::vector<LemmaVariant> variants{LemmaVariant::Paper, LemmaVariant::Tight, LemmaVariant::Split};
+  std::vector<LemmaVariant> variants = default_variants();
   std::optional<long> budget;          // evaluations per bound; unset: the spec's
   std::optional<unsigned> seed;
   std::optional<double> kappa;         // 1/s; unset: the spec's (or chosen to minimise epsilon)
@@ -67,31 +67,17 @@ struct AnalysisResult {
   // The bounds at the nominal point and what would change them (nominal.hpp), when a caller
   // computed them (analyze, check, report, synth do when the result is not certified).
   std::shared_ptr<const NominalCheck> nominal;
-  std::vector<std::string> controllers;  // the spec's: the nearest fix cites their results only
+  std::vector<std::string> controllers;  // the run's: the nearest fix cites their results only
 };
 
-/// What one analysis run reads. The parts a study changes are fields of their own: the gains
-/// (a synthesis candidate's), the uncertainty set (the nominal point's) and the robot
-/// description (without its armature); the rest (trajectory, sampling, analysis settings,
-/// initial state, controllers, path) is the spec's. A study sets what it tries here instead
-/// of copying the Spec. `robot` and `uncertainty` must outlive the run.
-struct AnalysisInputs {
-  explicit AnalysisInputs(const Spec& s) : spec(&s), robot(&s.robot), uncertainty(&s.uncertainty), gains(s.gains) {}
-  AnalysisInputs(const Spec& s, const ProposedGains& g) : AnalysisInputs(s) { gains = g; }
-  const Spec* spec;
-  const RobotDescription* robot;       // the controller's model and the plant's nominal point
-  const UncertaintySet* uncertainty;   // the set the true plant lies in
-  ProposedGains gains;                 // the run's gains
-};
-
+/// The analysis of `in` (run_inputs(spec) for a spec's own; model/run_inputs.hpp): its robot,
+/// uncertainty set and gains, which a study changes in its copy of the RunInputs (a synthesis
+/// candidate's gains, the nominal point's set, the robot without its armature), and its
+/// trajectory, sampling, analysis settings, initial state, controllers and path.
 /// Throws InputError for gamma <= 0, Delta < 0, T_beta not a positive multiple of T_alpha,
 /// a payload range outside 0 <= min <= max, a budget below 100, and (from compute_lemma)
 /// A not Hurwitz or kappa outside (0, decay rate).
-AnalysisResult run_analysis(const AnalysisInputs& inputs, const AnalysisOptions& options);
-/// The spec's own robot, uncertainty set and gains.
-inline AnalysisResult run_analysis(const Spec& spec, const AnalysisOptions& options) {
-  return run_analysis(AnalysisInputs(spec), options);
-}
+AnalysisResult run_analysis(const RunInputs& in, const AnalysisOptions& options);
 
 struct CheckOutcome {
   bool certified = false;                 // every analysed T_beta has a result certified by upper bounds

@@ -9,7 +9,7 @@
 #include "cdcsynth/analysis/bounds.hpp"
 #include "cdcsynth/analysis/lemma.hpp"
 #include "cdcsynth/model/controller_kinds.hpp"
-#include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/run_inputs.hpp"
 
 namespace cdcsynth {
 

@@ -13,7 +13,7 @@
 
 #include "cdcsynth/control/trajectory.hpp"
 #include "cdcsynth/dynamics/model.hpp"
-#include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/run_inputs.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
@@ -84,8 +84,8 @@ struct DisturbanceProblem {
 DisturbanceProblem make_disturbance_problem(const RobotDescription& robot, const UncertaintySet& uncertainty,
                                             const TrajectorySpec& trajectory, const ProposedGains& gains,
                                             double tbeta, double talpha);
-/// The same with the spec's robot, uncertainty, trajectory and sampling.talpha.
-DisturbanceProblem make_disturbance_problem(const Spec& spec, const ProposedGains& gains,
+/// The same with the run's robot, uncertainty set, trajectory and sampling.talpha.
+DisturbanceProblem make_disturbance_problem(const RunInputs& run, const ProposedGains& gains,
                                             double tbeta);
 
 }  // namespace cdcsynth

@@ -5,8 +5,10 @@
 // epsilon_tight*gamma, "split": separate bounds L_e*gamma on e and L_edot*gamma on e').
 // Derivations: docs/analysis.md.
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cdcsynth/model/robot.hpp"
 
@@ -59,9 +61,29 @@ double growth_constant(const MatX& A, double kappa, double* t_at = nullptr);
 /// log10 of epsilon (17) for given ||A||, kappa, g.
 double log10_epsilon(double norm_A, double kappa, double g);
 
+/// The neighbourhoods of x_d a bound is maximised over (notes.md), and what every layer needs
+/// to know of each: the one list of lemma variants.
 enum class LemmaVariant { Paper, Tight, Split };
-const char* to_string(LemmaVariant v);
-/// "paper" | "tight" | "split"; throws InputError otherwise.
+struct LemmaVariantInfo {
+  LemmaVariant variant;
+  const char* key;    // "paper": JSON keys, --lemma, the sweep's columns, the printouts
+  const char* label;  // "Lemma 2 as published (17)": what the neighbourhood is, in words
+  /// false for the paper's Lemma 2: its epsilon (17) is so large that the neighbourhood holds
+  /// every configuration (N vacuous, M a maximum over all of them), so the plots and the
+  /// nominal what-ifs leave it out; tight and split are its rigorous replacements.
+  bool rigorous;
+};
+const std::array<LemmaVariantInfo, 3>& lemma_variants();
+const LemmaVariantInfo& variant_info(LemmaVariant v);
+/// The variant with this key ("paper" | "tight" | "split"); throws InputError naming `option`
+/// and listing the keys otherwise.
+const LemmaVariantInfo& variant_info(const std::string& key, const std::string& option = "--lemma");
+/// The keys of lemma_variants() in order; rigorous_only: without the paper's.
+std::vector<const char*> lemma_variant_keys(bool rigorous_only = false);
+/// Every variant of lemma_variants(), in order: what an analysis runs unless told otherwise.
+std::vector<LemmaVariant> default_variants();
+const char* to_string(LemmaVariant v);  // variant_info(v).key
+/// variant_info(text).variant; throws InputError naming --lemma otherwise.
 LemmaVariant parse_variant(const std::string& text);
 
 /// The neighbourhood of x_d each variant certifies for ||s|| <= gamma: the 2-norm form for

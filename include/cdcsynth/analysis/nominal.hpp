@@ -32,7 +32,7 @@ struct NominalRun {
 struct NominalFailure {
   double tbeta = 0;  // s
   LemmaVariant variant = LemmaVariant::Split;
-  int result = 0;    // index into result_infos()
+  Result result = Result::Theorem1;
   std::string because;  // the condition's empty_because with the nominal lower bounds
 };
 
@@ -58,20 +58,12 @@ struct NominalOptions {
 
 /// The set shrunk to its nominal point: no uncertain parameter, payload range [min, min].
 UncertaintySet nominal_uncertainty(const UncertaintySet& set);
-/// The spec with its uncertainty set at the nominal point (a copy: for callers that need a
-/// whole Spec, such as bench/analysis_bench.cpp's serial baseline; nominal_check copies none).
-Spec nominal_spec(const Spec& spec);
 
 /// The nominal check of `inputs` (its gains, robot and uncertainty set's nominal point) with
 /// the analysis options of `analysis` (budget, seed, kappa, threads, variants, T_beta list);
 /// certification is off (lower bounds are what proves a failure). Throws what run_analysis throws.
-NominalCheck nominal_check(const AnalysisInputs& inputs, const AnalysisOptions& analysis,
+NominalCheck nominal_check(const RunInputs& inputs, const AnalysisOptions& analysis,
                            const NominalOptions& options = {});
-/// The spec's own gains, robot and uncertainty set.
-inline NominalCheck nominal_check(const Spec& spec, const AnalysisOptions& analysis,
-                                  const NominalOptions& options = {}) {
-  return nominal_check(AnalysisInputs(spec), analysis, options);
-}
 
 /// The nominal bound that decides whether result `result` is empty: M (Corollary 1), M_inf
 /// (Corollary 2), and for the theorems the ratio of the lower to the upper side
@@ -80,6 +72,6 @@ struct DecidingValue {
   std::string name;  // "M" | "M_inf" | "N(1+Delta/gamma)M/((k_s-rho)(Delta+gamma))" (and _inf)
   double value = 0;  // dimensionless; >= 1 means the interval is empty
 };
-DecidingValue deciding_value(const VariantAnalysis& va, int result, const ProposedGains& gains, double rho);
+DecidingValue deciding_value(const VariantAnalysis& va, Result result, const ProposedGains& gains, double rho);
 
 }  // namespace cdcsynth

@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-#include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/run_inputs.hpp"
 
 namespace cdcsynth {
 
@@ -80,10 +80,10 @@ struct GeneratedExport {
   ExportCosts costs;
 };
 
-/// Generates the files for `spec` (its robot as the controller's model, its gains, T_alpha,
+/// Generates the files for `run` (its robot as the controller's model, its gains, T_alpha,
 /// trajectory). Throws InputError for a controller or trajectory that cannot be exported
 /// (the combined forms, CSV trajectories) and for a T_beta that is not a multiple of T_alpha.
-GeneratedExport generate_export(const Spec& spec, const ExportOptions& options);
+GeneratedExport generate_export(const RunInputs& run, const ExportOptions& options);
 
 /// The spec's model as robot-specialised C (--feedforward online): cdc_rnea(q, q', q'', tau)
 /// and cdc_mass_matrix(q, D), straight-line, constants folded, for a file that includes

@@ -18,7 +18,7 @@
 #include "cdcsynth/control/trajectory.hpp"
 #include "cdcsynth/dynamics/model.hpp"
 #include "cdcsynth/model/controller_kinds.hpp"
-#include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/run_inputs.hpp"
 #include "cdcsynth/model/units.hpp"
 
 namespace cdcsynth {
@@ -90,12 +90,12 @@ struct ProposedOptions {
   bool interpolate_feedforward = false;  // linear between T_beta samples instead of held
 };
 
-/// Builds the controller named `name` (the spec's controller names) for the spec's model
-/// (`spec.robot`: no parameter error, no payload - the controller never knows either).
-/// `gains` configure the proposed controllers (CTM uses the spec's `ctm` gains); `tbeta` is
-/// required for the proposed controllers and ignored for CTM.
+/// Builds the controller named `name` (the spec's controller names) for the run's model
+/// (`*run.robot`: no parameter error, no payload - the controller never knows either) at the
+/// run's T_alpha. `gains` configure the proposed controllers (CTM uses the run's `ctm` gains);
+/// `tbeta` is required for the proposed controllers and ignored for CTM.
 /// The trajectory must outlive the controller.
-std::unique_ptr<DiscreteController> make_controller(const std::string& name, const Spec& spec,
+std::unique_ptr<DiscreteController> make_controller(const std::string& name, const RunInputs& run,
                                                     const ProposedGains& gains,
                                                     const Trajectory& trajectory,
                                                     std::optional<double> tbeta,

@@ -5,7 +5,7 @@
 #include <memory>
 #include <vector>
 
-#include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/run_inputs.hpp"
 
 namespace cdcsynth {
 

@@ -8,46 +8,10 @@
 #include <vector>
 
 #include "cdcsynth/model/robot.hpp"
+#include "cdcsynth/model/run_inputs.hpp"
 #include "cdcsynth/model/urdf.hpp"
 
 namespace cdcsynth {
-
-struct TrajectorySpec {
-  std::string type = "cycloidal";  // cycloidal | quintic | csv
-  VecN q_init;                     // rad
-  VecN q_final;                    // rad
-  double duration = 2.0;           // s
-  std::string file;                // csv: absolute path of (t, q_d) rows
-};
-
-/// Computed-torque method: tau = D^(q)(q''_d - Kv e' - Kp e) + h^(q, q').
-struct CtmSpec {
-  VecN kp, kv;            // 1/s^2, 1/s (diagonal gains)
-  double tgamma = 0.01;   // s, time the model computation takes
-  std::string timing = "paper";  // paper | delay (see docs/simulation.md)
-};
-
-/// Gains of the proposed controllers, (4) and (29)-(32), (53).
-struct ProposedGains {
-  VecN kv, kp;         // K_v (1/s) and K_p (1/s^2) of the sliding surface (4), diagonal
-  double ks = 100.0;   // 1/s
-  double ko = 10.0;    // rad/s^2 (k_o multiplies a dimensionless saturation)
-  double gamma = 0.1;  // rad/s, the bound on ||s|| to certify
-  double delta = 0.01; // rad/s, boundary-layer width
-};
-
-struct SamplingSpec {
-  double talpha = 1e-3;              // s, feedback period
-  std::vector<double> tbeta{0.01};   // s, feedforward periods (multiples of talpha)
-  int substeps = 10;                 // RK4 steps per talpha
-};
-
-struct AnalysisSpec {
-  unsigned seed = 1;
-  long budget = 20000;                 // evaluations per bound
-  std::optional<double> kappa;         // 1/s; unset = chosen to minimise epsilon
-  double rho = 0.0;                    // the "small positive rho" of (39), (60), 1/s
-};
 
 struct Spec {
   std::string path;   // as given
@@ -69,6 +33,12 @@ struct Spec {
 /// Loads and validates a spec. Throws InputError `FILE:LINE: field: what is wrong` on any
 /// missing field, unknown key, wrong type, wrong vector length or physically invalid value.
 Spec load_spec(const std::string& path);
+
+/// What the lower layers (control, sim, codegen, analysis) read of a spec: the one place a
+/// Spec becomes their typed input. The result points into `spec` (robot, uncertainty set),
+/// so the spec must outlive it; a temporary spec is refused at compile time.
+RunInputs run_inputs(const Spec& spec);
+RunInputs run_inputs(const Spec&& spec) = delete;
 
 /// The uncertain parameters a description has, given per-body relative bounds
 /// (rows: bodies; columns: mass, length, inertia, armature, viscous, coulomb). A parameter

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 
 namespace cdcsynth {

@@ -8,7 +8,6 @@
 #include <string>
 
 #include "cdcsynth/control/controllers.hpp"
-#include "cdcsynth/model/spec.hpp"
 
 namespace cdcsynth {
 
@@ -26,8 +25,9 @@ struct ExportedInfo {
 /// or its header lacks a definition.
 ExportedInfo read_exported(const std::string& dir, const std::string& option = "--controller");
 
-/// Compiles and loads DIR's code for `spec` (same joint count and T_alpha, else InputError).
+/// Compiles and loads DIR's code for a run of `dof` joints at `talpha` (s): the export must
+/// have the same joint count and T_alpha, else InputError.
 /// Throws InputError naming the compiler when none is found or the compilation fails.
-std::unique_ptr<DiscreteController> make_exported_controller(const std::string& dir, const Spec& spec);
+std::unique_ptr<DiscreteController> make_exported_controller(const std::string& dir, int dof, double talpha);
 
 }  // namespace cdcsynth

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "cdcsynth/control/controllers.hpp"
-#include "cdcsynth/model/spec.hpp"
+#include "cdcsynth/model/run_inputs.hpp"
 #include "cdcsynth/sim/plant.hpp"
 
 namespace cdcsynth {
@@ -25,7 +25,7 @@ struct SimulationCase {
   /// Clip each commanded torque to the joint's torque limit before it reaches the plant
   /// (joints without a limit are never clipped); false: apply the command as computed.
   bool saturate = true;
-  std::optional<ProposedGains> gains;  // the proposed controllers' gains; unset: the spec's
+  std::optional<ProposedGains> gains;  // the proposed controllers' gains; unset: the run's
   /// Non-empty: run the C code exported into this folder (sim/exported.hpp, `simulate
   /// --controller exported:DIR`) in place of the built-in `controller` it was exported from.
   std::string exported_dir;
@@ -77,23 +77,24 @@ struct RunResult {
   RunMetrics metrics;
 };
 
-/// Runs one case of the spec. The plant is the spec's robot perturbed by `c.relative` plus
-/// the payload; it starts on the trajectory (or at the spec's initial_state). Throws
+/// Runs one case of `run` (run_inputs(spec) for a spec's). The plant is the run's robot
+/// perturbed by `c.relative` plus the payload; it starts on the trajectory (or at the run's
+/// initial state). Throws
 /// NumericalError naming the time and the joint when the run diverges (NaN, a joint past
 /// its q limit, a singular inertia matrix), InputError when a period is not a multiple of
 /// T_alpha.
-RunResult simulate(const Spec& spec, const SimulationCase& c, SampleObserver* observer = nullptr);
+RunResult simulate(const RunInputs& run, const SimulationCase& c, SampleObserver* observer = nullptr);
 
 /// Runs every case on `threads` threads (runs are independent: each builds its own plant,
 /// model and controller) and returns the results in the order of `cases`, whatever the
 /// thread count. The first failure (in case order) is rethrown.
-std::vector<RunResult> simulate_all(const Spec& spec, const std::vector<SimulationCase>& cases,
+std::vector<RunResult> simulate_all(const RunInputs& run, const std::vector<SimulationCase>& cases,
                                     int threads = 2);
 
-/// The runs `cdcsynth simulate SPEC` makes: every controller of the spec (ctm, theorem1,
+/// The runs `cdcsynth simulate SPEC` makes: every controller of the run (ctm, theorem1,
 /// theorem2 when it lists none), at every T_beta (CTM once), at every payload, with the
-/// spec's true_plant errors. Empty filters keep everything.
-std::vector<SimulationCase> table_cases(const Spec& spec, const std::vector<std::string>& controllers,
+/// run's true_plant errors. Empty filters keep everything.
+std::vector<SimulationCase> table_cases(const RunInputs& run, const std::vector<std::string>& controllers,
                                         const std::vector<double>& payloads,
                                         const std::vector<double>& tbetas);
 
@@ -105,6 +106,6 @@ struct SamplingFlag {
                         // "near 2" (1.5..2), "above 2"
   std::string message;  // one sentence for the output
 };
-SamplingFlag sampling_flag(const Spec& spec);
+SamplingFlag sampling_flag(const ProposedGains& gains, double talpha);
 
 }  // namespace cdcsynth

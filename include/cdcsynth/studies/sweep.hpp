@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "cdcsynth/analysis/lemma.hpp"
 #include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/model/spec.hpp"
 
@@ -27,7 +28,7 @@ namespace cdcsynth {
 /// The keys of a sweep record (docs/json.md) that the sweep's checks, table and plots read;
 /// a condition's key is its result's (result_infos(), analysis/conditions.hpp).
 namespace sweep_keys {
-inline const char* const kVariants[] = {"paper", "tight", "split"};
+inline const std::vector<const char*> kVariants = lemma_variant_keys();  // lemma_variants(), in order
 inline const char* const kBounds[] = {"N", "M", "N_inf", "M_inf"};
 inline const char* const kMetrics[] = {"theta_max_deg", "theta_rms_deg", "tau_max_Nm", "tau_rms_Nm", "s_max", "s_max_inf"};
 }  // namespace sweep_keys

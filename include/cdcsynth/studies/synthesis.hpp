@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cdcsynth/analysis/analysis.hpp"
+#include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 
 namespace cdcsynth {
@@ -43,10 +44,11 @@ struct CornerRun {
   RunMetrics metrics;     // of the run (zero when it diverged)
 };
 
-/// Simulates `controller` ("theorem1" | "theorem2") with `gains` at T_beta on each corner,
-/// `threads` at once; a run that diverges is reported in its CornerRun, not thrown.
-std::vector<CornerRun> simulate_corners(const Spec& spec, const ProposedGains& gains,
-                                        const std::string& controller, double tbeta,
+/// Simulates `controller` (Theorem 1 or 2) with `gains` at T_beta on each corner of `run`'s
+/// uncertainty set, `threads` at once; a run that diverges is reported in its CornerRun, not
+/// thrown.
+std::vector<CornerRun> simulate_corners(const RunInputs& run, const ProposedGains& gains,
+                                        ControllerKind controller, double tbeta,
                                         const std::vector<PlantPoint>& corners, int threads);
 
 struct SynthesisOptions {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cdcsynth/analysis/lemma.hpp"
+#include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 
 namespace cdcsynth {
