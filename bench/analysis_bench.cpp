@@ -17,6 +17,7 @@
 #include "../src/analysis/lemma_cache.hpp"
 #include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/analysis/nominal.hpp"
+#include "cdcsynth/model/spec.hpp"
 
 namespace {
 

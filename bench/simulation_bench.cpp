@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "../src/analysis/lemma_cache.hpp"
+#include "cdcsynth/model/spec.hpp"
 #include "cdcsynth/sim/simulation.hpp"
 #include "cdcsynth/studies/validation.hpp"
 
