@@ -232,6 +232,9 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       W[a] = Interval(-w, w);
     }
     if (have_quad && fo_.quadratic_velocity(W, quad)) {
+      VecNT<Interval> ball(n);
+      if (fo_.quadratic_velocity_ball(space_.scale_edot, rho_e, ball))
+        for (int i = 0; i < n; ++i) quad[i] = intersect(quad[i], ball[i]);
       VecN a0(n), ra(n);
       for (int i = 0; i < n; ++i) {
         a0[i] = iv_.n[i].mid();
@@ -281,6 +284,118 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       Interval nr(0.0);
       for (int i = 0; i < n; ++i) nr += sqr(Interval(ra[i]));
       upper = (Interval(core) + sqrt(nr)).hi;
+      // The e' and s parts by the structure of (34). n is affine in s with coefficient exactly
+      // B(y) = -k_s gamma dD(y) (z units), and its part linear in e' has the coefficient
+      // A(y) = -dD K_v S - D^-1 dh/dq' S (edot_coefficient). Each has its own mean-value form
+      // over the box, e.g. dD(y) = A0 + sum_k J'_k (z_k - c_k) + rho' (G'_k = J'_k +- rad G'_k),
+      // so B(y) s = -k_s gamma (A0 s + sum_k (z_k - c_k) J'_k s + rho' s): the first term is the
+      // s-ball block, each bilinear term (z_k - c_k) s lies in r_k times the unit ball
+      // (|z_k - c_k| <= r_k, ||s|| <= 1) and becomes a block of its own, and |(rho' s)_i| <=
+      // ||rho'_i||_2; the same for e' with its ball's radius. The gradient enclosures of n in
+      // e' and s used above are of A and B over the whole box, so their widths (first order in
+      // the box) enter the remainder; here only rho', of second order, does.
+      MatNT<Interval> Ac;
+      MatNT<F> Ab;
+      if (!edot_index_.empty()) {
+        iv_.edot_coefficient(space_.scale_edot, Ac);
+        fo_.edot_coefficient(space_.scale_edot, Ab);
+      }
+      {
+        const Interval ksg = Interval(pr_.ks) * Interval(space_.gamma);
+        const SearchLayout layout = pr_.layout();
+        auto joint_of = [&](int k) { return layout.at(space_.full_index[k]).k; };
+        auto is_s = [&](int k) { return std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end(); };
+        auto is_edot = [&](int k) { return std::find(edot_index_.begin(), edot_index_.end(), k) != edot_index_.end(); };
+        // The exact coefficient of analytic column k (e' or s of joint j) at the centre, and its
+        // gradient on the box in box coordinate kk.
+        auto centre_coef = [&](int k, int i) {
+          return is_s(k) ? -(ksg * iv_.dD(i, joint_of(k))) : Ac(i, joint_of(k));
+        };
+        auto coef_grad = [&](int k, int i, int kk) {
+          return is_s(k) ? -(ksg * fo_.dD(i, joint_of(k)).g[kk]) : Ab(i, joint_of(k)).g[kk];
+        };
+        // rho(i, k): the second-order remainder of column k's coefficient, row i.
+        Eigen::MatrixXd rho = Eigen::MatrixXd::Zero(n, m_);
+        for (int k = 0; k < m_; ++k) {
+          if (!analytic_[k]) continue;
+          for (int i = 0; i < n; ++i) {
+            const Interval cc = centre_coef(k, i);
+            Interval acc(radius_about(cc, cc.mid()));
+            for (int kk = 0; kk < m_; ++kk)
+              if (!analytic_[kk] && r[kk] > 0) {
+                const Interval g = coef_grad(k, i, kk);
+                acc += Interval(radius_about(g, g.mid())) * Interval(r[kk]);
+              }
+            rho(i, k) = acc.hi;
+          }
+        }
+        VecN ra2(n);
+        for (int i = 0; i < n; ++i) {
+          Interval acc(radius_about(iv_.n[i], a0[i]));
+          Interval re(0.0), rj(0.0), rs(0.0);
+          for (int k = 0; k < m_; ++k) {
+            const bool in_joint = joint_whole && std::find(joint_e.begin(), joint_e.end(), k) != joint_e.end();
+            if (in_joint) rj += sqr(Interval(Rg(i, k)));
+            else if (!analytic_[k]) acc += Interval(Rg(i, k)) * Interval(r[k]);
+            else if (is_s(k)) rs += sqr(Interval(rho(i, k)));
+            else if (joint_whole) rj += sqr(Interval(rho(i, k)));
+            else re += sqr(Interval(rho(i, k)));
+          }
+          acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad[i].mag());
+          ra2[i] = acc.hi;
+        }
+        // Blocks: the same as above with the analytic columns from the centre's coefficients,
+        // then, per box coordinate, one block for its bilinear term with e' (radius rho_e) and
+        // one with s. Rounding of the products goes to `slack`.
+        Eigen::MatrixXd J2(n, w + 2 * n * m_);
+        std::vector<int> starts2{0};
+        int w2 = 0;
+        Interval slack(0.0);
+        for (size_t bb = 0; bb + 1 < starts.size(); ++bb) {
+          for (int col = starts[bb]; col < starts[bb + 1]; ++col) {
+            const int k = cols[col];
+            if (analytic_[k]) {
+              for (int i = 0; i < n; ++i) {
+                const Interval v = centre_coef(k, i) * Interval(width[col]);
+                J2(i, w2) = v.mid();
+                slack += Interval(radius_about(v, v.mid()));
+              }
+            } else {
+              J2.col(w2) = J.col(col);
+            }
+            ++w2;
+          }
+          starts2.push_back(w2);
+        }
+        const double edot_radius = joint_whole ? 1.0 : rho_e;
+        for (int kk = 0; kk < m_; ++kk) {
+          if (analytic_[kk] || !(r[kk] > 0)) continue;
+          for (int pass = 0; pass < 2; ++pass) {  // e', then s
+            const double radius = pass == 0 ? edot_radius : 1.0;
+            if (!(radius > 0)) continue;
+            const int before = w2;
+            for (int k = 0; k < m_; ++k) {
+              if (!analytic_[k] || is_s(k) != (pass == 1)) continue;
+              for (int i = 0; i < n; ++i) {
+                const Interval v = Interval(coef_grad(k, i, kk).mid()) * Interval(r[kk]) * Interval(radius);
+                J2(i, w2) = v.mid();
+                slack += Interval(radius_about(v, v.mid()));
+              }
+              ++w2;
+            }
+            if (w2 > before) starts2.push_back(w2);
+          }
+        }
+        Eigen::VectorXd wmax2;
+        const double core2 = blocks_affine_upper(a0, J2.leftCols(w2), starts2, wmax2);
+        Interval nr2(0.0);
+        for (int i = 0; i < n; ++i) nr2 += sqr(Interval(ra2[i]));
+        const double upper2 = (Interval(core2) + sqrt(nr2) + slack).hi;
+        if (upper2 < upper) {
+          upper = upper2;
+          wmax = wmax2.head(w);
+        }
+      }
       // The lower-bound point: the maximiser of the linear model.
       for (size_t a = 0; a < cols.size(); ++a) cp[cols[a]] = c[cols[a]] + width[a] * wmax[a];
     }
@@ -306,6 +421,34 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           narrowed(i, j) = intersect(centred(i, j), fo_.dD(i, j).v);
         }
       upper = std::min(spectral_upper(centred), spectral_upper(narrowed));
+      // First-order exact: dD(z) = A0 + sum_k J_k (z_k - c_k) + rho, |rho_ij| <= rad dD_ij(c) +
+      // sum_k rad G_ij,k r_k (the mean value theorem with G_k = J_k +- rad G_k), and the
+      // affine part maximised over the box by the dilation bound (matrix_affine_upper).
+      MatN A0(n, n), Rm(n, n);
+      std::vector<MatN> Jk(m_, MatN(n, n));
+      double rsmear[K] = {};
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          A0(i, j) = iv_.dD(i, j).mid();
+          Interval acc(radius_about(iv_.dD(i, j), A0(i, j)));
+          for (int k = 0; k < m_; ++k) {
+            const Interval& g = fo_.dD(i, j).g[k];
+            Jk[k](i, j) = g.mid();
+            const Interval t = Interval(radius_about(g, Jk[k](i, j))) * Interval(r[k]);
+            acc += t;
+            rsmear[k] += t.hi;
+          }
+          Rm(i, j) = acc.hi;
+        }
+      double sign[K], gsmear[K];
+      const double dil = (Interval(matrix_affine_upper(A0, Jk, r, sign, gsmear)) + Interval(spectral_upper(Rm))).hi;
+      if (dil < upper) {
+        upper = dil;
+        for (int k = 0; k < m_; ++k) {
+          smear[k] = rsmear[k] + gsmear[k];
+          cp[k] = std::min(hi[k], std::max(lo[k], c[k] + sign[k] * r[k]));
+        }
+      }
     }
     MatNT<Interval> natural(n, n);
     for (int i = 0; i < n; ++i)
@@ -340,20 +483,64 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       std::vector<double> u(entries), am(entries);
       Eigen::MatrixXd Je(entries, m_);
       Interval remainder(0.0);
+      // N_inf, the s columns by the structure of (34) (see the N bound): the coefficient of s
+      // is -k_s gamma dD(y) = -k_s gamma (A0 + sum_y J'_k (z_k - c_k) + rho'), so for a sign
+      // pattern u, max over the s-box of u^T B s <= k_s gamma (sum_j |u^T A0_j| + sum_k r_k
+      // sum_j |u^T J'_k,j| + sum_ij |rho'_ij|). `remainder2` is the remainder without the s
+      // columns' gradient widths and with rho' instead; Js, Jb the columns.
+      const bool structured = vec && !s_index_.empty();
+      const Interval ksg = Interval(pr_.ks) * Interval(space_.gamma);
+      Interval remainder2(0.0);
+      Eigen::MatrixXd Js, Jb;
+      std::vector<int> bil;  // box coordinates with a bilinear term
+      if (structured) {
+        const SearchLayout layout = pr_.layout();
+        Js.resize(n, s_index_.size());
+        for (size_t a = 0; a < s_index_.size(); ++a) {
+          const int j = layout.at(space_.full_index[s_index_[a]]).k;
+          for (int i = 0; i < n; ++i) {
+            const Interval v = -(ksg * iv_.dD(i, j).mid());
+            Js(i, a) = v.mid();
+            remainder2 += Interval(radius_about(v, v.mid()));
+          }
+        }
+        for (int k = 0; k < m_; ++k)
+          if (!analytic_[k] && r[k] > 0) bil.push_back(k);
+        Jb.resize(n, n * bil.size());
+        for (size_t b = 0; b < bil.size(); ++b)
+          for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+              const Interval v = -(ksg * Interval(fo_.dD(i, j).g[bil[b]].mid()) * Interval(r[bil[b]]));
+              Jb(i, n * b + j) = v.mid();
+              remainder2 += Interval(radius_about(v, v.mid()));
+            }
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) {
+            Interval acc(radius_about(iv_.dD(i, j), iv_.dD(i, j).mid()));
+            for (int k : bil) {
+              const Interval& g = fo_.dD(i, j).g[k];
+              acc += Interval(radius_about(g, g.mid())) * Interval(r[k]);
+            }
+            remainder2 += ksg * acc;
+          }
+      }
       for (int e = 0; e < entries; ++e) {
         const F& f = fo_entry(e);
         const Interval& ac = vec ? iv_.n[e] : iv_.dD(e % n, e / n);
         am[e] = ac.mid();
         Interval acc(radius_about(ac, am[e]));
+        Interval acc2 = acc;
         for (int k = 0; k < m_; ++k) {
           const Interval& g = f.g[k];
           Je(e, k) = g.mid();
           const double rg = radius_about(g, Je(e, k));
           acc += Interval(rg) * Interval(width[k]);
+          if (std::find(s_index_.begin(), s_index_.end(), k) == s_index_.end()) acc2 += Interval(rg) * Interval(width[k]);
           if (vec && !analytic_[k]) smear[k] += (Interval(rg) * Interval(r[k])).hi;  // the remainder's source
         }
-        if (vec) acc += Interval(quad[e].mag());
+        if (vec) acc += Interval(quad[e].mag()), acc2 += Interval(quad[e].mag());
         remainder += acc;
+        remainder2 += acc2;
         // N_inf: the box's value is n at e' = s = 0 only, so no sign is fixed (all enumerated).
         u[e] = vec ? 0.0 : f.v.lo >= 0 ? 1.0 : f.v.hi <= 0 ? -1.0 : 0.0;
         if (u[e] == 0.0) ambiguous.push_back(e);
@@ -372,7 +559,28 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             val += Interval(d.mag()) * Interval(width[k]);
             sg[k] = d.mid() >= 0 ? 1.0 : -1.0;
           }
-          const double ub = (val + remainder).hi;
+          double ub = (val + remainder).hi;
+          if (structured) {
+            Interval val2(0.0);
+            for (int e = 0; e < entries; ++e) val2 += Interval(u[e]) * Interval(am[e]);
+            for (int k = 0; k < m_; ++k) {
+              if (std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end()) continue;
+              Interval d(0.0);
+              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Je(e, k));
+              val2 += Interval(d.mag()) * Interval(width[k]);
+            }
+            for (int col = 0; col < Js.cols(); ++col) {
+              Interval d(0.0);
+              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Js(e, col));
+              val2 += Interval(d.mag());
+            }
+            for (int col = 0; col < Jb.cols(); ++col) {
+              Interval d(0.0);
+              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Jb(e, col));
+              val2 += Interval(d.mag());
+            }
+            ub = std::min(ub, (val2 + remainder2).hi);
+          }
           if (!(enum_upper >= ub)) {  // the largest over the patterns (f is their maximum)
             enum_upper = ub;
             for (int k = 0; k < m_; ++k) enum_cp[k] = c[k] + sg[k] * width[k];
@@ -421,6 +629,19 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
     }
   }
   try_lower(cell, cp);
+  // Where D varies most, weighted by ||C||_inf (C ~ D^-1, the preconditioner): the width of
+  // every solve with D grows with ||C|| times D's variation, so a coordinate that moves D
+  // widens every gradient enclosure, not only its own.
+  {
+    double cn = 0;
+    for (int i = 0; i < n; ++i) { double rs = 0; for (int j = 0; j < n; ++j) rs += std::fabs(fo_.pre.C(i, j)); cn = std::max(cn, rs); }
+    for (int k = 0; k < m_; ++k) {
+      if (analytic_.size() && analytic_[k]) continue;
+      double dv = 0;
+      for (int i = 0; i < n; ++i) for (int j = 0; j < n; ++j) dv += fo_.D(i, j).g[k].mag() * r[k];
+      smear[k] += dv * cn;
+    }
+  }
   int split = -1;
   double most = 0;
   for (int k = 0; k < m_; ++k)
