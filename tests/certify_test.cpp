@@ -303,7 +303,7 @@ TEST(Certify, EdotCoefficientAndQuadraticBallEncloseThePointValues) {
     const Spec spec = load_spec(f.path().string());
     if (spec.robot.has_drive_train()) continue;
     ++robots;
-    const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+    const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
     const int n = pr.n, dim = pr.dimension();
     ASSERT_LE(dim, 48);
     DisturbanceEvaluator ev(pr);
