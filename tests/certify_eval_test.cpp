@@ -115,7 +115,7 @@ TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) 
       viscous = viscous || u.kind == ParameterKind::Viscous;
       coulomb = coulomb || u.kind == ParameterKind::Coulomb;
     }
-    const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+    const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
     const int n = pr.n, dim = pr.dimension();
     ASSERT_LE(dim, 56);
     DisturbanceEvaluator ev(pr);

@@ -50,7 +50,7 @@ TEST(Certify, PendulumPayloadMaximumIsEnclosedWithinTolerance) {
   const double m = 1, l = 1, P = 1, exact = P / (m + P);
   const Spec spec = moving_pendulum(m, l, P);
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.05);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
   CertifyOptions opt;
   opt.tol = 1e-3;
   for (BoundKind k : {BoundKind::M, BoundKind::M_inf}) {
@@ -69,7 +69,7 @@ void check_against_scan(Spec spec, LemmaVariant variant, BoundKind kind, double 
                         double seconds, bool converges, long boxes = 400000) {
   spec.uncertainty.payload_max = payload_max;
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, tbeta);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, tbeta);
   const BoundTask task = make_task(pr, L, variant, kind, spec.gains.gamma);
   const BoundResult sampled = compute_bound(task);
   CertifyOptions opt;
@@ -180,7 +180,7 @@ TEST(Certify, ViscousFrictionSplitNIsAboveEverySampledValue) {
 TEST(Certify, CoulombFrictionRefusesTheNBoundsAndCertifiesM) {
   const Spec spec = load_spec(test::paper3dof_with_drive_train("certify_coulomb", "coulomb: 0.2", "coulomb: 0.1"));
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.05);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
   for (BoundKind k : {BoundKind::N, BoundKind::N_inf}) {
     const CertifiedBound c = certify_bound(make_task(pr, L, LemmaVariant::Split, k, spec.gains.gamma), 1.0, CertifyOptions{});
     EXPECT_EQ(c.status, "unsupported") << to_string(k);
@@ -202,7 +202,7 @@ TEST(Certify, ASixJointArmsNBoundWithManyFreeCoordinates) {
   ASSERT_EQ(spec.dof(), 6u);
   ASSERT_FALSE(spec.robot.has_drive_train());
   const cdcsynth::LemmaConstants L = cdcsynth::compute_lemma(spec.gains.kv, spec.gains.kp);
-  const cdcsynth::DisturbanceProblem pr = cdcsynth::make_disturbance_problem(spec, spec.gains, 0.01);
+  const cdcsynth::DisturbanceProblem pr = cdcsynth::make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
   for (cdcsynth::LemmaVariant v : {cdcsynth::LemmaVariant::Split, cdcsynth::LemmaVariant::Tight}) {
     cdcsynth::BoundTask task;
     task.problem = &pr;
@@ -317,7 +317,7 @@ TEST(Certify, EdotCoefficientAndQuadraticBallEncloseThePointValues) {
     const Spec spec = load_spec(f.path().string());
     if (spec.robot.has_drive_train()) continue;
     ++robots;
-    const DisturbanceProblem pr = make_disturbance_problem(spec, spec.gains, 0.01);
+    const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
     const int n = pr.n, dim = pr.dimension();
     ASSERT_LE(dim, 48);
     DisturbanceEvaluator ev(pr);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "cdcsynth/analysis/lemma.hpp"
 #include "cdcsynth/model/controller_kinds.hpp"
 #include "cdcsynth/report/plot.hpp"
 #include "report_internal.hpp"
@@ -45,7 +46,7 @@ json convergence_figure(const std::string& dir, const json& run) {
     for (const auto& [variant, v] : run["variants"].items()) {
       const json& b = v["bounds"][kinds[k]];
       if (!b["value"].is_number() || b["value"].get<double>() == 0) continue;
-      PlotSeries s{variant, {}, {}, "steps", 1, 2, variant == "paper" ? 0 : variant == "tight" ? 1 : 2};
+      PlotSeries s{variant, {}, {}, "steps", 1, 2, static_cast<int>(variant_info(variant).variant)};
       for (const json& h : b["history"]) {
         s.x.push_back(h.at("evaluations").get<double>());
         s.y.push_back(h.at("best").get<double>() / b.at("value").get<double>());
@@ -79,7 +80,7 @@ json cells_figure(const std::string& dir, const json& run) {
       const json& b = v["bounds"][kinds[k]];
       const json& cells = b["cells"];
       if (cells["t_lo_s"].empty() || b["worst_cell"].is_null()) continue;  // nothing proven
-      const int colour = variant == "paper" ? 0 : variant == "tight" ? 1 : 2;
+      const int colour = static_cast<int>(variant_info(variant).variant);
       PlotSeries upper{variant + " upper", {}, {}, "steps", 1, 2, colour};
       PlotSeries lower{variant + " lower", {}, {}, "steps", 2, 2, colour};
       const size_t n = cells["t_lo_s"].size();
