@@ -150,26 +150,16 @@ bool well_formed_xml(const std::string& s, std::string* why) {
 
 TEST(Report, SvgFiguresAreWellFormedAndDrawData) {
   int figures = 0;
-  // The first series of each panel is drawn in the palette's first colour: some path of
-  // that colour must join at least 3 points.
-  auto draws_data = [](const std::string& svg) {
-    const std::string start = "<path stroke='rgb(  0, 114, 178)'";
+  // Some path that starts with `stroke` joins at least `points` points. The first series of
+  // each panel is drawn in the palette's first colour; the per-cell figures colour each lemma
+  // variant by its own palette entry (paper first) and draw only variants with proven cells,
+  // so there a step line over the cells (far more points than an axis box's 4) in any colour
+  // is the data.
+  auto draws = [](const std::string& svg, const std::string& start, int points) {
     for (size_t at = svg.find(start); at != std::string::npos; at = svg.find(start, at + 1)) {
       const size_t d = svg.find("d='", at), end = svg.find('\'', d + 3);
       if (d == std::string::npos || end == std::string::npos) return false;
-      if (std::count(svg.begin() + d, svg.begin() + end, 'L') >= 2) return true;
-    }
-    return false;
-  };
-  // The per-cell figures colour each lemma variant by its own palette entry (paper first),
-  // and only variants with proven cells are drawn: there a step line over the cells (one
-  // point per cell edge, far more than an axis box's 4) in any colour is the data.
-  auto draws_steps = [](const std::string& svg) {
-    const std::string start = "<path stroke='rgb(";
-    for (size_t at = svg.find(start); at != std::string::npos; at = svg.find(start, at + 1)) {
-      const size_t d = svg.find("d='", at), end = svg.find('\'', d + 3);
-      if (d == std::string::npos || end == std::string::npos) return false;
-      if (std::count(svg.begin() + d, svg.begin() + end, 'L') >= 10) return true;
+      if (std::count(svg.begin() + d, svg.begin() + end, 'L') >= points - 1) return true;
     }
     return false;
   };
@@ -180,7 +170,8 @@ TEST(Report, SvgFiguresAreWellFormedAndDrawData) {
     std::string why;
     EXPECT_TRUE(well_formed_xml(svg, &why)) << entry.path() << ": " << why;
     const bool cells = entry.path().filename().string().rfind("cells_", 0) == 0;
-    EXPECT_TRUE(cells ? draws_steps(svg) : draws_data(svg)) << entry.path() << " has no data line";
+    EXPECT_TRUE(cells ? draws(svg, "<path stroke='rgb(", 11) : draws(svg, "<path stroke='rgb(  0, 114, 178)'", 3))
+        << entry.path() << " has no data line";
   }
   // convergence per T_beta, tracking per controller and T_beta, ||s||, and a per-cell figure
   // for each T_beta where some N or M has a proven upper bound in every cell

@@ -218,7 +218,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       joint_whole = joint_whole && lo[j] == -1.0 && hi[j] == 1.0;
     }
     const double rho_e = used_sq.lo >= 1.0 ? 0.0 : std::min(1.0, sqrt(Interval(1.0) - Interval(used_sq.lo)).hi);
-    // n x m: m (free coordinates, up to 48) exceeds MatN's kMaxDof columns, so dynamic.
+    // n x m: m (free coordinates, up to 56) exceeds MatN's kMaxDof columns, so dynamic.
     Eigen::MatrixXd Jc(n, m_), Rg(n, m_);
     for (int i = 0; i < n; ++i)
       for (int k = 0; k < m_; ++k) {

@@ -401,6 +401,23 @@ Mat3T<Interval> value_of(const Mat3T<S>& x) {
 }
 }  // namespace
 
+// box_plant <- the value enclosure of the last evaluate()'s plant (its gravity stays zero);
+// returns the enclosure of q.
+template <class S>
+VecNT<Interval> DisturbanceEnclosure<S>::load_box_plant() {
+  const int nn = pr.n;
+  VecNT<Interval> qv(nn);
+  for (int i = 0; i < nn; ++i) {
+    box_plant.p_placement[i] = value_of(plant.p_placement[i]);
+    box_plant.mass[i] = value_of(plant.mass[i]);
+    box_plant.com[i] = value_of(plant.com[i]);
+    box_plant.first_moment[i] = value_of(plant.first_moment[i]);
+    box_plant.inertia_origin[i] = value_of(plant.inertia_origin[i]);
+    qv[i] = value_of(q[i]);
+  }
+  return qv;
+}
+
 template <class S>
 bool DisturbanceEnclosure<S>::quadratic_velocity(const VecNT<Interval>& W, VecNT<Interval>& out) {
   if constexpr (std::is_same<S, Interval>::value) {
@@ -408,15 +425,7 @@ bool DisturbanceEnclosure<S>::quadratic_velocity(const VecNT<Interval>& W, VecNT
   } else {
     if (!preconditioned) return false;
     const int nn = pr.n;
-    VecNT<Interval> qv(nn);
-    for (int i = 0; i < nn; ++i) {
-      box_plant.p_placement[i] = value_of(plant.p_placement[i]);
-      box_plant.mass[i] = value_of(plant.mass[i]);
-      box_plant.com[i] = value_of(plant.com[i]);
-      box_plant.first_moment[i] = value_of(plant.first_moment[i]);
-      box_plant.inertia_origin[i] = value_of(plant.inertia_origin[i]);
-      qv[i] = value_of(q[i]);
-    }
+    const VecNT<Interval> qv = load_box_plant();
     const VecNT<Interval> b = bias_torque(box_plant, box_data, qv, W);  // Gamma(q)[W, W]
     pre.solve(b, out);
     return true;
@@ -430,15 +439,7 @@ bool DisturbanceEnclosure<S>::quadratic_velocity_ball(const VecN& scale, double 
   } else {
     if (!preconditioned) return false;
     const int nn = pr.n;
-    VecNT<Interval> qv(nn);
-    for (int i = 0; i < nn; ++i) {
-      box_plant.p_placement[i] = value_of(plant.p_placement[i]);
-      box_plant.mass[i] = value_of(plant.mass[i]);
-      box_plant.com[i] = value_of(plant.com[i]);
-      box_plant.first_moment[i] = value_of(plant.first_moment[i]);
-      box_plant.inertia_origin[i] = value_of(plant.inertia_origin[i]);
-      qv[i] = value_of(q[i]);
-    }
+    const VecNT<Interval> qv = load_box_plant();
     auto bias = [&](int j, double sj, int k, double sk) {  // b(sj e_j + sk e_k), gravity zero
       VecNT<Interval> w(nn);
       for (int i = 0; i < nn; ++i) w[i] = Interval(0.0);

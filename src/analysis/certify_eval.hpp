@@ -99,6 +99,7 @@ struct DisturbanceEnclosure {
   void set_plant(const S* relative, const S& payload);
   /// b <- D^-1 b on the last evaluate()'s box or point (gradients too for a first-order S).
   void solve(VecNT<S>& b) const;
+  VecNT<Interval> load_box_plant();
   int m_ = 0;  // gradient variables of the last evaluate()
 };
 
