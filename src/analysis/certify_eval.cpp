@@ -424,7 +424,6 @@ bool DisturbanceEnclosure<S>::quadratic_velocity(const VecNT<Interval>& W, VecNT
     return false;
   } else {
     if (!preconditioned) return false;
-    const int nn = pr.n;
     const VecNT<Interval> qv = load_box_plant();
     const VecNT<Interval> b = bias_torque(box_plant, box_data, qv, W);  // Gamma(q)[W, W]
     pre.solve(b, out);
