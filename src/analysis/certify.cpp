@@ -307,7 +307,6 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         const SearchLayout layout = pr_.layout();
         auto joint_of = [&](int k) { return layout.at(space_.full_index[k]).k; };
         auto is_s = [&](int k) { return std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end(); };
-        auto is_edot = [&](int k) { return std::find(edot_index_.begin(), edot_index_.end(), k) != edot_index_.end(); };
         // The exact coefficient of analytic column k (e' or s of joint j) at the centre, and its
         // gradient on the box in box coordinate kk.
         auto centre_coef = [&](int k, int i) {
