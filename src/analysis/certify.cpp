@@ -35,6 +35,7 @@ class Solver {
   Solver(const BoundTask& task, const CertifyOptions& options)
       : pr_(*task.problem), space_(*task.problem, task.neighbourhood, task.gamma, task.kind),
         opt_(options), fo_(pr_), iv_(pr_), ev_(pr_), m_(space_.free()) {
+    is_s_.assign(m_, 0);
     if (space_.needs_n) {
       const SearchLayout layout = pr_.layout();
       for (int j = 0; j < m_; ++j) {
@@ -43,7 +44,7 @@ class Solver {
         if (g == SearchLayout::Group::Edot) edot_index_.push_back(j);
       }
       analytic_.assign(m_, 0);
-      for (int j : s_index_) analytic_[j] = 1;
+      for (int j : s_index_) analytic_[j] = 1, is_s_[j] = 1;
       for (int j : edot_index_) analytic_[j] = 1;
     }
   }
@@ -127,6 +128,7 @@ class Solver {
   // affine in s and quadratic in e' with a known quadratic part, see bound()).
   std::vector<int> s_index_, edot_index_;
   std::vector<char> analytic_;
+  std::vector<char> is_s_;  // z index k is a coordinate of s (hot loops ask this per entry)
   double best_lower_ = 0;
   std::vector<double> cell_lower_;  // per cell: the largest value attained there
   std::vector<double> best_x_;
@@ -247,7 +249,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           if (in_joint || (joint_whole && analytic_[k] && std::find(edot_index_.begin(), edot_index_.end(), k) != edot_index_.end()))
             rj += sqr(Interval(Rg(i, k)));
           else if (!analytic_[k]) acc += Interval(Rg(i, k)) * Interval(r[k]);
-          else if (std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end()) rs += sqr(Interval(Rg(i, k)));
+          else if (is_s_[k]) rs += sqr(Interval(Rg(i, k)));
           else re += sqr(Interval(Rg(i, k)));
         }
         acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad[i].mag());
@@ -306,7 +308,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         const Interval ksg = Interval(pr_.ks) * Interval(space_.gamma);
         const SearchLayout layout = pr_.layout();
         auto joint_of = [&](int k) { return layout.at(space_.full_index[k]).k; };
-        auto is_s = [&](int k) { return std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end(); };
+        auto is_s = [&](int k) { return is_s_[k] != 0; };
         // The exact coefficient of analytic column k (e' or s of joint j) at the centre, and its
         // gradient on the box in box coordinate kk.
         auto centre_coef = [&](int k, int i) {
@@ -536,7 +538,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           Je(e, k) = g.mid();
           const double rg = radius_about(g, Je(e, k));
           acc += Interval(rg) * Interval(width[k]);
-          if (std::find(s_index_.begin(), s_index_.end(), k) == s_index_.end()) acc2 += Interval(rg) * Interval(width[k]);
+          if (!is_s_[k]) acc2 += Interval(rg) * Interval(width[k]);
           if (vec && !analytic_[k]) smear[k] += (Interval(rg) * Interval(r[k])).hi;  // the remainder's source
         }
         if (vec) acc += Interval(quad[e].mag()), acc2 += Interval(quad[e].mag());
@@ -565,7 +567,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             Interval val2(0.0);
             for (int e = 0; e < entries; ++e) val2 += Interval(u[e]) * Interval(am[e]);
             for (int k = 0; k < m_; ++k) {
-              if (std::find(s_index_.begin(), s_index_.end(), k) != s_index_.end()) continue;
+              if (is_s_[k]) continue;
               Interval d(0.0);
               for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Je(e, k));
               val2 += Interval(d.mag()) * Interval(width[k]);
