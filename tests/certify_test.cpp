@@ -285,6 +285,64 @@ TEST(Certify, MatrixAffineUpperIsAboveTheVertexMaximumAndSecondOrderClose) {
   EXPECT_GE(trials, 20);
   EXPECT_EQ(second_order, trials);
 }
+
+// matrix_norm_monotone on affine families A(z) = A0 + sum_k (z_k - c_k) J_k + rho(z) (|rho| <=
+// Rm entrywise, the derivative in z_k within J_k +- RG_k): where it names a direction, f(z) =
+// ||A(z)||_2 must move that way along z_k at every point, checked on 40 random points and 8
+// steps each, with rho a random member; and it must name one often (else it proves nothing).
+TEST(Certify, MatrixNormMonotoneOnlyNamesDirectionsTheNormMovesIn) {
+  std::mt19937 rng(29);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> u(-1, 1);
+  int named = 0, checked = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = 2 + trial % 4, m = 1 + trial % 5;
+    cdcsynth::MatN A0(n, n), Rm = cdcsynth::MatN::Zero(n, n), P(n, n);
+    std::vector<cdcsynth::MatN> J(m, cdcsynth::MatN(n, n)), RG(m, cdcsynth::MatN::Zero(n, n)), H(m, cdcsynth::MatN(n, n));
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) A0(i, j) = nd(rng) + (i == 0 && j == 0 ? 3.0 : 0.0);  // a simple top value
+    std::vector<double> r(m);
+    const double scale = trial % 3 == 0 ? 0.3 : 0.05;
+    for (int k = 0; k < m; ++k) {
+      r[k] = 0.5 + 0.5 * std::abs(u(rng));
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) J[k](i, j) = scale * nd(rng), H[k](i, j) = 0.002 * nd(rng);
+    }
+    // rho(z) = sum_k (z_k - c_k)^2 H_k / 2 + P: its z_k-derivative (z_k - c_k) H_k lies in +- r_k |H_k|.
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        P(i, j) = 0.001 * u(rng);
+        Rm(i, j) = 0.001;
+        for (int k = 0; k < m; ++k) Rm(i, j) += 0.5 * r[k] * r[k] * std::abs(H[k](i, j)), RG[k](i, j) = r[k] * std::abs(H[k](i, j));
+      }
+    std::vector<int> dir(m);
+    cdcsynth::matrix_norm_monotone(A0, J, RG, r.data(), Rm, dir.data());
+    auto f = [&](const std::vector<double>& w) {
+      cdcsynth::MatN A = A0 + P;
+      for (int k = 0; k < m; ++k) A += w[k] * J[k] + 0.5 * w[k] * w[k] * H[k];
+      return Eigen::JacobiSVD<cdcsynth::MatN>(A).singularValues()(0);
+    };
+    for (int k = 0; k < m; ++k) {
+      if (dir[k] == 0) continue;
+      ++named;
+      for (int p = 0; p < 40; ++p) {
+        std::vector<double> w(m);
+        for (int l = 0; l < m; ++l) w[l] = r[l] * u(rng);
+        w[k] = -r[k];
+        double prev = f(w);
+        for (int step = 1; step <= 8; ++step) {
+          w[k] = -r[k] + 2 * r[k] * step / 8.0;
+          const double now = f(w);
+          EXPECT_GE(dir[k] * (now - prev), -1e-12) << trial << " k " << k;
+          prev = now;
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_GE(named, 100);
+  EXPECT_GE(checked, 10000);
+}
 }  // namespace
 
 #include <filesystem>
@@ -354,7 +412,7 @@ TEST(Certify, EdotCoefficientAndQuadraticBallEncloseThePointValues) {
       MatNT<Interval> Ac;
       MatNT<FirstOrder<48>> Ab;
       centre.edot_coefficient(scale, Ac);
-      fo.edot_coefficient(scale, Ab);
+      fo.edot_coefficient(scale, Ab, &centre);  // as bound() calls it: its solves narrowed by the centre's
       VecNT<Interval> ball(n);
       ASSERT_TRUE(fo.quadratic_velocity_ball(scale, radius, ball));
       for (int p = 0; p < 300; ++p) {

@@ -36,6 +36,9 @@ class Solver {
       : pr_(*task.problem), space_(*task.problem, task.neighbourhood, task.gamma, task.kind),
         opt_(options), fo_(pr_), iv_(pr_), ev_(pr_), m_(space_.free()) {
     is_s_.assign(m_, 0);
+    in_ball_.assign(m_, 0);
+    for (const auto& ball : space_.balls)
+      for (int j : ball) in_ball_[j] = 1;
     if (space_.needs_n) {
       const SearchLayout layout = pr_.layout();
       for (int j = 0; j < m_; ++j) {
@@ -55,6 +58,11 @@ class Solver {
   struct Bounded {
     double upper;
     int split;       // coordinate to bisect, -1 when the bound is exact on the box
+    // +1 / -1 where the bound's function is proven increasing / decreasing in z_k on the
+    // whole box (a coordinate in no ball): its maximum is then on that face, and the box is
+    // collapsed onto it (the classic monotonicity test of interval branch and bound). Set for
+    // M only (matrix_norm_monotone).
+    signed char dir[K] = {};
   };
   // The cell of held sample k: t in [k T_beta, (k+1) T_beta], cut at the trajectory's end
   // (the span CellObjective gives the local search).
@@ -129,6 +137,7 @@ class Solver {
   std::vector<int> s_index_, edot_index_;
   std::vector<char> analytic_;
   std::vector<char> is_s_;  // z index k is a coordinate of s (hot loops ask this per entry)
+  std::vector<char> in_ball_;  // z index k is in a ball (its box faces are not the set's)
   double best_lower_ = 0;
   std::vector<double> cell_lower_;  // per cell: the largest value attained there
   std::vector<double> best_x_;
@@ -195,6 +204,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   double cp[K];  // the point of the centred form (centre, or a face where monotone)
   std::copy(c, c + m_, cp);
   double upper = kInf;
+  signed char dir[K] = {};
   if (space_.kind == BoundKind::N) {
     // For fixed y = (t, e, parameters, payload), n is exactly
     //   n(y, e', s) = n(y, 0, 0) + A(y) e' + B(y) s - D^-1 Gamma(q)[e', e']            (34)
@@ -302,7 +312,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       MatNT<F> Ab;
       if (!edot_index_.empty()) {
         iv_.edot_coefficient(space_.scale_edot, Ac);
-        fo_.edot_coefficient(space_.scale_edot, Ab);
+        fo_.edot_coefficient(space_.scale_edot, Ab, &iv_);
       }
       {
         const Interval ksg = Interval(pr_.ks) * Interval(space_.gamma);
@@ -428,7 +438,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       // sum_k rad G_ij,k r_k (the mean value theorem with G_k = J_k +- rad G_k), and the
       // affine part maximised over the box by the dilation bound (matrix_affine_upper).
       MatN A0(n, n), Rm(n, n);
-      std::vector<MatN> Jk(m_, MatN(n, n));
+      std::vector<MatN> Jk(m_, MatN(n, n)), RGk(m_, MatN(n, n));
       double rsmear[K] = {};
       for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) {
@@ -437,7 +447,8 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           for (int k = 0; k < m_; ++k) {
             const Interval& g = fo_.dD(i, j).g[k];
             Jk[k](i, j) = g.mid();
-            const Interval t = Interval(radius_about(g, Jk[k](i, j))) * Interval(r[k]);
+            RGk[k](i, j) = radius_about(g, Jk[k](i, j));
+            const Interval t = Interval(RGk[k](i, j)) * Interval(r[k]);
             acc += t;
             rsmear[k] += t.hi;
           }
@@ -452,6 +463,9 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           cp[k] = std::min(hi[k], std::max(lo[k], c[k] + sign[k] * r[k]));
         }
       }
+      int mono[K];
+      matrix_norm_monotone(A0, Jk, RGk, r, Rm, mono);
+      for (int k = 0; k < m_; ++k) dir[k] = static_cast<signed char>(mono[k]);
     }
     MatNT<Interval> natural(n, n);
     for (int i = 0; i < n; ++i)
@@ -603,7 +617,9 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       }
       Interval slope(0.0);
       for (int k = 0; k < m_; ++k) {
-        if (G[k].lo > 0) cp[k] = hi[k];  // increasing in z_k on the whole box: max on that face
+        // Increasing in z_k on the whole box: the max is on that face. (Collapsing the box onto
+        // it, as for M, was tried: at 10 ms it cost more boxes than it saved.)
+        if (G[k].lo > 0) cp[k] = hi[k];
         else if (G[k].hi < 0) cp[k] = lo[k];
         else {
           const Interval t = Interval(G[k].mag()) * Interval(r[k]);
@@ -649,7 +665,10 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   double most = 0;
   for (int k = 0; k < m_; ++k)
     if (smear[k] > most) most = smear[k], split = k;
-  return {upper, split};
+  Bounded out{upper, split};
+  for (int k = 0; k < m_; ++k)
+    if (!in_ball_[k] && !(analytic_.size() && analytic_[k]) && hi[k] > lo[k]) out.dir[k] = dir[k];
+  return out;
 }
 
 template <int K>
@@ -692,8 +711,24 @@ CertifiedBound Solver<K>::run(double lower) {
   auto consider = [&](int cell, double* lo, double* hi, double parent) {
     if (!tighten(lo, hi)) return;  // misses the ball: no point of the set
     Bounded b = bound(cell, lo, hi);
-    b.upper = std::min(b.upper, parent);
     ++out.boxes;
+    // Monotone in a coordinate on the whole box: the maximum over the box is on that face, so
+    // the box is replaced by the face (bounded again: it is thinner). At most m_ rounds.
+    for (int round = 0; round < m_; ++round) {
+      bool moved = false;
+      for (int k = 0; k < m_; ++k)
+        if (b.dir[k] != 0) {
+          if (b.dir[k] > 0) lo[k] = hi[k];
+          else hi[k] = lo[k];
+          moved = true;
+        }
+      if (!moved) break;
+      b.upper = std::min(b.upper, parent);  // the face is in the box: its bound holds there
+      parent = b.upper;
+      b = bound(cell, lo, hi);
+      ++out.boxes;
+    }
+    b.upper = std::min(b.upper, parent);
     if (b.upper <= (1 + tol) * best_lower_) {
       settled = std::max(settled, b.upper);
       cell_upper[cell] = std::max(cell_upper[cell], b.upper);

@@ -307,13 +307,20 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
     }
   }
   m_ = m;
+  if (radius) radius_.assign(radius, radius + m);
+  else radius_.clear();
   if (!preconditioned && !interval_cholesky(D, L)) return false;
   // (35) as D^-1 (D^_d - D): the same matrix as D^-1 D^_d - I, with a much narrower
   // enclosure because D^_d - D is small where the model is close to the plant.
   for (int j = 0; j < nn; ++j) {
     VecNT<S> col(nn);
     for (int i = 0; i < nn; ++i) col[i] = S(pr.Dhat[k](i, j)) - D(i, j);
-    solve(col);
+    if (centre) {
+      const VecNT<Interval> cc = centre->dD.col(j);
+      solve(col, &cc);
+    } else {
+      solve(col);
+    }
     dD.col(j) = col;
   }
   if (!need_n) return true;
@@ -325,17 +332,19 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
     v[i] = S(pr.qddbar[k][i]) - S(pr.kv[i]) * edot[i] - S(pr.kp[i]) * e[i] - S(pr.ks) * s[i];
   VecNT<S> r(nn);
   for (int i = 0; i < nn; ++i) r[i] = S(pr.hhat[k][i]) - h[i];
-  solve(r);
+  solve(r, centre ? &centre->Dinv_r : nullptr);
+  Dinv_r = r;
   for (int i = 0; i < nn; ++i) {
     S acc = S(pr.qddbar[k][i]) - qdd_d[i] + r[i];
     for (int j = 0; j < nn; ++j) acc += dD(i, j) * v[j];
     n[i] = acc;
+    if (centre) narrow(n[i], centre->n[i], radius, m);
   }
   return true;
 }
 
 template <class S>
-void DisturbanceEnclosure<S>::solve(VecNT<S>& b) const {
+void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centre) const {
   const int nn = pr.n;
   const int m = m_;
   if constexpr (!std::is_same<S, Interval>::value) {
@@ -343,6 +352,27 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b) const {
       VecNT<Interval> bv(nn), xv(nn), rhs(nn), g(nn);
       for (int i = 0; i < nn; ++i) bv[i] = b[i].v;
       pre.solve(bv, xv);
+      if (at_centre && static_cast<int>(radius_.size()) == m) {
+        // The slope form from the centre c: D(z) x(z) = b(z) and D(c) x(c) = b(c) give
+        //   x(z) - x(c) = D(z)^-1 [(b(z) - b(c)) - (D(z) - D(c)) x(c)]
+        //              = sum_k D(z)^-1 (b_k - D_k x(c)) (z_k - c_k)
+        // with b_k, D_k in the box's gradient enclosures (mean value theorem). x(c) is
+        // narrow, so b_k - D_k x(c) is far narrower than b_k - D_k x(z) over the box, and the
+        // value enclosure (used by every derivative below) with it.
+        VecNT<Interval> mv = *at_centre;
+        for (int kk = 0; kk < m; ++kk) {
+          if (!(radius_[kk] > 0)) continue;
+          for (int i = 0; i < nn; ++i) {
+            Interval acc = b[i].g[kk];
+            for (int l = 0; l < nn; ++l) acc -= D(i, l).g[kk] * (*at_centre)[l];
+            rhs[i] = acc;
+          }
+          pre.solve(rhs, g);
+          const Interval w(-radius_[kk], radius_[kk]);
+          for (int i = 0; i < nn; ++i) mv[i] += g[i] * w;
+        }
+        for (int i = 0; i < nn; ++i) xv[i] = intersect(xv[i], mv[i]);
+      }
       for (int kk = 0; kk < m; ++kk) {
         for (int i = 0; i < nn; ++i) {
           Interval acc = b[i].g[kk];
@@ -363,13 +393,15 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b) const {
 }
 
 template <class S>
-void DisturbanceEnclosure<S>::edot_coefficient(const VecN& scale, MatNT<S>& A) {
+void DisturbanceEnclosure<S>::edot_coefficient(const VecN& scale, MatNT<S>& A,
+                                                 const DisturbanceEnclosure<Interval>* centre) {
   const int nn = pr.n;
   A.resize(nn, nn);
   // Gravity cancels in the difference; in interval arithmetic it would not (the widths of
   // both evaluations add), so it is left out.
   const Vec3T<S> gravity = plant.gravity;
   plant.gravity = Vec3T<S>(S(0.0), S(0.0), S(0.0));
+  edot_solves.resize(nn, nn);
   for (int j = 0; j < nn; ++j) {
     VecNT<S> vp = qd, vm = qd;  // qd holds q'_d + e' of the last evaluate() (e' = 0 here)
     vp[j] = vp[j] + S(scale[j]);
@@ -378,7 +410,13 @@ void DisturbanceEnclosure<S>::edot_coefficient(const VecN& scale, MatNT<S>& A) {
     const VecNT<S> hm = bias_torque(plant, data, q, vm);
     VecNT<S> col(nn);
     for (int i = 0; i < nn; ++i) col[i] = -((hp[i] - hm[i]) * S(0.5));
-    solve(col);
+    if (centre && centre->edot_solves.cols() == nn) {
+      const VecNT<Interval> cc = centre->edot_solves.col(j);
+      solve(col, &cc);
+    } else {
+      solve(col);
+    }
+    edot_solves.col(j) = col;
     for (int i = 0; i < nn; ++i) A(i, j) = col[i] - dD(i, j) * S(pr.kv[j]) * S(scale[j]);
   }
   plant.gravity = gravity;

@@ -81,7 +81,10 @@ struct DisturbanceEnclosure {
   /// with dh/dq' S e_j = (h(q, q'_d + scale_j e_j) - h(q, q'_d - scale_j e_j)) / 2, which is
   /// exact because h is quadratic in q' (Coriolis, centrifugal) plus terms linear in it (no
   /// Coulomb friction). For a first-order S the gradients in the box's coordinates come with it.
-  void edot_coefficient(const VecN& scale, MatNT<S>& A);
+  /// `centre`: the same enclosure evaluated at the box centre, with its edot_coefficient()
+  /// computed first (its solves narrow this box's, see solve()).
+  void edot_coefficient(const VecN& scale, MatNT<S>& A, const DisturbanceEnclosure<Interval>* centre = nullptr);
+  MatNT<S> edot_solves;  // edot_coefficient's D^-1 dh/dq' S columns (the centre's narrow a box's)
 
   const DisturbanceProblem& pr;
   ModelTpl<S> plant;
@@ -89,6 +92,7 @@ struct DisturbanceEnclosure {
   MatNT<S> D, L, dD;   // (35)
   VecNT<S> n;          // (34)
   VecNT<S> q, qd, qdd_d, qdes, h, v;
+  VecNT<S> Dinv_r;     // D^-1 (h^_d - h), the solve inside (34) (a first-order box narrows with the centre's)
   bool payload_free;   // the payload range is not a point (set_plant's payload > 0 branch)
   Preconditioner pre;  // first-order boxes: D^-1 on the box
   bool preconditioned = false;  // the last evaluate() used `pre`
@@ -98,7 +102,10 @@ struct DisturbanceEnclosure {
  private:
   void set_plant(const S* relative, const S& payload);
   /// b <- D^-1 b on the last evaluate()'s box or point (gradients too for a first-order S).
-  void solve(VecNT<S>& b) const;
+  /// `at_centre`: an enclosure of the same solution at the box centre (first-order boxes), which
+  /// narrows the value by the slope form x(z) - x(c) = sum_k D(z)^-1 (b_k - D_k x(c)) (z_k - c_k).
+  void solve(VecNT<S>& b, const VecNT<Interval>* at_centre = nullptr) const;
+  std::vector<double> radius_;  // the box's half-widths about the centre (last evaluate(); empty: none)
   VecNT<Interval> load_box_plant();
   int m_ = 0;  // gradient variables of the last evaluate()
 };

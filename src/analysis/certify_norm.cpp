@@ -229,4 +229,70 @@ double matrix_affine_upper(const MatN& A0, const std::vector<MatN>& J, const dou
   return phi.hi;
 }
 
+namespace {
+Interval frobenius(const MatN& A) {
+  Interval acc(0.0);
+  for (int i = 0; i < A.rows(); ++i)
+    for (int j = 0; j < A.cols(); ++j) acc += sqr(Interval(A(i, j)));
+  return sqrt(acc);
+}
+}  // namespace
+
+void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std::vector<MatN>& RG,
+                          const double* r, const MatN& Rm, int* dir) {
+  const int n = static_cast<int>(A0.rows());
+  const int m = static_cast<int>(J.size());
+  for (int k = 0; k < m; ++k) dir[k] = 0;
+  const Eigen::JacobiSVD<MatN> svd(A0, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const double s1 = svd.singularValues()(0);
+  VecNT<Interval> U(n), V(n);
+  Interval nu2(0.0);
+  for (int i = 0; i < n; ++i) {
+    U[i] = Interval(svd.matrixU()(i, 0)), V[i] = Interval(svd.matrixV()(i, 0));
+    nu2 += sqr(U[i]) + sqr(V[i]);
+  }
+  if (!(nu2.lo > 0)) return;
+  // For every z of the box, with H(z) = dil(dD(z)) and x = (U; V)/nu:
+  //   a(z) = x^T H(z) x >= a_lo = x^T H0 x - sum_k r_k |x^T F_k x| - ||rho||,
+  //   ||(I - x x^T) H(z) x|| <= g,  w^T H(z) w <= d (w unit, orthogonal to x),
+  // the same terms as matrix_affine_upper's, with the remainder's ||rho||_2 <= ||Rm||_2 added.
+  Interval q0, p0;
+  dilation_terms(A0, U, V, nu2, q0, p0);
+  MatNT<Interval> rest(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) rest(i, j) = Interval(A0(i, j)) - Interval(s1) * U[i] * V[j];
+  const Interval rho(spectral_upper(Rm));
+  Interval a_lo = q0 - rho, g = p0 + rho, d = Interval(spectral_upper(rest)) + rho;
+  std::vector<Interval> qk(m), pk(m), fk(m);
+  for (int k = 0; k < m; ++k) {
+    if (!(r[k] > 0)) continue;
+    dilation_terms(J[k], U, V, nu2, qk[k], pk[k]);
+    fk[k] = frobenius(J[k]);
+    const Interval rk(r[k]);
+    a_lo -= Interval(qk[k].mag()) * rk;
+    g += pk[k] * rk;
+    d += fk[k] * rk;
+  }
+  // A top unit eigenvector y = alpha x + beta w of H(z): lambda_max = y^T H y >= a(z), and
+  // y^T H y <= alpha^2 a(z) + 2 |alpha beta| g + beta^2 d, so beta^2 a(z) <= 2 |alpha beta| g + beta^2 d,
+  // i.e. |beta| / |alpha| <= 2 g / (a(z) - d) <= 2 g / (a_lo - d) =: t when a_lo > d.
+  const Interval gap = a_lo - d;
+  if (!(gap.lo > 0)) return;
+  const Interval t = Interval(2.0) * Interval(g.hi) / Interval(gap.lo);
+  const Interval s2 = Interval((sqr(t) / (Interval(1.0) + sqr(t))).hi);  // sin^2 theta, rounded up
+  const Interval s = sqrt(s2);
+  for (int k = 0; k < m; ++k) {
+    // y^T F y = alpha^2 x^T F x + 2 alpha beta w^T F x + beta^2 w^T F w for every F of the
+    // gradient's enclosure, F = dil(J_k + Delta), |Delta| <= RG_k: x^T F x in q_k +- ||Delta||,
+    // ||(I - x x^T) F x|| <= p_k + ||Delta||, ||F|| <= ||J_k||_F + ||Delta||; and alpha^2 >= 1 - s^2.
+    if (!(r[k] > 0)) continue;  // a point in z_k already
+    const Interval rg = frobenius(RG[k]);
+    const Interval P = Interval(pk[k].hi) + rg, Phi = Interval(fk[k].hi) + rg;
+    const Interval lo = Interval(qk[k].lo) - rg, hi = Interval(qk[k].hi) + rg;
+    const Interval off = Interval(2.0) * s * P + s2 * Phi;
+    if (lo.lo > 0 && ((Interval(1.0) - s2) * Interval(lo.lo) - off).lo > 0) dir[k] = 1;
+    else if (hi.hi < 0 && ((Interval(1.0) - s2) * Interval(hi.hi) + off).hi < 0) dir[k] = -1;
+  }
+}
+
 }  // namespace cdcsynth

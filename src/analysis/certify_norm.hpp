@@ -40,6 +40,19 @@ double spectral_upper(const MatNT<Interval>& A);
 double matrix_affine_upper(const MatN& A0, const std::vector<MatN>& J, const double* r, double* sign,
                            double* smear);
 
+/// Where f(z) = ||dD(z)||_2 is monotone on a box, for dD(z) in A0 + sum_k (z_k - c_k) J_k + rho
+/// (|z_k - c_k| <= r_k, |rho| <= Rm entrywise) with d dD / d z_k in J_k +- RG_k (entrywise) on
+/// the whole box: dir[k] = +1 where f is increasing in z_k, -1 where decreasing, 0 where
+/// neither is proven. The argument (docs/analysis.md §4a, "Monotonicity"): f is the largest
+/// eigenvalue of the dilation H(z), so by Danskin's theorem its one-sided derivative along z_k
+/// is the largest y^T F_k y over H(z)'s top unit eigenvectors y (F_k the dilation of
+/// d dD / d z_k). Every such y is within an angle theta of x = (u; v)/|(u; v)| (A0's top
+/// singular pair): with a_lo <= x^T H(z) x, g >= ||(I - x x^T) H(z) x|| and d >= w^T H(z) w for
+/// unit w orthogonal to x, lambda_max >= x^T H x gives tan theta <= 2 g / (a_lo - d) when a_lo > d;
+/// and y^T F_k y is then bounded below (or above) by its value at x less the angle's effect.
+void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std::vector<MatN>& RG,
+                          const double* r, const MatN& Rm, int* dir);
+
 double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::vector<int>& starts,
                            Eigen::VectorXd& argmax);
 
