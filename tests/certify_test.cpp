@@ -363,7 +363,8 @@ bool inside_slack(const Interval& I, double v) {
 // - edot_coefficient: the coefficient A of e' in (34), column j = (n(e' = +s_j e_j) -
 //   n(e' = -s_j e_j)) / 2 exactly (n is quadratic in e'); its value enclosure on the box and
 //   its mean-value form A(c) + sum_k G_k (x_k - c_k) must contain it;
-// - quadratic_velocity_ball: D^-1 Gamma(q)[w, w] for w = scale .* z, ||z|| <= radius.
+// - quadratic_velocity_ball: D^-1 Gamma(q)[w, w] for w = scale .* z, ||z|| <= radius;
+// - quadratic_pattern_upper (N_inf): -u^T D^-1 Gamma(q)[S z, S z] over the box |z_j| <= 1, every sign pattern u.
 TEST(Certify, EdotCoefficientAndQuadraticBallEncloseThePointValues) {
   using namespace cdcsynth;
   std::mt19937 rng(23);
@@ -415,6 +416,14 @@ TEST(Certify, EdotCoefficientAndQuadraticBallEncloseThePointValues) {
       fo.edot_coefficient(scale, Ab, &centre);  // as bound() calls it: its solves narrowed by the centre's
       VecNT<Interval> ball(n);
       ASSERT_TRUE(fo.quadratic_velocity_ball(scale, radius, ball));
+      std::vector<MatNT<Interval>> qm;  // the N_inf bound's per-pattern quadratic part
+      ASSERT_TRUE(fo.quadratic_velocity_matrices(scale, qm));
+      std::vector<double> pattern_upper(1 << n);
+      for (int p = 0; p < (1 << n); ++p) {
+        std::vector<double> u(n);
+        for (int i = 0; i < n; ++i) u[i] = (p >> i) & 1 ? 1.0 : -1.0;
+        pattern_upper[p] = quadratic_pattern_upper(qm, u.data()).hi;
+      }
       for (int p = 0; p < 300; ++p) {
         std::vector<double> x(dim);
         for (int j = 0; j < dim; ++j)
@@ -442,6 +451,16 @@ TEST(Certify, EdotCoefficientAndQuadraticBallEncloseThePointValues) {
         for (int i = 0; i < n; ++i) w[i] = scale[i] * z[i];
         const VecN g2 = mass_matrix(m, d, q).llt().solve(bias_torque(m, d, q, w));
         for (int i = 0; i < n; ++i) ASSERT_TRUE(inside_slack(ball[i], g2[i])) << f.path() << " D^-1 Gamma " << i;
+        // The box |z_j| <= 1 (e' = S z): -u^T D^-1 Gamma[S z, S z] <= quadratic_pattern_upper for every
+        // sign pattern u, at corners (every other point) and inside.
+        VecN zb(n), wb(n);
+        for (int i = 0; i < n; ++i) zb[i] = p % 2 ? (u(rng) < 0.5 ? -1.0 : 1.0) : 2 * u(rng) - 1, wb[i] = scale[i] * zb[i];
+        const VecN g3 = mass_matrix(m, d, q).llt().solve(bias_torque(m, d, q, wb));
+        for (int pat = 0; pat < (1 << n); ++pat) {
+          double val = 0;
+          for (int i = 0; i < n; ++i) val -= ((pat >> i) & 1 ? 1.0 : -1.0) * g3[i];
+          ASSERT_LE(val, pattern_upper[pat] + 1e-11 * (1 + std::fabs(val))) << f.path() << " pattern " << pat;
+        }
       }
     }
   }

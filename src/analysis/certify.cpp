@@ -490,10 +490,14 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
     for (int k = 0; k < m_; ++k) width[k] = vec && analytic_[k] ? 1.0 : r[k];
     VecNT<Interval> quad(n);
     bool quad_ok = !vec;
+    std::vector<MatNT<Interval>> qm;
+    bool have_qm = false;
     if (vec && centre_ok) {
       VecNT<Interval> W(n);
       for (int a = 0; a < n; ++a) W[a] = Interval(-space_.scale_edot[a], space_.scale_edot[a]);
       quad_ok = fo_.quadratic_velocity(W, quad);
+      // The same quadratic as z^T N_i z (e' = S z, |z_j| <= 1), for the bound per sign pattern.
+      have_qm = quad_ok && fo_.quadratic_velocity_matrices(space_.scale_edot, qm);
     }
     if (centre_ok && quad_ok) {
       std::vector<int> ambiguous;
@@ -541,6 +545,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             remainder2 += ksg * acc;
           }
       }
+      Interval quad_sum(0.0);
       for (int e = 0; e < entries; ++e) {
         const F& f = fo_entry(e);
         const Interval& ac = vec ? iv_.n[e] : iv_.dD(e % n, e / n);
@@ -555,7 +560,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           if (!is_s_[k]) acc2 += Interval(rg) * Interval(width[k]);
           if (vec && !analytic_[k]) smear[k] += (Interval(rg) * Interval(r[k])).hi;  // the remainder's source
         }
-        if (vec) acc += Interval(quad[e].mag()), acc2 += Interval(quad[e].mag());
+        if (vec) quad_sum += Interval(quad[e].mag());  // added per sign pattern below
         remainder += acc;
         remainder2 += acc2;
         // N_inf: the box's value is n at e' = s = 0 only, so no sign is fixed (all enumerated).
@@ -576,7 +581,16 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             val += Interval(d.mag()) * Interval(width[k]);
             sg[k] = d.mid() >= 0 ? 1.0 : -1.0;
           }
-          double ub = (val + remainder).hi;
+          // The quadratic part of n, -D^-1 Gamma[e', e'] = -(z^T N_i z)_i: for this pattern,
+          // u^T of it is z^T P z with P = -sum_i u_i N_i, at most sum_j max(0, P_jj) +
+          // sum_{j != k} |P_jk| over the box |z| <= 1 (z_j^2 in [0, 1], z_j z_k in [-1, 1]), and at
+          // most sum_i |q_i| (the box enclosure's magnitudes, sign-blind).
+          Interval qpart = quad_sum;
+          if (vec && have_qm) {
+            const Interval qb = quadratic_pattern_upper(qm, u.data());
+            if (qb.hi < qpart.hi) qpart = qb;
+          }
+          double ub = (val + remainder + qpart).hi;
           if (structured) {
             Interval val2(0.0);
             for (int e = 0; e < entries; ++e) val2 += Interval(u[e]) * Interval(am[e]);
@@ -596,7 +610,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
               for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Jb(e, col));
               val2 += Interval(d.mag());
             }
-            ub = std::min(ub, (val2 + remainder2).hi);
+            ub = std::min(ub, (val2 + remainder2 + qpart).hi);
           }
           if (!(enum_upper >= ub)) {  // the largest over the patterns (f is their maximum)
             enum_upper = ub;

@@ -470,7 +470,7 @@ bool DisturbanceEnclosure<S>::quadratic_velocity(const VecNT<Interval>& W, VecNT
 }
 
 template <class S>
-bool DisturbanceEnclosure<S>::quadratic_velocity_ball(const VecN& scale, double radius, VecNT<Interval>& out) {
+bool DisturbanceEnclosure<S>::quadratic_velocity_matrices(const VecN& scale, std::vector<MatNT<Interval>>& N) {
   if constexpr (std::is_same<S, Interval>::value) {
     return false;
   } else {
@@ -487,10 +487,10 @@ bool DisturbanceEnclosure<S>::quadratic_velocity_ball(const VecN& scale, double 
     std::vector<VecNT<Interval>> plus(nn);
     for (int j = 0; j < nn; ++j) plus[j] = bias(j, scale[j], -1, 0);
     // x_jk = D^-1 Gamma(q)[S e_j, S e_k] for every D, q of the box.
-    std::vector<std::vector<VecNT<Interval>>> x(nn, std::vector<VecNT<Interval>>(nn));
+    N.assign(nn, MatNT<Interval>(nn, nn));
     for (int j = 0; j < nn; ++j)
       for (int k = j; k < nn; ++k) {
-        VecNT<Interval> g(nn);
+        VecNT<Interval> g(nn), x(nn);
         if (j == k) {
           const VecNT<Interval> minus = bias(j, -scale[j], -1, 0);
           for (int i = 0; i < nn; ++i) g[i] = (plus[j][i] + minus[i]) * Interval(0.5);
@@ -498,20 +498,25 @@ bool DisturbanceEnclosure<S>::quadratic_velocity_ball(const VecN& scale, double 
           const VecNT<Interval> both = bias(j, scale[j], k, scale[k]);
           for (int i = 0; i < nn; ++i) g[i] = (both[i] - plus[j][i] - plus[k][i]) * Interval(0.5);
         }
-        pre.solve(g, x[j][k]);
-        x[k][j] = x[j][k];
+        pre.solve(g, x);
+        for (int i = 0; i < nn; ++i) N[i](j, k) = N[i](k, j) = x[i];
       }
-    out.resize(nn);
-    const Interval r2 = sqr(Interval(radius));
-    for (int i = 0; i < nn; ++i) {
-      MatNT<Interval> Ni(nn, nn);
-      for (int j = 0; j < nn; ++j)
-        for (int k = 0; k < nn; ++k) Ni(j, k) = x[j][k][i];
-      const double b = (r2 * Interval(spectral_upper(Ni))).hi;
-      out[i] = Interval(-b, b);
-    }
     return true;
   }
+}
+
+template <class S>
+bool DisturbanceEnclosure<S>::quadratic_velocity_ball(const VecN& scale, double radius, VecNT<Interval>& out) {
+  std::vector<MatNT<Interval>> N;
+  if (!quadratic_velocity_matrices(scale, N)) return false;
+  const int nn = pr.n;
+  out.resize(nn);
+  const Interval r2 = sqr(Interval(radius));
+  for (int i = 0; i < nn; ++i) {
+    const double b = (r2 * Interval(spectral_upper(N[i]))).hi;
+    out[i] = Interval(-b, b);
+  }
+  return true;
 }
 
 #define CDCSYNTH_CERTIFY_INSTANTIATE(S)                                                     \

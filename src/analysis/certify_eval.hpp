@@ -74,6 +74,9 @@ struct DisturbanceEnclosure {
   /// radius^2 ||N_i||_2. The bounding box of the ball used by quadratic_velocity is up to n
   /// times larger in a quadratic. out_i = [-bound_i, bound_i].
   bool quadratic_velocity_ball(const VecN& scale, double radius, VecNT<Interval>& out);
+  /// The matrices of that quadratic form: N[i](j, k) encloses (D^-1 Gamma(q)[S e_j, S e_k])_i for
+  /// every D, q of the box (S = diag(scale)), so (D^-1 Gamma[S z, S z])_i = z^T N_i z.
+  bool quadratic_velocity_matrices(const VecN& scale, std::vector<MatNT<Interval>>& N);
 
   /// After evaluate() succeeded with need_n: the coefficient of e' in (34) at e' = 0 (the
   /// Jacobian dn/de' for e' scaled per joint by `scale`: column j is dn/de'_j times scale[j]),

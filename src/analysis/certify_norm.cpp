@@ -295,4 +295,16 @@ void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std:
   }
 }
 
+Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const double* u) {
+  const int n = N.empty() ? 0 : static_cast<int>(N[0].rows());
+  Interval qb(0.0);
+  for (int j = 0; j < n; ++j)
+    for (int k = 0; k < n; ++k) {
+      Interval pjk(0.0);
+      for (size_t e = 0; e < N.size(); ++e) pjk -= Interval(u[e]) * N[e](j, k);
+      qb += j == k ? Interval(std::max(0.0, pjk.hi)) : Interval(pjk.mag());
+    }
+  return Interval(qb.hi);
+}
+
 }  // namespace cdcsynth

@@ -53,6 +53,11 @@ double matrix_affine_upper(const MatN& A0, const std::vector<MatN>& J, const dou
 void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std::vector<MatN>& RG,
                           const double* r, const MatN& Rm, int* dir);
 
+/// An upper bound of max over |z_j| <= 1 of -sum_i u_i z^T N_i z (the N_inf bound's quadratic part
+/// -D^-1 Gamma[e', e'] for the sign pattern u): with P = -sum_i u_i N_i (interval, symmetric),
+/// sum_j max(0, P_jj) + sum_{j != k} |P_jk|, since z_j^2 is in [0, 1] and z_j z_k in [-1, 1].
+Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const double* u);
+
 double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::vector<int>& starts,
                            Eigen::VectorXd& argmax);
 
