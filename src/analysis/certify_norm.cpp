@@ -175,45 +175,64 @@ void dilation_terms(const MatN& K, const VecNT<Interval>& U, const VecNT<Interva
   for (int i = 0; i < n; ++i) sq += sqr(KV[i] - q * U[i]) + sqr(KtU[i] - q * V[i]);
   perp = sqrt(sq) / sqrt(nu2);
 }
+
+// The terms both dilation arguments start from, for x = (U; V)/nu with (U, V) A0's computed top
+// singular pair: q0 = x^T H0 x, p0 = ||(I - x x^T) H0 x|| and d0 >= z^T H0 z over unit z
+// orthogonal to x. H0 = dil(A0 - s1 U V^T) + s1 dil(U V^T) exactly, and z^T dil(U V^T) z =
+// 2 (z1^T U)(V^T z2) = -2 (V^T z2)^2 <= 0 on x's orthogonal complement (z1^T U = -z2^T V
+// there), so z^T H0 z <= ||A0 - s1 U V^T||_2. False when nu is not proven positive.
+struct TopPair {
+  VecNT<Interval> U, V;
+  Interval nu2, q0, p0, d0;
+};
+bool top_pair_terms(const MatN& A0, TopPair& t) {
+  const int n = static_cast<int>(A0.rows());
+  const Eigen::JacobiSVD<MatN> svd(A0, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const double s1 = svd.singularValues()(0);
+  t.U.resize(n), t.V.resize(n);
+  t.nu2 = Interval(0.0);
+  for (int i = 0; i < n; ++i) {
+    t.U[i] = Interval(svd.matrixU()(i, 0)), t.V[i] = Interval(svd.matrixV()(i, 0));
+    t.nu2 += sqr(t.U[i]) + sqr(t.V[i]);
+  }
+  if (!(t.nu2.lo > 0)) return false;
+  dilation_terms(A0, t.U, t.V, t.nu2, t.q0, t.p0);
+  MatNT<Interval> rest(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) rest(i, j) = Interval(A0(i, j)) - Interval(s1) * t.U[i] * t.V[j];
+  t.d0 = Interval(spectral_upper(rest));
+  return true;
+}
+
+Interval frobenius(const MatN& A) {
+  Interval acc(0.0);
+  for (int i = 0; i < A.rows(); ++i)
+    for (int j = 0; j < A.cols(); ++j) acc += sqr(Interval(A(i, j)));
+  return sqrt(acc);
+}
 }  // namespace
 
 double matrix_affine_upper(const MatN& A0, const std::vector<MatN>& J, const double* r, double* sign,
                            double* smear) {
-  const int n = static_cast<int>(A0.rows());
   const int m = static_cast<int>(J.size());
-  const Eigen::JacobiSVD<MatN> svd(A0, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const double s1 = svd.singularValues()(0);
-  VecNT<Interval> U(n), V(n);
-  Interval nu2(0.0);
-  for (int i = 0; i < n; ++i) {
-    U[i] = Interval(svd.matrixU()(i, 0)), V[i] = Interval(svd.matrixV()(i, 0));
-    nu2 += sqr(U[i]) + sqr(V[i]);
-  }
-  if (!(nu2.lo > 0)) return std::numeric_limits<double>::infinity();
+  TopPair t;
+  if (!top_pair_terms(A0, t)) return std::numeric_limits<double>::infinity();
+  const VecNT<Interval>&U = t.U, &V = t.V;
+  const Interval nu2 = t.nu2;
   // a: x^T H x <= x^T H0 x + sum_k r_k |x^T F_k x| (the exact maximum of a linear function
-  // over the box); g: ||(I - x x^T) H x|| <= ||(I - x x^T) H0 x|| + sum_k r_k ||(I - x x^T) F_k x||.
-  Interval q0, p0;
-  dilation_terms(A0, U, V, nu2, q0, p0);
-  Interval a = q0, g = p0;
-  // d: z^T H z over unit z orthogonal to x. H0 = dil(A0 - s1 U V^T) + s1 dil(U V^T) exactly,
-  // and z^T dil(U V^T) z = 2 (z1^T U)(V^T z2) = -2 (V^T z2)^2 <= 0 on x's orthogonal
-  // complement (z1^T U = -z2^T V there), so z^T H0 z <= ||A0 - s1 U V^T||_2.
-  MatNT<Interval> rest(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) rest(i, j) = Interval(A0(i, j)) - Interval(s1) * U[i] * V[j];
-  Interval d(spectral_upper(rest));
+  // over the box); g: ||(I - x x^T) H x|| <= ||(I - x x^T) H0 x|| + sum_k r_k ||(I - x x^T) F_k x||;
+  // d: z^T H z over unit z orthogonal to x, d0 + sum_k r_k ||J_k||_F.
+  Interval a = t.q0, g = t.p0, d = t.d0;
   std::vector<double> gk(m, 0.0);
   for (int k = 0; k < m; ++k) {
     sign[k] = 1.0;
     if (!(r[k] > 0)) continue;
-    Interval qk, pk, fro(0.0);
+    Interval qk, pk;
     dilation_terms(J[k], U, V, nu2, qk, pk);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) fro += sqr(Interval(J[k](i, j)));
     const Interval rk(r[k]);
     a += Interval(qk.mag()) * rk;
     g += pk * rk;
-    d += sqrt(fro) * rk;
+    d += frobenius(J[k]) * rk;
     sign[k] = qk.mid() >= 0 ? 1.0 : -1.0;
     gk[k] = (pk * rk).hi;
   }
@@ -229,40 +248,20 @@ double matrix_affine_upper(const MatN& A0, const std::vector<MatN>& J, const dou
   return phi.hi;
 }
 
-namespace {
-Interval frobenius(const MatN& A) {
-  Interval acc(0.0);
-  for (int i = 0; i < A.rows(); ++i)
-    for (int j = 0; j < A.cols(); ++j) acc += sqr(Interval(A(i, j)));
-  return sqrt(acc);
-}
-}  // namespace
-
 void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std::vector<MatN>& RG,
                           const double* r, const MatN& Rm, int* dir) {
-  const int n = static_cast<int>(A0.rows());
   const int m = static_cast<int>(J.size());
   for (int k = 0; k < m; ++k) dir[k] = 0;
-  const Eigen::JacobiSVD<MatN> svd(A0, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const double s1 = svd.singularValues()(0);
-  VecNT<Interval> U(n), V(n);
-  Interval nu2(0.0);
-  for (int i = 0; i < n; ++i) {
-    U[i] = Interval(svd.matrixU()(i, 0)), V[i] = Interval(svd.matrixV()(i, 0));
-    nu2 += sqr(U[i]) + sqr(V[i]);
-  }
-  if (!(nu2.lo > 0)) return;
+  TopPair t;
+  if (!top_pair_terms(A0, t)) return;
+  const VecNT<Interval>&U = t.U, &V = t.V;
+  const Interval nu2 = t.nu2;
   // For every z of the box, with H(z) = dil(dD(z)) and x = (U; V)/nu:
   //   a(z) = x^T H(z) x >= a_lo = x^T H0 x - sum_k r_k |x^T F_k x| - ||rho||,
   //   ||(I - x x^T) H(z) x|| <= g,  w^T H(z) w <= d (w unit, orthogonal to x),
   // the same terms as matrix_affine_upper's, with the remainder's ||rho||_2 <= ||Rm||_2 added.
-  Interval q0, p0;
-  dilation_terms(A0, U, V, nu2, q0, p0);
-  MatNT<Interval> rest(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) rest(i, j) = Interval(A0(i, j)) - Interval(s1) * U[i] * V[j];
   const Interval rho(spectral_upper(Rm));
-  Interval a_lo = q0 - rho, g = p0 + rho, d = Interval(spectral_upper(rest)) + rho;
+  Interval a_lo = t.q0 - rho, g = t.p0 + rho, d = t.d0 + rho;
   std::vector<Interval> qk(m), pk(m), fk(m);
   for (int k = 0; k < m; ++k) {
     if (!(r[k] > 0)) continue;
@@ -275,11 +274,11 @@ void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std:
   }
   // A top unit eigenvector y = alpha x + beta w of H(z): lambda_max = y^T H y >= a(z), and
   // y^T H y <= alpha^2 a(z) + 2 |alpha beta| g + beta^2 d, so beta^2 a(z) <= 2 |alpha beta| g + beta^2 d,
-  // i.e. |beta| / |alpha| <= 2 g / (a(z) - d) <= 2 g / (a_lo - d) =: t when a_lo > d.
+  // i.e. |beta| / |alpha| <= 2 g / (a(z) - d) <= 2 g / (a_lo - d) =: tan_max when a_lo > d.
   const Interval gap = a_lo - d;
   if (!(gap.lo > 0)) return;
-  const Interval t = Interval(2.0) * Interval(g.hi) / Interval(gap.lo);
-  const Interval s2 = Interval((sqr(t) / (Interval(1.0) + sqr(t))).hi);  // sin^2 theta, rounded up
+  const Interval tan_max = Interval(2.0) * Interval(g.hi) / Interval(gap.lo);
+  const Interval s2 = Interval((sqr(tan_max) / (Interval(1.0) + sqr(tan_max))).hi);  // sin^2 theta, rounded up
   const Interval s = sqrt(s2);
   for (int k = 0; k < m; ++k) {
     // y^T F y = alpha^2 x^T F x + 2 alpha beta w^T F x + beta^2 w^T F w for every F of the
