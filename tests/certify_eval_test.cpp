@@ -102,6 +102,70 @@ TEST(IntervalDynamics, RneaMassMatrixAndInverseEncloseEveryPointOnShippedRobots)
   }
 }
 
+// D is affine in a payload's mass m, so dD/dm depends on q only. On a box of q and m the
+// first-order form's enclosure of dD/dm must stay close to that derivative's range over the
+// box's q (sampled): an evaluation that subtracts two enclosures of one payload-dependent
+// quantity (the parallel-axis shift's -2 p_i u_i + 2 p.u on the diagonal, u = R h + m p / 2)
+// widens it by 4 |p_i| times u_i's width instead, on puma560's wrist several hundred times the
+// true variation (the payload sits on joint 4's axis there).
+TEST(IntervalDynamics, PayloadGradientOfTheMassMatrixStaysNearItsRange) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  using F = FirstOrder<16>;
+  for (const std::string& path : shipped_specs()) {
+    const Spec spec = load_spec(path);
+    const int n = spec.dof();
+    const Model model = build_model(spec.robot);
+    Data data(n);
+    DataTpl<F> fdata(n);
+    const double m1 = 2.5, w = 0.01;
+    double worst = 0;
+    for (int trial = 0; trial < 4; ++trial) {
+      const VecN q0 = test::random_vec(rng, n, 1.5);
+      // a point mass at a random point of the last body (trial 0: its origin)
+      const Vec3 c = trial == 0 ? Vec3(0, 0, 0) : Vec3(test::random_vec(rng, 3, 0.1));
+      auto with_payload = [&](auto& mdl, const auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        const int b = n - 1;
+        mdl.mass[b] = mdl.mass[b] + m;
+        for (int a = 0; a < 3; ++a) mdl.first_moment[b][a] = mdl.first_moment[b][a] + m * T(c[a]);
+        for (int a = 0; a < 3; ++a)
+          for (int d = 0; d < 3; ++d)
+            mdl.inertia_origin[b](a, d) = mdl.inertia_origin[b](a, d) + m * T((a == d ? c.squaredNorm() : 0.0) - c[a] * c[d]);
+      };
+      ModelTpl<F> fm = model.cast<F>();
+      with_payload(fm, F::variable(Interval(0.0, m1), 0));
+      VecNT<F> Q(n);
+      for (int i = 0; i < n; ++i) Q[i] = F::variable(Interval(q0[i] - w, q0[i] + w), 1 + i);
+      const MatNT<F> D = mass_matrix(fm, fdata, Q);
+      Model mh = model;
+      with_payload(mh, 1.0);
+      MatN lo = MatN::Constant(n, n, 1e300), hi = MatN::Constant(n, n, -1e300);
+      for (int p = 0; p < 200; ++p) {
+        VecN q(n);
+        for (int i = 0; i < n; ++i) q[i] = q0[i] + w * (p % 2 ? (u(rng) < 0 ? -1 : 1) : u(rng));
+        const MatN Dm = mass_matrix(mh, data, q);  // (a reference to data.D: copied)
+        const MatN d = Dm - mass_matrix(model, data, q);  // dD/dm at q
+        lo = lo.cwiseMin(d), hi = hi.cwiseMax(d);
+      }
+      const double scale = std::max(hi.cwiseAbs().maxCoeff(), lo.cwiseAbs().maxCoeff());
+      const MatN Dq = mass_matrix(mh, data, q0);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const Interval& g = D(i, j).g[0];
+          EXPECT_TRUE(g.lo <= lo(i, j) + 1e-9 * scale && hi(i, j) <= g.hi + 1e-9 * scale) << path << " D(" << i << ", " << j << "): [" << g.lo << ", " << g.hi << "] vs [" << lo(i, j) << ", " << hi(i, j) << "]";
+          // over the payload's range, relative to D's Jacobi scaling (what a preconditioned solve sees)
+          const double excess = m1 * ((g.hi - g.lo) - (hi(i, j) - lo(i, j)));
+          worst = std::max(worst, excess / std::sqrt(Dq(i, i) * Dq(j, j)));
+        }
+    }
+    // Measured: at most 0.12 (paper3dof-rods-urdf), puma560 0.095; with the diagonal's
+    // cancellation puma560 had 1.12 and paper3dof 0.107 against 0.020.
+    EXPECT_LE(worst, 0.25) << path << ": the enclosure of dD/dm exceeds its range by " << worst
+                           << " of D's scale over the payload range";
+  }
+}
+
 // The disturbance on a box of the full layout [t, e, e', s, relative errors, payload].
 TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) {
   std::mt19937 rng(9);

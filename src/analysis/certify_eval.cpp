@@ -142,6 +142,79 @@ void narrow(FirstOrder<K>& f, const Interval& centre, const double* radius, int 
 }
 }  // namespace
 
+namespace {
+// T X T^-1 for the upper triangular T and its interval inverse, with `left` = T or T C.
+MatNT<Interval> conjugate(const MatNT<Interval>& left, const MatNT<Interval>& X, const MatNT<Interval>& Tinv) {
+  const int n = static_cast<int>(X.rows());
+  MatNT<Interval> Y(n, n), W(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Interval acc(0.0);
+      for (int k = 0; k < n; ++k) acc += left(i, k) * X(k, j);
+      Y(i, j) = acc;
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Interval acc(0.0);
+      for (int k = 0; k <= j; ++k) acc += Y(i, k) * Tinv(k, j);
+      W(i, j) = acc;
+    }
+  return W;
+}
+
+// E = I - C [A], intersected with the mean-value form (I - C A(c)) - sum_k (C G_k) [-r_k, r_k].
+void residual_enclosure(const MatNT<Interval>& A, const MatN& C, const MatNT<Interval>* centre,
+                        const std::vector<MatNT<Interval>>* gradients, const double* radius,
+                        MatNT<Interval>& E) {
+  const int n = static_cast<int>(A.rows());
+  E.resize(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Interval acc(i == j ? 1.0 : 0.0);
+      for (int k = 0; k < n; ++k) acc -= Interval(C(i, k)) * A(k, j);
+      E(i, j) = acc;
+    }
+  if (!(centre && gradients && radius)) return;
+  // Each term keeps its coordinate's direction (see certify_eval.hpp).
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Interval acc(i == j ? 1.0 : 0.0);
+      for (int l = 0; l < n; ++l) acc -= Interval(C(i, l)) * (*centre)(l, j);
+      for (size_t k = 0; k < gradients->size(); ++k) {
+        if (!(radius[k] > 0)) continue;
+        Interval cg(0.0);
+        for (int l = 0; l < n; ++l) cg += Interval(C(i, l)) * (*gradients)[k](l, j);
+        acc -= cg * Interval(-radius[k], radius[k]);
+      }
+      E(i, j) = intersect(E(i, j), acc);
+    }
+}
+
+// The upper Cholesky factor T of M and an enclosure of T^-1 (interval back substitution);
+// false when M is not numerically positive definite.
+bool weighting(const MatN& M, MatN& T, MatNT<Interval>& Tinv) {
+  const int n = static_cast<int>(M.rows());
+  const Eigen::LLT<MatN> llt(M);
+  if (llt.info() != Eigen::Success) return false;
+  T = llt.matrixU();
+  Tinv.resize(n, n);
+  for (int j = 0; j < n; ++j)  // column j of T^-1: T x = e_j, T upper triangular
+    for (int i = n - 1; i >= 0; --i) {
+      Interval acc(i == j ? 1.0 : 0.0);
+      for (int k = i + 1; k < n; ++k) acc -= Interval(T(i, k)) * Tinv(k, j);
+      Tinv(i, j) = acc / Interval(T(i, i));
+    }
+  return true;
+}
+
+MatNT<Interval> as_interval(const MatN& X) {
+  MatNT<Interval> Y(X.rows(), X.cols());
+  for (int i = 0; i < X.rows(); ++i)
+    for (int j = 0; j < X.cols(); ++j) Y(i, j) = Interval(X(i, j));
+  return Y;
+}
+}  // namespace
+
 bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centre,
                           const std::vector<MatNT<Interval>>* gradients, const double* radius) {
   const int n = static_cast<int>(A.rows());
@@ -153,28 +226,7 @@ bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centr
     }
   C = mid.inverse();
   if (!C.allFinite()) return false;
-  E.resize(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      Interval acc(i == j ? 1.0 : 0.0);
-      for (int k = 0; k < n; ++k) acc -= Interval(C(i, k)) * A(k, j);
-      E(i, j) = acc;
-    }
-  if (centre && gradients && radius) {
-    // The mean-value form of I - C A(z): (I - C A(c)) - sum_k (C G_k) (z_k - c_k).
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) {
-        Interval acc(i == j ? 1.0 : 0.0);
-        for (int l = 0; l < n; ++l) acc -= Interval(C(i, l)) * (*centre)(l, j);
-        for (size_t k = 0; k < gradients->size(); ++k) {
-          if (!(radius[k] > 0)) continue;
-          Interval cg(0.0);
-          for (int l = 0; l < n; ++l) cg += Interval(C(i, l)) * (*gradients)[k](l, j);
-          acc -= cg * Interval(-radius[k], radius[k]);
-        }
-        E(i, j) = intersect(E(i, j), acc);
-      }
-  }
+  residual_enclosure(A, C, centre, gradients, radius, E);
   Interval worst(0.0);
   for (int i = 0; i < n; ++i) {
     Interval row(0.0);
@@ -194,32 +246,104 @@ bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centr
   // badly scaled (puma560: diagonal entries from 1e-4 to 3 kg m^2) and ||E||_inf, ||E||_2 do
   // not. T^-1 is enclosed by interval back substitution, so eps >= ||T E' T^-1||_2 for every
   // E' in E, and ||x||_T <= ||C b||_T / (1 - eps) as before.
-  const Eigen::LLT<MatN> llt(mid);
-  if (llt.info() != Eigen::Success) return false;
-  T = llt.matrixU();
-  Tinv.resize(n, n);
-  for (int j = 0; j < n; ++j)  // column j of T^-1: T x = e_j, T upper triangular
-    for (int i = n - 1; i >= 0; --i) {
-      Interval acc(i == j ? 1.0 : 0.0);
-      for (int k = i + 1; k < n; ++k) acc -= Interval(T(i, k)) * Tinv(k, j);
-      Tinv(i, j) = acc / Interval(T(i, i));
+  double best = std::numeric_limits<double>::infinity();
+  if (weighting(mid, T, Tinv)) best = spectral_upper(conjugate(as_interval(T), E, Tinv));
+  if (centre && gradients && radius) {
+    // The same norm built on the centre, C = A(c)^-1 and T from A(c), with each coordinate's
+    // direction kept. T E T^-1 above is an interval product of the entrywise enclosure E, which
+    // multiplies E's widths by |T| and |T^-1|: on a badly scaled D (puma560) many times the
+    // relative perturbation itself. With the mean value theorem, A(z) = A(c) + sum_k G'_k (z_k -
+    // c_k) for some G'_k in the gradient enclosure G_k (convex), so for every z of the box
+    //   ||T E(z) T^-1|| <= ||T (I - C A(c)) T^-1|| + sum_k r_k ||T C mid(G_k) T^-1||
+    //                      + ||T C S|| ||S^-1 (sum_k r_k rad G_k) S^-1|| ||S T^-1||
+    // (S = diag(sqrt(A(c)_ii)) a Jacobi scaling; the spectral norm of a matrix is at most that of
+    // any entrywise bound of its magnitudes). T C mid(G_k) T^-1 ~ T^-T dA/dz_k T^-1 is the
+    // relative change of A along z_k, and T C S ~ T^-T S, S T^-1 have the norm 1/sqrt(lambda_min)
+    // of the Jacobi-scaled A(c): both small where only A's scaling is poor.
+    MatN Mc(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) Mc(i, j) = (*centre)(i, j).mid();
+    MatN T2, C2 = Mc.inverse();
+    MatNT<Interval> Tinv2, E2;
+    if (C2.allFinite() && weighting(Mc, T2, Tinv2)) {
+      residual_enclosure(A, C2, centre, gradients, radius, E2);
+      const MatNT<Interval> T2i = as_interval(T2);
+      double e = spectral_upper(conjugate(T2i, E2, Tinv2));
+      MatNT<Interval> TC(n, n), TCS(n, n), ST(n, n), E0(n, n), P(n, n);
+      std::vector<double> sc(n);
+      for (int i = 0; i < n; ++i) sc[i] = std::sqrt(std::max(Mc(i, i), 0.0));
+      bool scaled = true;
+      for (int i = 0; i < n; ++i) scaled = scaled && sc[i] > 0 && std::isfinite(sc[i]);
+      if (scaled) {
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) {
+            Interval acc(0.0);
+            for (int k = i; k < n; ++k) acc += Interval(T2(i, k)) * Interval(C2(k, j));
+            TC(i, j) = acc;
+            TCS(i, j) = acc * Interval(sc[j]);
+            ST(i, j) = Interval(sc[i]) * Tinv2(i, j);
+            Interval e0(i == j ? 1.0 : 0.0);
+            for (int l = 0; l < n; ++l) e0 -= Interval(C2(i, l)) * (*centre)(l, j);
+            E0(i, j) = e0;
+          }
+        Interval total(spectral_upper(conjugate(T2i, E0, Tinv2)));
+        // The first-order part sum_k (z_k - c_k) W_k, W_k = T C mid(G_k) T^-1: by the triangle
+        // inequality (sum_k r_k ||W_k||_2), or by its Frobenius norm, whose square is the
+        // quadratic form of the Gram matrix <W_k, W_l> over the box (sum_kl r_k r_l |<W_k, W_l>|),
+        // far smaller when the coordinates move different parts of A; the smaller is taken.
+        std::vector<MatN> Wm;
+        std::vector<double> Wr;
+        Interval tri(0.0), radpart(0.0);
+        MatNT<Interval> Grs(n, n);
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) Grs(i, j) = Interval(0.0);
+        for (size_t k = 0; k < gradients->size(); ++k) {
+          if (!(radius[k] > 0)) continue;
+          const MatNT<Interval>& G = (*gradients)[k];
+          for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+              const double g = G(i, j).mid();
+              P(i, j) = Interval(g);
+              const double rg = std::max((Interval(G(i, j).hi) - Interval(g)).hi, (Interval(g) - Interval(G(i, j).lo)).hi);
+              Grs(i, j) += Interval(rg) * Interval(radius[k]);
+            }
+          const MatNT<Interval> W = conjugate(TC, P, Tinv2);
+          tri += Interval(spectral_upper(W)) * Interval(radius[k]);
+          MatN wm(n, n);
+          Interval wr(0.0);
+          for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+              wm(i, j) = W(i, j).mid();
+              wr += sqr(Interval(std::max((Interval(W(i, j).hi) - Interval(wm(i, j))).hi, (Interval(wm(i, j)) - Interval(W(i, j).lo)).hi)));
+            }
+          radpart += sqrt(wr) * Interval(radius[k]);
+          Wm.push_back(wm);
+          Wr.push_back(radius[k]);
+        }
+        Interval gram(0.0);
+        for (size_t a = 0; a < Wm.size(); ++a)
+          for (size_t b = a; b < Wm.size(); ++b) {
+            Interval dot(0.0);
+            for (int i = 0; i < n; ++i)
+              for (int j = 0; j < n; ++j) dot += Interval(Wm[a](i, j)) * Interval(Wm[b](i, j));
+            gram += Interval(dot.mag()) * Interval(Wr[a]) * Interval(Wr[b]) * Interval(a == b ? 1.0 : 2.0);
+          }
+        const Interval fro = sqrt(gram) + radpart;
+        total += Interval(std::min(tri.hi, fro.hi));
+        MatN Gs(n, n);
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) Gs(i, j) = (Interval(Grs(i, j).hi) / (Interval(sc[i]) * Interval(sc[j]))).hi;
+        total += Interval(spectral_upper(TCS)) * Interval(spectral_upper(Gs)) * Interval(spectral_upper(ST));
+        e = std::min(e, total.hi);
+      }
+      if (e < best) {
+        best = e;
+        C = C2, E = E2, T = T2, Tinv = Tinv2;
+      }
     }
-  MatNT<Interval> TE(n, n), TET(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      Interval acc(0.0);
-      for (int k = i; k < n; ++k) acc += Interval(T(i, k)) * E(k, j);
-      TE(i, j) = acc;
-    }
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      Interval acc(0.0);
-      for (int k = 0; k <= j; ++k) acc += TE(i, k) * Tinv(k, j);
-      TET(i, j) = acc;
-    }
-  const double eT = spectral_upper(TET);
-  if (!(eT < 1.0)) return false;
-  eps = eT, weighted = true;
+  }
+  if (!(best < 1.0)) return false;
+  eps = best, weighted = true;
   return true;
 }
 
@@ -234,7 +358,7 @@ void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
     ymax = two_norm ? (Interval(ymax) + sqr(Interval(acc.mag()))).hi : std::max(ymax, acc.mag());
   }
   if (two_norm) ymax = sqrt(Interval(ymax)).hi;  // ||C b||_2, rounded up
-  std::vector<double> rv(n);
+  std::vector<double> rv(n), dev;
   if (weighted) {
     // ||C b||_T = ||T y||_2 over the box of y; then |x_i| <= ||(T^-1)_i,:||_2 ||x||_T.
     Interval ty(0.0);
@@ -244,10 +368,14 @@ void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
       ty += sqr(Interval(acc.mag()));
     }
     const Interval R = sqrt(ty) / (Interval(1.0) - Interval(eps));
+    // x - y = E x for the one E of the system, so ||T (x - y)||_2 <= ||T E T^-1|| ||T x|| <= eps R
+    // and |x_i - y_i| <= ||(T^-1)_i,:||_2 eps R: a second enclosure, narrow when eps is.
+    dev.resize(n);
     for (int i = 0; i < n; ++i) {
       Interval row(0.0);
       for (int k = 0; k < n; ++k) row += sqr(Interval(Tinv(i, k).mag()));
       rv[i] = (sqrt(row) * Interval(R.hi)).hi;
+      dev[i] = (sqrt(row) * Interval(eps) * Interval(R.hi)).hi;
     }
   } else {
     const double r = (Interval(ymax) / (Interval(1.0) - Interval(eps))).hi;
@@ -258,6 +386,7 @@ void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
     Interval acc = y[i];
     for (int j = 0; j < n; ++j) acc += E(i, j) * Interval(-rv[j], rv[j]);
     x[i] = intersect(acc, Interval(-rv[i], rv[i]));
+    if (weighted) x[i] = intersect(x[i], y[i] + Interval(-dev[i], dev[i]));
   }
   // One refinement step x <- (y + E x) intersected with x.
   VecNT<Interval> x2(n);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "cdcsynth/dynamics/algorithms.hpp"
 
@@ -176,9 +177,26 @@ void crba_passes(const ModelTpl<S>& model, DataTpl<S>& data) {
     const Mat3T<S>& R = data.R[i];
     const Vec3T<S>& p = model.p_placement[i];
     const Vec3T<S> hr = R * data.hc[i];
-    const Vec3T<S> u = hr + S(0.5) * data.mc[i] * p;
-    Mat3T<S> shifted = R * data.Ic[i] * R.transpose() - p * u.transpose() - u * p.transpose();
-    shifted.diagonal().array() += S(2) * p.dot(u);
+    Mat3T<S> shifted;
+    if constexpr (std::is_arithmetic<S>::value) {
+      const Vec3T<S> u = hr + S(0.5) * data.mc[i] * p;
+      shifted = R * data.Ic[i] * R.transpose() - p * u.transpose() - u * p.transpose();
+      shifted.diagonal().array() += S(2) * p.dot(u);
+    } else {
+      // Enclosures (interval scalars): the same shift written per entry, so that no entry
+      // subtracts two enclosures of one quantity (the diagonal's -2 p_i u_i + 2 p.u would
+      // widen by 4 |p_i| rad u_i, a large payload's mass times the offset along the axis):
+      //   I'_ii += 2 sum_{l != i} p_l hr_l + m sum_{l != i} p_l^2,  I'_ij -= p_i hr_j + hr_i p_j + m p_i p_j
+      shifted = R * data.Ic[i] * R.transpose();
+      const S& m = data.mc[i];
+      for (int a = 0; a < 3; ++a) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        shifted(a, a) += S(2) * (p[b] * hr[b] + p[c] * hr[c]) + m * (square(p[b]) + square(p[c]));
+        const S off = -(p[a] * hr[b] + hr[a] * p[b]) - m * (p[a] * p[b]);
+        shifted(a, b) += off;
+        shifted(b, a) += off;
+      }
+    }
     data.mc[i - 1] += data.mc[i];
     data.hc[i - 1] += hr + data.mc[i] * p;
     data.Ic[i - 1] += shifted;
