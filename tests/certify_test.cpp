@@ -214,12 +214,16 @@ TEST(Certify, ASixJointArmsNBoundWithManyFreeCoordinates) {
     task.budget = 300;
     const cdcsynth::BoundResult sampled = cdcsynth::compute_bound(task);
     cdcsynth::CertifyOptions o;
-    o.max_boxes = 2000;
+    o.max_boxes = 500;
     const cdcsynth::CertifiedBound c = cdcsynth::certify_bound(task, sampled.value, o);
     EXPECT_NE(c.status, "unsupported") << c.reason;
     // Both reach the linear part's block bound within this budget (without the fix the test
-    // crashed there, rc 139, checked), though neither proves a finite bound yet.
+    // crashed there, rc 139, checked) and prove a finite bound in it (measured: split 628,
+    // tight 891 rad/s^2 against about 28 found). Before D's enclosures lost the parallel-axis
+    // cancellation and the weighted preconditioner was built on the centre, neither had a
+    // finite bound within 2000 boxes.
     EXPECT_GE(c.boxes, o.max_boxes);
+    EXPECT_TRUE(std::isfinite(c.upper)) << cdcsynth::to_string(v) << ": no finite bound in " << c.boxes << " boxes";
     EXPECT_GE(c.upper, sampled.value) << cdcsynth::to_string(v);
   }
 }
@@ -515,5 +519,68 @@ TEST(Certify, WeightedPreconditionerEnclosesSolutionsOfABadlyScaledMatrix) {
     }
   }
   EXPECT_GE(weighted, 10);  // the weighted norm was what proved it, in most trials
+}
+
+// The same scaling, now as a box's mean-value data: A(z) = A0 + sum_k z_k G_k, |z_k| <= r_k, each
+// G_k a relative change D S_k D of A0 (S_k symmetric, ||S_k||_F = 1), as init() gets them from a
+// first-order box. The entrywise enclosure's T E T^-1 multiplies E's widths by |T| and |T^-1|;
+// the bound built on the centre keeps each coordinate's direction. It must prove every member
+// nonsingular where the entrywise one does not, and its solve must contain the sampled
+// solutions and stay within a few times their componentwise range (the wrist-like rows too).
+TEST(Certify, CentredWeightedPreconditionerKeepsEachCoordinatesDirection) {
+  using namespace cdcsynth;
+  std::mt19937 rng(31);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> u(-1, 1);
+  const int n = 6, m = 10;
+  int proven = 0, entrywise_proven = 0;
+  double worst_ratio = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    MatN Q(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) Q(i, j) = nd(rng);
+    VecN d(n);
+    for (int i = 0; i < n; ++i) d[i] = std::sqrt(3.0 * std::pow(1e-4 / 3.0, i / 5.0));
+    const MatN A0 = d.asDiagonal() * (Q * Q.transpose() + n * MatN::Identity(n, n)) * d.asDiagonal();
+    std::vector<MatN> G(m);
+    std::vector<double> r(m, 0.5);
+    for (int k = 0; k < m; ++k) {
+      MatN S(n, n);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j) S(i, j) = S(j, i) = nd(rng);
+      G[k] = d.asDiagonal() * (S / S.norm()) * d.asDiagonal();
+    }
+    MatNT<Interval> A(n, n), Ac(n, n);
+    std::vector<MatNT<Interval>> grads(m, MatNT<Interval>(n, n));
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        Interval acc(A0(i, j));
+        for (int k = 0; k < m; ++k) acc += Interval(G[k](i, j)) * Interval(-r[k], r[k]), grads[k](i, j) = Interval(G[k](i, j));
+        A(i, j) = acc;
+        Ac(i, j) = Interval(A0(i, j));
+      }
+    Preconditioner plain, pre;
+    entrywise_proven += plain.init(A);
+    if (!pre.init(A, &Ac, &grads, r.data())) continue;
+    ++proven;
+    VecNT<Interval> b(n), x(n);
+    VecN bv(n);
+    for (int i = 0; i < n; ++i) bv[i] = nd(rng), b[i] = Interval(bv[i]);
+    pre.solve(b, x);
+    VecN lo = VecN::Constant(n, 1e300), hi = VecN::Constant(n, -1e300);
+    for (int s = 0; s < 400; ++s) {
+      MatN As = A0;
+      for (int k = 0; k < m; ++k) As += (s % 2 ? (u(rng) < 0 ? -r[k] : r[k]) : r[k] * u(rng)) * G[k];
+      const VecN xs = As.lu().solve(bv);
+      lo = lo.cwiseMin(xs), hi = hi.cwiseMax(xs);
+      for (int i = 0; i < n; ++i)
+        ASSERT_TRUE(x[i].lo - 1e-9 * std::fabs(xs[i]) <= xs[i] && xs[i] <= x[i].hi + 1e-9 * std::fabs(xs[i]))
+            << trial << " " << i << ": " << xs[i] << " not in [" << x[i].lo << ", " << x[i].hi << "]";
+    }
+    for (int i = 0; i < n; ++i) worst_ratio = std::max(worst_ratio, (x[i].hi - x[i].lo) / (hi[i] - lo[i]));
+  }
+  EXPECT_EQ(proven, 20);
+  EXPECT_LE(entrywise_proven, 5);
+  EXPECT_LE(worst_ratio, 15.0);  // measured 9.97 (400 samples per trial understate the range a little)
 }
 }  // namespace

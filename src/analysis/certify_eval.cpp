@@ -388,14 +388,25 @@ void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
     x[i] = intersect(acc, Interval(-rv[i], rv[i]));
     if (weighted) x[i] = intersect(x[i], y[i] + Interval(-dev[i], dev[i]));
   }
-  // One refinement step x <- (y + E x) intersected with x.
+  // Refinement steps x <- (y + E x) intersected with x: every step keeps the solution (x = y + E x
+  // holds for it), and componentwise they shrink far below the norm ball above where E is small
+  // but the scaling poor (puma560's wrist rows: the ball's radius there is ||T^-1_i|| R, set by
+  // the large joints). Until a step narrows the total width by less than 1 %, at most 10.
   VecNT<Interval> x2(n);
-  for (int i = 0; i < n; ++i) {
-    Interval acc = y[i];
-    for (int j = 0; j < n; ++j) acc += E(i, j) * x[j];
-    x2[i] = intersect(acc, x[i]);
+  double width = 0;
+  for (int i = 0; i < n; ++i) width += x[i].hi - x[i].lo;
+  for (int step = 0; step < 10; ++step) {
+    double w2 = 0;
+    for (int i = 0; i < n; ++i) {
+      Interval acc = y[i];
+      for (int j = 0; j < n; ++j) acc += E(i, j) * x[j];
+      x2[i] = intersect(acc, x[i]);
+      w2 += x2[i].hi - x2[i].lo;
+    }
+    x = x2;
+    if (!(w2 < 0.99 * width)) break;
+    width = w2;
   }
-  x = x2;
 }
 
 template <class S>
