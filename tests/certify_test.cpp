@@ -473,6 +473,18 @@ TEST(Certify, EdotCoefficientAndQuadraticBallEncloseThePointValues) {
 }  // namespace
 
 namespace {
+// A random symmetric positive definite n x n matrix D (Q Q^T + n I) D with the diagonal scaling
+// D from sqrt(3) to sqrt(1e-4) (like puma560's shoulder against its wrist); D in `d`.
+cdcsynth::MatN badly_scaled(std::mt19937& rng, int n, cdcsynth::VecN& d) {
+  std::normal_distribution<double> nd;
+  cdcsynth::MatN Q(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) Q(i, j) = nd(rng);
+  d.resize(n);
+  for (int i = 0; i < n; ++i) d[i] = std::sqrt(3.0 * std::pow(1e-4 / 3.0, i / 5.0));
+  return d.asDiagonal() * (Q * Q.transpose() + n * cdcsynth::MatN::Identity(n, n)) * d.asDiagonal();
+}
+
 // The preconditioned solve on a badly scaled interval matrix (diagonal from 1e-4 to 3, like
 // puma560's wrist against its shoulder), each entry +-0.8 % wide: ||I - C[A]||_inf and _2 are
 // >= 1 there, so only the weighted norm ||T x||_2 proves every member nonsingular; then the
@@ -485,12 +497,8 @@ TEST(Certify, WeightedPreconditionerEnclosesSolutionsOfABadlyScaledMatrix) {
   int weighted = 0;
   for (int trial = 0; trial < 20; ++trial) {
     const int n = 6;
-    MatN Q(n, n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) Q(i, j) = nd(rng);
-    VecN d(n);
-    for (int i = 0; i < n; ++i) d[i] = std::sqrt(3.0 * std::pow(1e-4 / 3.0, i / 5.0));
-    const MatN A0 = d.asDiagonal() * (Q * Q.transpose() + n * MatN::Identity(n, n)) * d.asDiagonal();
+    VecN d;
+    const MatN A0 = badly_scaled(rng, n, d);
     MatNT<Interval> A(n, n);
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) {
@@ -536,12 +544,8 @@ TEST(Certify, CentredWeightedPreconditionerKeepsEachCoordinatesDirection) {
   int proven = 0, entrywise_proven = 0;
   double worst_ratio = 0;
   for (int trial = 0; trial < 20; ++trial) {
-    MatN Q(n, n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) Q(i, j) = nd(rng);
-    VecN d(n);
-    for (int i = 0; i < n; ++i) d[i] = std::sqrt(3.0 * std::pow(1e-4 / 3.0, i / 5.0));
-    const MatN A0 = d.asDiagonal() * (Q * Q.transpose() + n * MatN::Identity(n, n)) * d.asDiagonal();
+    VecN d;
+    const MatN A0 = badly_scaled(rng, n, d);
     std::vector<MatN> G(m);
     std::vector<double> r(m, 0.5);
     for (int k = 0; k < m; ++k) {
