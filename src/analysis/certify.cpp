@@ -790,6 +790,9 @@ CertifiedBound Solver<K>::run(double lower) {
   }
   for (int cell = 0; cell < pr_.samples(); ++cell)
     out.cells.push_back({cell, t_lo(cell), t_hi(cell), cell_lower_[cell], cell_upper[cell]});
+  if (!std::isfinite(out.upper))
+    out.reason = "no finite upper bound within " + std::to_string(out.boxes) + " boxes: D was not proven positive "
+                 "definite on some box (its enclosure there is too wide; more boxes, --certify-budget, split it further)";
   out.lower = best_lower_;
   out.lower_x = best_x_;
   out.lower_sample = best_sample_;
