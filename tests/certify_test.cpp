@@ -362,6 +362,50 @@ bool inside_slack(const Interval& I, double v) {
   return I.lo - s <= v && v <= I.hi + s;
 }
 
+// symmetric_eigen_range (the N bound's quadratic part over the e'-ball: radius^2 times
+// [min(0, lambda_min), max(0, lambda_max)]): on random symmetric interval matrices, every
+// eigenvalue of sampled symmetric members lies inside, and the ends are within Weyl's
+// ||rad||_2 of mid's extreme eigenvalues (plus rounding), so the range is not a norm bound.
+TEST(Certify, SymmetricEigenRangeEnclosesEveryMembersSpectrum) {
+  using namespace cdcsynth;
+  std::mt19937 rng(41);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> u(-1, 1);
+  int one_sided = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 2 + trial % 6;
+    MatN M(n, n), R(n, n);
+    const double shift = trial % 3 == 0 ? 3.0 : 0.0;  // a third definite: one end of the range is far from 0
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) {
+        M(i, j) = M(j, i) = nd(rng) + (i == j ? shift : 0.0);
+        R(i, j) = R(j, i) = 0.01 * std::fabs(nd(rng));
+      }
+    MatNT<Interval> A(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) A(i, j) = Interval(M(i, j) - R(i, j), M(i, j) + R(i, j));
+    const Interval range = symmetric_eigen_range(A);
+    const Eigen::SelfAdjointEigenSolver<MatN> mid(M, Eigen::EigenvaluesOnly);
+    const double rad = R.norm();  // Frobenius >= spectral
+    EXPECT_GE(range.lo, mid.eigenvalues()(0) - rad - 1e-9) << trial;
+    EXPECT_LE(range.hi, mid.eigenvalues()(n - 1) + rad + 1e-9) << trial;
+    one_sided += range.lo > 0;
+    for (int s = 0; s < 50; ++s) {
+      MatN X = M;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j) {
+          const double d = R(i, j) * (s % 2 ? (u(rng) < 0 ? -1 : 1) : u(rng));
+          X(i, j) += d;
+          if (j != i) X(j, i) += d;
+        }
+      const Eigen::SelfAdjointEigenSolver<MatN> es(X, Eigen::EigenvaluesOnly);
+      ASSERT_GE(es.eigenvalues()(0), range.lo) << trial;
+      ASSERT_LE(es.eigenvalues()(n - 1), range.hi) << trial;
+    }
+  }
+  EXPECT_GE(one_sided, 30);  // the definite third: a norm bound would never give lo > 0
+}
+
 // The two enclosures the N bound's structured e' part rests on, on random boxes of every
 // shipped robot without a drive train, against point evaluations of the double code:
 // - edot_coefficient: the coefficient A of e' in (34), column j = (n(e' = +s_j e_j) -

@@ -249,10 +249,19 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       VecNT<Interval> ball(n);
       if (fo_.quadratic_velocity_ball(space_.scale_edot, rho_e, ball))
         for (int i = 0; i < n; ++i) quad[i] = intersect(quad[i], ball[i]);
-      VecN a0(n), ra(n);
+      // The quadratic part -D^-1 Gamma[e', e'] lies in -quad, which need not be centred at 0
+      // (over the ball its range is radius^2 [min(0, lambda_min N_i), max(0, lambda_max N_i)]):
+      // its midpoint moves into the centre a0 and only its radius about it stays in the remainder.
+      VecN a0(n), ra(n), quad_rad(n);
+      VecNT<Interval> centre_n(n);
       for (int i = 0; i < n; ++i) {
-        a0[i] = iv_.n[i].mid();
-        Interval acc(radius_about(iv_.n[i], a0[i]));
+        const double qc = quad[i].mid();
+        quad_rad[i] = radius_about(quad[i], qc);
+        centre_n[i] = iv_.n[i] - Interval(qc);
+        a0[i] = centre_n[i].mid();
+      }
+      for (int i = 0; i < n; ++i) {
+        Interval acc(radius_about(centre_n[i], a0[i]));
         Interval re(0.0), rs(0.0), rj(0.0);
         for (int k = 0; k < m_; ++k) {
           const bool in_joint = joint_whole && std::find(joint_e.begin(), joint_e.end(), k) != joint_e.end();
@@ -262,7 +271,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           else if (is_s_[k]) rs += sqr(Interval(Rg(i, k)));
           else re += sqr(Interval(Rg(i, k)));
         }
-        acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad[i].mag());
+        acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad_rad[i]);
         ra[i] = acc.hi;
       }
       // Blocks of the linear part; `cols` maps block columns back to z indices, `width` is
@@ -344,7 +353,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         }
         VecN ra2(n);
         for (int i = 0; i < n; ++i) {
-          Interval acc(radius_about(iv_.n[i], a0[i]));
+          Interval acc(radius_about(centre_n[i], a0[i]));
           Interval re(0.0), rj(0.0), rs(0.0);
           for (int k = 0; k < m_; ++k) {
             const bool in_joint = joint_whole && std::find(joint_e.begin(), joint_e.end(), k) != joint_e.end();
@@ -354,7 +363,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             else if (joint_whole) rj += sqr(Interval(rho(i, k)));
             else re += sqr(Interval(rho(i, k)));
           }
-          acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad[i].mag());
+          acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad_rad[i]);
           ra2[i] = acc.hi;
         }
         // Blocks: the same as above with the analytic columns from the centre's coefficients,

@@ -653,8 +653,9 @@ bool DisturbanceEnclosure<S>::quadratic_velocity_ball(const VecN& scale, double 
   out.resize(nn);
   const Interval r2 = sqr(Interval(radius));
   for (int i = 0; i < nn; ++i) {
-    const double b = (r2 * Interval(spectral_upper(N[i]))).hi;
-    out[i] = Interval(-b, b);
+    // z^T N_i z over ||z|| <= 1 ranges over [min(0, lambda_min), max(0, lambda_max)] (N_i symmetric)
+    const Interval lam = symmetric_eigen_range(N[i]);
+    out[i] = Interval((r2 * Interval(std::min(0.0, lam.lo))).lo, (r2 * Interval(std::max(0.0, lam.hi))).hi);
   }
   return true;
 }

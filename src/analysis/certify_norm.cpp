@@ -52,6 +52,49 @@ double spectral_upper(const MatNT<Interval>& A) {
   return (Interval(spectral_upper(mid)) + Interval(spectral_upper(rad))).hi;
 }
 
+namespace {
+// sigma >= lambda_max(M) for a symmetric double M: slightly above the computed largest eigenvalue,
+// accepted when sigma I - M is proven positive definite by interval Cholesky; else ||M||_2's bound.
+double eigen_upper(const MatN& M) {
+  const int n = static_cast<int>(M.rows());
+  const Eigen::SelfAdjointEigenSolver<MatN> es(M, Eigen::EigenvaluesOnly);
+  Interval fro(0.0);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) fro += sqr(Interval(M(i, j)));
+  const double f = sqrt(fro).hi;
+  const double lam = es.eigenvalues()(n - 1);
+  const double sigma = lam + 1e-9 * f + 1e-300;
+  if (!std::isfinite(sigma) || !(sigma < f)) return spectral_upper(M);
+  MatNT<Interval> P(n, n), L(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) P(i, j) = (i == j ? Interval(sigma) : Interval(0.0)) - Interval(M(i, j));
+  return interval_cholesky(P, L) ? sigma : spectral_upper(M);
+}
+}  // namespace
+
+Interval symmetric_eigen_range(const MatNT<Interval>& A) {
+  const int n = static_cast<int>(A.rows());
+  MatN mid(n, n), rad(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const Interval& a = A(i, j);
+      if (!a.finite()) return Interval(-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
+      mid(i, j) = a.mid();
+      rad(i, j) = std::max((Interval(a.hi) - Interval(mid(i, j))).hi, (Interval(mid(i, j)) - Interval(a.lo)).hi);
+    }
+  mid = (0.5 * (mid + mid.transpose())).eval();  // symmetric (A is; its midpoints up to rounding)
+  // the symmetrisation moves mid by at most |mid - mid^T| / 2 entrywise: into rad
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const Interval d = (Interval(A(i, j).mid()) - Interval(mid(i, j)));
+      rad(i, j) = (Interval(rad(i, j)) + Interval(d.mag())).hi;
+    }
+  const Interval r(spectral_upper(rad));
+  const double hi = (Interval(eigen_upper(mid)) + r).hi;
+  const double lo = (Interval(-eigen_upper(MatN(-mid))) - r).lo;
+  return Interval(lo, hi);
+}
+
 }  // namespace cdcsynth
 
 namespace cdcsynth {

@@ -13,6 +13,11 @@ double spectral_upper(const MatN& C);
 /// than kMaxDof on both sides: the Frobenius norm).
 double spectral_upper_rect(const Eigen::MatrixXd& C);
 
+/// An enclosure of the eigenvalues of every symmetric matrix in a symmetric interval matrix A:
+/// [lambda_min(mid) - ||rad||_2, lambda_max(mid) + ||rad||_2] (Weyl), each end of mid's spectrum
+/// proven by interval Cholesky of sigma I - mid (or mid - sigma I); otherwise +-||A||_2.
+Interval symmetric_eigen_range(const MatNT<Interval>& A);
+
 /// An upper bound of ||A||_2 over every A in an interval matrix:
 /// ||A|| <= ||mid|| + ||A - mid|| <= ||mid|| + || rad || (rad entrywise, non-negative).
 double spectral_upper(const MatNT<Interval>& A);
