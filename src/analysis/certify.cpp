@@ -251,11 +251,20 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         for (int i = 0; i < n; ++i) quad[i] = intersect(quad[i], ball[i]);
       // The quadratic part -D^-1 Gamma[e', e'] lies in -quad, which need not be centred at 0
       // (over the ball its range is radius^2 [min(0, lambda_min N_i), max(0, lambda_max N_i)]):
-      // its midpoint moves into the centre a0 and only its radius about it stays in the remainder.
+      // its midpoint can move into the centre a0, leaving only its radius in the remainder.
+      // Both are sound; the shift is taken when it shrinks ||a0|| + ||quadratic part|| (it can
+      // also push a0 outward: paper3dof without payload, N 1.35 -> 1.55 % at 10 ms if always).
       VecN a0(n), ra(n), quad_rad(n);
       VecNT<Interval> centre_n(n);
+      double shifted = 0, plain = 0, shifted_q = 0, plain_q = 0;
       for (int i = 0; i < n; ++i) {
-        const double qc = quad[i].mid();
+        const double qc = quad[i].mid(), c0 = iv_.n[i].mid();
+        shifted += (c0 - qc) * (c0 - qc), plain += c0 * c0;
+        shifted_q += sqr(Interval(radius_about(quad[i], qc))).hi, plain_q += sqr(Interval(quad[i].mag())).hi;
+      }
+      const bool shift = std::sqrt(shifted) + std::sqrt(shifted_q) < std::sqrt(plain) + std::sqrt(plain_q);
+      for (int i = 0; i < n; ++i) {
+        const double qc = shift ? quad[i].mid() : 0.0;
         quad_rad[i] = radius_about(quad[i], qc);
         centre_n[i] = iv_.n[i] - Interval(qc);
         a0[i] = centre_n[i].mid();
