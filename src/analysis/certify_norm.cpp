@@ -54,7 +54,7 @@ double spectral_upper(const MatNT<Interval>& A) {
 
 namespace {
 // sigma >= lambda_max(M) for a symmetric double M: slightly above the computed largest eigenvalue,
-// accepted when sigma I - M is proven positive definite by interval Cholesky; else ||M||_2's bound.
+// accepted when sigma I - M is proven positive definite by interval Cholesky; else ||M||_F.
 double eigen_upper(const MatN& M) {
   const int n = static_cast<int>(M.rows());
   const Eigen::SelfAdjointEigenSolver<MatN> es(M, Eigen::EigenvaluesOnly);
@@ -64,11 +64,11 @@ double eigen_upper(const MatN& M) {
   const double f = sqrt(fro).hi;
   const double lam = es.eigenvalues()(n - 1);
   const double sigma = lam + 1e-9 * f + 1e-300;
-  if (!std::isfinite(sigma) || !(sigma < f)) return spectral_upper(M);
+  if (!std::isfinite(sigma) || !(sigma < f)) return f;  // ||M||_F >= ||M||_2 >= lambda_max
   MatNT<Interval> P(n, n), L(n, n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) P(i, j) = (i == j ? Interval(sigma) : Interval(0.0)) - Interval(M(i, j));
-  return interval_cholesky(P, L) ? sigma : spectral_upper(M);
+  return interval_cholesky(P, L) ? sigma : f;
 }
 }  // namespace
 
