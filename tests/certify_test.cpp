@@ -362,6 +362,49 @@ bool inside_slack(const Interval& I, double v) {
   return I.lo - s <= v && v <= I.hi + s;
 }
 
+// quadratic_pattern_upper (N_inf's quadratic part for one sign pattern) against a dense grid of
+// the box [-1, 1]^n for n = 2..4 (where the vertex enumeration applies) with indefinite and
+// negative definite matrices among them, whose maximum lies inside the box, not at a vertex.
+TEST(Certify, QuadraticPatternUpperIsAboveTheGridMaximum) {
+  using namespace cdcsynth;
+  std::mt19937 rng(43);
+  std::normal_distribution<double> nd;
+  int below_magnitude_bound = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 2 + trial % 3, entries = n;
+    std::vector<MatNT<Interval>> N(entries, MatNT<Interval>(n, n));
+    std::vector<MatN> mid(entries, MatN(n, n));
+    std::vector<double> u(entries);
+    for (int e = 0; e < entries; ++e) {
+      u[e] = nd(rng) < 0 ? -1.0 : 1.0;
+      const double shift = trial % 4 == 0 ? -2.0 : 0.0;  // a quarter: -u^T N z z^T definite one way
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j) {
+          mid[e](i, j) = mid[e](j, i) = nd(rng) + (i == j ? shift * u[e] : 0.0);
+          N[e](i, j) = N[e](j, i) = Interval(mid[e](i, j) - 1e-3, mid[e](i, j) + 1e-3);
+        }
+    }
+    const double bound = quadratic_pattern_upper(N, u.data()).hi;
+    double magnitude_bound = 0;  // sum_j max(0, P_jj) + sum_{j != k} |P_jk| at the midpoints
+    MatN P = MatN::Zero(n, n);
+    for (int e = 0; e < entries; ++e) P -= u[e] * mid[e];
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) magnitude_bound += j == k ? std::max(0.0, P(j, j)) : std::fabs(P(j, k));
+    const int g = 21;
+    double grid = -1e300;
+    std::vector<int> idx(n, 0);
+    for (int c = 0; c < static_cast<int>(std::pow(g, n)); ++c) {
+      VecN z(n);
+      for (int j = 0, rest = c; j < n; ++j, rest /= g) z[j] = -1.0 + 2.0 * (rest % g) / (g - 1);
+      grid = std::max(grid, z.dot(P * z));
+    }
+    EXPECT_GE(bound, grid - 1e-9) << trial;
+    EXPECT_LE(bound, magnitude_bound + 0.01 * n * n) << trial;
+    below_magnitude_bound += bound < magnitude_bound - 1e-6;
+  }
+  EXPECT_GE(below_magnitude_bound, 10);  // the vertices are tighter in many cases
+}
+
 // symmetric_eigen_range (the N bound's quadratic part over the e'-ball: radius^2 times
 // [min(0, lambda_min), max(0, lambda_max)]): on random symmetric interval matrices, every
 // eigenvalue of sampled symmetric members lies inside, and the ends are within Weyl's

@@ -60,7 +60,9 @@ void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std:
 
 /// An upper bound of max over |z_j| <= 1 of -sum_i u_i z^T N_i z (the N_inf bound's quadratic part
 /// -D^-1 Gamma[e', e'] for the sign pattern u): with P = -sum_i u_i N_i (interval, symmetric),
-/// sum_j max(0, P_jj) + sum_{j != k} |P_jk|, since z_j^2 is in [0, 1] and z_j z_k in [-1, 1].
+/// sum_j max(0, P_jj) + sum_{j != k} |P_jk|, since z_j^2 is in [0, 1] and z_j z_k in [-1, 1]; for
+/// n <= 4 also the maximum over the vertices of z^T P' z (P' = P with its diagonal raised to >= 0,
+/// convex in each z_j, so maximal at a vertex), whichever is smaller.
 Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const double* u);
 
 double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::vector<int>& starts,
