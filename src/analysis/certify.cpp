@@ -326,13 +326,17 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       // ||rho'_i||_2; the same for e' with its ball's radius. The gradient enclosures of n in
       // e' and s used above are of A and B over the whole box, so their widths (first order in
       // the box) enter the remainder; here only rho', of second order, does.
+      // A box the plain form already settles (upper <= (1 + tol) lower) needs no second form:
+      // it is set aside either way, and edot_coefficient's 2n first-order bias torques are the
+      // dearest part of an N box.
+      const bool refine = !(upper <= (1 + opt_.tol) * best_lower_);
       MatNT<Interval> Ac;
       MatNT<F> Ab;
-      if (!edot_index_.empty()) {
+      if (refine && !edot_index_.empty()) {
         iv_.edot_coefficient(space_.scale_edot, Ac);
         fo_.edot_coefficient(space_.scale_edot, Ab, &iv_);
       }
-      {
+      if (refine) {
         const Interval ksg = Interval(pr_.ks) * Interval(space_.gamma);
         const SearchLayout layout = pr_.layout();
         auto joint_of = [&](int k) { return layout.at(space_.full_index[k]).k; };
