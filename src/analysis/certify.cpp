@@ -20,11 +20,6 @@ bool certifiable(BoundKind) { return true; }
 namespace {
 
 inline void restrict_to(Interval& x, double lo, double hi) { x = intersect(x, Interval(lo, hi)); }
-// max |x - m| over x in g, rounded up: the radius about a chosen centre m (Interval::rad() is
-// the half-width, which does not cover g about its rounded midpoint).
-inline double radius_about(const Interval& g, double m) {
-  return std::max((Interval(g.hi) - Interval(m)).hi, (Interval(m) - Interval(g.lo)).hi);
-}
 template <int K>
 void restrict_to(FirstOrder<K>& x, double lo, double hi) { x.v = intersect(x.v, Interval(lo, hi)); }
 

@@ -162,24 +162,31 @@ MatNT<Interval> conjugate(const MatNT<Interval>& left, const MatNT<Interval>& X,
   return W;
 }
 
+// I - C X, enclosed.
+MatNT<Interval> identity_minus(const MatN& C, const MatNT<Interval>& X) {
+  const int n = static_cast<int>(X.rows());
+  MatNT<Interval> E(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Interval acc(i == j ? 1.0 : 0.0);
+      for (int k = 0; k < n; ++k) acc -= Interval(C(i, k)) * X(k, j);
+      E(i, j) = acc;
+    }
+  return E;
+}
+
 // E = I - C [A], intersected with the mean-value form (I - C A(c)) - sum_k (C G_k) [-r_k, r_k].
 void residual_enclosure(const MatNT<Interval>& A, const MatN& C, const MatNT<Interval>* centre,
                         const std::vector<MatNT<Interval>>* gradients, const double* radius,
                         MatNT<Interval>& E) {
   const int n = static_cast<int>(A.rows());
-  E.resize(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      Interval acc(i == j ? 1.0 : 0.0);
-      for (int k = 0; k < n; ++k) acc -= Interval(C(i, k)) * A(k, j);
-      E(i, j) = acc;
-    }
+  E = identity_minus(C, A);
   if (!(centre && gradients && radius)) return;
   // Each term keeps its coordinate's direction (see certify_eval.hpp).
+  const MatNT<Interval> E0 = identity_minus(C, *centre);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
-      Interval acc(i == j ? 1.0 : 0.0);
-      for (int l = 0; l < n; ++l) acc -= Interval(C(i, l)) * (*centre)(l, j);
+      Interval acc = E0(i, j);
       for (size_t k = 0; k < gradients->size(); ++k) {
         if (!(radius[k] > 0)) continue;
         Interval cg(0.0);
@@ -269,7 +276,7 @@ bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centr
       residual_enclosure(A, C2, centre, gradients, radius, E2);
       const MatNT<Interval> T2i = as_interval(T2);
       double e = spectral_upper(conjugate(T2i, E2, Tinv2));
-      MatNT<Interval> TC(n, n), TCS(n, n), ST(n, n), E0(n, n), P(n, n);
+      MatNT<Interval> TC(n, n), TCS(n, n), ST(n, n), P(n, n);
       std::vector<double> sc(n);
       for (int i = 0; i < n; ++i) sc[i] = std::sqrt(std::max(Mc(i, i), 0.0));
       bool scaled = true;
@@ -282,11 +289,8 @@ bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centr
             TC(i, j) = acc;
             TCS(i, j) = acc * Interval(sc[j]);
             ST(i, j) = Interval(sc[i]) * Tinv2(i, j);
-            Interval e0(i == j ? 1.0 : 0.0);
-            for (int l = 0; l < n; ++l) e0 -= Interval(C2(i, l)) * (*centre)(l, j);
-            E0(i, j) = e0;
           }
-        Interval total(spectral_upper(conjugate(T2i, E0, Tinv2)));
+        Interval total(spectral_upper(conjugate(T2i, identity_minus(C2, *centre), Tinv2)));
         // The first-order part sum_k (z_k - c_k) W_k, W_k = T C mid(G_k) T^-1: by the triangle
         // inequality (sum_k r_k ||W_k||_2), or by its Frobenius norm, whose square is the
         // quadratic form of the Gram matrix <W_k, W_l> over the box (sum_kl r_k r_l |<W_k, W_l>|),
@@ -304,7 +308,7 @@ bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centr
             for (int j = 0; j < n; ++j) {
               const double g = G(i, j).mid();
               P(i, j) = Interval(g);
-              const double rg = std::max((Interval(G(i, j).hi) - Interval(g)).hi, (Interval(g) - Interval(G(i, j).lo)).hi);
+              const double rg = radius_about(G(i, j), g);
               Grs(i, j) += Interval(rg) * Interval(radius[k]);
             }
           const MatNT<Interval> W = conjugate(TC, P, Tinv2);
@@ -314,7 +318,7 @@ bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centr
           for (int i = 0; i < n; ++i)
             for (int j = 0; j < n; ++j) {
               wm(i, j) = W(i, j).mid();
-              wr += sqr(Interval(std::max((Interval(W(i, j).hi) - Interval(wm(i, j))).hi, (Interval(wm(i, j)) - Interval(W(i, j).lo)).hi)));
+              wr += sqr(Interval(radius_about(W(i, j), wm(i, j))));
             }
           radpart += sqrt(wr) * Interval(radius[k]);
           Wm.push_back(wm);
@@ -358,7 +362,7 @@ void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
     ymax = two_norm ? (Interval(ymax) + sqr(Interval(acc.mag()))).hi : std::max(ymax, acc.mag());
   }
   if (two_norm) ymax = sqrt(Interval(ymax)).hi;  // ||C b||_2, rounded up
-  std::vector<double> rv(n), dev;
+  double rv[kMaxDof], dev[kMaxDof];  // per solve, in the box loop: no heap
   if (weighted) {
     // ||C b||_T = ||T y||_2 over the box of y; then |x_i| <= ||(T^-1)_i,:||_2 ||x||_T.
     Interval ty(0.0);
@@ -370,7 +374,6 @@ void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
     const Interval R = sqrt(ty) / (Interval(1.0) - Interval(eps));
     // x - y = E x for the one E of the system, so ||T (x - y)||_2 <= ||T E T^-1|| ||T x|| <= eps R
     // and |x_i - y_i| <= ||(T^-1)_i,:||_2 eps R: a second enclosure, narrow when eps is.
-    dev.resize(n);
     for (int i = 0; i < n; ++i) {
       Interval row(0.0);
       for (int k = 0; k < n; ++k) row += sqr(Interval(Tinv(i, k).mag()));

@@ -37,18 +37,21 @@ double spectral_upper_rect(const Eigen::MatrixXd& C0) {
 
 double spectral_upper(const MatN& C) { return spectral_upper_rect(Eigen::MatrixXd(C)); }
 
-double spectral_upper(const MatNT<Interval>& A) {
-  const int n = static_cast<int>(A.rows());
-  MatN mid(n, A.cols()), rad(n, A.cols());
-  for (int i = 0; i < n; ++i)
+bool mid_rad(const MatNT<Interval>& A, MatN& mid, MatN& rad) {
+  mid.resize(A.rows(), A.cols()), rad.resize(A.rows(), A.cols());
+  for (int i = 0; i < A.rows(); ++i)
     for (int j = 0; j < A.cols(); ++j) {
       const Interval& a = A(i, j);
-      if (!a.finite()) return std::numeric_limits<double>::infinity();
+      if (!a.finite()) return false;
       mid(i, j) = a.mid();
-      // |a - mid| <= max(hi - mid, mid - lo), rounded up
-      rad(i, j) = std::max((Interval(a.hi) - Interval(mid(i, j))).hi,
-                           (Interval(mid(i, j)) - Interval(a.lo)).hi);
+      rad(i, j) = radius_about(a, mid(i, j));  // |a - mid| <= max(hi - mid, mid - lo), rounded up
     }
+  return true;
+}
+
+double spectral_upper(const MatNT<Interval>& A) {
+  MatN mid, rad;
+  if (!mid_rad(A, mid, rad)) return std::numeric_limits<double>::infinity();
   return (Interval(spectral_upper(mid)) + Interval(spectral_upper(rad))).hi;
 }
 
@@ -74,14 +77,9 @@ double eigen_upper(const MatN& M) {
 
 Interval symmetric_eigen_range(const MatNT<Interval>& A) {
   const int n = static_cast<int>(A.rows());
-  MatN mid(n, n), rad(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      const Interval& a = A(i, j);
-      if (!a.finite()) return Interval(-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
-      mid(i, j) = a.mid();
-      rad(i, j) = std::max((Interval(a.hi) - Interval(mid(i, j))).hi, (Interval(mid(i, j)) - Interval(a.lo)).hi);
-    }
+  MatN mid, rad;
+  if (!mid_rad(A, mid, rad))
+    return Interval(-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
   mid = (0.5 * (mid + mid.transpose())).eval();  // symmetric (A is; its midpoints up to rounding)
   // the symmetrisation moves mid by at most |mid - mid^T| / 2 entrywise: into rad
   for (int i = 0; i < n; ++i)

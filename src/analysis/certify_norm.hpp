@@ -1,9 +1,19 @@
 #pragma once
 // Proven upper bounds of spectral norms (internal to the certified bounds).
 #include "cdcsynth/dynamics/interval_algorithms.hpp"
+#include <algorithm>
 #include <vector>
 
 namespace cdcsynth {
+
+/// max |x - m| over x in g, rounded up: the radius about a chosen centre m (Interval's half-width
+/// does not cover g about its rounded midpoint).
+inline double radius_about(const Interval& g, double m) {
+  return std::max((Interval(g.hi) - Interval(m)).hi, (Interval(m) - Interval(g.lo)).hi);
+}
+
+/// mid and rad (about mid, rounded up) of an interval matrix; false when an entry is not finite.
+bool mid_rad(const MatNT<Interval>& A, MatN& mid, MatN& rad);
 
 /// sigma >= ||C||_2 for a double matrix: sigma slightly above the computed largest singular
 /// value, accepted only when sigma^2 I - C^T C is proven positive definite by interval
