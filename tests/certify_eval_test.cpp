@@ -264,6 +264,88 @@ TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) 
   EXPECT_TRUE(panda && viscous && coulomb);  // the drive-train cases were among them
 }
 
+// The second-order form (certify.cpp, second_order_gradients) on the box coordinates t, e,
+// relative errors and payload (e', s at points): on random boxes of paper3dof and planar2 the
+// Hessian enclosure of n contains central second differences of the double evaluator at 100
+// points per box, in coordinates scaled to the box ([-1, 1] each: H_z = w_a w_b H_x); the
+// differences' own error (step 1e-3 of the box) is far below the 1e-5 allowed.
+TEST(IntervalDynamics, SecondOrderHessianOfTheDisturbanceEnclosesSecondDifferences) {
+  using SO = SecondOrder<10>;
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(0, 1);
+  int checked = 0;
+  for (const char* name : {"specs/paper3dof.yaml", "specs/planar2.yaml"}) {
+    const Spec spec = load_spec(test::source_path(name));
+    const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
+    const int n = pr.n, dim = pr.dimension();
+    std::vector<int> vars{0};
+    for (int i = 0; i < n; ++i) vars.push_back(1 + i);
+    for (int j = 0; j < pr.p; ++j) vars.push_back(1 + 3 * n + j);
+    vars.push_back(dim - 1);
+    ASSERT_LE(static_cast<int>(vars.size()), 10) << name;
+    DisturbanceEvaluator ev(pr);
+    DisturbanceEnclosure<SO> so(pr);
+    DisturbanceEnclosure<Interval> centre(pr);
+    for (int box = 0; box < 4; ++box) {
+      const int k = static_cast<int>(u(rng) * (pr.samples() - 1));
+      std::vector<double> lo(dim), hi(dim);
+      lo[0] = k * pr.tbeta, hi[0] = std::min((k + 1) * pr.tbeta, pr.duration);
+      for (int i = 0; i < 3 * n; ++i) {
+        const double c = 0.02 * (2 * u(rng) - 1), w = i < n ? 0.01 : 0.0;  // e' and s: points
+        lo[1 + i] = c - w, hi[1 + i] = c + w;
+      }
+      for (int j = 0; j < pr.p; ++j) {
+        const double b = pr.uncertainty.parameters[j].bound, a = -b + 1.6 * b * u(rng);
+        lo[1 + 3 * n + j] = a, hi[1 + 3 * n + j] = a + 0.4 * b;
+      }
+      const double p0 = pr.uncertainty.payload_min, pw = pr.uncertainty.payload_max - p0;
+      lo[dim - 1] = p0 + 0.9 * pw * u(rng), hi[dim - 1] = lo[dim - 1] + 0.1 * pw;
+      std::vector<SO> X(dim);
+      std::vector<Interval> C(dim);
+      std::vector<double> c(dim), w(dim), radius(vars.size());
+      for (int j = 0; j < dim; ++j) {
+        c[j] = 0.5 * (lo[j] + hi[j]), w[j] = 0.5 * (hi[j] - lo[j]);
+        X[j] = SO(Interval(lo[j], hi[j]));
+        C[j] = Interval(c[j]);
+      }
+      for (size_t a = 0; a < vars.size(); ++a) {
+        X[vars[a]] = SO::variable(Interval(lo[vars[a]], hi[vars[a]]), static_cast<int>(a));
+        radius[a] = w[vars[a]] * (1 + 1e-15);
+      }
+      ASSERT_TRUE(centre.evaluate(C.data(), k, true)) << name;
+      ASSERT_TRUE(so.evaluate(X.data(), k, true, &centre, radius.data(), static_cast<int>(vars.size()))) << name;
+      const double h = 1e-3;
+      for (int p = 0; p < 100; ++p) {
+        std::vector<double> z(dim, 0.0);
+        for (int j : vars) z[j] = (2 * u(rng) - 1) * (1 - 2 * h);
+        auto at = [&](int a, double da, int b, double db) {
+          std::vector<double> x(dim);
+          for (int j = 0; j < dim; ++j) x[j] = c[j] + w[j] * z[j];
+          x[vars[a]] += w[vars[a]] * da;
+          x[vars[b]] += w[vars[b]] * db;
+          return VecN(ev.evaluate(x.data(), k, true).n);
+        };
+        const VecN f0 = at(0, 0, 0, 0);
+        for (size_t a = 0; a < vars.size(); ++a)
+          for (size_t b = a; b < vars.size(); ++b) {
+            VecN d2;
+            if (a == b) d2 = (at(a, h, a, 0) - 2 * f0 + at(a, -h, a, 0)) / (h * h);
+            else d2 = (at(a, h, b, h) - at(a, h, b, -h) - at(a, -h, b, h) + at(a, -h, b, -h)) / (4 * h * h);
+            const Interval scale = Interval(w[vars[a]]) * Interval(w[vars[b]]);
+            for (int i = 0; i < n; ++i) {
+              const Interval hz = so.n[i].h[SO::pair(static_cast<int>(a), static_cast<int>(b))] * scale;
+              const double slack = 1e-5 * (1 + std::fabs(d2[i]));
+              ASSERT_TRUE(hz.lo - slack <= d2[i] && d2[i] <= hz.hi + slack)
+                  << name << " n_" << i << " pair " << a << "," << b << ": " << d2[i] << " not in [" << hz.lo << ", " << hz.hi << "]";
+              ++checked;
+            }
+          }
+      }
+    }
+  }
+  EXPECT_GT(checked, 10000);
+}
+
 // The dual bound of max ||a + sum_b J_b w_b|| over ||w_b|| <= 1 (the N bound's core): above
 // the maximum found by projected gradient ascent from many starts, and close to it (a linear
 // map of small blocks is nearly the first-order maximum ||a|| + sum_b ||J_b^T a|| / ||a||).

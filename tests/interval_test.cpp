@@ -8,6 +8,7 @@
 
 #include "cdcsynth/dynamics/first_order.hpp"
 #include "cdcsynth/dynamics/interval.hpp"
+#include "cdcsynth/dynamics/second_order.hpp"
 
 namespace {
 
@@ -158,6 +159,37 @@ TEST(Interval, FirstOrderGradientEnclosesTheDerivative) {
       EXPECT_TRUE(f.g[0].contains(fx)) << a << " " << b;
       EXPECT_TRUE(f.g[1].contains(fy));
     }
+}
+
+
+TEST(Interval, SecondOrderHessianEnclosesTheSecondDerivatives) {
+  using S = cdcsynth::SecondOrder<3>;
+  // f(x, y) = sin(x) y / sqrt(1 + x^2) + cos(x y) / (2 + y) on a box, with a constant factor and
+  // a third, unused variable (its row of the Hessian must be zero); derivatives by central
+  // differences of the double function at points inside (error below 1e-6 here).
+  // A small box, so that the enclosures are tight and a wrong term shows.
+  const Interval X(0.3, 0.31), Y(1.0, 1.03);
+  const S x = S::variable(X, 0), y = S::variable(Y, 1), z = S::variable(Interval(5.0), 2);
+  const S f = sin(x) * y / sqrt(S(1.0) + x * x) + cos(x * y) / (S(2.0) + y) + S(0.0) * z;
+  auto fd = [](double a, double b) { return std::sin(a) * b / std::sqrt(1 + a * a) + std::cos(a * b) / (2 + b); };
+  const double h = 1e-4, slack = 1e-6;
+  auto in = [&](const Interval& I, double v) { return I.lo - slack <= v && v <= I.hi + slack; };
+  for (int i = 0; i <= 10; ++i)
+    for (int j = 0; j <= 12; ++j) {
+      const double a = 0.3 + 0.001 * i, b = 1.0 + 0.0025 * j;
+      const double hxx = (fd(a + h, b) - 2 * fd(a, b) + fd(a - h, b)) / (h * h);
+      const double hyy = (fd(a, b + h) - 2 * fd(a, b) + fd(a, b - h)) / (h * h);
+      const double hxy = (fd(a + h, b + h) - fd(a + h, b - h) - fd(a - h, b + h) + fd(a - h, b - h)) / (4 * h * h);
+      EXPECT_TRUE(f.v.contains(fd(a, b)));
+      EXPECT_TRUE(in(f.g[0], (fd(a + h, b) - fd(a - h, b)) / (2 * h)));
+      EXPECT_TRUE(in(f.h[S::pair(0, 0)], hxx)) << a << " " << b << " " << hxx;
+      EXPECT_TRUE(in(f.h[S::pair(1, 1)], hyy)) << a << " " << b << " " << hyy;
+      EXPECT_TRUE(in(f.h[S::pair(0, 1)], hxy)) << a << " " << b << " " << hxy;
+    }
+  for (int k = 0; k < 3; ++k) EXPECT_LT(f.h[S::pair(k, 2)].mag(), 1e-300);  // 0, outward-rounded
+  // Tight: on this small box each second derivative varies by a few percent.
+  for (int p : {S::pair(0, 0), S::pair(0, 1), S::pair(1, 1)})
+    EXPECT_LT(f.h[p].width(), 0.2 * f.h[p].mag() + 1e-3) << p;
 }
 
 }  // namespace

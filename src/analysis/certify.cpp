@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <queue>
 
 #include "cdcsynth/io/errors.hpp"
@@ -18,10 +19,16 @@ namespace cdcsynth {
 bool certifiable(BoundKind) { return true; }
 
 namespace {
+constexpr int kSecondOrderSize = 10;  // the second-order form's variables: the box coordinates of paper3dof's N
+}  // namespace
+
+namespace {
 
 inline void restrict_to(Interval& x, double lo, double hi) { x = intersect(x, Interval(lo, hi)); }
 template <int K>
 void restrict_to(FirstOrder<K>& x, double lo, double hi) { x.v = intersect(x.v, Interval(lo, hi)); }
+template <int K>
+void restrict_to(SecondOrder<K>& x, double lo, double hi) { x.v = intersect(x.v, Interval(lo, hi)); }
 
 template <int K>
 class Solver {
@@ -29,7 +36,7 @@ class Solver {
   using F = FirstOrder<K>;
   Solver(const BoundTask& task, const CertifyOptions& options)
       : pr_(*task.problem), space_(*task.problem, task.neighbourhood, task.gamma, task.kind),
-        opt_(options), fo_(pr_), iv_(pr_), ev_(pr_), m_(space_.free()) {
+        opt_(options), fo_(pr_), fc_(pr_), iv_(pr_), ev_(pr_), m_(space_.free()) {
     is_s_.assign(m_, 0);
     in_ball_.assign(m_, 0);
     for (const auto& ball : space_.balls)
@@ -44,6 +51,10 @@ class Solver {
       analytic_.assign(m_, 0);
       for (int j : s_index_) analytic_[j] = 1, is_s_[j] = 1;
       for (int j : edot_index_) analytic_[j] = 1;
+      for (int j = 0; j < m_; ++j)
+        if (!analytic_[j]) so_index_.push_back(j);
+      if (options.second_order && static_cast<int>(so_index_.size()) <= kSecondOrderSize)
+        so_ = std::make_unique<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>>(pr_);
     }
   }
 
@@ -118,12 +129,18 @@ class Solver {
   }
 
   Bounded bound(int cell, const double* lo, const double* hi);
+  void second_order_gradients(int cell, const double* lo, const double* hi, const double* c, const double* r);
   void try_lower(int cell, const double* z);
 
   const DisturbanceProblem& pr_;
   SearchSpace space_;
   CertifyOptions opt_;
   DisturbanceEnclosure<F> fo_;
+  DisturbanceEnclosure<F> fc_;  // the first-order form at the box centre (second_order_gradients)
+  // N, N_inf with at most kSecondOrderSize box coordinates (so_index_: their z indices, the
+  // second-order form's variables in that order; e' and s enter it as their values, 0).
+  std::unique_ptr<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>> so_;
+  std::vector<int> so_index_;
   DisturbanceEnclosure<Interval> iv_;
   DisturbanceEvaluator ev_;
   int m_;
@@ -152,6 +169,59 @@ void Solver<K>::try_lower(int cell, const double* zc) {
     best_x_.assign(x, x + pr_.dimension());
     best_sample_ = cell;
   }
+}
+
+// N, N_inf: the gradient enclosures of n over the box narrowed by second-order information,
+// where the first-order form's own enclosures keep a constant excess factor however small the
+// box (docs/analysis.md §4a, "Second-order forms"). With H the Hessian enclosure over the box
+// and g(c) the gradient at the centre c, moving the box coordinates from c to z one at a time
+// in index order, the k-th step is
+//   n(.., z_k, c_k+1, ..) - n(.., c_k, c_k+1, ..) = (g_k(c) + sum_{l<k} H_kl (z_l - c_l) + H_kk (z_k - c_k)/2) (z_k - c_k)
+// (Taylor in z_k about the path's previous point, whose gradient is g_k(c) plus the mean value
+// theorem along the earlier steps), so the mean-value form's coefficient of (z_k - c_k) lies in
+// g_k(c) + sum_{l<k} |H_kl| r_l [-1, 1] + |H_kk| r_k / 2 [-1, 1], and in the first-order
+// enclosure G_k as well (the mean value theorem on that step): their intersection replaces G_k.
+// The second-order form's variables are the box coordinates only (e' and s, held at 0 in the
+// box, enter it as constants): the coefficients of e' and s keep their first-order enclosures
+// here and get their own mean-value forms in the N bound's second form.
+template <int K>
+void Solver<K>::second_order_gradients(int cell, const double* lo, const double* hi, const double* c,
+                                       const double* r) {
+  using SO = SecondOrder<kSecondOrderSize>;
+  const int ms = static_cast<int>(so_index_.size());
+  SO zs[K], xs[4 * kMaxDof + kMaxParameters + 4];
+  double rs[kSecondOrderSize];
+  for (int j = 0; j < m_; ++j) zs[j] = SO(Interval(lo[j], hi[j]));
+  for (int a = 0; a < ms; ++a) {
+    const int j = so_index_[a];
+    zs[j] = SO::variable(Interval(lo[j], hi[j]), a);
+    rs[a] = r[j];
+  }
+  to_full(zs, cell, xs);
+  if (!so_->evaluate(xs, cell, true, &iv_, rs, ms)) return;
+  F zp[K], xp[4 * kMaxDof + kMaxParameters + 4];
+  for (int j = 0; j < m_; ++j) zp[j] = F::variable(Interval(c[j]), j);
+  to_full(zp, cell, xp);
+  double zero[K] = {};
+  if (!fc_.evaluate(xp, cell, true, &iv_, zero, m_)) return;
+  // a_of[k]: the second-order variable of z index k (-1: e' or s)
+  int a_of[K];
+  std::fill(a_of, a_of + m_, -1);
+  for (int a = 0; a < ms; ++a) a_of[so_index_[a]] = a;
+  for (int i = 0; i < pr_.n; ++i)
+    for (int k = 0; k < m_; ++k) {
+      if (a_of[k] < 0) continue;  // e', s: their coefficients' Hessians are not computed (the N bound's second form)
+      const int a = a_of[k];
+      Interval rho(0.0);
+      for (int b = 0; b <= a; ++b) {
+        if (!(rs[b] > 0)) continue;
+        const Interval hb = Interval(so_->n[i].h[SO::pair(b, a)].mag()) * Interval(rs[b]);
+        rho += b == a ? hb * Interval(0.5) : hb;
+      }
+      const Interval centred = fc_.n[i].g[k] + Interval(-rho.hi, rho.hi);
+      const Interval both = intersect(fo_.n[i].g[k], centred);
+      if (both.lo <= both.hi) fo_.n[i].g[k] = both;
+    }
 }
 
 template <int K>
@@ -194,6 +264,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
     return {kInf, w < 0 ? widest() : w};
   }
 
+  if (so_ && centre_ok) second_order_gradients(cell, lo, hi, c, r);
   // Per-entry gradient magnitudes over the box, and the smear |G_k| r_k of each coordinate.
   double smear[K] = {};
   double cp[K];  // the point of the centred form (centre, or a face where monotone)

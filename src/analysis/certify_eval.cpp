@@ -134,12 +134,16 @@ void DisturbanceEnclosure<S>::set_plant(const S* relative, const S& payload) {
 namespace {
 // value <- value intersected with centre + sum_k g_k [-r_k, r_k] (both enclose the function).
 inline void narrow(Interval&, const Interval&, const double*, int) {}
-template <int K>
-void narrow(FirstOrder<K>& f, const Interval& centre, const double* radius, int m) {
+template <class F>  // FirstOrder<K>, SecondOrder<K>
+void narrow(F& f, const Interval& centre, const double* radius, int m) {
   Interval mv = centre;
   for (int k = 0; k < m; ++k) mv += f.g[k] * Interval(-radius[k], radius[k]);
   f.v = intersect(f.v, mv);
 }
+template <class T>
+struct is_second_order : std::false_type {};
+template <int K>
+struct is_second_order<SecondOrder<K>> : std::true_type {};
 }  // namespace
 
 namespace {
@@ -525,6 +529,27 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centr
         pre.solve(rhs, g);
         for (int i = 0; i < nn; ++i) b[i].g[kk] = g[i];
       }
+      if constexpr (is_second_order<S>::value) {
+        // Differentiating D x = b twice: D x_kl = b_kl - D_kl x - D_k x_l - D_l x_k, with the
+        // gradients x_k just enclosed (b[].g now holds them) and every factor over the box.
+        for (int k = 0; k < static_cast<int>(b[0].g.size()); ++k)
+          for (int l = k; l < static_cast<int>(b[0].g.size()); ++l) {
+            const int p = S::pair(k, l);
+            if (k >= m || l >= m) {
+              for (int i = 0; i < nn; ++i) b[i].h[p] = Interval(0.0);
+              continue;
+            }
+            for (int i = 0; i < nn; ++i) {
+              Interval acc = b[i].h[p];
+              for (int j = 0; j < nn; ++j)
+                acc -= D(i, j).h[p] * xv[j] + D(i, j).g[k] * b[j].g[l] + D(i, j).g[l] * b[j].g[k];
+              rhs[i] = acc;
+            }
+            pre.solve(rhs, g);
+            for (int i = 0; i < nn; ++i) b[i].h[p] = g[i];
+          }
+        for (int i = 0; i < nn; ++i) b[i].order = 2;
+      }
       for (int i = 0; i < nn; ++i) {
         b[i].v = xv[i];
         for (int kk = m; kk < static_cast<int>(b[i].g.size()); ++kk) b[i].g[kk] = Interval(0.0);
@@ -569,6 +594,8 @@ namespace {
 inline const Interval& value_of(const Interval& x) { return x; }
 template <int K>
 const Interval& value_of(const FirstOrder<K>& x) { return x.v; }
+template <int K>
+const Interval& value_of(const SecondOrder<K>& x) { return x.v; }
 template <class S>
 Vec3T<Interval> value_of(const Vec3T<S>& x) {
   return Vec3T<Interval>(value_of(x[0]), value_of(x[1]), value_of(x[2]));
@@ -672,6 +699,7 @@ CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<16>)
 CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<24>)
 CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<48>)
 CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<56>)
+CDCSYNTH_CERTIFY_INSTANTIATE(SecondOrder<10>)
 #undef CDCSYNTH_CERTIFY_INSTANTIATE
 
 }  // namespace cdcsynth

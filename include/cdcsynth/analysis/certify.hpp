@@ -19,6 +19,9 @@ struct CertifyOptions {
   // (about 2 s per bound on paper3dof here); a wall-clock limit is optional.
   long max_boxes = 40000;     // boxes bounded, per bound
   double max_seconds = std::numeric_limits<double>::infinity();  // wall-clock seconds, per bound
+  // N, N_inf with at most 10 box coordinates (t, e, parameter errors, payload): n's gradient
+  // enclosures narrowed by its Hessian over the box (certify.cpp, second_order_gradients)
+  bool second_order = true;
 };
 
 struct CertifiedBound {

@@ -7,6 +7,7 @@
 #include "cdcsynth/dynamics/algorithms.hpp"
 #include "cdcsynth/dynamics/first_order.hpp"
 #include "cdcsynth/dynamics/interval.hpp"
+#include "cdcsynth/dynamics/second_order.hpp"
 
 namespace cdcsynth {
 
@@ -25,13 +26,20 @@ CDCSYNTH_INTERVAL_EXTERN(FirstOrder<16>)
 CDCSYNTH_INTERVAL_EXTERN(FirstOrder<24>)
 CDCSYNTH_INTERVAL_EXTERN(FirstOrder<48>)
 CDCSYNTH_INTERVAL_EXTERN(FirstOrder<56>)
+CDCSYNTH_INTERVAL_EXTERN(SecondOrder<10>)
 #undef CDCSYNTH_INTERVAL_EXTERN
 
 /// The interval lower end of a scalar (the value's, for a first-order form).
 inline double lower_end(const Interval& x) { return x.lo; }
 template <int K>
 double lower_end(const FirstOrder<K>& x) { return x.v.lo; }
+template <int K>
+double lower_end(const SecondOrder<K>& x) { return x.v.lo; }
 inline Interval square(const Interval& x) { return sqr(x); }
+template <int K>
+SecondOrder<K> square(const SecondOrder<K>& x) {
+  return SecondOrder<K>::apply(x, sqr(x.v), Interval(2.0) * x.v, Interval(2.0));
+}
 template <int K>
 FirstOrder<K> square(const FirstOrder<K>& x) {
   FirstOrder<K> r;
