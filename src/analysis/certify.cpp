@@ -208,20 +208,26 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
   int a_of[K];
   std::fill(a_of, a_of + m_, -1);
   for (int a = 0; a < ms; ++a) a_of[so_index_[a]] = a;
-  for (int i = 0; i < pr_.n; ++i)
+  auto narrow_gradients = [&](F& f, const SO& hess, const F& at_centre) {
     for (int k = 0; k < m_; ++k) {
       if (a_of[k] < 0) continue;  // e', s: their coefficients' Hessians are not computed (the N bound's second form)
       const int a = a_of[k];
       Interval rho(0.0);
       for (int b = 0; b <= a; ++b) {
         if (!(rs[b] > 0)) continue;
-        const Interval hb = Interval(so_->n[i].h[SO::pair(b, a)].mag()) * Interval(rs[b]);
+        const Interval hb = Interval(hess.h[SO::pair(b, a)].mag()) * Interval(rs[b]);
         rho += b == a ? hb * Interval(0.5) : hb;
       }
-      const Interval centred = fc_.n[i].g[k] + Interval(-rho.hi, rho.hi);
-      const Interval both = intersect(fo_.n[i].g[k], centred);
-      if (both.lo <= both.hi) fo_.n[i].g[k] = both;
+      const Interval both = intersect(f.g[k], at_centre.g[k] + Interval(-rho.hi, rho.hi));
+      if (both.lo <= both.hi) f.g[k] = both;
     }
+  };
+  // n, and dD: the coefficient of s is -k_s gamma dD(y), whose mean-value forms over the box
+  // (N's second form, N_inf's structured s columns) use dD's gradients in the same way.
+  for (int i = 0; i < pr_.n; ++i) {
+    narrow_gradients(fo_.n[i], so_->n[i], fc_.n[i]);
+    for (int j = 0; j < pr_.n; ++j) narrow_gradients(fo_.dD(i, j), so_->dD(i, j), fc_.dD(i, j));
+  }
 }
 
 template <int K>
