@@ -270,7 +270,7 @@ TEST(IntervalDynamics, DisturbanceEnclosuresContainTheEvaluatorOnShippedRobots) 
 // points per box, in coordinates scaled to the box ([-1, 1] each: H_z = w_a w_b H_x); the
 // differences' own error (step 1e-3 of the box) is far below the 1e-5 allowed.
 TEST(IntervalDynamics, SecondOrderHessianOfTheDisturbanceEnclosesSecondDifferences) {
-  using SO = SecondOrder<10>;
+  using SO = SecondOrder<13>;
   std::mt19937 rng(21);
   std::uniform_real_distribution<double> u(0, 1);
   int checked = 0;
@@ -282,7 +282,7 @@ TEST(IntervalDynamics, SecondOrderHessianOfTheDisturbanceEnclosesSecondDifferenc
     for (int i = 0; i < n; ++i) vars.push_back(1 + i);
     for (int j = 0; j < pr.p; ++j) vars.push_back(1 + 3 * n + j);
     vars.push_back(dim - 1);
-    ASSERT_LE(static_cast<int>(vars.size()), 10) << name;
+    ASSERT_LE(static_cast<int>(vars.size()), 13) << name;
     DisturbanceEvaluator ev(pr);
     DisturbanceEnclosure<SO> so(pr);
     DisturbanceEnclosure<Interval> centre(pr);

@@ -19,7 +19,9 @@ namespace cdcsynth {
 bool certifiable(BoundKind) { return true; }
 
 namespace {
-constexpr int kSecondOrderSize = 10;  // the second-order form's variables: the box coordinates of paper3dof's N
+// The second-order form's variables: the box coordinates and e' (paper3dof's N: 10 + 3).
+// MatNT of SecondOrder<13> (8 x 8 entries of 1680 bytes) stays under Eigen's 128 KiB check.
+constexpr int kSecondOrderSize = 13;
 }  // namespace
 
 namespace {
@@ -52,7 +54,7 @@ class Solver {
       for (int j : s_index_) analytic_[j] = 1, is_s_[j] = 1;
       for (int j : edot_index_) analytic_[j] = 1;
       for (int j = 0; j < m_; ++j)
-        if (!analytic_[j]) so_index_.push_back(j);
+        if (!is_s_[j]) so_index_.push_back(j);  // the box coordinates and e' 
       if (options.second_order && static_cast<int>(so_index_.size()) <= kSecondOrderSize)
         so_ = std::make_unique<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>>(pr_);
     }
@@ -137,8 +139,8 @@ class Solver {
   CertifyOptions opt_;
   DisturbanceEnclosure<F> fo_;
   DisturbanceEnclosure<F> fc_;  // the first-order form at the box centre (second_order_gradients)
-  // N, N_inf with at most kSecondOrderSize box coordinates (so_index_: their z indices, the
-  // second-order form's variables in that order; e' and s enter it as their values, 0).
+  // N, N_inf with at most kSecondOrderSize box coordinates and e' (so_index_: their z indices,
+  // the second-order form's variables in that order; s enters it as its value, 0).
   std::unique_ptr<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>> so_;
   std::vector<int> so_index_;
   DisturbanceEnclosure<Interval> iv_;
@@ -181,9 +183,9 @@ void Solver<K>::try_lower(int cell, const double* zc) {
 // theorem along the earlier steps), so the mean-value form's coefficient of (z_k - c_k) lies in
 // g_k(c) + sum_{l<k} |H_kl| r_l [-1, 1] + |H_kk| r_k / 2 [-1, 1], and in the first-order
 // enclosure G_k as well (the mean value theorem on that step): their intersection replaces G_k.
-// The second-order form's variables are the box coordinates only (e' and s, held at 0 in the
-// box, enter it as constants): the coefficients of e' and s keep their first-order enclosures
-// here and get their own mean-value forms in the N bound's second form.
+// The coefficients of e' (held at 0 in the box: A(y), over the whole box) get
+// g_a(c) + sum_l |H_al| r_l [-1, 1] (every path from c, e' itself not moving). s enters the
+// second-order form as a constant: its coefficient -k_s gamma dD(y) is narrowed through dD.
 template <int K>
 void Solver<K>::second_order_gradients(int cell, const double* lo, const double* hi, const double* c,
                                        const double* r) {
@@ -204,17 +206,18 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
   to_full(zp, cell, xp);
   double zero[K] = {};
   if (!fc_.evaluate(xp, cell, true, &iv_, zero, m_)) return;
-  // a_of[k]: the second-order variable of z index k (-1: e' or s)
+  // a_of[k]: the second-order variable of z index k (-1: s)
   int a_of[K];
   std::fill(a_of, a_of + m_, -1);
   for (int a = 0; a < ms; ++a) a_of[so_index_[a]] = a;
   auto narrow_gradients = [&](F& f, const SO& hess, const F& at_centre) {
     for (int k = 0; k < m_; ++k) {
-      if (a_of[k] < 0) continue;  // e', s: their coefficients' Hessians are not computed (the N bound's second form)
+      if (a_of[k] < 0) continue;  // s: not a second-order variable
       const int a = a_of[k];
+      const bool box = !analytic_[k];  // a box coordinate (the path's order), or e' (every path)
       Interval rho(0.0);
-      for (int b = 0; b <= a; ++b) {
-        if (!(rs[b] > 0)) continue;
+      for (int b = 0; b < ms; ++b) {
+        if (!(rs[b] > 0) || (box && b > a)) continue;  // e' has rs 0: only box coordinates move
         const Interval hb = Interval(hess.h[SO::pair(b, a)].mag()) * Interval(rs[b]);
         rho += b == a ? hb * Interval(0.5) : hb;
       }

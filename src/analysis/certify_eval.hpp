@@ -118,6 +118,6 @@ extern template struct DisturbanceEnclosure<FirstOrder<16>>;
 extern template struct DisturbanceEnclosure<FirstOrder<24>>;
 extern template struct DisturbanceEnclosure<FirstOrder<48>>;
 extern template struct DisturbanceEnclosure<FirstOrder<56>>;
-extern template struct DisturbanceEnclosure<SecondOrder<10>>;
+extern template struct DisturbanceEnclosure<SecondOrder<13>>;
 
 }  // namespace cdcsynth

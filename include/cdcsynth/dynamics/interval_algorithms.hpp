@@ -26,7 +26,7 @@ CDCSYNTH_INTERVAL_EXTERN(FirstOrder<16>)
 CDCSYNTH_INTERVAL_EXTERN(FirstOrder<24>)
 CDCSYNTH_INTERVAL_EXTERN(FirstOrder<48>)
 CDCSYNTH_INTERVAL_EXTERN(FirstOrder<56>)
-CDCSYNTH_INTERVAL_EXTERN(SecondOrder<10>)
+CDCSYNTH_INTERVAL_EXTERN(SecondOrder<13>)
 #undef CDCSYNTH_INTERVAL_EXTERN
 
 /// The interval lower end of a scalar (the value's, for a first-order form).
