@@ -22,6 +22,7 @@ namespace {
 // The second-order form's variables: the box coordinates and e' (paper3dof's N: 10 + 3).
 // MatNT of SecondOrder<13> (8 x 8 entries of 1680 bytes) stays under Eigen's 128 KiB check.
 constexpr int kSecondOrderSize = 13;
+constexpr double kSecondOrderRatio = 1.5;
 }  // namespace
 
 namespace {
@@ -130,7 +131,8 @@ class Solver {
     return true;
   }
 
-  Bounded bound(int cell, const double* lo, const double* hi);
+  /// `parent`: the upper bound of the box this one was split from (infinity for a root box).
+  Bounded bound(int cell, const double* lo, const double* hi, double parent);
   void second_order_gradients(int cell, const double* lo, const double* hi, const double* c, const double* r);
   void try_lower(int cell, const double* z);
 
@@ -234,7 +236,7 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
 }
 
 template <int K>
-typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const double* hi) {
+typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const double* hi, double parent) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const int n = pr_.n;
   F zf[K];
@@ -273,7 +275,11 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
     return {kInf, w < 0 ? widest() : w};
   }
 
-  if (so_ && centre_ok) second_order_gradients(cell, lo, hi, c, r);
+  // The second-order form costs about twice a first-order box; it is used where the parent's
+  // bound is within kSecondOrderRatio of the lower bound, where the last percent is being
+  // closed. Far above (paper3dof's tight variant with payload, 3.4 times the lower bound after
+  // 40000 boxes) its gain was small (N 282 -> 238 %) for 2.3 times the time.
+  if (so_ && centre_ok && parent <= kSecondOrderRatio * best_lower_) second_order_gradients(cell, lo, hi, c, r);
   // Per-entry gradient magnitudes over the box, and the smear |G_k| r_k of each coordinate.
   double smear[K] = {};
   double cp[K];  // the point of the centred form (centre, or a face where monotone)
@@ -821,7 +827,7 @@ CertifiedBound Solver<K>::run(double lower) {
   // child's own bound can come out larger: the forms are not monotone in the box).
   auto consider = [&](int cell, double* lo, double* hi, double parent) {
     if (!tighten(lo, hi)) return;  // misses the ball: no point of the set
-    Bounded b = bound(cell, lo, hi);
+    Bounded b = bound(cell, lo, hi, parent);
     ++out.boxes;
     // Monotone in a coordinate on the whole box: the maximum over the box is on that face, so
     // the box is replaced by the face (bounded again: it is thinner). At most m_ rounds.
@@ -836,7 +842,7 @@ CertifiedBound Solver<K>::run(double lower) {
       if (!moved) break;
       b.upper = std::min(b.upper, parent);  // the face is in the box: its bound holds there
       parent = b.upper;
-      b = bound(cell, lo, hi);
+      b = bound(cell, lo, hi, parent);
       ++out.boxes;
     }
     b.upper = std::min(b.upper, parent);
