@@ -275,7 +275,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
     return {kInf, w < 0 ? widest() : w};
   }
 
-  // The second-order form costs about twice a first-order box; it is used where the parent's
+  // The second-order form costs about three times a first-order box; it is used where the parent's
   // bound is within kSecondOrderRatio of the lower bound, where the last percent is being
   // closed. Far above (paper3dof's tight variant with payload, 3.4 times the lower bound after
   // 40000 boxes) its gain was small (N 282 -> 238 %) for 2.3 times the time.
