@@ -1,6 +1,7 @@
 // Certified bounds: boxes bounded per second (a fixed box budget, no stopping by tolerance)
 // and the wall time of one certified bound to the default 1 % tolerance, from the sampled
-// lower bound, on paper3dof (split, payload 0-0.5 kg). Medians over the repetitions.
+// lower bound, on paper3dof (split, payload 0-0.5 kg); boxes per second from the lower bound
+// with and without the second-order form. Medians over the repetitions.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -44,6 +45,23 @@ void boxes_per_second(benchmark::State& state, const char* name, BoundKind kind)
   state.SetItemsProcessed(boxes);  // items/s = boxes bounded per second
 }
 
+// The same from the sampled lower bound, so that the boxes near it run the second-order form
+// (certify.cpp: the parent's bound within 1.5 times the lower bound), against the first-order
+// form alone on the same boxes' budget: the cost of a second-order box, as a ratio.
+void boxes_per_second_from_lower(benchmark::State& state, const char* name, BoundKind kind, bool second_order) {
+  const Setup s(name, 0.01);
+  const BoundTask task = s.task(kind, LemmaVariant::Split);
+  const double lower = compute_bound(task).value;
+  CertifyOptions opt;
+  opt.tol = 0;
+  opt.max_boxes = 8000;
+  opt.max_seconds = 1e9;
+  opt.second_order = second_order;  // 8000 boxes: past the first few thousand, which are all above the gate
+  long boxes = 0;
+  for (auto _ : state) boxes += certify_bound(task, lower, opt).boxes;
+  state.SetItemsProcessed(boxes);
+}
+
 void time_per_bound(benchmark::State& state, const char* name, BoundKind kind) {
   const Setup s(name, 0.01);
   const BoundTask task = s.task(kind, LemmaVariant::Split);
@@ -57,6 +75,8 @@ void time_per_bound(benchmark::State& state, const char* name, BoundKind kind) {
 
 BENCHMARK_CAPTURE(boxes_per_second, paper3dof_M, "paper3dof", BoundKind::M)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(boxes_per_second, paper3dof_N, "paper3dof", BoundKind::N)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(boxes_per_second_from_lower, paper3dof_N_second_order, "paper3dof", BoundKind::N, true)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(boxes_per_second_from_lower, paper3dof_N_first_order, "paper3dof", BoundKind::N, false)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(boxes_per_second, puma560_M, "puma560", BoundKind::M)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(time_per_bound, paper3dof_M, "paper3dof", BoundKind::M)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(time_per_bound, paper3dof_M_inf, "paper3dof", BoundKind::M_inf)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
