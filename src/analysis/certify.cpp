@@ -28,10 +28,8 @@ constexpr double kSecondOrderRatio = 1.5;
 namespace {
 
 inline void restrict_to(Interval& x, double lo, double hi) { x = intersect(x, Interval(lo, hi)); }
-template <int K>
-void restrict_to(FirstOrder<K>& x, double lo, double hi) { x.v = intersect(x.v, Interval(lo, hi)); }
-template <int K>
-void restrict_to(SecondOrder<K>& x, double lo, double hi) { x.v = intersect(x.v, Interval(lo, hi)); }
+template <class Form>  // FirstOrder<K>, SecondOrder<K>: the value only
+void restrict_to(Form& x, double lo, double hi) { x.v = intersect(x.v, Interval(lo, hi)); }
 
 template <int K>
 class Solver {
@@ -56,8 +54,10 @@ class Solver {
       for (int j : edot_index_) analytic_[j] = 1;
       for (int j = 0; j < m_; ++j)
         if (!is_s_[j]) so_index_.push_back(j);  // the box coordinates and e' 
-      if (options.second_order && static_cast<int>(so_index_.size()) <= kSecondOrderSize)
+      if (options.second_order && static_cast<int>(so_index_.size()) <= kSecondOrderSize) {
         so_ = std::make_unique<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>>(pr_);
+        so_z_.resize(m_), so_x_.resize(pr_.layout().size());
+      }
     }
   }
 
@@ -145,6 +145,8 @@ class Solver {
   // the second-order form's variables in that order; s enters it as its value, 0).
   std::unique_ptr<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>> so_;
   std::vector<int> so_index_;
+  // second_order_gradients' z and full-layout variables (1.7 KB each: kept, not rebuilt per box)
+  std::vector<SecondOrder<kSecondOrderSize>> so_z_, so_x_;
   DisturbanceEnclosure<Interval> iv_;
   DisturbanceEvaluator ev_;
   int m_;
@@ -193,16 +195,15 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
                                        const double* r) {
   using SO = SecondOrder<kSecondOrderSize>;
   const int ms = static_cast<int>(so_index_.size());
-  SO zs[K], xs[4 * kMaxDof + kMaxParameters + 4];
   double rs[kSecondOrderSize];
-  for (int j = 0; j < m_; ++j) zs[j] = SO(Interval(lo[j], hi[j]));
+  for (int j = 0; j < m_; ++j) so_z_[j] = SO(Interval(lo[j], hi[j]));
   for (int a = 0; a < ms; ++a) {
     const int j = so_index_[a];
-    zs[j] = SO::variable(Interval(lo[j], hi[j]), a);
+    so_z_[j] = SO::variable(Interval(lo[j], hi[j]), a);
     rs[a] = r[j];
   }
-  to_full(zs, cell, xs);
-  if (!so_->evaluate(xs, cell, true, &iv_, rs, ms)) return;
+  to_full(so_z_.data(), cell, so_x_.data());
+  if (!so_->evaluate(so_x_.data(), cell, true, &iv_, rs, ms)) return;
   F zp[K], xp[4 * kMaxDof + kMaxParameters + 4];
   for (int j = 0; j < m_; ++j) zp[j] = F::variable(Interval(c[j]), j);
   to_full(zp, cell, xp);
