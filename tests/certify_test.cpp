@@ -157,8 +157,11 @@ TEST(Certify, Paper3dofSplitNIsAboveEverySampledValue) {
 TEST(Certify, Paper3dofTightNIsAboveEverySampledValue) {
   check_against_scan("specs/paper3dof.yaml", LemmaVariant::Tight, BoundKind::N, 0.05, 0.0, 1e9, false, 15000);
 }
-TEST(Certify, Paper3dofSplitNinfWithPayloadIsAboveEverySampledValue) {
-  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N_inf, 0.05, 0.5, 1e9, false, 15000);
+// N_inf with the payload converges since its e' part is bounded over cells of the e' box
+// together with the quadratic part (bound(); 7657 boxes at 21 December 2026, 1.98 % after 40 000
+// without): above every sampled value and within the tolerance.
+TEST(Certify, Paper3dofSplitNinfWithPayloadConvergesAboveEverySampledValue) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N_inf, 0.05, 0.5, 1e9, true, 15000);
 }
 TEST(Certify, Planar2TightNinfIsAboveEverySampledValue) {
   check_against_scan("specs/planar2.yaml", LemmaVariant::Tight, BoundKind::N_inf, 0.05, 0.0, 1e9, false, 15000);
@@ -403,6 +406,62 @@ TEST(Certify, QuadraticPatternUpperIsAboveTheGridMaximum) {
     below_magnitude_bound += bound < magnitude_bound - 1e-6;
   }
   EXPECT_GE(below_magnitude_bound, 10);  // the vertices are tighter in many cases
+}
+
+// linear_quadratic_box_upper (N_inf's e' part: g^T t + t^T P t over the e' box, by cells) against
+// a dense grid of [-1, 1]^n, n = 2..4, with definite, indefinite and negative definite P, whose
+// maximum can lie at a vertex, on a face or inside: never below the grid's maximum, within the
+// cells' second-order excess of it, and below the vertex bound max_v g^T v + quadratic (the
+// linear part's best vertex plus the quadratic part's own bound) where the quadratic part is
+// negative there.
+TEST(Certify, LinearQuadraticBoxUpperIsAboveTheGridMaximumAndCloseToIt) {
+  using namespace cdcsynth;
+  std::mt19937 rng(47);
+  std::normal_distribution<double> nd;
+  int below_vertex_bound = 0;
+  for (int trial = 0; trial < 90; ++trial) {
+    const int n = 2 + trial % 3;
+    const double shift = trial % 3 == 0 ? -3.0 : trial % 3 == 1 ? 3.0 : 0.0;
+    MatN Pm(n, n);
+    MatNT<Interval> P(n, n);
+    std::vector<MatNT<Interval>> N(1, MatNT<Interval>(n, n));
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) {
+        Pm(i, j) = Pm(j, i) = nd(rng) + (i == j ? shift : 0.0);
+        P(i, j) = P(j, i) = Interval(Pm(i, j) - 1e-6, Pm(i, j) + 1e-6);
+        N[0](i, j) = N[0](j, i) = -P(i, j);  // quadratic_pattern_upper's P = -u N with u = 1
+      }
+    Interval g[kMaxDof];
+    VecN gm(n);
+    for (int a = 0; a < n; ++a) gm[a] = 2 * nd(rng), g[a] = Interval(gm[a] - 1e-6, gm[a] + 1e-6);
+    const double one = 1.0;
+    const double quadratic = quadratic_pattern_upper(N, &one).hi;
+    const int cells = 4;
+    const double bound = linear_quadratic_box_upper(g, P, quadratic, cells);
+    const int G = 4 * cells * 2 + 1;  // the cells' corners and centres among the grid points
+    double grid = -1e300;
+    for (long c = 0; c < static_cast<long>(std::pow(G, n)); ++c) {
+      VecN t(n);
+      long rest = c;
+      for (int j = 0; j < n; ++j, rest /= G) t[j] = -1.0 + 2.0 * static_cast<double>(rest % G) / (G - 1);
+      grid = std::max(grid, gm.dot(t) + t.dot(Pm * t));
+    }
+    double vertex = -1e300, abs_sum = 0;
+    for (int mask = 0; mask < (1 << n); ++mask) {
+      double v = 0;
+      for (int a = 0; a < n; ++a) v += (mask >> a & 1 ? 1.0 : -1.0) * gm[a];
+      vertex = std::max(vertex, v + quadratic);
+    }
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) abs_sum += std::fabs(Pm(i, j));
+    const double rho = 1.0 / cells;
+    EXPECT_GE(bound, grid - 1e-9) << trial;
+    // The excess over the true maximum is at most rho^2 (quadratic + sum |P_jk|) per cell; the
+    // grid's spacing (1/16) adds at most a few hundredths of sum |P_jk|.
+    EXPECT_LE(bound, grid + rho * rho * (quadratic + abs_sum) + 0.02 * abs_sum) << trial;
+    below_vertex_bound += bound < vertex - 1e-3;
+  }
+  EXPECT_GE(below_vertex_bound, 20);  // the quadratic part's sign is used in many cases
 }
 
 // symmetric_eigen_range (the N bound's quadratic part over the e'-ball: radius^2 times

@@ -185,8 +185,10 @@ TEST(Interval, SecondOrderHessianEnclosesTheSecondDerivatives) {
       EXPECT_TRUE(in(f.h[S::pair(0, 0)], hxx)) << a << " " << b << " " << hxx;
       EXPECT_TRUE(in(f.h[S::pair(1, 1)], hyy)) << a << " " << b << " " << hyy;
       EXPECT_TRUE(in(f.h[S::pair(0, 1)], hxy)) << a << " " << b << " " << hxy;
+      EXPECT_TRUE(in(f.h[S::pair(1, 0)], hxy)) << "pair(1, 0), either order: " << a << " " << b << " " << hxy;
     }
   for (int k = 0; k < 3; ++k) EXPECT_LT(f.h[S::pair(k, 2)].mag(), 1e-300);  // 0, outward-rounded
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(S::pair(k, 2), S::pair(2, k));
   // Tight: on this small box each second derivative varies by a few percent.
   for (int p : {S::pair(0, 0), S::pair(0, 1), S::pair(1, 1)})
     EXPECT_LT(f.h[p].width(), 0.2 * f.h[p].mag() + 1e-3) << p;

@@ -23,6 +23,10 @@ namespace {
 // MatNT of SecondOrder<13> (8 x 8 entries of 1680 bytes) stays under Eigen's 128 KiB check.
 constexpr int kSecondOrderSize = 13;
 constexpr double kSecondOrderRatio = 1.5;
+// N_inf: the e' box is cut into kEdotCells^n cells for the quadratic part (bound(), up to 4
+// joints). Measured on paper3dof (split, 0-0.5 kg, 10 / 50 ms): 2 cells per side converge in
+// 16 817 / 8537 boxes, 4 in 15 159 / 7657 (20.5 / 11.1 s), 8 in 14 807 / 7449 at 1.5 times the time.
+constexpr int kEdotCells = 4;
 }  // namespace
 
 namespace {
@@ -147,6 +151,11 @@ class Solver {
   std::vector<int> so_index_;
   // second_order_gradients' z and full-layout variables (1.7 KB each: kept, not rebuilt per box)
   std::vector<SecondOrder<kSecondOrderSize>> so_z_, so_x_;
+  // Set by second_order_gradients on the box being bounded: n's Hessian entries in (e'_a, z_l),
+  // edot_h_[(i * m_ + k) * m_ + l] for row i, e' at z index k and box coordinate l (N_inf's
+  // exact sign form uses them; fc_ holds the gradients at the centre).
+  bool so_ok_ = false;
+  std::vector<Interval> edot_h_;
   DisturbanceEnclosure<Interval> iv_;
   DisturbanceEvaluator ev_;
   int m_;
@@ -230,6 +239,13 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
   };
   // n, and dD: the coefficient of s is -k_s gamma dD(y), whose mean-value forms over the box
   // (N's second form, N_inf's structured s columns) use dD's gradients in the same way.
+  edot_h_.assign(static_cast<size_t>(pr_.n) * m_ * m_, Interval(0.0));
+  for (int i = 0; i < pr_.n; ++i)
+    for (int k : edot_index_)
+      for (int l = 0; l < m_; ++l)
+        if (!analytic_[l] && a_of[l] >= 0 && a_of[k] >= 0)
+          edot_h_[(static_cast<size_t>(i) * m_ + k) * m_ + l] = so_->n[i].h[SO::pair(a_of[l], a_of[k])];
+  so_ok_ = true;
   for (int i = 0; i < pr_.n; ++i) {
     narrow_gradients(fo_.n[i], so_->n[i], fc_.n[i]);
     for (int j = 0; j < pr_.n; ++j) narrow_gradients(fo_.dD(i, j), so_->dD(i, j), fc_.dD(i, j));
@@ -280,6 +296,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   // bound is within kSecondOrderRatio of the lower bound, where the last percent is being
   // closed. Far above (paper3dof's tight variant with payload, 3.4 times the lower bound after
   // 40000 boxes) its gain was small (N 282 -> 238 %) for 2.3 times the time.
+  so_ok_ = false;
   if (so_ && centre_ok && parent <= kSecondOrderRatio * best_lower_) second_order_gradients(cell, lo, hi, c, r);
   // Per-entry gradient magnitudes over the box, and the smear |G_k| r_k of each coordinate.
   double smear[K] = {};
@@ -649,6 +666,46 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             remainder2 += ksg * acc;
           }
       }
+      // N_inf, exact in the signs of s and e' where the second-order form ran (n <= 4): with the
+      // y coordinates' mean-value form, B(y) = B0 + sum_l (z_l - c_l) B'_l (s's coefficient, as
+      // above) and A(y) = A0 + sum_l (z_l - c_l) H_l (e''s, A0 = g_e'(c) and H_l the Hessian
+      // enclosure in (e', z_l) over the box), n's part linear in (y, e', s) is for a row pattern u
+      //   u^T a(c) + sigma^T B0^T u + tau^T A0^T u + sum_l (z_l - c_l) u^T (J_l + B'_l sigma + H_l tau)
+      // at the s-vertex sigma and e'-vertex tau (affine in s and in e', so their maximum over the
+      // boxes is at a vertex; the quadratic part in e' is bounded apart, qpart). Over the box in
+      // y the last sum is at most sum_l r_l |u^T (J_l + B'_l sigma + H_l tau)|: each vertex pair's
+      // coefficients are added before the absolute value, where the forms above take
+      // |u^T J_l| + sum_j |u^T B'_l,j| + (the e' widths), the triangle inequality. The mids go to
+      // that maximum, every radius to rem3.
+      const int ne = static_cast<int>(edot_index_.size()), ns = static_cast<int>(s_index_.size());
+      const bool exact = structured && so_ok_ && n <= 4 && ne == n && ns == n;
+      Interval rem3(0.0);
+      std::vector<int> yl;  // the box coordinates with r > 0
+      Eigen::MatrixXd Bm, Gm, Bl, Hl;  // Bm(i, j), Gm(i, a); Bl(i, j * L + b), Hl(i, a * L + b)
+      if (exact) {
+        const SearchLayout layout = pr_.layout();
+        for (int k = 0; k < m_; ++k)
+          if (!analytic_[k] && r[k] > 0) yl.push_back(k);
+        const int L = static_cast<int>(yl.size());
+        Bm.resize(n, ns), Gm.resize(n, ne), Bl.resize(n, ns * L), Hl.resize(n, ne * L);
+        auto put = [&](double& to, const Interval& v, double scale) {
+          to = v.mid();
+          rem3 += Interval(radius_about(v, to)) * Interval(scale);
+        };
+        for (int i = 0; i < n; ++i) {
+          for (int jj = 0; jj < ns; ++jj) {
+            const int j = layout.at(space_.full_index[s_index_[jj]]).k;
+            put(Bm(i, jj), -(ksg * iv_.dD(i, j)), 1.0);
+            for (int b = 0; b < L; ++b) put(Bl(i, jj * L + b), -(ksg * fo_.dD(i, j).g[yl[b]]), r[yl[b]]);
+          }
+          for (int a = 0; a < ne; ++a) {
+            const int k = edot_index_[a];
+            put(Gm(i, a), fc_.n[i].g[k], 1.0);
+            for (int b = 0; b < L; ++b)
+              put(Hl(i, a * L + b), edot_h_[(static_cast<size_t>(i) * m_ + k) * m_ + yl[b]], r[yl[b]]);
+          }
+        }
+      }
       Interval quad_sum(0.0);
       for (int e = 0; e < entries; ++e) {
         const F& f = fo_entry(e);
@@ -715,6 +772,86 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
               val2 += Interval(d.mag());
             }
             ub = std::min(ub, (val2 + remainder2 + qpart).hi);
+          }
+          if (exact) {
+            const int L = static_cast<int>(yl.size());
+            Interval base(0.0);
+            for (int e = 0; e < entries; ++e) base += Interval(u[e]) * Interval(am[e]);
+            Interval rest(0.0);  // the y remainders (as in `remainder`, without e' and s)
+            for (int e = 0; e < entries; ++e) {
+              rest += Interval(radius_about(iv_.n[e], am[e]));
+              for (int b = 0; b < L; ++b) rest += Interval(radius_about(fo_.n[e].g[yl[b]], Je(e, yl[b]))) * Interval(r[yl[b]]);
+            }
+            // u^T of every column, once per pattern
+            auto uT = [&](const Eigen::MatrixXd& M, int col) {
+              Interval d(0.0);
+              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(M(e, col));
+              return d;
+            };
+            Interval uB[kMaxDof], uG[kMaxDof], uJ[K], uBl[kMaxDof][K], uHl[kMaxDof][K];
+            for (int j = 0; j < ns; ++j) {
+              uB[j] = uT(Bm, j);
+              for (int b = 0; b < L; ++b) uBl[j][b] = uT(Bl, j * L + b);
+            }
+            for (int a = 0; a < ne; ++a) {
+              uG[a] = uT(Gm, a);
+              for (int b = 0; b < L; ++b) uHl[a][b] = uT(Hl, a * L + b);
+            }
+            for (int b = 0; b < L; ++b) uJ[b] = uT(Je, yl[b]);
+            // The largest over the vertices (sigma, tau) of sigma^T uB (+ tau^T uG when `with_g`)
+            // + sum_l r_l |u^T (J_l + B'_l sigma + H_l tau)|.
+            auto vertex_max = [&](bool with_g) {
+              double most = -kInf;
+              Interval ps[K], pt[K];
+              for (int sp = 0; sp < (1 << ns); ++sp) {
+                Interval vs(0.0);
+                for (int b = 0; b < L; ++b) ps[b] = uJ[b];
+                for (int j = 0; j < ns; ++j) {
+                  const Interval sg((sp >> j) & 1 ? 1.0 : -1.0);
+                  vs += sg * uB[j];
+                  for (int b = 0; b < L; ++b) ps[b] += sg * uBl[j][b];
+                }
+                for (int tp = 0; tp < (1 << ne); ++tp) {
+                  Interval vt = vs;
+                  for (int b = 0; b < L; ++b) pt[b] = ps[b];
+                  for (int a = 0; a < ne; ++a) {
+                    const Interval sg((tp >> a) & 1 ? 1.0 : -1.0);
+                    if (with_g) vt += sg * uG[a];
+                    for (int b = 0; b < L; ++b) pt[b] += sg * uHl[a][b];
+                  }
+                  for (int b = 0; b < L; ++b) vt += Interval(pt[b].mag()) * Interval(r[yl[b]]);
+                  most = std::max(most, vt.hi);
+                }
+              }
+              return most;
+            };
+            const double best = vertex_max(true);
+            ub = std::min(ub, (Interval(best) + base + rest + rem3 + qpart).hi);
+            // e''s linear part with the quadratic part, apart from the rest: at the e'-vertex the
+            // linear part favours, -D^-1 Gamma[e', e'] can be far below qpart, which raises P's
+            // negative diagonal to 0 (on paper3dof's last box, split 10 ms with payload, qpart was
+            // 0.27 rad/s^2 of a 0.97 gap). So also
+            //   max_{sigma, tau} [sigma^T uB + sum_l r_l |u^T (J_l + B'_l sigma + H_l tau)|]
+            //     + max over the e' box of [tau^T uG + tau^T P tau],      P = -sum_i u_i N_i,
+            // the second over kEdotCells^n cells of the e' box: on a cell with centre tc and
+            // half-width rho, tau = tc + d with |d_a| <= rho, and
+            //   tau^T uG + tau^T P tau = f(tc) + (uG + 2 P tc)^T d + d^T P d
+            //                          <= f(tc) + sum_a |uG_a + 2 (P tc)_a| rho + rho^2 qpart
+            // (d^T P d is homogeneous of degree 2, qpart bounds it over |d| <= 1). Each maximum is
+            // taken on its own, so their sum bounds the maximum of the sum. Coupling them per cell
+            // (the y term at the cell's centre, widened by rho) was tried: more boxes and time.
+            if (have_qm) {
+              MatNT<Interval> P(n, n);
+              for (int j = 0; j < n; ++j)
+                for (int k = 0; k < n; ++k) {
+                  Interval pjk(0.0);
+                  for (int e = 0; e < entries; ++e) pjk -= Interval(u[e]) * qm[e](j, k);
+                  P(j, k) = pjk;
+                }
+              const double bestF = linear_quadratic_box_upper(uG, P, qpart.hi, kEdotCells);
+              const double bestY = vertex_max(false);
+              ub = std::min(ub, (Interval(bestY) + Interval(bestF) + base + rest + rem3).hi);
+            }
           }
           if (!(enum_upper >= ub)) {  // the largest over the patterns (f is their maximum)
             enum_upper = ub;

@@ -365,4 +365,31 @@ Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const do
   return Interval(std::min(qb.hi, best));
 }
 
+double linear_quadratic_box_upper(const Interval* g, const MatNT<Interval>& P, double quadratic, int cells) {
+  const int n = static_cast<int>(P.rows());
+  const Interval S(static_cast<double>(cells));
+  const Interval rho = Interval(1.0) / S;
+  const Interval q2 = sqr(rho) * Interval(quadratic);
+  int count = 1;
+  for (int a = 0; a < n; ++a) count *= cells;
+  double best = -std::numeric_limits<double>::infinity();
+  Interval c[kMaxDof];
+  for (int cell = 0; cell < count; ++cell) {
+    for (int a = 0, rest = cell; a < n; ++a, rest /= cells)
+      c[a] = (Interval(static_cast<double>(2 * (rest % cells) + 1)) - S) / S;
+    Interval f = q2;
+    for (int a = 0; a < n; ++a) {
+      Interval grad = g[a];
+      for (int k = 0; k < n; ++k) {
+        const Interval pc = P(a, k) * c[k];
+        f += c[a] * pc;
+        grad += Interval(2.0) * pc;
+      }
+      f += c[a] * g[a] + Interval(grad.mag()) * rho;
+    }
+    best = std::max(best, f.hi);
+  }
+  return best;
+}
+
 }  // namespace cdcsynth

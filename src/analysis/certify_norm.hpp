@@ -75,6 +75,15 @@ void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std:
 /// convex in each z_j, so maximal at a vertex), whichever is smaller.
 Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const double* u);
 
+/// An upper bound of max over |t_a| <= 1 of g^T t + t^T P t, for every vector in the interval
+/// vector g and every symmetric matrix in the interval matrix P (n <= kMaxDof), given
+/// `quadratic` >= max over |d_a| <= 1 of d^T P d (e.g. quadratic_pattern_upper's value). The box
+/// is cut into cells^n cells; on a cell with centre c and half-width rho = 1/cells, t = c + d and
+///   g^T t + t^T P t = f(c) + (g + 2 P c)^T d + d^T P d <= f(c) + sum_a |g_a + 2 (P c)_a| rho + rho^2 quadratic
+/// (d^T P d is homogeneous of degree 2). The N_inf bound's e' part: the linear part with the
+/// quadratic one, which at the vertex the linear part favours can be far below `quadratic`.
+double linear_quadratic_box_upper(const Interval* g, const MatNT<Interval>& P, double quadratic, int cells);
+
 double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::vector<int>& starts,
                            Eigen::VectorXd& argmax);
 

@@ -17,8 +17,11 @@ namespace cdcsynth {
 template <int K>
 struct SecondOrder {
   static constexpr int kPairs = K * (K + 1) / 2;
-  /// The index of the pair (k, l), k <= l, in h.
-  static constexpr int pair(int k, int l) { return k * K - k * (k - 1) / 2 + (l - k); }
+  /// The index of the pair (k, l) in h, either order (the Hessian is symmetric; the upper
+  /// triangle's formula alone would give another pair's entry for k > l).
+  static constexpr int pair(int k, int l) {
+    return k <= l ? k * K - k * (k - 1) / 2 + (l - k) : l * K - l * (l - 1) / 2 + (k - l);
+  }
 
   Interval v;
   std::array<Interval, K> g{};
