@@ -396,6 +396,62 @@ TEST(IntervalDynamics, BlocksAffineUpperIsAboveAndCloseToTheMaximum) {
   EXPECT_GE(tight, 50);  // in the nearly linear regime the bound is mostly within 0.1 %
 }
 
+// The same with a box remainder |rho_i| <= rbox_i as one-column blocks (the N bound near the
+// lower bound): above the maximum found by ascent with rho at the box's best vertex for each w,
+// and in most cases below the old form, core + ||rbox||_2 (not always: with n more blocks the
+// dual form's relaxation can be looser, by up to 0.6 % in 4 of these 120 cases; the N bound
+// keeps the smaller of the two).
+TEST(IntervalDynamics, BlocksAffineBoxUpperIsAboveTheMaximumAndMostlyBelowCorePlusRemainderNorm) {
+  std::mt19937 rng(13);
+  std::normal_distribution<double> g(0, 1);
+  std::uniform_real_distribution<double> u(0, 1);
+  int below = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const int n = 2 + trial % 5, nb = 1 + trial % 4;
+    std::vector<int> starts{0};
+    for (int b = 0; b < nb; ++b) starts.push_back(starts.back() + 1 + (trial / 4 + b) % 3);
+    const int m = starts.back();
+    VecN a(n), rbox(n);
+    for (int i = 0; i < n; ++i) a[i] = g(rng), rbox[i] = 0.2 * u(rng) * (trial % 3 ? 1.0 : 0.1);
+    Eigen::MatrixXd J(n, m);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < m; ++j) J(i, j) = 0.3 * g(rng);
+    Eigen::VectorXd wcore, wbox;
+    const double core = blocks_affine_upper(a, J, starts, wcore);
+    const double boxed = blocks_affine_box_upper(a, J, starts, rbox, wbox);
+    ASSERT_EQ(wbox.size(), m);
+    // For fixed w the box's best rho is rbox_i sign((a + J w)_i).
+    auto value = [&](const Eigen::VectorXd& w) {
+      VecN v = a + J * w;
+      for (int i = 0; i < n; ++i) v[i] += v[i] >= 0 ? rbox[i] : -rbox[i];
+      return v.norm();
+    };
+    auto project = [&](Eigen::VectorXd& w) {
+      for (int b = 0; b < nb; ++b) {
+        auto sg = w.segment(starts[b], starts[b + 1] - starts[b]);
+        if (sg.norm() > 1) sg /= sg.norm();
+      }
+    };
+    double best = value(wbox);
+    for (int start = 0; start < 30; ++start) {
+      Eigen::VectorXd w(m);
+      for (int j = 0; j < m; ++j) w[j] = 2 * u(rng) - 1;
+      project(w);
+      for (int it = 0; it < 200; ++it) {
+        VecN r = a + J * w;
+        for (int i = 0; i < n; ++i) r[i] += r[i] >= 0 ? rbox[i] : -rbox[i];
+        w += 0.5 / (1 + J.squaredNorm()) * (J.transpose() * r);
+        project(w);
+      }
+      best = std::max(best, value(w));
+    }
+    EXPECT_GE(boxed, best) << trial;
+    EXPECT_LE(boxed, (core + rbox.norm()) * 1.02) << trial;
+    below += boxed < (core + rbox.norm()) * (1 - 1e-3);
+  }
+  EXPECT_GE(below, 60);
+}
+
 }  // namespace
 // The spectral-norm bound of a rectangular matrix (a block of the N bound's linear part is
 // n x width, width up to 2n): at or above the largest singular value and close to it, for

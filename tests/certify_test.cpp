@@ -150,8 +150,10 @@ TEST(Certify, Paper3dofSplitMinfConvergesWithoutPayload) {
 TEST(Certify, Paper3dofSplitMWithPayloadIsAboveEverySampledValue) {
   check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.5, 1e9, false, 60000);
 }
-TEST(Certify, Paper3dofSplitNIsAboveEverySampledValue) {
-  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 1e9, false, 15000);
+// N converges since its remainder near the lower bound enters the dual form as the box it is
+// (7563 boxes at 21 December 2026; 11 559 before).
+TEST(Certify, Paper3dofSplitNConvergesAboveEverySampledValue) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 1e9, true, 10000);
 }
 // The tight variant's joint ball [e; e'] (e' handled exactly inside it) and N_inf's boxes.
 TEST(Certify, Paper3dofTightNIsAboveEverySampledValue) {

@@ -297,7 +297,8 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   // closed. Far above (paper3dof's tight variant with payload, 3.4 times the lower bound after
   // 40000 boxes) its gain was small (N 282 -> 238 %) for 2.3 times the time.
   so_ok_ = false;
-  if (so_ && centre_ok && parent <= kSecondOrderRatio * best_lower_) second_order_gradients(cell, lo, hi, c, r);
+  const bool near_lower = parent <= kSecondOrderRatio * best_lower_;
+  if (so_ && centre_ok && near_lower) second_order_gradients(cell, lo, hi, c, r);
   // Per-entry gradient magnitudes over the box, and the smear |G_k| r_k of each coordinate.
   double smear[K] = {};
   double cp[K];  // the point of the centred form (centre, or a face where monotone)
@@ -415,6 +416,14 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       Interval nr(0.0);
       for (int i = 0; i < n; ++i) nr += sqr(Interval(ra[i]));
       upper = (Interval(core) + sqrt(nr)).hi;
+      // Near the lower bound, the remainder also as the box it is (|rho_i| <= ra_i: n one-column
+      // blocks of the dual form) instead of its 2-norm added to the core: the core's maximising
+      // direction rarely meets every row's remainder at once.
+      if (near_lower) {
+        Eigen::VectorXd wbox;
+        const double boxed = blocks_affine_box_upper(a0, J.leftCols(w), starts, ra, wbox);
+        if (boxed < upper) upper = boxed, wmax = wbox;
+      }
       // The e' and s parts by the structure of (34). n is affine in s with coefficient exactly
       // B(y) = -k_s gamma dD(y) (z units), and its part linear in e' has the coefficient
       // A(y) = -dD K_v S - D^-1 dh/dq' S (edot_coefficient). Each has its own mean-value form
@@ -524,7 +533,12 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         const double core2 = blocks_affine_upper(a0, J2.leftCols(w2), starts2, wmax2);
         Interval nr2(0.0);
         for (int i = 0; i < n; ++i) nr2 += sqr(Interval(ra2[i]));
-        const double upper2 = (Interval(core2) + sqrt(nr2) + slack).hi;
+        double upper2 = (Interval(core2) + sqrt(nr2) + slack).hi;
+        if (near_lower) {
+          Eigen::VectorXd wbox;
+          const double boxed = (Interval(blocks_affine_box_upper(a0, J2.leftCols(w2), starts2, ra2, wbox)) + slack).hi;
+          if (boxed < upper2) upper2 = boxed, wmax2 = wbox;
+        }
         if (upper2 < upper) {
           upper = upper2;
           wmax = wmax2.head(w);

@@ -192,6 +192,23 @@ double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::v
   return std::min(fallback.hi, sqrt(Interval(std::max(0.0, total.lo), total.hi)).hi);
 }
 
+double blocks_affine_box_upper(const VecN& a, const Eigen::MatrixXd& J, const std::vector<int>& starts,
+                               const VecN& rbox, Eigen::VectorXd& argmax) {
+  const int n = static_cast<int>(a.size());
+  const int w = static_cast<int>(J.cols());
+  Eigen::MatrixXd Jb = Eigen::MatrixXd::Zero(n, w + n);
+  Jb.leftCols(w) = J;
+  std::vector<int> sb = starts;
+  for (int i = 0; i < n; ++i) {
+    Jb(i, w + i) = rbox[i];
+    sb.push_back(w + i + 1);
+  }
+  Eigen::VectorXd full;
+  const double ub = blocks_affine_upper(a, Jb, sb, full);
+  argmax = full.head(w);
+  return ub;
+}
+
 }  // namespace cdcsynth
 
 namespace cdcsynth {

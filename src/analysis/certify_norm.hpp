@@ -87,4 +87,12 @@ double linear_quadratic_box_upper(const Interval* g, const MatNT<Interval>& P, d
 double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::vector<int>& starts,
                            Eigen::VectorXd& argmax);
 
+/// An upper bound of max ||a + sum_b J_b w_b + rho|| over ||w_b|| <= 1 and the box |rho_i| <= rbox_i:
+/// blocks_affine_upper with the box as n one-column blocks rbox_i e_i (the same set exactly).
+/// Mostly below the dual form's core plus ||rbox||_2 (the core's maximising direction rarely
+/// meets every row's remainder at once), but not always: with n more blocks the dual's
+/// relaxation can be looser, so a caller keeps the smaller. `argmax` holds the w_b part.
+double blocks_affine_box_upper(const VecN& a, const Eigen::MatrixXd& J, const std::vector<int>& starts,
+                               const VecN& rbox, Eigen::VectorXd& argmax);
+
 }  // namespace cdcsynth
