@@ -416,12 +416,10 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       Interval nr(0.0);
       for (int i = 0; i < n; ++i) nr += sqr(Interval(ra[i]));
       upper = (Interval(core) + sqrt(nr)).hi;
-      // Near the lower bound (the parent's bound within kSecondOrderRatio of it, this one within
-      // 1 + 2 tol), the remainder also as the box it is (|rho_i| <= ra_i: n one-column blocks of
-      // the dual form) instead of its 2-norm added to the core: the core's maximising direction
-      // rarely meets every row's remainder at once. (On every box under the gate it cost about a
-      // third more per N box for the same box count.)
-      if (near_lower && upper <= (1 + 2 * opt_.tol) * best_lower_) {
+      // Near the lower bound, the remainder also as the box it is (|rho_i| <= ra_i: n one-column
+      // blocks of the dual form) instead of its 2-norm added to the core: the core's maximising
+      // direction rarely meets every row's remainder at once.
+      if (near_lower) {
         Eigen::VectorXd wbox;
         const double boxed = blocks_affine_box_upper(a0, J.leftCols(w), starts, ra, wbox);
         if (boxed < upper) upper = boxed, wmax = wbox;
@@ -536,7 +534,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         Interval nr2(0.0);
         for (int i = 0; i < n; ++i) nr2 += sqr(Interval(ra2[i]));
         double upper2 = (Interval(core2) + sqrt(nr2) + slack).hi;
-        if (near_lower && upper2 <= (1 + 2 * opt_.tol) * best_lower_) {
+        if (near_lower) {
           Eigen::VectorXd wbox;
           const double boxed = (Interval(blocks_affine_box_upper(a0, J2.leftCols(w2), starts2, ra2, wbox)) + slack).hi;
           if (boxed < upper2) upper2 = boxed, wmax2 = wbox;
