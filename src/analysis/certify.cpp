@@ -721,6 +721,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         }
       }
       Interval quad_sum(0.0);
+      Interval rest(0.0);  // exact: the y remainders (as in `remainder`, without e' and s), any pattern
       for (int e = 0; e < entries; ++e) {
         const F& f = fo_entry(e);
         const Interval& ac = vec ? iv_.n[e] : iv_.dD(e % n, e / n);
@@ -738,6 +739,10 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         if (vec) quad_sum += Interval(quad[e].mag());  // added per sign pattern below
         remainder += acc;
         remainder2 += acc2;
+        if (exact) {
+          rest += Interval(radius_about(ac, am[e]));
+          for (int k : yl) rest += Interval(radius_about(f.g[k], Je(e, k))) * Interval(r[k]);
+        }
         // N_inf: the box's value is n at e' = s = 0 only, so no sign is fixed (all enumerated).
         u[e] = vec ? 0.0 : f.v.lo >= 0 ? 1.0 : f.v.hi <= 0 ? -1.0 : 0.0;
         if (u[e] == 0.0) ambiguous.push_back(e);
@@ -791,11 +796,6 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             const int L = static_cast<int>(yl.size());
             Interval base(0.0);
             for (int e = 0; e < entries; ++e) base += Interval(u[e]) * Interval(am[e]);
-            Interval rest(0.0);  // the y remainders (as in `remainder`, without e' and s)
-            for (int e = 0; e < entries; ++e) {
-              rest += Interval(radius_about(iv_.n[e], am[e]));
-              for (int b = 0; b < L; ++b) rest += Interval(radius_about(fo_.n[e].g[yl[b]], Je(e, yl[b]))) * Interval(r[yl[b]]);
-            }
             // u^T of every column, once per pattern
             auto uT = [&](const Eigen::MatrixXd& M, int col) {
               Interval d(0.0);
@@ -855,13 +855,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             // taken on its own, so their sum bounds the maximum of the sum. Coupling them per cell
             // (the y term at the cell's centre, widened by rho) was tried: more boxes and time.
             if (have_qm) {
-              MatNT<Interval> P(n, n);
-              for (int j = 0; j < n; ++j)
-                for (int k = 0; k < n; ++k) {
-                  Interval pjk(0.0);
-                  for (int e = 0; e < entries; ++e) pjk -= Interval(u[e]) * qm[e](j, k);
-                  P(j, k) = pjk;
-                }
+              const MatNT<Interval> P = quadratic_pattern_matrix(qm, u.data());
               const double bestF = linear_quadratic_box_upper(uG, P, qpart.hi, kEdotCells);
               const double bestY = vertex_max(false);
               ub = std::min(ub, (Interval(bestY) + Interval(bestF) + base + rest + rem3).hi);

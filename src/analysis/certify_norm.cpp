@@ -352,17 +352,24 @@ void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std:
   }
 }
 
-Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const double* u) {
+MatNT<Interval> quadratic_pattern_matrix(const std::vector<MatNT<Interval>>& N, const double* u) {
   const int n = N.empty() ? 0 : static_cast<int>(N[0].rows());
   MatNT<Interval> P(n, n);
-  Interval qb(0.0);
   for (int j = 0; j < n; ++j)
     for (int k = 0; k < n; ++k) {
       Interval pjk(0.0);
       for (size_t e = 0; e < N.size(); ++e) pjk -= Interval(u[e]) * N[e](j, k);
       P(j, k) = pjk;
-      qb += j == k ? Interval(std::max(0.0, pjk.hi)) : Interval(pjk.mag());
     }
+  return P;
+}
+
+Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const double* u) {
+  const MatNT<Interval> P = quadratic_pattern_matrix(N, u);
+  const int n = static_cast<int>(P.rows());
+  Interval qb(0.0);
+  for (int j = 0; j < n; ++j)
+    for (int k = 0; k < n; ++k) qb += j == k ? Interval(std::max(0.0, P(j, k).hi)) : Interval(P(j, k).mag());
   // Up to 4 joints also the vertices: with P's negative diagonal entries raised to 0 (an upper
   // bound, z_j^2 >= 0) z^T P' z is convex in each z_j alone, so its maximum over the box is at a
   // vertex v in {-1, 1}^n, where it is sum_j max(0, P_jj) + sum_{j != k} v_j v_k P_jk: at most the

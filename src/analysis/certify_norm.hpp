@@ -74,6 +74,8 @@ void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std:
 /// n <= 4 also the maximum over the vertices of z^T P' z (P' = P with its diagonal raised to >= 0,
 /// convex in each z_j, so maximal at a vertex), whichever is smaller.
 Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const double* u);
+/// P = -sum_i u_i N_i, the quadratic form of that part for the sign pattern u.
+MatNT<Interval> quadratic_pattern_matrix(const std::vector<MatNT<Interval>>& N, const double* u);
 
 /// An upper bound of max over |t_a| <= 1 of g^T t + t^T P t, for every vector in the interval
 /// vector g and every symmetric matrix in the interval matrix P (n <= kMaxDof), given
