@@ -37,7 +37,7 @@ std::vector<std::string> shipped_specs() {
 }
 
 // ... and paper3dof with a drive train of armature, viscous and Coulomb friction, all uncertain
-// (n is enclosed with Coulomb friction too; only the N bounds' structure excludes it).
+// (n is enclosed with Coulomb friction too; the N bounds hold it at q'_d, tested below).
 std::vector<std::string> specs_with_drive_trains() {
   std::vector<std::string> out = shipped_specs();
   out.push_back(test::paper3dof_with_drive_train("certify_eval_viscous",
@@ -344,6 +344,104 @@ TEST(IntervalDynamics, SecondOrderHessianOfTheDisturbanceEnclosesSecondDifferenc
     }
   }
   EXPECT_GT(checked, 10000);
+}
+
+// Coulomb friction in the N bounds (DisturbanceEnclosure::coulomb_split): with its velocity held
+// at q'_d, the enclosure of n over a box that includes e' ranges, minus coulomb_remainder, holds
+// the true n (which without the remainder it does not, where q'_d is near 0: checked below); and
+// the held n is exactly affine plus quadratic in e' with edot_coefficient's A(y) and the
+// quadratic D^-1 Gamma(q)[e', e'] (which fails if edot_coefficient keeps the Coulomb term).
+TEST(IntervalDynamics, CoulombFrictionHeldAtTheDesiredVelocityPlusItsRemainderEnclosesN) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(0, 1);
+  const Spec spec = load_spec(test::paper3dof_with_drive_train(
+      "certify_eval_coulomb", "armature: [0.02, 0.01, 0.005], viscous: [0.8, 0.5, 0.3], coulomb: [0.3, 0.2, 0.1]",
+      "armature: 0.1\n  viscous: 0.2\n  coulomb: 0.1"));
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
+  const int n = pr.n, dim = pr.dimension();
+  ASSERT_TRUE(pr.model.drive_train);
+  DisturbanceEvaluator ev(pr);
+  DisturbanceEnclosure<FirstOrder<56>> fo(pr);
+  DisturbanceEnclosure<Interval> centre(pr), at0(pr), at(pr);
+  fo.coulomb_split = centre.coulomb_split = at0.coulomb_split = at.coulomb_split = true;
+  int outside_without = 0, boxes = 0, structure = 0;
+  for (int k = 0; k < pr.samples() && boxes < 6; ++k) {
+    // cells where a joint's desired velocity is near 0, where the Coulomb term switches
+    const VecN qd = pr.trajectory->at(pr.sample_time(k)).qd;
+    if (qd.cwiseAbs().minCoeff() > 0.1) continue;
+    ++boxes;
+    std::vector<double> lo(dim), hi(dim);
+    lo[0] = k * pr.tbeta, hi[0] = std::min((k + 1) * pr.tbeta, pr.duration);
+    const double we = 0.25;  // e' in [-we, we]
+    for (int i = 0; i < n; ++i) {
+      const double c = 0.01 * (2 * u(rng) - 1);
+      lo[1 + i] = c - 0.005, hi[1 + i] = c + 0.005;        // e
+      lo[1 + n + i] = -we, hi[1 + n + i] = we;              // e'
+      lo[1 + 2 * n + i] = c - 0.01, hi[1 + 2 * n + i] = c + 0.01;  // s
+    }
+    for (int j = 0; j < pr.p; ++j) {
+      const double b = pr.uncertainty.parameters[j].bound, a = -b + 1.8 * b * u(rng);
+      lo[1 + 3 * n + j] = a, hi[1 + 3 * n + j] = a + 0.2 * b;
+    }
+    lo[dim - 1] = hi[dim - 1] = pr.uncertainty.payload_min;
+    std::vector<FirstOrder<56>> F(dim);
+    std::vector<Interval> C(dim);
+    std::vector<double> c(dim), radius(dim);
+    for (int j = 0; j < dim; ++j) {
+      F[j] = FirstOrder<56>::variable(Interval(lo[j], hi[j]), j);
+      c[j] = 0.5 * (lo[j] + hi[j]);
+      C[j] = Interval(c[j]);
+      radius[j] = std::max(hi[j] - c[j], c[j] - lo[j]) * (1 + 1e-15);
+    }
+    ASSERT_TRUE(centre.evaluate(C.data(), k, true));
+    ASSERT_TRUE(fo.evaluate(F.data(), k, true, &centre, radius.data(), dim));
+    VecNT<Interval> cq(n), shift(n);
+    MatNT<Interval> cols;
+    ASSERT_TRUE(fo.coulomb_remainder(VecN::Constant(n, we), cq));
+    ASSERT_TRUE(fo.coulomb_columns(VecN::Constant(n, we), shift, cols));  // the bounds' form of it
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) shift[i] += cols(i, j) * Interval(-1.0, 1.0);
+    for (int p = 0; p < 1000; ++p) {
+      std::vector<double> x(dim);
+      for (int j = 0; j < dim; ++j) x[j] = p % 2 ? (u(rng) < 0.5 ? lo[j] : hi[j]) : lo[j] + (hi[j] - lo[j]) * u(rng);
+      const VecN nv = ev.evaluate(x.data(), k, true).n;
+      for (int i = 0; i < n; ++i) {
+        ASSERT_TRUE(inside(fo.n[i].v - cq[i], nv[i])) << "n_" << i << " = " << nv[i] << " not in the held n minus the remainder";
+        ASSERT_TRUE(inside(fo.n[i].v - shift[i], nv[i])) << "n_" << i << " = " << nv[i] << " not in the held n minus the columns";
+        outside_without += !inside(fo.n[i].v, nv[i]);
+      }
+      if (p % 10) continue;
+      // The structure at a point: n_held(y, e') = n_held(y, 0) + A(y) e' - D^-1 Gamma(q)[e', e'].
+      std::vector<double> x0 = x;
+      for (int i = 0; i < n; ++i) x0[1 + n + i] = 0.0, x0[1 + 2 * n + i] = x[1 + 2 * n + i] = 0.0;
+      std::vector<Interval> X(x.begin(), x.end()), X0(x0.begin(), x0.end());
+      ASSERT_TRUE(at.evaluate(X.data(), k, true));
+      ASSERT_TRUE(at0.evaluate(X0.data(), k, true));
+      MatNT<Interval> A;
+      at0.edot_coefficient(VecN::Ones(n), A);
+      ev.set_plant(x.data() + 1 + 3 * n, x[dim - 1]);
+      Model m = ev.plant();
+      m.gravity.setZero();
+      Data d(n);
+      VecN q = pr.trajectory->at(x[0]).q, w(n);
+      for (int i = 0; i < n; ++i) q[i] += x[1 + i], w[i] = x[1 + n + i];
+      const MatN Dq = mass_matrix(m, d, q);
+      m.viscous.fill(0.0), m.coulomb.fill(0.0);
+      const VecN quad = Dq.llt().solve(bias_torque(m, d, q, w));
+      for (int i = 0; i < n; ++i) {
+        Interval rest = at.n[i] - at0.n[i] + Interval(quad[i]);
+        for (int j = 0; j < n; ++j) rest -= A(i, j) * Interval(w[j]);
+        const double slack = 1e-9 * (1 + at.n[i].mag());
+        ASSERT_TRUE(rest.lo - slack <= 0 && 0 <= rest.hi + slack)
+            << "n_" << i << ": the held n is not affine plus quadratic in e' (off by [" << rest.lo << ", " << rest.hi << "])";
+        ++structure;
+      }
+    }
+    k += 7;  // spread the boxes over the trajectory
+  }
+  EXPECT_GE(boxes, 3);
+  EXPECT_GT(structure, 500);
+  EXPECT_GT(outside_without, 100);  // the remainder was needed
 }
 
 // The dual bound of max ||a + sum_b J_b w_b|| over ||w_b|| <= 1 (the N bound's core): above

@@ -171,7 +171,7 @@ TEST(Certify, Planar2TightNinfIsAboveEverySampledValue) {
 
 // The drive train in the interval plant (docs/analysis.md §4a): the Panda's armature with its
 // 10 % uncertainty (M over 37 free coordinates), viscous friction in N (linear in e', in the
-// A(y) e' term), and Coulomb friction, which the N bounds refuse and M, M_inf do not need.
+// A(y) e' term), and Coulomb friction (its velocity held at q'_d in N's structure, plus a remainder).
 TEST(Certify, PandasMWithItsArmatureIsAboveEverySampledValue) {
   const Spec spec = load_spec(test::source_path("specs/panda.yaml"));
   ASSERT_TRUE(spec.robot.has_drive_train());
@@ -182,16 +182,13 @@ TEST(Certify, ViscousFrictionSplitNIsAboveEverySampledValue) {
       "certify_viscous", "armature: [0.02, 0.01, 0.005], viscous: [0.8, 0.5, 0.3]", "armature: 0.1\n  viscous: 0.2"));
   check_against_scan(spec, LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 1e9, false, 15000);
 }
-TEST(Certify, CoulombFrictionRefusesTheNBoundsAndCertifiesM) {
+// Coulomb friction (0.2 N m, +-10 %): N and N_inf hold its velocity at q'_d in the structured
+// part and bound the rest as a remainder (docs/analysis.md §4a); above every sampled value.
+TEST(Certify, CoulombFrictionSplitNAndNinfAreAboveEverySampledValue) {
   const Spec spec = load_spec(test::paper3dof_with_drive_train("certify_coulomb", "coulomb: 0.2", "coulomb: 0.1"));
-  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
-  for (BoundKind k : {BoundKind::N, BoundKind::N_inf}) {
-    const CertifiedBound c = certify_bound(make_task(pr, L, LemmaVariant::Split, k, spec.gains.gamma), 1.0, CertifyOptions{});
-    EXPECT_EQ(c.status, "unsupported") << to_string(k);
-    EXPECT_FALSE(std::isfinite(c.upper));
-    EXPECT_NE(c.reason.find("Coulomb"), std::string::npos) << c.reason;
-  }
+  ASSERT_TRUE(spec.robot.has_drive_train());
+  check_against_scan(spec, LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 1e9, false, 2000);
+  check_against_scan(spec, LemmaVariant::Split, BoundKind::N_inf, 0.05, 0.0, 1e9, false, 2000);
   check_against_scan(spec, LemmaVariant::Split, BoundKind::M, 0.05, 0.0, 1e9, true);
 }
 }  // namespace

@@ -62,6 +62,11 @@ class Solver {
         so_ = std::make_unique<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>>(pr_);
         so_z_.resize(m_), so_x_.resize(pr_.layout().size());
       }
+      // Coulomb friction: n is enclosed with its velocity held at q'_d, plus its remainder
+      // (DisturbanceEnclosure::coulomb_split), so that the structure of (34) used below holds.
+      for (int i = 0; i < pr_.n; ++i) coulomb_ = coulomb_ || (pr_.model.drive_train && pr_.model.coulomb[i] != 0);
+      fo_.coulomb_split = fc_.coulomb_split = iv_.coulomb_split = coulomb_;
+      if (so_) so_->coulomb_split = coulomb_;
     }
   }
 
@@ -166,6 +171,7 @@ class Solver {
   std::vector<char> is_s_;  // z index k is a coordinate of s (hot loops ask this per entry)
   std::vector<char> in_ball_;  // z index k is in a ball (its box faces are not the set's)
   double best_lower_ = 0;
+  bool coulomb_ = false;  // N, N_inf on a robot with Coulomb friction (coulomb_split)
   std::vector<double> cell_lower_;  // per cell: the largest value attained there
   std::vector<double> best_x_;
   int best_sample_ = -1;
@@ -345,7 +351,32 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       const double w = (Interval(rho_e) * Interval(space_.scale_edot[a])).hi;
       W[a] = Interval(-w, w);
     }
-    if (have_quad && fo_.quadratic_velocity(W, quad)) {
+    // Coulomb friction: the true n is n_c - D^-1 Delta(e'), n_c held at q'_d (the structure
+    // below), with D^-1 Delta(e') in cshift + sum_j t_j ccols_j, |t_j| <= 1, over the box and
+    // the e'-ball's bounding box: cshift's midpoint moves into the centre, the columns' midpoints
+    // become n one-column blocks of the dual form, and every radius goes to the remainder cq.
+    VecNT<Interval> cshift = VecNT<Interval>::Constant(n, Interval(0.0));
+    MatNT<Interval> ccols;
+    MatN ccol_mid = MatN::Zero(n, 0);
+    VecN cq = VecN::Zero(n);
+    bool cq_ok = true;
+    if (coulomb_ && have_quad) {
+      VecN hw(n);
+      for (int a = 0; a < n; ++a) hw[a] = W[a].hi;
+      cq_ok = fo_.coulomb_columns(hw, cshift, ccols);
+      if (cq_ok) {
+        ccol_mid.resize(n, n);
+        for (int i = 0; i < n; ++i) {
+          Interval acc(0.0);
+          for (int j = 0; j < n; ++j) {
+            ccol_mid(i, j) = ccols(i, j).mid();
+            acc += Interval(radius_about(ccols(i, j), ccol_mid(i, j)));
+          }
+          cq[i] = acc.hi;
+        }
+      }
+    }
+    if (have_quad && cq_ok && fo_.quadratic_velocity(W, quad)) {
       VecNT<Interval> ball(n);
       if (fo_.quadratic_velocity_ball(space_.scale_edot, rho_e, ball))
         for (int i = 0; i < n; ++i) quad[i] = intersect(quad[i], ball[i]);
@@ -366,7 +397,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       for (int i = 0; i < n; ++i) {
         const double qc = shift ? quad[i].mid() : 0.0;
         quad_rad[i] = radius_about(quad[i], qc);
-        centre_n[i] = iv_.n[i] - Interval(qc);
+        centre_n[i] = iv_.n[i] - Interval(qc) - cshift[i];
         a0[i] = centre_n[i].mid();
       }
       for (int i = 0; i < n; ++i) {
@@ -380,7 +411,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           else if (is_s_[k]) rs += sqr(Interval(Rg(i, k)));
           else re += sqr(Interval(Rg(i, k)));
         }
-        acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad_rad[i]);
+        acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad_rad[i]) + Interval(cq[i]);
         ra[i] = acc.hi;
       }
       // Blocks of the linear part; `cols` maps block columns back to z indices, `width` is
@@ -388,7 +419,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       std::vector<int> starts{0}, cols;
       std::vector<double> width;
       std::vector<char> used(m_, 0);
-      Eigen::MatrixXd J(n, m_);
+      Eigen::MatrixXd J(n, m_ + n);
       int w = 0;
       auto add = [&](int k, double f) { J.col(w++) = Jc.col(k) * f, cols.push_back(k), width.push_back(f), used[k] = 1; };
       if (joint_whole) {
@@ -411,6 +442,9 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       }
       for (int k = 0; k < m_; ++k)
         if (!used[k] && r[k] > 0) add(k, r[k]), starts.push_back(w);
+      // Coulomb friction's columns, after every z column (wmax.head(w) maps back to z)
+      const int wz = w;
+      for (int j = 0; j < ccol_mid.cols(); ++j) J.col(w++) = ccol_mid.col(j), starts.push_back(w);
       Eigen::VectorXd wmax;
       const double core = blocks_affine_upper(a0, J.leftCols(w), starts, wmax);
       Interval nr(0.0);
@@ -484,17 +518,17 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             else if (joint_whole) rj += sqr(Interval(rho(i, k)));
             else re += sqr(Interval(rho(i, k)));
           }
-          acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad_rad[i]);
+          acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad_rad[i]) + Interval(cq[i]);
           ra2[i] = acc.hi;
         }
         // Blocks: the same as above with the analytic columns from the centre's coefficients,
         // then, per box coordinate, one block for its bilinear term with e' (radius rho_e) and
         // one with s. Rounding of the products goes to `slack`.
-        Eigen::MatrixXd J2(n, w + 2 * n * m_);
+        Eigen::MatrixXd J2(n, w + 2 * n * m_ + n);
         std::vector<int> starts2{0};
         int w2 = 0;
         Interval slack(0.0);
-        for (size_t bb = 0; bb + 1 < starts.size(); ++bb) {
+        for (size_t bb = 0; bb + 1 < starts.size() && starts[bb] < wz; ++bb) {
           for (int col = starts[bb]; col < starts[bb + 1]; ++col) {
             const int k = cols[col];
             if (analytic_[k]) {
@@ -529,6 +563,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             if (w2 > before) starts2.push_back(w2);
           }
         }
+        for (int j = 0; j < ccol_mid.cols(); ++j) J2.col(w2++) = ccol_mid.col(j), starts2.push_back(w2);
         Eigen::VectorXd wmax2;
         const double core2 = blocks_affine_upper(a0, J2.leftCols(w2), starts2, wmax2);
         Interval nr2(0.0);
@@ -541,7 +576,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         }
         if (upper2 < upper) {
           upper = upper2;
-          wmax = wmax2.head(w);
+          wmax = wmax2.head(wz);
         }
       }
       // The lower-bound point: the maximiser of the linear model.
@@ -624,6 +659,9 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
     double width[K];
     for (int k = 0; k < m_; ++k) width[k] = vec && analytic_[k] ? 1.0 : r[k];
     VecNT<Interval> quad(n);
+    // Coulomb friction (N_inf): -D^-1 Delta(e') in -(cshift_mid + sum_j t_j ccol_mid_j) +- cq
+    VecN cq = VecN::Zero(n), cshift_mid = VecN::Zero(n);
+    MatN ccol_mid = MatN::Zero(n, 0);
     bool quad_ok = !vec;
     std::vector<MatNT<Interval>> qm;
     bool have_qm = false;
@@ -631,6 +669,25 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       VecNT<Interval> W(n);
       for (int a = 0; a < n; ++a) W[a] = Interval(-space_.scale_edot[a], space_.scale_edot[a]);
       quad_ok = fo_.quadratic_velocity(W, quad);
+      if (quad_ok && coulomb_) {  // as for N: D^-1 Delta(e') in cshift + sum_j t_j ccols_j
+        VecN hw(n);
+        for (int a = 0; a < n; ++a) hw[a] = W[a].hi;
+        VecNT<Interval> cshift;
+        MatNT<Interval> ccols;
+        quad_ok = fo_.coulomb_columns(hw, cshift, ccols);
+        if (quad_ok) {
+          cshift_mid.resize(n), ccol_mid.resize(n, n);
+          for (int i = 0; i < n; ++i) {
+            cshift_mid[i] = cshift[i].mid();
+            Interval acc(radius_about(cshift[i], cshift_mid[i]));
+            for (int j = 0; j < n; ++j) {
+              ccol_mid(i, j) = ccols(i, j).mid();
+              acc += Interval(radius_about(ccols(i, j), ccol_mid(i, j)));
+            }
+            cq[i] = acc.hi;
+          }
+        }
+      }
       // The same quadratic as z^T N_i z (e' = S z, |z_j| <= 1), for the bound per sign pattern.
       have_qm = quad_ok && fo_.quadratic_velocity_matrices(space_.scale_edot, qm);
     }
@@ -727,6 +784,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         const Interval& ac = vec ? iv_.n[e] : iv_.dD(e % n, e / n);
         am[e] = ac.mid();
         Interval acc(radius_about(ac, am[e]));
+        if (vec) acc += Interval(cq[e]);  // Coulomb friction's remainder (0 without it)
         Interval acc2 = acc;
         for (int k = 0; k < m_; ++k) {
           const Interval& g = f.g[k];
@@ -740,7 +798,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         remainder += acc;
         remainder2 += acc2;
         if (exact) {
-          rest += Interval(radius_about(ac, am[e]));
+          rest += Interval(radius_about(ac, am[e])) + Interval(cq[e]);
           for (int k : yl) rest += Interval(radius_about(f.g[k], Je(e, k))) * Interval(r[k]);
         }
         // N_inf: the box's value is n at e' = s = 0 only, so no sign is fixed (all enumerated).
@@ -770,7 +828,17 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             const Interval qb = quadratic_pattern_upper(qm, u.data());
             if (qb.hi < qpart.hi) qpart = qb;
           }
-          double ub = (val + remainder + qpart).hi;
+          // Coulomb friction's part for this pattern: max over t of -u^T (cshift + sum_j t_j ccol_j)
+          Interval cpat(0.0);
+          if (vec && ccol_mid.cols() > 0) {
+            for (int e = 0; e < entries; ++e) cpat -= Interval(u[e]) * Interval(cshift_mid[e]);
+            for (int j = 0; j < ccol_mid.cols(); ++j) {
+              Interval d(0.0);
+              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(ccol_mid(e, j));
+              cpat += Interval(d.mag());
+            }
+          }
+          double ub = (val + remainder + qpart + cpat).hi;
           if (structured) {
             Interval val2(0.0);
             for (int e = 0; e < entries; ++e) val2 += Interval(u[e]) * Interval(am[e]);
@@ -790,7 +858,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
               for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Jb(e, col));
               val2 += Interval(d.mag());
             }
-            ub = std::min(ub, (val2 + remainder2 + qpart).hi);
+            ub = std::min(ub, (val2 + remainder2 + qpart + cpat).hi);
           }
           if (exact) {
             const int L = static_cast<int>(yl.size());
@@ -840,7 +908,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
               return most;
             };
             const double best = vertex_max(true);
-            ub = std::min(ub, (Interval(best) + base + rest + rem3 + qpart).hi);
+            ub = std::min(ub, (Interval(best) + base + rest + rem3 + qpart + cpat).hi);
             // e''s linear part with the quadratic part, apart from the rest: at the e'-vertex the
             // linear part favours, -D^-1 Gamma[e', e'] can be far below qpart, which raises P's
             // negative diagonal to 0 (on paper3dof's last box, split 10 ms with payload, qpart was
@@ -858,7 +926,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
               const MatNT<Interval> P = quadratic_pattern_matrix(qm, u.data());
               const double bestF = linear_quadratic_box_upper(uG, P, qpart.hi, kEdotCells);
               const double bestY = vertex_max(false);
-              ub = std::min(ub, (Interval(bestY) + Interval(bestF) + base + rest + rem3).hi);
+              ub = std::min(ub, (Interval(bestY) + Interval(bestF) + base + rest + rem3 + cpat).hi);
             }
           }
           if (!(enum_upper >= ub)) {  // the largest over the patterns (f is their maximum)
@@ -1061,23 +1129,8 @@ CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyO
     out.reason = std::string(to_string(task.kind)) + " is not certified by this version";
     return out;
   }
-  // The interval evaluation (certify_eval.cpp) encloses the whole drive train, but the N
-  // bounds' exact treatment of e' needs n to be n(y, 0, 0) + A(y) e' + B(y) s minus the
-  // quadratic D^-1 Gamma[e', e'] (docs/analysis.md §4a): the armature (in D) and viscous
-  // friction (linear in q') keep that form, Coulomb friction c q'/sqrt(q'^2 + v_s^2) does not.
-  // M and M_inf depend on D only, so they are certified with Coulomb friction present.
-  const DisturbanceProblem& pr = *task.problem;
-  if (task.kind == BoundKind::N || task.kind == BoundKind::N_inf) {
-    bool coulomb = false;
-    for (int i = 0; i < pr.n; ++i) coulomb = coulomb || pr.model.coulomb[i] != 0;
-    for (const UncertainParameter& u : pr.uncertainty.parameters) coulomb = coulomb || u.kind == ParameterKind::Coulomb;
-    if (coulomb) {
-      out.status = "unsupported";
-      out.reason = std::string(to_string(task.kind)) + ": the robot has Coulomb friction, which is neither affine nor "
-                   "quadratic in e' (the form the certified N bounds rely on); M and M_inf are certified";
-      return out;
-    }
-  }
+  // Coulomb friction: N and N_inf hold its velocity at q'_d in the structured part of (34) and
+  // bound the rest as a remainder (Solver, DisturbanceEnclosure::coulomb_split).
   const SearchSpace space(*task.problem, task.neighbourhood, task.gamma, task.kind);
   const int m = space.free();
   if (m <= 16) return Solver<16>(task, options).run(lower);

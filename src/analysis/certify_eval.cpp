@@ -425,6 +425,7 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
   const S *e = x + at.e(), *edot = x + at.edot(), *s = x + at.s();
   desired_enclosure(pr.trajectory_spec, x[at.time()], qdes, qd, qdd_d);
   set_plant(x + at.relative(), x[at.payload()]);
+  qd_des = qd;
   for (int i = 0; i < nn; ++i) {
     q[i] = qdes[i] + e[i];
     qd[i] = qd[i] + edot[i];
@@ -471,7 +472,18 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
     dD.col(j) = col;
   }
   if (!need_n) return true;
-  h = bias_torque(plant, data, q, qd);
+  if (coulomb_split && plant.drive_train) {
+    // The Coulomb term at q'_d: h = h without it at (q, q'_d + e') + c phi(q'_d) (the same
+    // formula as friction_torque); the rest, c (phi(q'_d + e') - phi(q'_d)), is coulomb_remainder's.
+    const std::array<S, kMaxDof> cou = plant.coulomb;
+    for (int i = 0; i < nn; ++i) plant.coulomb[i] = S(0.0);
+    h = bias_torque(plant, data, q, qd);
+    plant.coulomb = cou;
+    for (int i = 0; i < nn; ++i)
+      h[i] = h[i] + cou[i] * (qd_des[i] / sqrt(square(qd_des[i]) + square(plant.coulomb_velocity)));
+  } else {
+    h = bias_torque(plant, data, q, qd);
+  }
   if (centre)
     for (int i = 0; i < nn; ++i) narrow(h[i], centre->h[i], radius, m);
   // (34), corrected: dD [q''bar_d - Kv e' - Kp e - ks s] + [q''bar_d - q''_d] + D^-1 [h^_d - h]
@@ -569,6 +581,10 @@ void DisturbanceEnclosure<S>::edot_coefficient(const VecN& scale, MatNT<S>& A,
   // both evaluations add), so it is left out.
   const Vec3T<S> gravity = plant.gravity;
   plant.gravity = Vec3T<S>(S(0.0), S(0.0), S(0.0));
+  // Held at q'_d under coulomb_split, the Coulomb term is the same in both evaluations.
+  const std::array<S, kMaxDof> cou = plant.coulomb;
+  if (coulomb_split)
+    for (int i = 0; i < nn; ++i) plant.coulomb[i] = S(0.0);
   edot_solves.resize(nn, nn);
   for (int j = 0; j < nn; ++j) {
     VecNT<S> vp = qd, vm = qd;  // qd holds q'_d + e' of the last evaluate() (e' = 0 here)
@@ -588,6 +604,7 @@ void DisturbanceEnclosure<S>::edot_coefficient(const VecN& scale, MatNT<S>& A,
     for (int i = 0; i < nn; ++i) A(i, j) = col[i] - dD(i, j) * S(pr.kv[j]) * S(scale[j]);
   }
   plant.gravity = gravity;
+  plant.coulomb = cou;
 }
 
 namespace {
@@ -688,6 +705,82 @@ bool DisturbanceEnclosure<S>::quadratic_velocity_ball(const VecN& scale, double 
     out[i] = Interval((r2 * Interval(std::min(0.0, lam.lo))).lo, (r2 * Interval(std::max(0.0, lam.hi))).hi);
   }
   return true;
+}
+
+namespace {
+// phi(v) = v / sqrt(v^2 + vs^2) at a point v (a double), enclosed.
+Interval coulomb_phi(double v, const Interval& vs) {
+  const Interval x(v);
+  return x / sqrt(sqr(x) + sqr(vs));
+}
+// G(u) = phi(u + w) - phi(u) at a point u, enclosed (phi is increasing, so over the enclosure of
+// u + w it lies between its values at the ends). phi'(v) = vs^2 / (v^2 + vs^2)^(3/2) is even and
+// strictly decreasing in |v|, so G'(u) = phi'(u + w) - phi'(u) > 0 exactly where |u + w| < |u|,
+// i.e. u < -w/2 (w > 0): G rises to its peak at u = -w/2 and falls after it.
+Interval coulomb_step(double u, double w, const Interval& vs) {
+  const Interval uw = Interval(u) + Interval(w);
+  return Interval(coulomb_phi(uw.lo, vs).lo, coulomb_phi(uw.hi, vs).hi) - coulomb_phi(u, vs);
+}
+}  // namespace
+
+template <class S>
+void DisturbanceEnclosure<S>::coulomb_delta(const VecN& half_width, VecNT<Interval>& delta) const {
+    const int nn = pr.n;
+    const Interval vs = value_of(plant.coulomb_velocity);
+    delta.resize(nn);
+    for (int i = 0; i < nn; ++i) {
+      const Interval c = value_of(plant.coulomb[i]);
+      const double w = half_width[i];
+      if (!plant.drive_train || (c.lo == 0 && c.hi == 0) || !(w > 0)) {
+        delta[i] = Interval(0.0);
+        continue;
+      }
+      // Over q'_d = v in [a, b] and e' in [-w, w] (phi increasing): for e' >= 0,
+      // 0 <= phi(v + e') - phi(v) <= G(v) <= max_{[a, b]} G; for e' <= 0, phi(v + e') - phi(v) >=
+      // phi(v - w) - phi(v) = -G(v - w) >= -max_{[a - w, b - w]} G. G is unimodal with its peak
+      // at -w/2, so each maximum is at the point of the interval nearest to -w/2.
+      const Interval qv = value_of(qd_des[i]);
+      const double peak = -0.5 * w;  // exact
+      const double uh = std::min(qv.hi, std::max(qv.lo, peak));
+      const double ul = std::min((Interval(qv.hi) - Interval(w)).hi, std::max((Interval(qv.lo) - Interval(w)).lo, peak));
+      const Interval gh = coulomb_step(uh, w, vs), gl = coulomb_step(ul, w, vs);
+      delta[i] = c * Interval(-gl.hi, gh.hi);
+    }
+}
+
+template <class S>
+bool DisturbanceEnclosure<S>::coulomb_remainder(const VecN& half_width, VecNT<Interval>& out) const {
+  if constexpr (std::is_same<S, Interval>::value) {
+    return false;
+  } else {
+    if (!preconditioned) return false;
+    VecNT<Interval> delta;
+    coulomb_delta(half_width, delta);
+    pre.solve(delta, out);
+    return true;
+  }
+}
+
+template <class S>
+bool DisturbanceEnclosure<S>::coulomb_columns(const VecN& half_width, VecNT<Interval>& shift,
+                                              MatNT<Interval>& cols) const {
+  if constexpr (std::is_same<S, Interval>::value) {
+    return false;
+  } else {
+    if (!preconditioned) return false;
+    const int nn = pr.n;
+    VecNT<Interval> delta, b(nn), x(nn);
+    coulomb_delta(half_width, delta);
+    for (int i = 0; i < nn; ++i) b[i] = Interval(delta[i].mid());
+    pre.solve(b, shift);
+    cols.resize(nn, nn);
+    for (int j = 0; j < nn; ++j) {
+      for (int i = 0; i < nn; ++i) b[i] = Interval(i == j ? radius_about(delta[j], delta[j].mid()) : 0.0);
+      pre.solve(b, x);
+      cols.col(j) = x;
+    }
+    return true;
+  }
 }
 
 #define CDCSYNTH_CERTIFY_INSTANTIATE(S)                                                     \

@@ -64,8 +64,8 @@ struct DisturbanceEnclosure {
   /// enclosure of D^-1 Gamma(q)[w, w] for every D and q of the box and every w in W, the part
   /// of D^-1 h(q, q') quadratic in q' (h with gravity and friction zero is exactly
   /// Gamma(q)[q', q']; the armature is in D, viscous friction is linear in q' and so in the
-  /// N bound's A(y) e'; Coulomb friction is neither, and certify_bound refuses N, N_inf with
-  /// it). False otherwise (Interval scalar, or no preconditioner).
+  /// N bound's A(y) e'; Coulomb friction is neither, and is held at q'_d by coulomb_split).
+  /// False otherwise (Interval scalar, or no preconditioner).
   bool quadratic_velocity(const VecNT<Interval>& W, VecNT<Interval>& out);
   /// The same over the ball w = scale .* z, ||z||_2 <= radius, handled exactly: with the
   /// symmetric matrices N_i = S (D^-1 Gamma)_i S of the quadratic form (polarisation of the
@@ -82,12 +82,28 @@ struct DisturbanceEnclosure {
   /// Jacobian dn/de' for e' scaled per joint by `scale`: column j is dn/de'_j times scale[j]),
   ///   A(y) = -dD K_v S - D^-1 dh/dq' S,
   /// with dh/dq' S e_j = (h(q, q'_d + scale_j e_j) - h(q, q'_d - scale_j e_j)) / 2, which is
-  /// exact because h is quadratic in q' (Coriolis, centrifugal) plus terms linear in it (no
-  /// Coulomb friction). For a first-order S the gradients in the box's coordinates come with it.
+  /// exact because h is quadratic in q' (Coriolis, centrifugal) plus terms linear in it
+  /// (Coulomb friction is left out when coulomb_split, where it is held at q'_d and so cancels).
+  /// For a first-order S the gradients in the box's coordinates come with it.
   /// `centre`: the same enclosure evaluated at the box centre, with its edot_coefficient()
   /// computed first (its solves narrow this box's, see solve()).
   void edot_coefficient(const VecN& scale, MatNT<S>& A, const DisturbanceEnclosure<Interval>* centre = nullptr);
   MatNT<S> edot_solves;  // edot_coefficient's D^-1 dh/dq' S columns (the centre's narrow a box's)
+
+  /// The N bounds with Coulomb friction c_i phi(q'_i), phi(v) = v / sqrt(v^2 + v_s^2): when set,
+  /// evaluate() and edot_coefficient() hold the Coulomb term's velocity at q'_d (without e'),
+  /// so the n they enclose, n_c, is affine in s and affine plus quadratic in e' as the N bounds
+  /// need (docs/analysis.md §4a); the true n is n_c - D^-1 Delta(e'),
+  /// Delta_i = c_i (1 + rel_i) (phi(q'_d,i + e'_i) - phi(q'_d,i)), which coulomb_remainder() encloses.
+  bool coulomb_split = false;
+  /// After evaluate() succeeded on a first-order box through the preconditioned solve, with
+  /// coulomb_split: out encloses D^-1 Delta(e') for every point of the box and every e' with
+  /// |e'_i| <= half_width[i]. False otherwise.
+  bool coulomb_remainder(const VecN& half_width, VecNT<Interval>& out) const;
+  /// The same as the linear image it is: Delta = mid + sum_j rad_j t_j e_j (|t_j| <= 1), so
+  /// D^-1 Delta lies in shift + sum_j t_j cols.col(j) with shift enclosing D^-1 mid and
+  /// cols.col(j) enclosing D^-1 e_j rad_j over the box.
+  bool coulomb_columns(const VecN& half_width, VecNT<Interval>& shift, MatNT<Interval>& cols) const;
 
   const DisturbanceProblem& pr;
   ModelTpl<S> plant;
@@ -95,6 +111,7 @@ struct DisturbanceEnclosure {
   MatNT<S> D, L, dD;   // (35)
   VecNT<S> n;          // (34)
   VecNT<S> q, qd, qdd_d, qdes, h, v;
+  VecNT<S> qd_des;     // q'_d of the last evaluate() (qd is q'_d + e')
   VecNT<S> Dinv_r;     // D^-1 (h^_d - h), the solve inside (34) (a first-order box narrows with the centre's)
   bool payload_free;   // the payload range is not a point (set_plant's payload > 0 branch)
   Preconditioner pre;  // first-order boxes: D^-1 on the box
@@ -110,6 +127,8 @@ struct DisturbanceEnclosure {
   void solve(VecNT<S>& b, const VecNT<Interval>* at_centre = nullptr) const;
   std::vector<double> radius_;  // the box's half-widths about the centre (last evaluate(); empty: none)
   VecNT<Interval> load_box_plant();
+  /// Delta(e')'s enclosure over the box and |e'_i| <= half_width[i] (coulomb_remainder).
+  void coulomb_delta(const VecN& half_width, VecNT<Interval>& delta) const;
   int m_ = 0;  // gradient variables of the last evaluate()
 };
 
