@@ -470,8 +470,11 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       // the box) enter the remainder; here only rho', of second order, does.
       // A box the plain form already settles (upper <= (1 + tol) lower) needs no second form:
       // it is set aside either way, and edot_coefficient's 2n first-order bias torques are the
-      // dearest part of an N box.
-      const bool refine = !(upper <= (1 + opt_.tol) * best_lower_);
+      // dearest part of an N box. Nor does a box whose parent is above the second-order gate
+      // (1.5 times the lower bound): there the second form never came out smaller (counted on
+      // paper3dof, 50 ms tight with and without payload and 10 ms split with payload, 21 December
+      // 2026: 0 of 16 200 such boxes; below the gate it won on 3142 of 7843, by 0.1-0.4 %).
+      const bool refine = near_lower && !(upper <= (1 + opt_.tol) * best_lower_);
       MatNT<Interval> Ac;
       MatNT<F> Ab;
       if (refine && !edot_index_.empty()) {

@@ -125,10 +125,28 @@ double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::v
     return f.hi;
   };
   if (!(S > 0)) return fallback.hi;  // no block moves n: the bound is ||a||
+  // The choice of lambda below is plain double arithmetic (only the final evaluation is
+  // rigorous), so each block's Gram matrix J_b J_b^T (lower triangle) is formed once, and
+  // J^T y once per step: the blocks are mostly single columns, and per-block dynamic products
+  // were a third of the tight variant's time (perf).
+  std::vector<double> gram(static_cast<size_t>(nb) * n * n, 0.0);
+  for (int b = 0; b < nb; ++b) {
+    double* g = gram.data() + static_cast<size_t>(b) * n * n;
+    for (int c = starts[b]; c < starts[b + 1]; ++c)
+      for (int j = 0; j < n; ++j) {
+        const double x = J(j, c);
+        if (x == 0) continue;
+        for (int i = j; i < n; ++i) g[j * n + i] += J(i, c) * x;
+      }
+  }
+  auto block_norms = [&](const VecN& v, std::vector<double>& out) {
+    const Eigen::VectorXd jv = J.transpose() * v;
+    for (int b = 0; b < nb; ++b) out[b] = jv.segment(starts[b], starts[b + 1] - starts[b]).norm();
+  };
   // Starting point, feasible by construction: M <= sum_b ||J_b||_F^2 / lambda_b I < I.
-  std::vector<double> lam(nb), best_lam;
-  for (int b = 0; b < nb; ++b)
-    lam[b] = fro[b] > 0 ? (block(b).transpose() * a).norm() + fro[b] * S * (1 + 1e-6) : 0.0;
+  std::vector<double> lam(nb), best_lam, norms(nb);
+  block_norms(a, norms);
+  for (int b = 0; b < nb; ++b) lam[b] = fro[b] > 0 ? norms[b] + fro[b] * S * (1 + 1e-6) : 0.0;
   double best = std::numeric_limits<double>::infinity();
   VecN y = a, best_y = a;
   MatN Q(n, n);
@@ -136,8 +154,14 @@ double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::v
     Q.setIdentity();
     double sum = 0;
     for (int b = 0; b < nb; ++b)
-      if (lam[b] > 0) Q.noalias() -= block(b) * block(b).transpose() / lam[b], sum += lam[b];
-    const Eigen::LLT<MatN> llt(Q);
+      if (lam[b] > 0) {
+        const double inv = 1.0 / lam[b];
+        const double* g = gram.data() + static_cast<size_t>(b) * n * n;
+        for (int j = 0; j < n; ++j)
+          for (int i = j; i < n; ++i) Q(i, j) -= g[j * n + i] * inv;
+        sum += lam[b];
+      }
+    const Eigen::LLT<MatN> llt(Q);  // reads the lower triangle
     bool ok = llt.info() == Eigen::Success;
     double phi = 0;
     if (ok) {
@@ -156,9 +180,10 @@ double blocks_affine_upper(const VecN& a, const Eigen::MatrixXd& J, const std::v
       continue;
     }
     // Fixed point of the stationarity condition, damped (geometric mean).
+    block_norms(y, norms);
     for (int b = 0; b < nb; ++b)
       if (fro[b] > 0) {
-        const double target = std::max((block(b).transpose() * y).norm(), 1e-9 * fro[b] * S);
+        const double target = std::max(norms[b], 1e-9 * fro[b] * S);
         lam[b] = std::sqrt(lam[b] * target);
       }
   }
