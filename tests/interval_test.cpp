@@ -8,6 +8,7 @@
 
 #include "cdcsynth/dynamics/first_order.hpp"
 #include "cdcsynth/dynamics/interval.hpp"
+#include "cdcsynth/dynamics/interval_algorithms.hpp"
 #include "cdcsynth/dynamics/second_order.hpp"
 
 namespace {
@@ -192,6 +193,47 @@ TEST(Interval, SecondOrderHessianEnclosesTheSecondDerivatives) {
   // Tight: on this small box each second derivative varies by a few percent.
   for (int p : {S::pair(0, 0), S::pair(0, 1), S::pair(1, 1)})
     EXPECT_LT(f.h[p].width(), 0.2 * f.h[p].mag() + 1e-3) << p;
+}
+
+// The variable masks (second_order.hpp: operations loop over the variables a value may depend
+// on): variables entering at different depths and through every operation (+, -, unary -, *, /,
+// a constant factor, sin, cos, sqrt, square) keep their derivatives, checked at a point against
+// central differences; the unused variables' entries stay exactly 0.
+TEST(Interval, SecondOrderMasksKeepEveryVariablesDerivatives) {
+  using S = cdcsynth::SecondOrder<6>;
+  const double p[4] = {0.4, -0.7, 1.3, 0.9};
+  const int var[4] = {1, 3, 4, 5};  // 0 and 2 unused
+  auto f = [](const auto& a, const auto& b, const auto& c, const auto& d, auto sinf, auto cosf, auto sqrtf, auto sq) {
+    return sinf(a * b) * (c - d) / sqrtf(sq(d) + 1.0) - (-c) + cosf(b) * 2.0 - a / (c + 3.0);
+  };
+  auto fd = [&](const double* x) {
+    return f(x[0], x[1], x[2], x[3], [](double v) { return std::sin(v); }, [](double v) { return std::cos(v); },
+             [](double v) { return std::sqrt(v); }, [](double v) { return v * v; });
+  };
+  S x[4];
+  for (int i = 0; i < 4; ++i) x[i] = S::variable(Interval(p[i]), var[i]);
+  const S r = f(x[0], x[1], x[2], x[3], [](const S& v) { return sin(v); }, [](const S& v) { return cos(v); },
+                [](const S& v) { return sqrt(v); }, [](const S& v) { return cdcsynth::square(v); });
+  const double h = 1e-4, slack = 1e-5;
+  auto at = [&](int i, double di, int j, double dj) {
+    double y[4] = {p[0], p[1], p[2], p[3]};
+    y[i] += di, y[j] += dj;
+    return fd(y);
+  };
+  for (int i = 0; i < 4; ++i) {
+    const double g = (at(i, h, i, 0) - at(i, -h, i, 0)) / (2 * h);
+    EXPECT_NEAR(r.g[var[i]].mid(), g, slack) << i;
+    for (int j = i; j < 4; ++j) {
+      const double hij = i == j ? (at(i, h, i, 0) - 2 * fd(p) + at(i, -h, i, 0)) / (h * h)
+                                : (at(i, h, j, h) - at(i, h, j, -h) - at(i, -h, j, h) + at(i, -h, j, -h)) / (4 * h * h);
+      EXPECT_NEAR(r.h[S::pair(var[i], var[j])].mid(), hij, 1e-4) << i << " " << j;
+      EXPECT_LT(r.h[S::pair(var[i], var[j])].width(), 1e-12) << i << " " << j;  // a point: tight
+    }
+  }
+  for (int u : {0, 2}) {
+    EXPECT_EQ(r.g[u].mag(), 0.0) << u;
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(r.h[S::pair(u, k)].mag(), 0.0) << u << " " << k;
+  }
 }
 
 }  // namespace

@@ -560,7 +560,7 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centr
             pre.solve(rhs, g);
             for (int i = 0; i < nn; ++i) b[i].h[p] = g[i];
           }
-        for (int i = 0; i < nn; ++i) b[i].order = 2;
+        for (int i = 0; i < nn; ++i) b[i].order = 2, b[i].mask = S::kFull;
       }
       for (int i = 0; i < nn; ++i) {
         b[i].v = xv[i];

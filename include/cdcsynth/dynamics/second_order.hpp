@@ -9,6 +9,7 @@
 // K is the maximal number of variables; the Hessian's upper triangle is stored row by row.
 #include <algorithm>
 #include <array>
+#include <cstdint>
 
 #include "cdcsynth/dynamics/interval.hpp"
 
@@ -28,8 +29,16 @@ struct SecondOrder {
   std::array<Interval, kPairs> h{};
   // What is known to be zero, for the products' fast paths: 0 a constant (g and h zero),
   // 1 affine (h zero), 2 neither. g and h always hold their values (zeros included); code
-  // that writes them directly sets 2.
+  // that writes them directly sets 2 and `mask` = kFull.
   unsigned char order = 0;
+  // The variables the value may depend on: g_k is exactly 0 for k not in mask, and h_kl for k
+  // or l not in it (an arm's links depend on a few of the variables each: its own joint,
+  // parameters, and t). Operations loop over the mask's bits only; they never write an entry
+  // outside it, and every object starts with all entries exactly 0.
+  using Mask = std::uint32_t;
+  static_assert(K <= 32, "the variable mask has 32 bits");
+  static constexpr Mask kFull = K == 32 ? ~Mask(0) : (Mask(1) << K) - 1;
+  Mask mask = 0;
   SecondOrder() = default;
   SecondOrder(double x) : v(x) {}           // NOLINT: a constant
   SecondOrder(const Interval& x) : v(x) {}  // NOLINT: a constant
@@ -37,8 +46,17 @@ struct SecondOrder {
     SecondOrder r(x);
     r.g[k] = Interval(1.0);
     r.order = 1;
+    r.mask = Mask(1) << k;
     return r;
   }
+  /// The indices of m's bits, ascending; returns their number.
+  static int bits(Mask m, int* idx) {
+    int c = 0;
+    for (; m; m &= m - 1) idx[c++] = __builtin_ctz(m);
+    return c;
+  }
+  /// pair(k, l) for k <= l: row_start(k) + l.
+  static constexpr int row_start(int k) { return k * K - k * (k - 1) / 2 - k; }
 
   SecondOrder& operator+=(const SecondOrder& o) { return *this = *this + o; }
   SecondOrder& operator-=(const SecondOrder& o) { return *this = *this - o; }
@@ -50,9 +68,15 @@ struct SecondOrder {
     r.v = a.v + b.v;
     r.order = std::max(a.order, b.order);
     if (r.order == 0) return r;
-    for (int k = 0; k < K; ++k) r.g[k] = a.g[k] + b.g[k];
+    r.mask = a.mask | b.mask;
+    int idx[K];
+    const int c = bits(r.mask, idx);
+    for (int i = 0; i < c; ++i) r.g[idx[i]] = a.g[idx[i]] + b.g[idx[i]];
     if (r.order == 2)
-      for (int p = 0; p < kPairs; ++p) r.h[p] = a.h[p] + b.h[p];
+      for (int i = 0; i < c; ++i) {
+        const int row = row_start(idx[i]);
+        for (int j = i; j < c; ++j) r.h[row + idx[j]] = a.h[row + idx[j]] + b.h[row + idx[j]];
+      }
     return r;
   }
   friend SecondOrder operator-(const SecondOrder& a, const SecondOrder& b) {
@@ -60,9 +84,15 @@ struct SecondOrder {
     r.v = a.v - b.v;
     r.order = std::max(a.order, b.order);
     if (r.order == 0) return r;
-    for (int k = 0; k < K; ++k) r.g[k] = a.g[k] - b.g[k];
+    r.mask = a.mask | b.mask;
+    int idx[K];
+    const int c = bits(r.mask, idx);
+    for (int i = 0; i < c; ++i) r.g[idx[i]] = a.g[idx[i]] - b.g[idx[i]];
     if (r.order == 2)
-      for (int p = 0; p < kPairs; ++p) r.h[p] = a.h[p] - b.h[p];
+      for (int i = 0; i < c; ++i) {
+        const int row = row_start(idx[i]);
+        for (int j = i; j < c; ++j) r.h[row + idx[j]] = a.h[row + idx[j]] - b.h[row + idx[j]];
+      }
     return r;
   }
   friend SecondOrder operator-(const SecondOrder& a) {
@@ -70,9 +100,15 @@ struct SecondOrder {
     r.v = -a.v;
     r.order = a.order;
     if (r.order == 0) return r;
-    for (int k = 0; k < K; ++k) r.g[k] = -a.g[k];
+    r.mask = a.mask;
+    int idx[K];
+    const int c = bits(r.mask, idx);
+    for (int i = 0; i < c; ++i) r.g[idx[i]] = -a.g[idx[i]];
     if (r.order == 2)
-      for (int p = 0; p < kPairs; ++p) r.h[p] = -a.h[p];
+      for (int i = 0; i < c; ++i) {
+        const int row = row_start(idx[i]);
+        for (int j = i; j < c; ++j) r.h[row + idx[j]] = -a.h[row + idx[j]];
+      }
     return r;
   }
   // (ab)_kl = a_kl b + a b_kl + a_k b_l + a_l b_k
@@ -82,20 +118,23 @@ struct SecondOrder {
     SecondOrder r;
     r.v = a.v * b.v;
     r.order = 2;
-    for (int k = 0; k < K; ++k) r.g[k] = a.g[k] * b.v + a.v * b.g[k];
-    if (a.order == 1 && b.order == 1) {
-      for (int k = 0, p = 0; k < K; ++k)
-        for (int l = k; l < K; ++l, ++p) r.h[p] = a.g[k] * b.g[l] + a.g[l] * b.g[k];
-    } else if (a.order == 1) {
-      for (int k = 0, p = 0; k < K; ++k)
-        for (int l = k; l < K; ++l, ++p) r.h[p] = a.v * b.h[p] + (a.g[k] * b.g[l] + a.g[l] * b.g[k]);
-    } else if (b.order == 1) {
-      for (int k = 0, p = 0; k < K; ++k)
-        for (int l = k; l < K; ++l, ++p) r.h[p] = a.h[p] * b.v + (a.g[k] * b.g[l] + a.g[l] * b.g[k]);
-    } else {
-      for (int k = 0, p = 0; k < K; ++k)
-        for (int l = k; l < K; ++l, ++p) r.h[p] = a.h[p] * b.v + a.v * b.h[p] + (a.g[k] * b.g[l] + a.g[l] * b.g[k]);
-    }
+    r.mask = a.mask | b.mask;
+    int idx[K];
+    const int c = bits(r.mask, idx);
+    for (int i = 0; i < c; ++i) r.g[idx[i]] = a.g[idx[i]] * b.v + a.v * b.g[idx[i]];
+    auto pairs = [&](auto term) {
+      for (int i = 0; i < c; ++i) {
+        const int k = idx[i], row = row_start(k);
+        for (int j = i; j < c; ++j) {
+          const int l = idx[j];
+          r.h[row + l] = term(row + l, a.g[k] * b.g[l] + a.g[l] * b.g[k]);
+        }
+      }
+    };
+    if (a.order == 1 && b.order == 1) pairs([&](int, const Interval& x) { return x; });
+    else if (a.order == 1) pairs([&](int p, const Interval& x) { return a.v * b.h[p] + x; });
+    else if (b.order == 1) pairs([&](int p, const Interval& x) { return a.h[p] * b.v + x; });
+    else pairs([&](int p, const Interval& x) { return a.h[p] * b.v + a.v * b.h[p] + x; });
     return r;
   }
   friend SecondOrder operator/(const SecondOrder& a, const SecondOrder& b) {
@@ -115,9 +154,15 @@ struct SecondOrder {
     r.v = a.v * c;
     r.order = a.order;
     if (r.order == 0) return r;
-    for (int k = 0; k < K; ++k) r.g[k] = a.g[k] * c;
+    r.mask = a.mask;
+    int idx[K];
+    const int n = bits(r.mask, idx);
+    for (int i = 0; i < n; ++i) r.g[idx[i]] = a.g[idx[i]] * c;
     if (r.order == 2)
-      for (int p = 0; p < kPairs; ++p) r.h[p] = a.h[p] * c;
+      for (int i = 0; i < n; ++i) {
+        const int row = row_start(idx[i]);
+        for (int j = i; j < n; ++j) r.h[row + idx[j]] = a.h[row + idx[j]] * c;
+      }
     return r;
   }
   /// f(a) given f(a.v), f'(a.v) and f''(a.v) enclosed over a's value: (f o a)_k = f' a_k,
@@ -127,13 +172,17 @@ struct SecondOrder {
     r.v = f;
     if (a.order == 0) return r;
     r.order = 2;
-    for (int k = 0; k < K; ++k) r.g[k] = d1 * a.g[k];
-    for (int k = 0, p = 0; k < K; ++k) {
+    r.mask = a.mask;
+    int idx[K];
+    const int n = bits(r.mask, idx);
+    for (int i = 0; i < n; ++i) r.g[idx[i]] = d1 * a.g[idx[i]];
+    for (int i = 0; i < n; ++i) {
+      const int k = idx[i], row = row_start(k);
       const Interval dk = d2 * a.g[k];
-      if (a.order == 2)
-        for (int l = k; l < K; ++l, ++p) r.h[p] = d1 * a.h[p] + dk * a.g[l];
-      else
-        for (int l = k; l < K; ++l, ++p) r.h[p] = dk * a.g[l];
+      for (int j = i; j < n; ++j) {
+        const int p = row + idx[j];
+        r.h[p] = a.order == 2 ? d1 * a.h[p] + dk * a.g[idx[j]] : dk * a.g[idx[j]];
+      }
     }
     return r;
   }
