@@ -883,11 +883,21 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
               for (int b = 0; b < L; ++b) uHl[a][b] = uT(Hl, a * L + b);
             }
             for (int b = 0; b < L; ++b) uJ[b] = uT(Je, yl[b]);
-            // The largest over the vertices (sigma, tau) of sigma^T uB (+ tau^T uG when `with_g`)
-            // + sum_l r_l |u^T (J_l + B'_l sigma + H_l tau)|.
-            auto vertex_max = [&](bool with_g) {
-              double most = -kInf;
-              Interval ps[K], pt[K];
+            // The largest over the vertices (sigma, tau) of sigma^T uB + sum_l r_l |u^T (J_l + B'_l sigma + H_l tau)|,
+            // with tau^T uG (most_g) and without it (most_y, for the bound below); the tau sums are
+            // formed once per pattern (n <= 4: at most 16 vertices each).
+            double most_g = -kInf, most_y = -kInf;
+            {
+              Interval tg[16], th[16][K], ps[K];
+              for (int tp = 0; tp < (1 << ne); ++tp) {
+                tg[tp] = Interval(0.0);
+                for (int b = 0; b < L; ++b) th[tp][b] = Interval(0.0);
+                for (int a = 0; a < ne; ++a) {
+                  const Interval sg((tp >> a) & 1 ? 1.0 : -1.0);
+                  tg[tp] += sg * uG[a];
+                  for (int b = 0; b < L; ++b) th[tp][b] += sg * uHl[a][b];
+                }
+              }
               for (int sp = 0; sp < (1 << ns); ++sp) {
                 Interval vs(0.0);
                 for (int b = 0; b < L; ++b) ps[b] = uJ[b];
@@ -897,21 +907,14 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
                   for (int b = 0; b < L; ++b) ps[b] += sg * uBl[j][b];
                 }
                 for (int tp = 0; tp < (1 << ne); ++tp) {
-                  Interval vt = vs;
-                  for (int b = 0; b < L; ++b) pt[b] = ps[b];
-                  for (int a = 0; a < ne; ++a) {
-                    const Interval sg((tp >> a) & 1 ? 1.0 : -1.0);
-                    if (with_g) vt += sg * uG[a];
-                    for (int b = 0; b < L; ++b) pt[b] += sg * uHl[a][b];
-                  }
-                  for (int b = 0; b < L; ++b) vt += Interval(pt[b].mag()) * Interval(r[yl[b]]);
-                  most = std::max(most, vt.hi);
+                  Interval vy = vs;
+                  for (int b = 0; b < L; ++b) vy += Interval((ps[b] + th[tp][b]).mag()) * Interval(r[yl[b]]);
+                  most_y = std::max(most_y, vy.hi);
+                  most_g = std::max(most_g, (vy + tg[tp]).hi);
                 }
               }
-              return most;
-            };
-            const double best = vertex_max(true);
-            ub = std::min(ub, (Interval(best) + base + rest + rem3 + qpart + cpat).hi);
+            }
+            ub = std::min(ub, (Interval(most_g) + base + rest + rem3 + qpart + cpat).hi);
             // e''s linear part with the quadratic part, apart from the rest: at the e'-vertex the
             // linear part favours, -D^-1 Gamma[e', e'] can be far below qpart, which raises P's
             // negative diagonal to 0 (on paper3dof's last box, split 10 ms with payload, qpart was
@@ -928,8 +931,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             if (have_qm) {
               const MatNT<Interval> P = quadratic_pattern_matrix(qm, u.data());
               const double bestF = linear_quadratic_box_upper(uG, P, qpart.hi, kEdotCells);
-              const double bestY = vertex_max(false);
-              ub = std::min(ub, (Interval(bestY) + Interval(bestF) + base + rest + rem3 + cpat).hi);
+              ub = std::min(ub, (Interval(most_y) + Interval(bestF) + base + rest + rem3 + cpat).hi);
             }
           }
           if (!(enum_upper >= ub)) {  // the largest over the patterns (f is their maximum)
