@@ -352,6 +352,13 @@ bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centr
   }
   if (!(best < 1.0)) return false;
   eps = best, weighted = true;
+  // ||(T^-1)_i,:||_2 rounded up, once: every solve multiplies it by its norm bound.
+  tinv_row.resize(n);
+  for (int i = 0; i < n; ++i) {
+    Interval row(0.0);
+    for (int k = 0; k < n; ++k) row += sqr(Interval(Tinv(i, k).mag()));
+    tinv_row[i] = sqrt(row).hi;
+  }
   return true;
 }
 
@@ -379,10 +386,8 @@ void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
     // x - y = E x for the one E of the system, so ||T (x - y)||_2 <= ||T E T^-1|| ||T x|| <= eps R
     // and |x_i - y_i| <= ||(T^-1)_i,:||_2 eps R: a second enclosure, narrow when eps is.
     for (int i = 0; i < n; ++i) {
-      Interval row(0.0);
-      for (int k = 0; k < n; ++k) row += sqr(Interval(Tinv(i, k).mag()));
-      rv[i] = (sqrt(row) * Interval(R.hi)).hi;
-      dev[i] = (sqrt(row) * Interval(eps) * Interval(R.hi)).hi;
+      rv[i] = (Interval(tinv_row[i]) * Interval(R.hi)).hi;
+      dev[i] = (Interval(tinv_row[i]) * Interval(eps) * Interval(R.hi)).hi;
     }
   } else {
     const double r = (Interval(ymax) / (Interval(1.0) - Interval(eps))).hi;

@@ -46,6 +46,7 @@ struct Preconditioner {
   bool weighted = false;
   MatN T;
   MatNT<Interval> Tinv;
+  VecN tinv_row;  // weighted: ||(T^-1)_i,:||_2, rounded up
 };
 
 template <class S>
