@@ -144,6 +144,10 @@ class Solver {
   Bounded bound(int cell, const double* lo, const double* hi, double parent);
   void second_order_gradients(int cell, const double* lo, const double* hi, const double* c, const double* r);
   void try_lower(int cell, const double* z);
+  /// Coulomb friction's part of n over the box and |e'_i| <= W_i.hi: D^-1 Delta(e') lies in
+  /// shift + sum_j t_j (col_mid_j +- the column's radius), |t_j| <= 1; col_rad_i sums row i's
+  /// column radii (rounded up). False when the box's solve is not available.
+  bool coulomb_parts(const VecNT<Interval>& W, VecNT<Interval>& shift, MatN& col_mid, VecN& col_rad) const;
 
   const DisturbanceProblem& pr_;
   SearchSpace space_;
@@ -190,6 +194,25 @@ void Solver<K>::try_lower(int cell, const double* zc) {
     best_x_.assign(x, x + pr_.dimension());
     best_sample_ = cell;
   }
+}
+
+template <int K>
+bool Solver<K>::coulomb_parts(const VecNT<Interval>& W, VecNT<Interval>& shift, MatN& col_mid, VecN& col_rad) const {
+  const int n = pr_.n;
+  VecN hw(n);
+  for (int a = 0; a < n; ++a) hw[a] = W[a].hi;
+  MatNT<Interval> cols;
+  if (!fo_.coulomb_columns(hw, shift, cols)) return false;
+  col_mid.resize(n, n), col_rad.resize(n);
+  for (int i = 0; i < n; ++i) {
+    Interval acc(0.0);
+    for (int j = 0; j < n; ++j) {
+      col_mid(i, j) = cols(i, j).mid();
+      acc += Interval(radius_about(cols(i, j), col_mid(i, j)));
+    }
+    col_rad[i] = acc.hi;
+  }
+  return true;
 }
 
 // N, N_inf: the gradient enclosures of n over the box narrowed by second-order information,
@@ -356,26 +379,9 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
     // the e'-ball's bounding box: cshift's midpoint moves into the centre, the columns' midpoints
     // become n one-column blocks of the dual form, and every radius goes to the remainder cq.
     VecNT<Interval> cshift = VecNT<Interval>::Constant(n, Interval(0.0));
-    MatNT<Interval> ccols;
     MatN ccol_mid = MatN::Zero(n, 0);
     VecN cq = VecN::Zero(n);
-    bool cq_ok = true;
-    if (coulomb_ && have_quad) {
-      VecN hw(n);
-      for (int a = 0; a < n; ++a) hw[a] = W[a].hi;
-      cq_ok = fo_.coulomb_columns(hw, cshift, ccols);
-      if (cq_ok) {
-        ccol_mid.resize(n, n);
-        for (int i = 0; i < n; ++i) {
-          Interval acc(0.0);
-          for (int j = 0; j < n; ++j) {
-            ccol_mid(i, j) = ccols(i, j).mid();
-            acc += Interval(radius_about(ccols(i, j), ccol_mid(i, j)));
-          }
-          cq[i] = acc.hi;
-        }
-      }
-    }
+    const bool cq_ok = !(coulomb_ && have_quad) || coulomb_parts(W, cshift, ccol_mid, cq);
     if (have_quad && cq_ok && fo_.quadratic_velocity(W, quad)) {
       VecNT<Interval> ball(n);
       if (fo_.quadratic_velocity_ball(space_.scale_edot, rho_e, ball))
@@ -672,22 +678,14 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       VecNT<Interval> W(n);
       for (int a = 0; a < n; ++a) W[a] = Interval(-space_.scale_edot[a], space_.scale_edot[a]);
       quad_ok = fo_.quadratic_velocity(W, quad);
-      if (quad_ok && coulomb_) {  // as for N: D^-1 Delta(e') in cshift + sum_j t_j ccols_j
-        VecN hw(n);
-        for (int a = 0; a < n; ++a) hw[a] = W[a].hi;
+      if (quad_ok && coulomb_) {  // as for N; here the shift's radius joins the remainder too
         VecNT<Interval> cshift;
-        MatNT<Interval> ccols;
-        quad_ok = fo_.coulomb_columns(hw, cshift, ccols);
+        quad_ok = coulomb_parts(W, cshift, ccol_mid, cq);
         if (quad_ok) {
-          cshift_mid.resize(n), ccol_mid.resize(n, n);
+          cshift_mid.resize(n);
           for (int i = 0; i < n; ++i) {
             cshift_mid[i] = cshift[i].mid();
-            Interval acc(radius_about(cshift[i], cshift_mid[i]));
-            for (int j = 0; j < n; ++j) {
-              ccol_mid(i, j) = ccols(i, j).mid();
-              acc += Interval(radius_about(ccols(i, j), ccol_mid(i, j)));
-            }
-            cq[i] = acc.hi;
+            cq[i] = (Interval(cq[i]) + Interval(radius_about(cshift[i], cshift_mid[i]))).hi;
           }
         }
       }

@@ -730,27 +730,27 @@ Interval coulomb_step(double u, double w, const Interval& vs) {
 
 template <class S>
 void DisturbanceEnclosure<S>::coulomb_delta(const VecN& half_width, VecNT<Interval>& delta) const {
-    const int nn = pr.n;
-    const Interval vs = value_of(plant.coulomb_velocity);
-    delta.resize(nn);
-    for (int i = 0; i < nn; ++i) {
-      const Interval c = value_of(plant.coulomb[i]);
-      const double w = half_width[i];
-      if (!plant.drive_train || (c.lo == 0 && c.hi == 0) || !(w > 0)) {
-        delta[i] = Interval(0.0);
-        continue;
-      }
-      // Over q'_d = v in [a, b] and e' in [-w, w] (phi increasing): for e' >= 0,
-      // 0 <= phi(v + e') - phi(v) <= G(v) <= max_{[a, b]} G; for e' <= 0, phi(v + e') - phi(v) >=
-      // phi(v - w) - phi(v) = -G(v - w) >= -max_{[a - w, b - w]} G. G is unimodal with its peak
-      // at -w/2, so each maximum is at the point of the interval nearest to -w/2.
-      const Interval qv = value_of(qd_des[i]);
-      const double peak = -0.5 * w;  // exact
-      const double uh = std::min(qv.hi, std::max(qv.lo, peak));
-      const double ul = std::min((Interval(qv.hi) - Interval(w)).hi, std::max((Interval(qv.lo) - Interval(w)).lo, peak));
-      const Interval gh = coulomb_step(uh, w, vs), gl = coulomb_step(ul, w, vs);
-      delta[i] = c * Interval(-gl.hi, gh.hi);
+  const int nn = pr.n;
+  const Interval vs = value_of(plant.coulomb_velocity);
+  delta.resize(nn);
+  for (int i = 0; i < nn; ++i) {
+    const Interval c = value_of(plant.coulomb[i]);
+    const double w = half_width[i];
+    if (!plant.drive_train || (c.lo == 0 && c.hi == 0) || !(w > 0)) {
+      delta[i] = Interval(0.0);
+      continue;
     }
+    // Over q'_d = v in [a, b] and e' in [-w, w] (phi increasing): for e' >= 0,
+    // 0 <= phi(v + e') - phi(v) <= G(v) <= max_{[a, b]} G; for e' <= 0, phi(v + e') - phi(v) >=
+    // phi(v - w) - phi(v) = -G(v - w) >= -max_{[a - w, b - w]} G. G is unimodal with its peak
+    // at -w/2, so each maximum is at the point of the interval nearest to -w/2.
+    const Interval qv = value_of(qd_des[i]);
+    const double peak = -0.5 * w;  // exact
+    const double uh = std::min(qv.hi, std::max(qv.lo, peak));
+    const double ul = std::min((Interval(qv.hi) - Interval(w)).hi, std::max((Interval(qv.lo) - Interval(w)).lo, peak));
+    const Interval gh = coulomb_step(uh, w, vs), gl = coulomb_step(ul, w, vs);
+    delta[i] = c * Interval(-gl.hi, gh.hi);
+  }
 }
 
 template <class S>
