@@ -191,6 +191,70 @@ TEST(Certify, CoulombFrictionSplitNAndNinfAreAboveEverySampledValue) {
   check_against_scan(spec, LemmaVariant::Split, BoundKind::N_inf, 0.05, 0.0, 1e9, false, 2000);
   check_against_scan(spec, LemmaVariant::Split, BoundKind::M, 0.05, 0.0, 1e9, true);
 }
+// The paper variant covers every configuration (e over [-pi, pi]^n): M and M_inf are bounded
+// on one tree of configuration boxes for every held sample at once, dD resampled to each
+// cell's D^_d (run_torus). Per cell, the upper bound is above a dense scan of that cell's set
+// (random t in the cell, e anywhere on the torus, parameters at corners and inside, every
+// payload), so resampling to the wrong D^_d shows; overall it converges to the tolerance,
+// and a lower point it reports is a point of the set with that value.
+TEST(Certify, PaperVariantMOverEveryConfigurationIsAboveEachCellsScanAndConverges) {
+  Spec spec = load_spec(test::source_path("specs/planar2.yaml"));
+  // The elbow from folded to straight: D^_d moves far, and the largest M is in the last cells,
+  // so resampling every cell to the first one's D^_d would not reach it.
+  spec.trajectory.q_init << 0.5, 2.5;
+  spec.trajectory.q_final << 0.0, 0.0;
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.25);
+  const int n = pr.n;
+  for (BoundKind kind : {BoundKind::M, BoundKind::M_inf}) {
+    const BoundTask task = make_task(pr, L, LemmaVariant::Paper, kind, spec.gains.gamma);
+    const BoundResult sampled = compute_bound(task);
+    CertifyOptions opt;
+    opt.max_boxes = 400000;
+    const CertifiedBound conv = certify_bound(task, sampled.value, opt);
+    ASSERT_EQ(conv.status, "converged") << to_string(kind) << ": " << conv.reason;
+    EXPECT_LE(conv.upper, (1 + opt.tol) * conv.lower);
+    EXPECT_GE(conv.upper, sampled.value);
+    // A cell settles once its bound is within the tolerance of the overall lower bound, so its
+    // recorded bound can be anywhere below that: with a tolerance of 1e-6 each cell is refined
+    // until its bound is below the lower bound, far enough to be checked against its own scan.
+    opt.tol = 1e-6;
+    opt.max_boxes = 20000;
+    const CertifiedBound c = certify_bound(task, sampled.value, opt);
+    EXPECT_GE(c.upper, sampled.value);
+    EXPECT_GE(c.upper, conv.lower);
+    ASSERT_EQ(static_cast<int>(c.cells.size()), pr.samples());
+    DisturbanceEvaluator ev(pr);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0, 1), sym(-1, 1);
+    std::vector<double> x(pr.dimension(), 0.0), scan(pr.samples(), 0.0);
+    for (int j = 0; j < 40000; ++j) {
+      const int k = j % pr.samples();
+      x[0] = c.cells[k].t_lo + u(rng) * (c.cells[k].t_hi - c.cells[k].t_lo);
+      for (int i = 0; i < n; ++i) x[1 + i] = sym(rng) * kPi;
+      for (int p = 0; p < pr.p; ++p) {
+        const double b = pr.uncertainty.parameters[p].bound;
+        x[1 + 3 * n + p] = j % 3 ? (sym(rng) > 0 ? b : -b) : sym(rng) * b;
+      }
+      x[1 + 3 * n + pr.p] = pr.uncertainty.payload_min + (j % 2 ? 1.0 : u(rng)) *
+                                                             (pr.uncertainty.payload_max - pr.uncertainty.payload_min);
+      const DisturbanceValue& v = ev.evaluate(x.data(), k, false);
+      scan[k] = std::max(scan[k], kind == BoundKind::M ? v.norm_dD : v.sum_dD);
+    }
+    double lo = scan[0], hi = scan[0];
+    for (int k = 0; k < pr.samples(); ++k) {
+      EXPECT_GE(c.cells[k].upper, scan[k]) << to_string(kind) << " cell " << k;
+      EXPECT_LE(c.cells[k].lower, c.cells[k].upper) << to_string(kind) << " cell " << k;
+      lo = std::min(lo, scan[k]), hi = std::max(hi, scan[k]);
+    }
+    EXPECT_GT(hi, 1.1 * lo) << "the cells' maxima differ (the per-cell check is not vacuous)";
+    if (!c.lower_x.empty()) {
+      for (int i = 0; i < n; ++i) EXPECT_LE(std::fabs(c.lower_x[1 + i]), kPi);
+      const DisturbanceValue& v = ev.evaluate(c.lower_x.data(), c.lower_sample, false);
+      EXPECT_NEAR(kind == BoundKind::M ? v.norm_dD : v.sum_dD, c.lower, 1e-12 * c.lower);
+    }
+  }
+}
 }  // namespace
 }  // namespace cdcsynth
 

@@ -27,6 +27,7 @@ constexpr double kSecondOrderRatio = 1.5;
 // joints). Measured on paper3dof (split, 0-0.5 kg, 10 / 50 ms): 2 cells per side converge in
 // 16 817 / 8537 boxes, 4 in 15 159 / 7657 (20.5 / 11.1 s), 8 in 14 807 / 7449 at 1.5 times the time.
 constexpr int kEdotCells = 4;
+constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 namespace {
@@ -41,7 +42,8 @@ class Solver {
   using F = FirstOrder<K>;
   Solver(const BoundTask& task, const CertifyOptions& options)
       : pr_(*task.problem), space_(*task.problem, task.neighbourhood, task.gamma, task.kind),
-        opt_(options), fo_(pr_), fc_(pr_), iv_(pr_), ev_(pr_), m_(space_.free()) {
+        opt_(options), fo_(pr_), fc_(pr_), iv_(pr_), ivp_(pr_), ev_(pr_), m_(space_.free()) {
+    torus_ = space_.e_torus && !space_.needs_n;
     is_s_.assign(m_, 0);
     in_ball_.assign(m_, 0);
     for (const auto& ball : space_.balls)
@@ -71,6 +73,16 @@ class Solver {
   }
 
   CertifiedBound run(double lower);
+  /// The paper variant's M and M_inf (torus_): one tree over the configurations for every held
+  /// sample at once (run() would cover the torus once per cell).
+  CertifiedBound run_torus(double lower);
+  bool out_of_budget(const CertifiedBound& out, std::chrono::steady_clock::time_point start) const {
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out.boxes >= opt_.max_boxes || seconds >= opt_.max_seconds;
+  }
+  /// The result's cells, reason (`where` D failed: the rest of the sentence), lower point and time.
+  void finish(CertifiedBound& out, const std::vector<double>& cell_upper,
+              std::chrono::steady_clock::time_point start, const std::string& where) const;
 
  private:
   struct Bounded {
@@ -100,10 +112,13 @@ class Solver {
       const int f = space_.full_index[j];
       const SearchLayout::Slot slot = layout.at(f);
       switch (slot.group) {
-        case G::Time:
-          x[f] = S(t_lo(cell)) + z[j] * (S(t_hi(cell)) - S(t_lo(cell)));
-          restrict_to(x[f], t_lo(cell), t_hi(cell));  // the exact t lies in the cell
+        case G::Time: {
+          // torus_: every cell's boxes are of q = q_d(t) + e at cell 0's t (see run_torus)
+          const int tc = torus_ ? 0 : cell;
+          x[f] = S(t_lo(tc)) + z[j] * (S(t_hi(tc)) - S(t_lo(tc)));
+          restrict_to(x[f], t_lo(tc), t_hi(tc));  // the exact t lies in the cell
           break;
+        }
         case G::E: x[f] = S(space_.scale_e[slot.k]) * z[j]; break;
         case G::Edot: x[f] = S(space_.scale_edot[slot.k]) * z[j]; break;
         case G::S: x[f] = S(space_.gamma) * z[j]; break;
@@ -166,7 +181,14 @@ class Solver {
   bool so_ok_ = false;
   std::vector<Interval> edot_h_;
   DisturbanceEnclosure<Interval> iv_;
+  DisturbanceEnclosure<Interval> ivp_;  // M_inf: the value at a face point (iv_ stays at the centre)
   DisturbanceEvaluator ev_;
+  // The paper variant's M, M_inf: e covers every configuration, so a box of (e, parameters,
+  // payload) at cell 0's t is bounded for every held sample; with reuse_ set, bound() keeps the
+  // last box's evaluation and only resamples dD (35) to the cell's D^_d.
+  bool torus_ = false;
+  bool reuse_ = false, reuse_centre_ok_ = false, reuse_box_ok_ = false;
+  std::vector<VecN> torus_qd_;  // q_d at each cell's t_lo (try_lower's shift of e)
   int m_;
   // N, N_inf: the z indices of s and e', held at 0 in the boxes and handled exactly (n is
   // affine in s and quadratic in e' with a known quadratic part, see bound()).
@@ -187,6 +209,16 @@ void Solver<K>::try_lower(int cell, const double* zc) {
   std::copy(zc, zc + m_, z);
   if (!space_.feasible(z)) space_.project(z);
   space_.to_full(z, t_lo(cell), t_hi(cell), x);
+  if (torus_) {
+    // The box's q = q_d(t_0) + e (cell 0's t) is cell k's e' = q - q_d(t_k), taken into
+    // [-pi, pi] (2 pi periodic dynamics): a point of cell k's set with the box point's value.
+    const SearchLayout at = pr_.layout();
+    for (int i = 0; i < pr_.n; ++i) {
+      double e = x[at.e() + i] + torus_qd_[0][i] - torus_qd_[cell][i];
+      e = std::remainder(e, 2 * kPi);
+      x[at.e() + i] = std::min(kPi, std::max(-kPi, e));
+    }
+  }
   const double v = space_.value(ev_.evaluate(x, cell, space_.needs_n));
   cell_lower_[cell] = std::max(cell_lower_[cell], v);
   if (v > best_lower_) {
@@ -305,8 +337,17 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   Interval zc[K], xc[4 * kMaxDof + kMaxParameters + 4];
   for (int j = 0; j < m_; ++j) zc[j] = Interval(c[j]);
   to_full(zc, cell, xc);
-  const bool centre_ok = iv_.evaluate(xc, cell, space_.needs_n);
-  if (!fo_.evaluate(x, cell, space_.needs_n, centre_ok ? &iv_ : nullptr, r, m_)) {
+  bool centre_ok, box_ok;
+  if (reuse_) {  // torus_: the same box as the last call, another held sample
+    centre_ok = reuse_centre_ok_;
+    if (centre_ok) iv_.resample(cell);
+    box_ok = reuse_box_ok_;
+    if (box_ok) fo_.resample(cell, centre_ok ? &iv_ : nullptr);
+  } else {
+    centre_ok = reuse_centre_ok_ = iv_.evaluate(xc, cell, space_.needs_n);
+    box_ok = reuse_box_ok_ = fo_.evaluate(x, cell, space_.needs_n, centre_ok ? &iv_ : nullptr, r, m_);
+  }
+  if (!box_ok) {
     // D not proven positive definite on the box: split where D varies most. (Weighting the
     // variation by C ~ D^-1 was tried: on paper3dof's tight variant it left boxes unproven
     // within 15000 boxes, and on puma560 it gave N <= 3538 against 1250 at 10000 boxes.)
@@ -642,9 +683,11 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           cp[k] = std::min(hi[k], std::max(lo[k], c[k] + sign[k] * r[k]));
         }
       }
-      int mono[K];
-      matrix_norm_monotone(A0, Jk, RGk, r, Rm, mono);
-      for (int k = 0; k < m_; ++k) dir[k] = static_cast<signed char>(mono[k]);
+      if (!torus_) {  // run_torus does not collapse boxes (a face of one cell is not of another)
+        int mono[K];
+        matrix_norm_monotone(A0, Jk, RGk, r, Rm, mono);
+        for (int k = 0; k < m_; ++k) dir[k] = static_cast<signed char>(mono[k]);
+      }
     }
     MatNT<Interval> natural(n, n);
     for (int i = 0; i < n; ++i)
@@ -967,11 +1010,12 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       if (moved) {
         for (int j = 0; j < m_; ++j) zc[j] = Interval(cp[j]);
         to_full(zc, cell, xc);
-        point_ok = iv_.evaluate(xc, cell, vec);
+        point_ok = ivp_.evaluate(xc, cell, vec);
       }
       if (point_ok) {
+        const DisturbanceEnclosure<Interval>& at = moved ? ivp_ : iv_;
         Interval f(0.0);
-        for (int e = 0; e < entries; ++e) f += Interval((vec ? iv_.n[e] : iv_.dD(e % n, e / n)).mag());
+        for (int e = 0; e < entries; ++e) f += Interval((vec ? at.n[e] : at.dD(e % n, e / n)).mag());
         upper = (f + slope).hi;
       }
       upper = std::min(upper, natural.hi);
@@ -1005,8 +1049,138 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   return out;
 }
 
+// The paper variant's M and M_inf: e ranges over [-pi, pi]^n, so every cell's set of
+// configurations is the whole torus and (35) depends on the cell only through D^_d of its
+// held sample. run() would cover the torus once per cell (201 cells at 10 ms: no finite bound
+// within 40 000 boxes); here one tree of boxes in (e, parameters, payload), at cell 0's t,
+// carries the cells still open on it with each one's bound. A box is evaluated once (D, its
+// preconditioner, the centre) and dD resampled per open cell (DisturbanceEnclosure::resample);
+// a cell whose bound on the box is within the tolerance of the lower bound is settled there and
+// leaves the box's descendants. Boxes are counted per cell bounded, as in run().
+template <int K>
+CertifiedBound Solver<K>::run_torus(double lower) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  CertifiedBound out;
+  out.kind = space_.kind;
+  best_lower_ = lower;
+  const int cells = pr_.samples();
+  cell_lower_.assign(cells, 0.0);
+  std::vector<double> cell_upper(cells, 0.0);
+  torus_qd_.assign(cells, VecN::Zero(pr_.n));
+  for (int k = 0; k < cells; ++k) {
+    VecNT<Interval> q, qd, qdd;
+    desired_enclosure(pr_.trajectory_spec, Interval(t_lo(k)), q, qd, qdd);
+    for (int i = 0; i < pr_.n; ++i) torus_qd_[k][i] = q[i].mid();
+  }
+  const double tol = opt_.tol;
+  struct Box {
+    std::vector<double> lo, hi;
+    std::vector<std::pair<int, double>> open;  // (cell, its upper bound on the box)
+  };
+  std::vector<Box> boxes;
+  std::vector<int> free_ids;
+  struct Entry {
+    double upper;
+    int id, split;
+    bool operator<(const Entry& o) const { return upper < o.upper; }
+  };
+  std::priority_queue<Entry> heap;
+  double settled = 0;
+  auto settle = [&](int cell, double u) {
+    settled = std::max(settled, u);
+    cell_upper[cell] = std::max(cell_upper[cell], u);
+  };
+  // Bounds every cell open on the parent over the box [lo, hi]; keeps those above the threshold.
+  // (Bounding only the cell with the largest bound, the others keeping their parent's, was tried:
+  // a child's bounds nearly all fall below its parent's largest, so as many cells were bounded.)
+  auto consider = [&](std::vector<double>& lo, std::vector<double>& hi,
+                      const std::vector<std::pair<int, double>>& parent_open) {
+    Box b;
+    double top = -1;
+    int split = -1;
+    reuse_ = false;
+    for (const auto& [cell, parent] : parent_open) {
+      const Bounded r = bound(cell, lo.data(), hi.data(), parent);
+      ++out.boxes;
+      if (!reuse_ && !reuse_box_ok_) {  // D not proven positive definite: no cell is bounded here
+        b.open = parent_open;
+        top = std::numeric_limits<double>::infinity(), split = r.split;
+        break;
+      }
+      reuse_ = true;
+      const double u = std::min(r.upper, parent);  // the parent's bound holds on the box too
+      if (u <= (1 + tol) * best_lower_) {
+        settle(cell, u);
+        continue;
+      }
+      b.open.push_back({cell, u});
+      if (u > top) top = u, split = r.split;
+    }
+    reuse_ = false;
+    if (b.open.empty()) return;
+    b.lo = std::move(lo), b.hi = std::move(hi);
+    int id;
+    if (!free_ids.empty()) {
+      id = free_ids.back();
+      free_ids.pop_back();
+      boxes[id] = std::move(b);
+    } else {
+      id = static_cast<int>(boxes.size());
+      boxes.push_back(std::move(b));
+    }
+    heap.push({top, id, split});
+  };
+  {
+    std::vector<double> lo(m_), hi(m_, 1.0);
+    for (int j = 0; j < m_; ++j) lo[j] = space_.z_lower[j];
+    for (int j = 0; j < m_; ++j)
+      if (pr_.layout().at(space_.full_index[j]).group == SearchLayout::Group::Time) lo[j] = hi[j] = 0.0;
+    std::vector<std::pair<int, double>> all;
+    for (int k = 0; k < cells; ++k) all.push_back({k, std::numeric_limits<double>::infinity()});
+    consider(lo, hi, all);
+  }
+  out.status = "budget";
+  while (true) {
+    // A box's cells whose bound fell within the tolerance of a raised lower bound settle.
+    while (!heap.empty() && heap.top().upper <= (1 + tol) * best_lower_) {
+      for (const auto& [cell, u] : boxes[heap.top().id].open) settle(cell, u);
+      free_ids.push_back(heap.top().id);
+      heap.pop();
+    }
+    if (heap.empty()) {
+      out.status = "converged";
+      break;
+    }
+    if (out_of_budget(out, start)) break;
+    const Entry top = heap.top();
+    heap.pop();
+    Box parent = std::move(boxes[top.id]);
+    free_ids.push_back(top.id);
+    const int k = top.split;
+    if (k < 0) {  // exact on the box yet above the threshold
+      for (const auto& [cell, u] : parent.open) settle(cell, u);
+      continue;
+    }
+    std::vector<double> l1 = parent.lo, h1 = parent.hi, l2 = parent.lo, h2 = parent.hi;
+    const double mid = 0.5 * l1[k] + 0.5 * h1[k];
+    h1[k] = mid, l2[k] = mid;
+    consider(l1, h1, parent.open);
+    consider(l2, h2, parent.open);
+  }
+  out.upper = std::max(settled, heap.empty() ? 0.0 : heap.top().upper);
+  for (; !heap.empty(); heap.pop())
+    for (const auto& [cell, u] : boxes[heap.top().id].open) cell_upper[cell] = std::max(cell_upper[cell], u);
+  finish(out, cell_upper, start,
+         "box of configurations (its enclosure there is too wide; every configuration is bounded for each of "
+         "the " + std::to_string(cells) + " held samples, a box counted once per sample: more boxes, "
+         "--certify-budget, split it further)");
+  return out;
+}
+
 template <int K>
 CertifiedBound Solver<K>::run(double lower) {
+  if (torus_) return run_torus(lower);
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   CertifiedBound out;
@@ -1083,8 +1257,7 @@ CertifiedBound Solver<K>::run(double lower) {
       out.status = "converged";
       break;
     }
-    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    if (out.boxes >= opt_.max_boxes || seconds >= opt_.max_seconds) break;
+    if (out_of_budget(out, start)) break;
     const Entry top = heap.top();
     heap.pop();
     const int cell = cells[top.id];
@@ -1108,17 +1281,23 @@ CertifiedBound Solver<K>::run(double lower) {
     const int cell = cells[heap.top().id];
     cell_upper[cell] = std::max(cell_upper[cell], heap.top().upper);
   }
+  finish(out, cell_upper, start, "box (its enclosure there is too wide; more boxes, --certify-budget, split it further)");
+  return out;
+}
+
+template <int K>
+void Solver<K>::finish(CertifiedBound& out, const std::vector<double>& cell_upper,
+                       std::chrono::steady_clock::time_point start, const std::string& where) const {
   for (int cell = 0; cell < pr_.samples(); ++cell)
     out.cells.push_back({cell, t_lo(cell), t_hi(cell), cell_lower_[cell], cell_upper[cell]});
   if (!std::isfinite(out.upper))
-    out.reason = "no finite upper bound within " + std::to_string(out.boxes) + " boxes: D was not proven positive "
-                 "definite on some box (its enclosure there is too wide; more boxes, --certify-budget, split it further)";
+    out.reason = "no finite upper bound within " + std::to_string(out.boxes) +
+                 " boxes: D was not proven positive definite on some " + where;
   out.lower = best_lower_;
   out.lower_x = best_x_;
   out.lower_sample = best_sample_;
   out.gap = out.lower > 0 ? (out.upper - out.lower) / out.lower : std::numeric_limits<double>::infinity();
-  out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  return out;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace

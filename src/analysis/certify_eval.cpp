@@ -463,19 +463,7 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
   if (radius) radius_.assign(radius, radius + m);
   else radius_.clear();
   if (!preconditioned && !interval_cholesky(D, L)) return false;
-  // (35) as D^-1 (D^_d - D): the same matrix as D^-1 D^_d - I, with a much narrower
-  // enclosure because D^_d - D is small where the model is close to the plant.
-  for (int j = 0; j < nn; ++j) {
-    VecNT<S> col(nn);
-    for (int i = 0; i < nn; ++i) col[i] = S(pr.Dhat[k](i, j)) - D(i, j);
-    if (centre) {
-      const VecNT<Interval> cc = centre->dD.col(j);
-      solve(col, &cc);
-    } else {
-      solve(col);
-    }
-    dD.col(j) = col;
-  }
+  resample(k, centre);
   if (!need_n) return true;
   if (coulomb_split && plant.drive_train) {
     // The Coulomb term at q'_d: h = h without it at (q, q'_d + e') + c phi(q'_d) (the same
@@ -575,6 +563,24 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centr
     }
   }
   interval_cholesky_solve(L, b);
+}
+
+template <class S>
+void DisturbanceEnclosure<S>::resample(int k, const DisturbanceEnclosure<Interval>* centre) {
+  const int nn = pr.n;
+  // (35) as D^-1 (D^_d - D): the same matrix as D^-1 D^_d - I, with a much narrower
+  // enclosure because D^_d - D is small where the model is close to the plant.
+  for (int j = 0; j < nn; ++j) {
+    VecNT<S> col(nn);
+    for (int i = 0; i < nn; ++i) col[i] = S(pr.Dhat[k](i, j)) - D(i, j);
+    if (centre) {
+      const VecNT<Interval> cc = centre->dD.col(j);
+      solve(col, &cc);
+    } else {
+      solve(col);
+    }
+    dD.col(j) = col;
+  }
 }
 
 template <class S>

@@ -79,6 +79,12 @@ struct DisturbanceEnclosure {
   /// every D, q of the box (S = diag(scale)), so (D^-1 Gamma[S z, S z])_i = z^T N_i z.
   bool quadratic_velocity_matrices(const VecN& scale, std::vector<MatNT<Interval>>& N);
 
+  /// After evaluate() succeeded: dD (35) recomputed for held sample k on the same box (D, its
+  /// factor or preconditioner and the box's radii are kept; n is not recomputed). `centre`: an
+  /// enclosure at the box centre resampled to k first (it narrows the solves, as in evaluate).
+  /// The paper variant's M and M_inf bound every held sample on one box of configurations.
+  void resample(int k, const DisturbanceEnclosure<Interval>* centre = nullptr);
+
   /// After evaluate() succeeded with need_n: the coefficient of e' in (34) at e' = 0 (the
   /// Jacobian dn/de' for e' scaled per joint by `scale`: column j is dn/de'_j times scale[j]),
   ///   A(y) = -dD K_v S - D^-1 dh/dq' S,
