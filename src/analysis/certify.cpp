@@ -849,7 +849,46 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         u[e] = vec ? 0.0 : f.v.lo >= 0 ? 1.0 : f.v.hi <= 0 ? -1.0 : 0.0;
         if (u[e] == 0.0) ambiguous.push_back(e);
       }
-      if (ambiguous.size() <= 10) {
+      if (!vec && ambiguous.size() <= 10) {
+        // M_inf: the same maximum over the patterns, with the sums in double and their rounding
+        // bounded once per box (the hot loop of an M_inf box: up to 2^9 patterns of n^2 m terms).
+        // Each term u_e x_e is exact (u_e = +-1), so a recursive sum of N of them is within
+        // (N - 1) 2^-53 / (1 - (N - 1) 2^-53) sum_e |x_e| <= N 2^-52 sum_e |x_e| of the exact one
+        // (Higham, Accuracy and Stability, (4.4); an addition's result is exact when subnormal).
+        // So |d_k| <= |fl(d_k)| + err_k, and the pattern's bound is rounded up from there.
+        const Interval rel = Interval(static_cast<double>(entries + 1)) * Interval(std::ldexp(1.0, -52));
+        double err_k[K], err_a;
+        {
+          Interval sa(0.0);
+          for (int e = 0; e < entries; ++e) sa += Interval(std::fabs(am[e]));
+          err_a = (rel * sa).hi;
+          for (int k = 0; k < m_; ++k) {
+            Interval sk(0.0);
+            for (int e = 0; e < entries; ++e) sk += Interval(std::fabs(Je(e, k)));
+            err_k[k] = (rel * sk).hi;
+          }
+        }
+        enum_upper = -kInf;
+        const long patterns = 1L << ambiguous.size();
+        double d[K];
+        for (long p = 0; p < patterns; ++p) {
+          for (size_t a = 0; a < ambiguous.size(); ++a) u[ambiguous[a]] = (p >> a) & 1 ? 1.0 : -1.0;
+          double va = 0;
+          for (int e = 0; e < entries; ++e) va += u[e] * am[e];
+          for (int k = 0; k < m_; ++k) d[k] = 0;
+          for (int e = 0; e < entries; ++e) {
+            const double ue = u[e];
+            for (int k = 0; k < m_; ++k) d[k] += ue * Je(e, k);
+          }
+          Interval val = Interval(va) + Interval(err_a);
+          for (int k = 0; k < m_; ++k) val += (Interval(std::fabs(d[k])) + Interval(err_k[k])) * Interval(width[k]);
+          const double ub = (val + remainder).hi;
+          if (!(enum_upper >= ub)) {
+            enum_upper = ub;
+            for (int k = 0; k < m_; ++k) enum_cp[k] = c[k] + (d[k] >= 0 ? 1.0 : -1.0) * width[k];
+          }
+        }
+      } else if (ambiguous.size() <= 10) {
         enum_upper = -kInf;
         const long patterns = 1L << ambiguous.size();
         for (long p = 0; p < patterns; ++p) {
