@@ -28,6 +28,7 @@ constexpr double kSecondOrderRatio = 1.5;
 // 16 817 / 8537 boxes, 4 in 15 159 / 7657 (20.5 / 11.1 s), 8 in 14 807 / 7449 at 1.5 times the time.
 constexpr int kEdotCells = 4;
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
 
 namespace {
@@ -188,6 +189,8 @@ class Solver {
   // last box's evaluation and only resamples dD (35) to the cell's D^_d.
   bool torus_ = false;
   bool reuse_ = false, reuse_centre_ok_ = false, reuse_box_ok_ = false;
+  // With reuse_: bound every D^_d in this hull (several cells at once) instead of the cell's.
+  const MatNT<Interval>* hull_ = nullptr;
   std::vector<VecN> torus_qd_;  // q_d at each cell's t_lo (try_lower's shift of e)
   int m_;
   // N, N_inf: the z indices of s and e', held at 0 in the boxes and handled exactly (n is
@@ -338,11 +341,16 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   for (int j = 0; j < m_; ++j) zc[j] = Interval(c[j]);
   to_full(zc, cell, xc);
   bool centre_ok, box_ok;
-  if (reuse_) {  // torus_: the same box as the last call, another held sample
+  if (reuse_) {  // torus_: the same box as the last call, another held sample (or a hull of them)
     centre_ok = reuse_centre_ok_;
-    if (centre_ok) iv_.resample(cell);
     box_ok = reuse_box_ok_;
-    if (box_ok) fo_.resample(cell, centre_ok ? &iv_ : nullptr);
+    if (hull_) {
+      if (centre_ok) iv_.resample(*hull_);
+      if (box_ok) fo_.resample(*hull_, centre_ok ? &iv_ : nullptr);
+    } else {
+      if (centre_ok) iv_.resample(cell);
+      if (box_ok) fo_.resample(cell, centre_ok ? &iv_ : nullptr);
+    }
   } else {
     centre_ok = reuse_centre_ok_ = iv_.evaluate(xc, cell, space_.needs_n);
     box_ok = reuse_box_ok_ = fo_.evaluate(x, cell, space_.needs_n, centre_ok ? &iv_ : nullptr, r, m_);
@@ -1050,6 +1058,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         for (int j = 0; j < m_; ++j) zc[j] = Interval(cp[j]);
         to_full(zc, cell, xc);
         point_ok = ivp_.evaluate(xc, cell, vec);
+        if (point_ok && hull_) ivp_.resample(*hull_);  // the face point's value for every D^_d of the hull
       }
       if (point_ok) {
         const DisturbanceEnclosure<Interval>& at = moved ? ivp_ : iv_;
@@ -1139,6 +1148,11 @@ CertifiedBound Solver<K>::run_torus(double lower) {
     double top = -1;
     int split = -1;
     reuse_ = false;
+    // Where no cell has a bound yet (the root, or D unproven on the parent), the box is bounded
+    // once for the hull of the open cells' D^_d, which every cell inherits: until D is proven
+    // positive definite on a cover of the torus, boxes cost one bound instead of one per cell.
+    bool unbounded = parent_open.size() > 1;
+    for (const auto& [cell, parent] : parent_open) unbounded = unbounded && !std::isfinite(parent);
     for (const auto& [cell, parent] : parent_open) {
       const Bounded r = bound(cell, lo.data(), hi.data(), parent);
       ++out.boxes;
@@ -1148,6 +1162,26 @@ CertifiedBound Solver<K>::run_torus(double lower) {
         break;
       }
       reuse_ = true;
+      if (unbounded) {
+        MatNT<Interval> hull(pr_.n, pr_.n);
+        for (int i = 0; i < pr_.n; ++i)
+          for (int j = 0; j < pr_.n; ++j) {
+            double l = kInfinity, h = -kInfinity;
+            for (const auto& [k, pk] : parent_open) l = std::min(l, pr_.Dhat[k](i, j)), h = std::max(h, pr_.Dhat[k](i, j));
+            hull(i, j) = Interval(l, h);
+          }
+        hull_ = &hull;
+        const Bounded rh = bound(cell, lo.data(), hi.data(), parent);
+        hull_ = nullptr;
+        ++out.boxes;
+        top = std::max(r.upper, rh.upper), split = rh.split;
+        for (const auto& [k, pk] : parent_open) b.open.push_back({k, k == cell ? std::min(r.upper, rh.upper) : rh.upper});
+        if (!(top > (1 + tol) * best_lower_)) {
+          for (const auto& [k, u] : b.open) settle(k, u);
+          b.open.clear();
+        }
+        break;
+      }
       const double u = std::min(r.upper, parent);  // the parent's bound holds on the box too
       if (u <= (1 + tol) * best_lower_) {
         settle(cell, u);

@@ -567,12 +567,17 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centr
 
 template <class S>
 void DisturbanceEnclosure<S>::resample(int k, const DisturbanceEnclosure<Interval>* centre) {
+  resample(pr.Dhat[k].template cast<Interval>(), centre);
+}
+
+template <class S>
+void DisturbanceEnclosure<S>::resample(const MatNT<Interval>& Dh, const DisturbanceEnclosure<Interval>* centre) {
   const int nn = pr.n;
   // (35) as D^-1 (D^_d - D): the same matrix as D^-1 D^_d - I, with a much narrower
   // enclosure because D^_d - D is small where the model is close to the plant.
   for (int j = 0; j < nn; ++j) {
     VecNT<S> col(nn);
-    for (int i = 0; i < nn; ++i) col[i] = S(pr.Dhat[k](i, j)) - D(i, j);
+    for (int i = 0; i < nn; ++i) col[i] = S(Dh(i, j)) - D(i, j);
     if (centre) {
       const VecNT<Interval> cc = centre->dD.col(j);
       solve(col, &cc);

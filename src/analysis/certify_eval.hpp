@@ -84,6 +84,8 @@ struct DisturbanceEnclosure {
   /// enclosure at the box centre resampled to k first (it narrows the solves, as in evaluate).
   /// The paper variant's M and M_inf bound every held sample on one box of configurations.
   void resample(int k, const DisturbanceEnclosure<Interval>* centre = nullptr);
+  /// The same for every D^_d in Dh (an enclosure, e.g. the hull of several samples' D^_d).
+  void resample(const MatNT<Interval>& Dh, const DisturbanceEnclosure<Interval>* centre = nullptr);
 
   /// After evaluate() succeeded with need_n: the coefficient of e' in (34) at e' = 0 (the
   /// Jacobian dn/de' for e' scaled per joint by `scale`: column j is dn/de'_j times scale[j]),
