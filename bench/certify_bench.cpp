@@ -1,7 +1,8 @@
 // Certified bounds: boxes bounded per second (a fixed box budget, no stopping by tolerance)
 // and the wall time of one certified bound to the default 1 % tolerance, from the sampled
 // lower bound, on paper3dof (split, payload 0-0.5 kg); boxes per second from the lower bound
-// with and without the second-order form. Medians over the repetitions.
+// with and without the second-order form; the paper variant's M over every configuration.
+// Medians over the repetitions.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -73,6 +74,20 @@ void time_per_bound(benchmark::State& state, const char* name, BoundKind kind) {
   state.counters["gap_percent"] = 100 * last.gap;
 }
 
+// The paper variant's M over every configuration (one tree of configuration boxes for the 41
+// cells at 50 ms, run_torus) to the 1 % tolerance: its boxes are counted per cell bounded.
+void time_per_bound_every_configuration(benchmark::State& state, BoundKind kind) {
+  const Setup s("paper3dof", 0.05);
+  const BoundTask task = s.task(kind, LemmaVariant::Paper);
+  const double lower = compute_bound(task).value;
+  CertifyOptions opt;
+  opt.max_boxes = 2000000;
+  CertifiedBound last;
+  for (auto _ : state) last = certify_bound(task, lower, opt);
+  state.counters["boxes"] = static_cast<double>(last.boxes);
+  state.counters["gap_percent"] = 100 * last.gap;
+}
+
 BENCHMARK_CAPTURE(boxes_per_second, paper3dof_M, "paper3dof", BoundKind::M)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(boxes_per_second, paper3dof_N, "paper3dof", BoundKind::N)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(boxes_per_second_from_lower, paper3dof_N_second_order, "paper3dof", BoundKind::N, true)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
@@ -82,6 +97,7 @@ BENCHMARK_CAPTURE(time_per_bound, paper3dof_M, "paper3dof", BoundKind::M)->Unit(
 BENCHMARK_CAPTURE(time_per_bound, paper3dof_M_inf, "paper3dof", BoundKind::M_inf)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(time_per_bound, paper3dof_N, "paper3dof", BoundKind::N)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(time_per_bound, paper3dof_N_inf, "paper3dof", BoundKind::N_inf)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(time_per_bound_every_configuration, paper3dof_paper_M_50ms, BoundKind::M)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
 
 }  // namespace
 
