@@ -12,6 +12,7 @@
 
 #include "cdcsynth/analysis/lemma.hpp"
 #include "../src/analysis/disturbance_evaluator.hpp"
+#include "../src/analysis/search_space.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "test_util.hpp"
 
@@ -191,6 +192,94 @@ TEST(Certify, CoulombFrictionSplitNAndNinfAreAboveEverySampledValue) {
   check_against_scan(spec, LemmaVariant::Split, BoundKind::N_inf, 0.05, 0.0, 1e9, false, 2000);
   check_against_scan(spec, LemmaVariant::Split, BoundKind::M, 0.05, 0.0, 1e9, true);
 }
+// One N box around the sampled maximum, bounded as the branch and bound would bound it near the
+// lower bound (its parent within the second-order gate, so the refined form with its vertex form
+// runs): the bound is above every value of n inside the box (its box coordinates uniform, e'
+// and s anywhere in their balls). Boxes of a few half-widths, split and tight.
+TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
+  Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  spec.uncertainty.payload_max = 0;
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
+  const int n = pr.n;
+  int bounded = 0;
+  for (LemmaVariant variant : {LemmaVariant::Split, LemmaVariant::Tight}) {
+    const BoundTask task = make_task(pr, L, variant, BoundKind::N, spec.gains.gamma);
+    const BoundResult sampled = compute_bound(task);
+    const SearchSpace space(pr, task.neighbourhood, task.gamma, BoundKind::N);
+    const int m = space.free(), cell = sampled.argmax.sample;
+    const double t_lo = pr.sample_time(cell), t_hi = std::min(pr.sample_time(cell + 1), pr.duration);
+    std::vector<double> x(pr.dimension(), 0.0), z(m), zs(m);
+    x[0] = sampled.argmax.t;
+    for (int i = 0; i < n; ++i)
+      x[1 + i] = sampled.argmax.e[i], x[1 + n + i] = sampled.argmax.edot[i], x[1 + 2 * n + i] = sampled.argmax.s[i];
+    for (int k = 0; k < pr.p; ++k) x[1 + 3 * n + k] = sampled.argmax.relative[k];
+    space.to_z(x.data(), t_lo, t_hi, zs.data());
+    std::vector<char> held(m, 0);  // e' and s: held at 0 in a box, their balls bounded exactly
+    const SearchLayout layout = pr.layout();
+    for (int j = 0; j < m; ++j) {
+      const SearchLayout::Group g = layout.at(space.full_index[j]).group;
+      held[j] = g == SearchLayout::Group::Edot || g == SearchLayout::Group::S;
+    }
+    DisturbanceEvaluator ev(pr);
+    std::mt19937 rng(11);
+    for (double half : {0.03, 0.1, 0.3}) {
+      std::vector<double> lo(m), hi(m);
+      for (int j = 0; j < m; ++j) {
+        lo[j] = held[j] ? 0.0 : std::max(space.z_lower[j], zs[j] - half);
+        hi[j] = held[j] ? 0.0 : std::min(1.0, zs[j] + half);
+      }
+      const double upper = certify_box_upper(task, cell, lo, hi, sampled.value, 1.2 * sampled.value);
+      if (!std::isfinite(upper)) continue;
+      ++bounded;
+      double most = 0;
+      int inside = 0;
+      std::vector<double> zbest;
+      std::normal_distribution<double> gauss(0.0, 1.0);
+      std::uniform_real_distribution<double> unit(0.0, 1.0);
+      for (int trial = 0; trial < 40000 && inside < 4000; ++trial) {
+        for (int j = 0; j < m; ++j) z[j] = held[j] ? 0.0 : lo[j] + unit(rng) * (hi[j] - lo[j]);
+        // e' and s in what their balls leave: on the sphere half of the time (where maxima are)
+        for (const auto& ball : space.balls) {
+          double used = 0;
+          std::vector<int> free;
+          for (int j : ball) {
+            if (held[j]) free.push_back(j);
+            else used += z[j] * z[j];
+          }
+          if (free.empty() || used >= 1) continue;
+          double norm = 0;
+          for (int j : free) z[j] = gauss(rng), norm += z[j] * z[j];
+          const double radius = std::sqrt(1 - used) * (trial % 2 ? 1.0 : std::pow(unit(rng), 1.0 / free.size()));
+          for (int j : free) z[j] *= radius / std::sqrt(norm) * (1 - 1e-12);
+        }
+        if (!space.feasible(z.data())) continue;
+        ++inside;
+        space.to_full(z.data(), t_lo, t_hi, x.data());
+        const double v = space.value(ev.evaluate(x.data(), cell, true));
+        if (v > most) most = v, zbest = z;
+      }
+      // then a random ascent from the best point, inside the box and the balls
+      for (int step = 0; step < 6000 && !zbest.empty(); ++step) {
+        z = zbest;
+        const double scale = 0.1 * std::pow(0.999, step);
+        for (int j = 0; j < m; ++j) {
+          z[j] += scale * gauss(rng);
+          if (!held[j]) z[j] = std::min(hi[j], std::max(lo[j], z[j]));
+        }
+        if (!space.feasible(z.data())) continue;
+        space.to_full(z.data(), t_lo, t_hi, x.data());
+        const double v = space.value(ev.evaluate(x.data(), cell, true));
+        if (v > most) most = v, zbest = z;
+      }
+      EXPECT_GT(inside, 1000) << "half-width " << half;
+      EXPECT_GE(upper, most) << (variant == LemmaVariant::Split ? "split" : "tight") << ", half-width " << half;
+      EXPECT_GT(most, 0.5 * sampled.value);  // the box is where the maximum is (the test is not vacuous)
+    }
+  }
+  EXPECT_GE(bounded, 4);
+}
+
 // The paper variant covers every configuration (e over [-pi, pi]^n): M and M_inf are bounded
 // on one tree of configuration boxes for every held sample at once, dD resampled to each
 // cell's D^_d (run_torus). Per cell, the upper bound is above a dense scan of that cell's set

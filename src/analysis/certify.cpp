@@ -7,6 +7,7 @@
 #include <chrono>
 #include <memory>
 #include <queue>
+#include <stdexcept>
 
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/io/parallel.hpp"
@@ -27,6 +28,13 @@ constexpr double kSecondOrderRatio = 1.5;
 // joints). Measured on paper3dof (split, 0-0.5 kg, 10 / 50 ms): 2 cells per side converge in
 // 16 817 / 8537 boxes, 4 in 15 159 / 7657 (20.5 / 11.1 s), 8 in 14 807 / 7449 at 1.5 times the time.
 constexpr int kEdotCells = 4;
+// N's vertex form: the box coordinates whose bilinear terms with e' and s are taken at the
+// vertices (2^3 dual forms per box where it runs). Measured on paper3dof at 40 000 boxes
+// (21 December 2026): tight without payload 3.68 -> 2.92 % (50 ms), 16.8 -> 15.5 % (10 ms) for
+// 10-20 % more time; split at 10 ms converged in 12 273 boxes instead of 13 489 (payload) and in
+// 20 279 instead of 25 571 (none). Tight, 50 ms, 20 000 boxes: 7.89 % without it; with 2, 3, 4
+// and 6 coordinates 6.76, 6.53, 6.41 and 6.20 %, at 1.12, 1.23, 1.32 and 1.89 times the time.
+constexpr int kVertexCoordinates = 3;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
@@ -74,6 +82,14 @@ class Solver {
   }
 
   CertifiedBound run(double lower);
+  /// certify_box_upper: the bound of one box (tightened onto the balls first), with `lower` as the
+  /// lower bound so far; infinity where the box misses the set or D is not proven.
+  double box_upper(int cell, std::vector<double> lo, std::vector<double> hi, double lower, double parent) {
+    best_lower_ = lower;
+    cell_lower_.assign(pr_.samples(), 0.0);
+    if (!tighten(lo.data(), hi.data())) return std::numeric_limits<double>::infinity();
+    return bound(cell, lo.data(), hi.data(), parent).upper;  // not capped by `parent`: the box's own
+  }
   /// The paper variant's M and M_inf (torus_): one tree over the configurations for every held
   /// sample at once (run() would cover the torus once per cell).
   CertifiedBound run_torus(double lower);
@@ -603,25 +619,31 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           starts2.push_back(w2);
         }
         const double edot_radius = joint_whole ? 1.0 : rho_e;
-        for (int kk = 0; kk < m_; ++kk) {
-          if (analytic_[kk] || !(r[kk] > 0)) continue;
-          for (int pass = 0; pass < 2; ++pass) {  // e', then s
-            const double radius = pass == 0 ? edot_radius : 1.0;
-            if (!(radius > 0)) continue;
-            const int before = w2;
-            for (int k = 0; k < m_; ++k) {
-              if (!analytic_[k] || is_s(k) != (pass == 1)) continue;
-              for (int i = 0; i < n; ++i) {
-                const Interval v = Interval(coef_grad(k, i, kk).mid()) * Interval(r[kk]) * Interval(radius);
-                J2(i, w2) = v.mid();
-                slack += Interval(radius_about(v, v.mid()));
+        // Per box coordinate not in `skip`, its bilinear blocks with e' and with s, then Coulomb
+        // friction's columns; rounding to `sl`.
+        auto add_bilinear = [&](Eigen::MatrixXd& Jm, int& wc, std::vector<int>& st, Interval& sl,
+                                const std::vector<char>* skip) {
+          for (int kk = 0; kk < m_; ++kk) {
+            if (analytic_[kk] || !(r[kk] > 0) || (skip && (*skip)[kk])) continue;
+            for (int pass = 0; pass < 2; ++pass) {  // e', then s
+              const double radius = pass == 0 ? edot_radius : 1.0;
+              if (!(radius > 0)) continue;
+              const int before = wc;
+              for (int k = 0; k < m_; ++k) {
+                if (!analytic_[k] || is_s(k) != (pass == 1)) continue;
+                for (int i = 0; i < n; ++i) {
+                  const Interval v = Interval(coef_grad(k, i, kk).mid()) * Interval(r[kk]) * Interval(radius);
+                  Jm(i, wc) = v.mid();
+                  sl += Interval(radius_about(v, v.mid()));
+                }
+                ++wc;
               }
-              ++w2;
+              if (wc > before) st.push_back(wc);
             }
-            if (w2 > before) starts2.push_back(w2);
           }
-        }
-        for (int j = 0; j < ccol_mid.cols(); ++j) J2.col(w2++) = ccol_mid.col(j), starts2.push_back(w2);
+          for (int j = 0; j < ccol_mid.cols(); ++j) Jm.col(wc++) = ccol_mid.col(j), st.push_back(wc);
+        };
+        add_bilinear(J2, w2, starts2, slack, nullptr);
         Eigen::VectorXd wmax2;
         const double core2 = blocks_affine_upper(a0, J2.leftCols(w2), starts2, wmax2);
         Interval nr2(0.0);
@@ -635,6 +657,78 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         if (upper2 < upper) {
           upper = upper2;
           wmax = wmax2.head(wz);
+        }
+        // The vertex form: the bilinear blocks take a fresh unit vector each, so the s (and e')
+        // they multiply is not the s-ball block's own. With t_k = z_k - c_k, n is
+        //   a0 + sum_k t_k J_k + (A(c) + sum_k t_k A'_k) e' + (B(c) + sum_k t_k B'_k) s + rho,
+        // and for a subset V of the box coordinates, max over everything else of ||n - rho|| is
+        // convex in t_V (a maximum of norms of affine functions of it), so its maximum over the
+        // box is at a vertex of t_V: per vertex sigma, t_V's terms join a0 and the e' and s
+        // blocks' matrices exactly, and the rest are blocks as above. V: the coordinates with the
+        // largest bilinear blocks (up to kVertexCoordinates, each with its own one-column block).
+        if (!joint_whole && !(upper <= (1 + opt_.tol) * best_lower_)) {
+          std::vector<std::pair<double, int>> cand;
+          for (size_t bb = 0; bb + 1 < starts.size() && starts[bb] < wz; ++bb) {
+            if (starts[bb + 1] - starts[bb] != 1) continue;
+            const int k = cols[starts[bb]];
+            if (analytic_[k] || !(r[k] > 0)) continue;
+            double score = 0;
+            for (int ka = 0; ka < m_; ++ka) {
+              if (!analytic_[ka]) continue;
+              const double radius = is_s(ka) ? 1.0 : rho_e;
+              for (int i = 0; i < n; ++i) score += std::fabs(coef_grad(ka, i, k).mid()) * r[k] * radius;
+            }
+            if (score > 0) cand.push_back({score, k});
+          }
+          std::sort(cand.begin(), cand.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+          const int nv = std::min<int>(kVertexCoordinates, static_cast<int>(cand.size()));
+          std::vector<int> V;
+          std::vector<char> inV(m_, 0);
+          for (int a = 0; a < nv; ++a) V.push_back(cand[a].second), inV[cand[a].second] = 1;
+          double worst = -kInf;
+          for (int sp = 0; nv > 0 && sp < (1 << nv); ++sp) {
+            double sg[kVertexCoordinates];
+            for (int a = 0; a < nv; ++a) sg[a] = (sp >> a) & 1 ? 1.0 : -1.0;
+            Interval slack3 = slack;  // the rounding of J2's columns kept below (a superset)
+            Eigen::VectorXd a3(n);
+            for (int i = 0; i < n; ++i) {
+              Interval acc(a0[i]);
+              for (int a = 0; a < nv; ++a) acc += Interval(sg[a]) * Interval(Jc(i, V[a])) * Interval(r[V[a]]);
+              a3[i] = acc.mid();
+              slack3 += Interval(radius_about(acc, a3[i]));
+            }
+            Eigen::MatrixXd J3(n, w + 2 * n * m_ + n);
+            std::vector<int> starts3{0};
+            int w3 = 0;
+            for (size_t bb = 0; bb + 1 < starts.size() && starts[bb] < wz; ++bb) {
+              if (starts[bb + 1] - starts[bb] == 1 && inV[cols[starts[bb]]]) continue;  // joined a3
+              for (int col = starts[bb]; col < starts[bb + 1]; ++col) {
+                const int k = cols[col];
+                if (analytic_[k]) {
+                  for (int i = 0; i < n; ++i) {
+                    Interval v = centre_coef(k, i);
+                    for (int a = 0; a < nv; ++a)
+                      v += Interval(sg[a]) * Interval(coef_grad(k, i, V[a]).mid()) * Interval(r[V[a]]);
+                    v = v * Interval(width[col]);
+                    J3(i, w3) = v.mid();
+                    slack3 += Interval(radius_about(v, v.mid()));
+                  }
+                } else {
+                  J3.col(w3) = J.col(col);
+                }
+                ++w3;
+              }
+              starts3.push_back(w3);
+            }
+            add_bilinear(J3, w3, starts3, slack3, &inV);
+            Eigen::VectorXd wv;
+            double u3 = (Interval(blocks_affine_upper(a3, J3.leftCols(w3), starts3, wv)) + sqrt(nr2) + slack3).hi;
+            const double boxed3 = (Interval(blocks_affine_box_upper(a3, J3.leftCols(w3), starts3, ra2, wv)) + slack3).hi;
+            u3 = std::min(u3, boxed3);
+            worst = std::max(worst, u3);
+            if (!(worst < upper)) break;  // no gain on this box
+          }
+          if (nv > 0 && worst < upper) upper = worst;
         }
       }
       // The lower-bound point: the maximiser of the linear model.
@@ -1395,6 +1489,19 @@ CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyO
   out.status = "unsupported";
   out.reason = std::to_string(m) + " free variables: at most 56 are supported";
   return out;
+}
+
+double certify_box_upper(const BoundTask& task, int cell, const std::vector<double>& lo,
+                         const std::vector<double>& hi, double lower, double parent, const CertifyOptions& options) {
+  const SearchSpace space(*task.problem, task.neighbourhood, task.gamma, task.kind);
+  const int m = space.free();
+  if (static_cast<int>(lo.size()) != m || static_cast<int>(hi.size()) != m)
+    throw std::invalid_argument("certify_box_upper: the box has " + std::to_string(lo.size()) + " coordinates, the set " +
+                                std::to_string(m));
+  if (m <= 16) return Solver<16>(task, options).box_upper(cell, lo, hi, lower, parent);
+  if (m <= 24) return Solver<24>(task, options).box_upper(cell, lo, hi, lower, parent);
+  if (m <= 48) return Solver<48>(task, options).box_upper(cell, lo, hi, lower, parent);
+  return Solver<56>(task, options).box_upper(cell, lo, hi, lower, parent);
 }
 
 std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
