@@ -515,6 +515,17 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         if (!used[k] && r[k] > 0) add(k, r[k]), starts.push_back(w);
       // Coulomb friction's columns, after every z column (wmax.head(w) maps back to z)
       const int wz = w;
+      // J's columns were formed in double (Jc times the block's factor): each entry is within
+      // 2^-53 of its own magnitude of the exact product, and every w of a block's unit ball has
+      // |w_col| <= 1, so row i of the linear part is within jround_i of the exact one; it joins
+      // the remainder (of this form, and of the refined form, which reuses these columns).
+      VecN jround(n);
+      for (int i = 0; i < n; ++i) {
+        Interval acc(0.0);
+        for (int col = 0; col < wz; ++col) acc += Interval(std::fabs(J(i, col)));
+        jround[i] = (acc * Interval(0x1p-52)).hi;
+        ra[i] = (Interval(ra[i]) + Interval(jround[i])).hi;
+      }
       for (int j = 0; j < ccol_mid.cols(); ++j) J.col(w++) = ccol_mid.col(j), starts.push_back(w);
       Eigen::VectorXd wmax;
       const double core = blocks_affine_upper(a0, J.leftCols(w), starts, wmax);
@@ -593,7 +604,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             else re += sqr(Interval(rho(i, k)));
           }
           acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad_rad[i]) + Interval(cq[i]);
-          ra2[i] = acc.hi;
+          ra2[i] = (acc + Interval(jround[i])).hi;
         }
         // Blocks: the same as above with the analytic columns from the centre's coefficients,
         // then, per box coordinate, one block for its bilinear term with e' (radius rho_e) and
