@@ -609,33 +609,39 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         // Blocks: the same as above with the analytic columns from the centre's coefficients,
         // then, per box coordinate, one block for its bilinear term with e' (radius rho_e) and
         // one with s. Rounding of the products goes to `slack`.
-        Eigen::MatrixXd J2(n, w + 2 * n * m_ + n);
-        std::vector<int> starts2{0};
-        int w2 = 0;
-        Interval slack(0.0);
-        for (size_t bb = 0; bb + 1 < starts.size() && starts[bb] < wz; ++bb) {
-          for (int col = starts[bb]; col < starts[bb + 1]; ++col) {
-            const int k = cols[col];
-            if (analytic_[k]) {
-              for (int i = 0; i < n; ++i) {
-                const Interval v = centre_coef(k, i) * Interval(width[col]);
-                J2(i, w2) = v.mid();
-                slack += Interval(radius_about(v, v.mid()));
-              }
-            } else {
-              J2.col(w2) = J.col(col);
-            }
-            ++w2;
-          }
-          starts2.push_back(w2);
-        }
         const double edot_radius = joint_whole ? 1.0 : rho_e;
-        // Per box coordinate not in `skip`, its bilinear blocks with e' and with s, then Coulomb
-        // friction's columns; rounding to `sl`.
-        auto add_bilinear = [&](Eigen::MatrixXd& Jm, int& wc, std::vector<int>& st, Interval& sl,
-                                const std::vector<char>* skip) {
+        // The blocks into Jm (block ends in st, rounding added to sl), returning the width used:
+        // the z blocks with the analytic columns from the centre's coefficients, then per box
+        // coordinate its bilinear blocks with e' (radius rho_e) and with s, then Coulomb
+        // friction's columns. At a vertex (nv > 0; see the vertex form below) the coordinates
+        // V[a] sit at sg[a] r: their one-column blocks and bilinear blocks are left out, their
+        // bilinear terms added to the analytic columns' coefficients.
+        auto build_blocks = [&](int nv, const double* sg, const std::vector<int>& V, const std::vector<char>* inV,
+                                Eigen::MatrixXd& Jm, std::vector<int>& st, Interval& sl) {
+          st.assign(1, 0);
+          int wc = 0;
+          for (size_t bb = 0; bb + 1 < starts.size() && starts[bb] < wz; ++bb) {
+            if (inV && starts[bb + 1] - starts[bb] == 1 && (*inV)[cols[starts[bb]]]) continue;  // joined a3
+            for (int col = starts[bb]; col < starts[bb + 1]; ++col) {
+              const int k = cols[col];
+              if (analytic_[k]) {
+                for (int i = 0; i < n; ++i) {
+                  Interval v = centre_coef(k, i);
+                  for (int a = 0; a < nv; ++a)
+                    v += Interval(sg[a]) * Interval(coef_grad(k, i, V[a]).mid()) * Interval(r[V[a]]);
+                  v = v * Interval(width[col]);
+                  Jm(i, wc) = v.mid();
+                  sl += Interval(radius_about(v, v.mid()));
+                }
+              } else {
+                Jm.col(wc) = J.col(col);
+              }
+              ++wc;
+            }
+            st.push_back(wc);
+          }
           for (int kk = 0; kk < m_; ++kk) {
-            if (analytic_[kk] || !(r[kk] > 0) || (skip && (*skip)[kk])) continue;
+            if (analytic_[kk] || !(r[kk] > 0) || (inV && (*inV)[kk])) continue;
             for (int pass = 0; pass < 2; ++pass) {  // e', then s
               const double radius = pass == 0 ? edot_radius : 1.0;
               if (!(radius > 0)) continue;
@@ -653,8 +659,12 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             }
           }
           for (int j = 0; j < ccol_mid.cols(); ++j) Jm.col(wc++) = ccol_mid.col(j), st.push_back(wc);
+          return wc;
         };
-        add_bilinear(J2, w2, starts2, slack, nullptr);
+        Eigen::MatrixXd J2(n, w + 2 * n * m_ + n);
+        std::vector<int> starts2;
+        Interval slack(0.0);
+        const int w2 = build_blocks(0, nullptr, {}, nullptr, J2, starts2, slack);
         Eigen::VectorXd wmax2;
         const double core2 = blocks_affine_upper(a0, J2.leftCols(w2), starts2, wmax2);
         Interval nr2(0.0);
@@ -697,6 +707,8 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           std::vector<char> inV(m_, 0);
           for (int a = 0; a < nv; ++a) V.push_back(cand[a].second), inV[cand[a].second] = 1;
           double worst = -kInf;
+          Eigen::MatrixXd J3(n, w + 2 * n * m_ + n);
+          std::vector<int> starts3;
           for (int sp = 0; nv > 0 && sp < (1 << nv); ++sp) {
             double sg[kVertexCoordinates];
             for (int a = 0; a < nv; ++a) sg[a] = (sp >> a) & 1 ? 1.0 : -1.0;
@@ -708,30 +720,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
               a3[i] = acc.mid();
               slack3 += Interval(radius_about(acc, a3[i]));
             }
-            Eigen::MatrixXd J3(n, w + 2 * n * m_ + n);
-            std::vector<int> starts3{0};
-            int w3 = 0;
-            for (size_t bb = 0; bb + 1 < starts.size() && starts[bb] < wz; ++bb) {
-              if (starts[bb + 1] - starts[bb] == 1 && inV[cols[starts[bb]]]) continue;  // joined a3
-              for (int col = starts[bb]; col < starts[bb + 1]; ++col) {
-                const int k = cols[col];
-                if (analytic_[k]) {
-                  for (int i = 0; i < n; ++i) {
-                    Interval v = centre_coef(k, i);
-                    for (int a = 0; a < nv; ++a)
-                      v += Interval(sg[a]) * Interval(coef_grad(k, i, V[a]).mid()) * Interval(r[V[a]]);
-                    v = v * Interval(width[col]);
-                    J3(i, w3) = v.mid();
-                    slack3 += Interval(radius_about(v, v.mid()));
-                  }
-                } else {
-                  J3.col(w3) = J.col(col);
-                }
-                ++w3;
-              }
-              starts3.push_back(w3);
-            }
-            add_bilinear(J3, w3, starts3, slack3, &inV);
+            const int w3 = build_blocks(nv, sg, V, &inV, J3, starts3, slack3);
             Eigen::VectorXd wv;
             double u3 = (Interval(blocks_affine_upper(a3, J3.leftCols(w3), starts3, wv)) + sqrt(nr2) + slack3).hi;
             const double boxed3 = (Interval(blocks_affine_box_upper(a3, J3.leftCols(w3), starts3, ra2, wv)) + slack3).hi;
@@ -1478,6 +1467,31 @@ void Solver<K>::finish(CertifiedBound& out, const std::vector<double>& cell_uppe
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+constexpr int kMaxFree = 56;  // the Panda's N: 51
+
+int free_coordinates(const BoundTask& task) {
+  return SearchSpace(*task.problem, task.neighbourhood, task.gamma, task.kind).free();
+}
+
+/// fn(solver) with the smallest Solver<K> for m <= kMaxFree free coordinates.
+template <class Fn>
+auto with_solver(const BoundTask& task, const CertifyOptions& options, int m, Fn fn) {
+  if (m <= 16) {
+    Solver<16> s(task, options);
+    return fn(s);
+  }
+  if (m <= 24) {
+    Solver<24> s(task, options);
+    return fn(s);
+  }
+  if (m <= 48) {
+    Solver<48> s(task, options);
+    return fn(s);
+  }
+  Solver<56> s(task, options);
+  return fn(s);
+}
+
 }  // namespace
 
 CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyOptions& options) {
@@ -1491,28 +1505,23 @@ CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyO
   }
   // Coulomb friction: N and N_inf hold its velocity at q'_d in the structured part of (34) and
   // bound the rest as a remainder (Solver, DisturbanceEnclosure::coulomb_split).
-  const SearchSpace space(*task.problem, task.neighbourhood, task.gamma, task.kind);
-  const int m = space.free();
-  if (m <= 16) return Solver<16>(task, options).run(lower);
-  if (m <= 24) return Solver<24>(task, options).run(lower);
-  if (m <= 48) return Solver<48>(task, options).run(lower);
-  if (m <= 56) return Solver<56>(task, options).run(lower);  // the Panda's N: 51
-  out.status = "unsupported";
-  out.reason = std::to_string(m) + " free variables: at most 56 are supported";
-  return out;
+  const int m = free_coordinates(task);
+  if (m > kMaxFree) {
+    out.status = "unsupported";
+    out.reason = std::to_string(m) + " free variables: at most " + std::to_string(kMaxFree) + " are supported";
+    return out;
+  }
+  return with_solver(task, options, m, [&](auto& solver) { return solver.run(lower); });
 }
 
 double certify_box_upper(const BoundTask& task, int cell, const std::vector<double>& lo,
                          const std::vector<double>& hi, double lower, double parent, const CertifyOptions& options) {
-  const SearchSpace space(*task.problem, task.neighbourhood, task.gamma, task.kind);
-  const int m = space.free();
+  const int m = free_coordinates(task);
   if (static_cast<int>(lo.size()) != m || static_cast<int>(hi.size()) != m)
     throw std::invalid_argument("certify_box_upper: the box has " + std::to_string(lo.size()) + " coordinates, the set " +
                                 std::to_string(m));
-  if (m <= 16) return Solver<16>(task, options).box_upper(cell, lo, hi, lower, parent);
-  if (m <= 24) return Solver<24>(task, options).box_upper(cell, lo, hi, lower, parent);
-  if (m <= 48) return Solver<48>(task, options).box_upper(cell, lo, hi, lower, parent);
-  return Solver<56>(task, options).box_upper(cell, lo, hi, lower, parent);
+  if (m > kMaxFree) throw std::invalid_argument("certify_box_upper: " + std::to_string(m) + " free variables");
+  return with_solver(task, options, m, [&](auto& solver) { return solver.box_upper(cell, lo, hi, lower, parent); });
 }
 
 std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
