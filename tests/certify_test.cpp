@@ -232,9 +232,11 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
       const double upper = certify_box_upper(task, cell, lo, hi, sampled.value, 1.2 * sampled.value);
       if (!std::isfinite(upper)) continue;
       ++bounded;
-      double most = 0;
+      // the sampled maximum itself is in the box: its value is attained there
+      std::vector<double> zbest = zs;
+      space.to_full(zs.data(), t_lo, t_hi, x.data());
+      double most = space.value(ev.evaluate(x.data(), cell, true));
       int inside = 0;
-      std::vector<double> zbest;
       std::normal_distribution<double> gauss(0.0, 1.0);
       std::uniform_real_distribution<double> unit(0.0, 1.0);
       for (int trial = 0; trial < 40000 && inside < 4000; ++trial) {
