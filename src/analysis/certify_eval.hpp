@@ -35,6 +35,10 @@ struct Preconditioner {
   bool init(const MatNT<Interval>& A, const MatNT<Interval>* centre = nullptr,
             const std::vector<MatNT<Interval>>* gradients = nullptr, const double* radius = nullptr);
   void solve(const VecNT<Interval>& b, VecNT<Interval>& x) const;
+  /// An enclosure of A^-1 for every A in [A]: column j is solve(e_j). Computed on the first
+  /// call after init() and kept. [A^-1] b then encloses A^-1 b for every A in [A] and b in [b]
+  /// (an interval matrix-vector product, one pass and no refinement steps).
+  const MatNT<Interval>& inverse() const;
   MatN C;
   MatNT<Interval> E;
   double eps = 1;
@@ -47,6 +51,10 @@ struct Preconditioner {
   MatN T;
   MatNT<Interval> Tinv;
   VecN tinv_row;  // weighted: ||(T^-1)_i,:||_2, rounded up
+
+ private:
+  mutable MatNT<Interval> inverse_;
+  mutable bool inverse_ok_ = false;
 };
 
 template <class S>

@@ -28,13 +28,16 @@ namespace cdcsynth {
 namespace interval_detail {
 // An infinite r (overflow) means the exact result is beyond DBL_MAX: the inner end becomes
 // DBL_MAX, the outer one stays infinite.
+// Written as a select, not a branch, so that loops over arrays of intervals vectorise; the
+// results are the same in every case (r - inf is -inf for r = -inf; r + inf is inf for r = inf;
+// a NaN stays NaN).
 inline double down(double r) {
-  if (std::isinf(r)) return r > 0 ? DBL_MAX : r;
-  return r - (std::fabs(r) * 0x1p-52 + 0x1p-1074);
+  const double d = r - (std::fabs(r) * 0x1p-52 + 0x1p-1074);
+  return r == INFINITY ? DBL_MAX : d;
 }
 inline double up(double r) {
-  if (std::isinf(r)) return r < 0 ? -DBL_MAX : r;
-  return r + (std::fabs(r) * 0x1p-52 + 0x1p-1074);
+  const double u = r + (std::fabs(r) * 0x1p-52 + 0x1p-1074);
+  return r == -INFINITY ? -DBL_MAX : u;
 }
 }  // namespace interval_detail
 
@@ -82,6 +85,13 @@ struct Interval {
   friend bool operator==(const Interval& a, const Interval& b) { return a.lo == b.lo && a.hi == b.hi; }
   friend bool operator!=(const Interval& a, const Interval& b) { return !(a == b); }
 };
+
+/// c x for a double c (an exact point): the same interval as Interval(c) * x, from two
+/// products instead of four.
+inline Interval scale(double c, const Interval& x) {
+  const double p1 = c * x.lo, p2 = c * x.hi;
+  return {interval_detail::down(std::min(p1, p2)), interval_detail::up(std::max(p1, p2))};
+}
 
 /// The smallest interval containing both.
 inline Interval hull(const Interval& a, const Interval& b) {
