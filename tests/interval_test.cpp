@@ -236,4 +236,80 @@ TEST(Interval, SecondOrderMasksKeepEveryVariablesDerivatives) {
   }
 }
 
+// FirstOrder and SecondOrder store their entries as arrays of ends and compute them with
+// interval_detail's kernels (vectorised loops); each entry must be the Interval formula's, to
+// the bit, and SecondOrder's entries outside its mask exactly 0 (a kernel computes 0 * x as a
+// tiny interval, which clear_outside has to undo).
+TEST(Interval, ArrayFormsMatchTheIntervalFormulasToTheBit) {
+  constexpr int K = 7;
+  using F = cdcsynth::FirstOrder<K>;
+  using S = cdcsynth::SecondOrder<K>;
+  std::mt19937_64 rng(11);
+  auto rnd = [&]() {
+    const double a = random_double(rng), b = random_double(rng);
+    return Interval(std::min(a, b), std::max(a, b));
+  };
+  auto same = [](const Interval& a, const Interval& b) { return a.lo == b.lo && a.hi == b.hi; };
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    F fa, fb;
+    fa.v = rnd(), fb.v = rnd();
+    for (int k = 0; k < K; ++k) fa.g[k] = rnd(), fb.g[k] = rnd();
+    const F prod = fa * fb, sum = fa + fb, diff = fa - fb, neg = -fa, quot = fa / fb, sn = sin(fa);
+    for (int k = 0; k < K; ++k) {
+      EXPECT_TRUE(same(prod.g[k], fa.g[k] * fb.v + fa.v * fb.g[k])) << trial << " " << k;
+      EXPECT_TRUE(same(sum.g[k], fa.g[k] + fb.g[k]));
+      EXPECT_TRUE(same(diff.g[k], fa.g[k] - fb.g[k]));
+      EXPECT_TRUE(same(neg.g[k], -fa.g[k]));
+      EXPECT_TRUE(same(quot.g[k], (fa.g[k] - quot.v * fb.g[k]) / fb.v));
+      EXPECT_TRUE(same(sn.g[k], cos(fa.v) * fa.g[k]));
+      ++checked;
+    }
+    S a, b;
+    a.v = rnd(), b.v = rnd();
+    a.order = 1 + trial % 2, b.order = 1 + (trial / 2) % 2;
+    a.mask = static_cast<S::Mask>(rng() & S::kFull), b.mask = static_cast<S::Mask>(rng() & S::kFull);
+    for (int k = 0; k < K; ++k) {
+      if (a.mask >> k & 1) a.g[k] = rnd();
+      if (b.mask >> k & 1) b.g[k] = rnd();
+      for (int l = k; l < K; ++l) {
+        if (a.order == 2 && (a.mask >> k & 1) && (a.mask >> l & 1)) a.h[S::pair(k, l)] = rnd();
+        if (b.order == 2 && (b.mask >> k & 1) && (b.mask >> l & 1)) b.h[S::pair(k, l)] = rnd();
+      }
+    }
+    const Interval c = rnd(), d1 = rnd(), d2 = rnd();
+    const S p = a * b, q = a + b, m = a - b, n = -a, sc = S::scaled(a, c), ap = S::apply(a, c, d1, d2);
+    const S::Mask ab = a.mask | b.mask;
+    for (int k = 0; k < K; ++k) {
+      const bool in_ab = ab >> k & 1, in_a = a.mask >> k & 1;
+      EXPECT_TRUE(same(p.g[k], in_ab ? a.g[k] * b.v + a.v * b.g[k] : Interval(0.0))) << trial << " " << k;
+      EXPECT_TRUE(same(q.g[k], in_ab ? a.g[k] + b.g[k] : Interval(0.0)));
+      EXPECT_TRUE(same(m.g[k], in_ab ? a.g[k] - b.g[k] : Interval(0.0)));
+      EXPECT_TRUE(same(n.g[k], in_a ? -a.g[k] : Interval(0.0)));
+      EXPECT_TRUE(same(sc.g[k], in_a ? a.g[k] * c : Interval(0.0)));
+      EXPECT_TRUE(same(ap.g[k], in_a ? d1 * a.g[k] : Interval(0.0)));
+      for (int l = k; l < K; ++l) {
+        const int pp = S::pair(k, l);
+        const bool both_ab = in_ab && (ab >> l & 1), both_a = in_a && (a.mask >> l & 1);
+        const Interval x = a.g[k] * b.g[l] + a.g[l] * b.g[k];
+        Interval want = x;
+        if (a.order == 2 && b.order == 2) want = a.h[pp] * b.v + a.v * b.h[pp] + x;
+        else if (a.order == 2) want = a.h[pp] * b.v + x;
+        else if (b.order == 2) want = a.v * b.h[pp] + x;
+        EXPECT_TRUE(same(p.h[pp], both_ab ? want : Interval(0.0))) << trial << " " << k << " " << l;
+        const bool second = std::max(a.order, b.order) == 2;
+        EXPECT_TRUE(same(q.h[pp], both_ab && second ? a.h[pp] + b.h[pp] : Interval(0.0)));
+        EXPECT_TRUE(same(m.h[pp], both_ab && second ? a.h[pp] - b.h[pp] : Interval(0.0)));
+        EXPECT_TRUE(same(n.h[pp], both_a && a.order == 2 ? -a.h[pp] : Interval(0.0)));
+        EXPECT_TRUE(same(sc.h[pp], both_a && a.order == 2 ? a.h[pp] * c : Interval(0.0)));
+        const Interval dk = d2 * a.g[k];
+        const Interval want_ap = a.order == 2 ? d1 * a.h[pp] + dk * a.g[l] : dk * a.g[l];
+        EXPECT_TRUE(same(ap.h[pp], both_a ? want_ap : Interval(0.0))) << trial << " " << k << " " << l;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 300 * (K + K * (K + 1) / 2) - 1);
+}
+
 }  // namespace

@@ -93,6 +93,13 @@ inline Interval scale(double c, const Interval& x) {
   return {interval_detail::down(std::min(p1, p2)), interval_detail::up(std::max(p1, p2))};
 }
 
+/// x [-r, r] for r >= 0: the same interval as x * Interval(-r, r) (the four products are
+/// +-mag(x) r, and negation is exact), from one product.
+inline Interval symmetric(const Interval& x, double r) {
+  const double u = interval_detail::up(x.mag() * r);
+  return {-u, u};
+}
+
 /// The smallest interval containing both.
 inline Interval hull(const Interval& a, const Interval& b) {
   return {std::min(a.lo, b.lo), std::max(a.hi, b.hi)};

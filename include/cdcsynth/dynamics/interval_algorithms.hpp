@@ -42,11 +42,7 @@ SecondOrder<K> square(const SecondOrder<K>& x) {
 }
 template <int K>
 FirstOrder<K> square(const FirstOrder<K>& x) {
-  FirstOrder<K> r;
-  r.v = sqr(x.v);
-  const Interval two_v = Interval(2.0) * x.v;
-  for (int k = 0; k < K; ++k) r.g[k] = two_v * x.g[k];
-  return r;
+  return FirstOrder<K>::gradient_scaled(x, sqr(x.v), Interval(2.0) * x.v);
 }
 
 /// Interval Cholesky D = L L^T into the lower triangle of L. False when a pivot is not
