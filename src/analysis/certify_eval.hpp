@@ -53,7 +53,8 @@ struct Preconditioner {
   VecN tinv_row;  // weighted: ||(T^-1)_i,:||_2, rounded up
 
  private:
-  mutable MatNT<Interval> inverse_;
+  void solve_from(const VecNT<Interval>& b, VecNT<Interval>& x, bool start) const;
+  mutable MatNT<Interval> inverse_, start_;  // start_ = E [A^-1]
   mutable bool inverse_ok_ = false;
 };
 
