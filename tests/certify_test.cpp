@@ -829,6 +829,72 @@ TEST(Certify, WeightedPreconditionerEnclosesSolutionsOfABadlyScaledMatrix) {
   EXPECT_GE(weighted, 10);  // the weighted norm was what proved it, in most trials
 }
 
+// solve_columns, the solve of m right-hand sides at once that every first-order box uses for its
+// gradient columns: on well and badly scaled interval matrices with interval right-hand sides,
+// each column must contain the solution for sampled members of [A] and of the column, and stay
+// near the one-column solve's width (the two start and refine differently).
+TEST(Certify, PreconditionedColumnsEncloseEverySampledSolution) {
+  using namespace cdcsynth;
+  std::mt19937 rng(37);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> u(-1, 1);
+  int solved = 0;
+  double worst_ratio = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = trial % 2 ? 6 : 3, m = 1 + trial % 13;
+    VecN d;
+    const MatN A0 = trial % 4 < 2 ? badly_scaled(rng, n, d) : badly_scaled(rng, n, d) + MatN::Identity(n, n);
+    MatNT<Interval> A(n, n);
+    const double rel = 0.004;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double w = rel * std::sqrt(std::fabs(A0(i, i) * A0(j, j)));
+        A(i, j) = Interval(A0(i, j) - w, A0(i, j) + w);
+      }
+    Preconditioner pre;
+    if (!pre.init(A)) continue;
+    ++solved;
+    Eigen::MatrixXd bmid(n, m), brad(n, m);  // m may exceed MatN's kMaxDof columns
+    std::vector<double> blo(n * m), bhi(n * m), xlo(n * m), xhi(n * m);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < m; ++k) {
+        bmid(i, k) = nd(rng), brad(i, k) = 0.01 * std::fabs(nd(rng));
+        blo[i * m + k] = bmid(i, k) - brad(i, k), bhi[i * m + k] = bmid(i, k) + brad(i, k);
+      }
+    pre.solve_columns(m, blo.data(), bhi.data(), xlo.data(), xhi.data());
+    for (int k = 0; k < m; ++k) {
+      VecNT<Interval> b(n), x(n);
+      for (int i = 0; i < n; ++i) b[i] = Interval(blo[i * m + k], bhi[i * m + k]);
+      pre.solve(b, x);
+      for (int i = 0; i < n; ++i)
+        worst_ratio = std::max(worst_ratio, (xhi[i * m + k] - xlo[i * m + k]) / (x[i].hi - x[i].lo));
+    }
+    for (int s = 0; s < 100; ++s) {
+      MatN As = A0;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j) {
+          const double w = rel * std::sqrt(std::fabs(A0(i, i) * A0(j, j))) * u(rng);
+          As(i, j) += w;
+          if (j != i) As(j, i) += w;
+        }
+      const Eigen::PartialPivLU<MatN> lu(As);
+      for (int k = 0; k < m; ++k) {
+        VecN bs(n);
+        for (int i = 0; i < n; ++i) bs[i] = bmid(i, k) + brad(i, k) * u(rng);
+        const VecN xs = lu.solve(bs);
+        for (int i = 0; i < n; ++i) {
+          const double lo = xlo[i * m + k], hi = xhi[i * m + k], tol = 1e-9 * std::fabs(xs[i]);
+          ASSERT_TRUE(lo - tol <= xs[i] && xs[i] <= hi + tol)
+              << trial << " " << i << " " << k << ": " << xs[i] << " not in [" << lo << ", " << hi << "]";
+        }
+      }
+    }
+  }
+  EXPECT_GE(solved, 30);
+  EXPECT_LT(worst_ratio, 1.05);  // 1.0012 at seed 37 (the printout)
+  std::printf("solve_columns: %d systems, widest column %.4f x the one-column solve's\n", solved, worst_ratio);
+}
+
 // The same scaling, now as a box's mean-value data: A(z) = A0 + sum_k z_k G_k, |z_k| <= r_k, each
 // G_k a relative change D S_k D of A0 (S_k symmetric, ||S_k||_F = 1), as init() gets them from a
 // first-order box. The entrywise enclosure's T E T^-1 multiplies E's widths by |T| and |T^-1|;

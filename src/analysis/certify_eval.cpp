@@ -439,6 +439,75 @@ void Preconditioner::solve_from(const VecNT<Interval>& b, VecNT<Interval>& x, bo
   }
 }
 
+void Preconditioner::solve_columns(int m, const double* blo, const double* bhi, double* xlo, double* xhi) const {
+  using interval_detail::add;
+  using interval_detail::mul;
+  const int n = static_cast<int>(C.rows());
+  inverse();
+  // y = C B (a double C: two products per entry), then x = y + (E [A^-1]) B
+  double ylo[kMaxDof * kMaxColumns], yhi[kMaxDof * kMaxColumns], wlo[kMaxColumns], whi[kMaxColumns],
+      w1[kMaxColumns], w2[kMaxColumns];
+  for (int i = 0; i < n; ++i) {
+    double* yl = ylo + static_cast<size_t>(i) * m;
+    double* yh = yhi + static_cast<size_t>(i) * m;
+    for (int k = 0; k < m; ++k) yl[k] = 0.0, yh[k] = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double c = C(i, j);
+      const double *bl = blo + static_cast<size_t>(j) * m, *bh = bhi + static_cast<size_t>(j) * m;
+      for (int k = 0; k < m; ++k) {
+        const double p1 = c * bl[k], p2 = c * bh[k];
+        add(yl[k], yh[k], interval_detail::down(std::min(p1, p2)), interval_detail::up(std::max(p1, p2)), yl[k], yh[k]);
+      }
+    }
+    double* xl = xlo + static_cast<size_t>(i) * m;
+    double* xh = xhi + static_cast<size_t>(i) * m;
+    for (int k = 0; k < m; ++k) xl[k] = yl[k], xh[k] = yh[k];
+    for (int j = 0; j < n; ++j) {
+      const Interval f = start_(i, j);
+      const double *bl = blo + static_cast<size_t>(j) * m, *bh = bhi + static_cast<size_t>(j) * m;
+      for (int k = 0; k < m; ++k) {
+        double pl, ph;
+        mul(f.lo, f.hi, bl[k], bh[k], pl, ph);
+        add(xl[k], xh[k], pl, ph, xl[k], xh[k]);
+      }
+    }
+  }
+  // Refinement x <- (y + E x) intersected with x, in place row by row (Gauss-Seidel order: a row
+  // uses the rows already narrowed in this step; each still contains the solution).
+  for (int k = 0; k < m; ++k) {
+    double w = 0;
+    for (int i = 0; i < n; ++i) w += xhi[static_cast<size_t>(i) * m + k] - xlo[static_cast<size_t>(i) * m + k];
+    w1[k] = w;
+  }
+  for (int step = 0; step < 10; ++step) {
+    for (int k = 0; k < m; ++k) w2[k] = 0;
+    for (int i = 0; i < n; ++i) {
+      for (int k = 0; k < m; ++k) wlo[k] = ylo[static_cast<size_t>(i) * m + k], whi[k] = yhi[static_cast<size_t>(i) * m + k];
+      for (int j = 0; j < n; ++j) {
+        const Interval e = E(i, j);
+        const double *xl = xlo + static_cast<size_t>(j) * m, *xh = xhi + static_cast<size_t>(j) * m;
+        for (int k = 0; k < m; ++k) {
+          double pl, ph;
+          mul(e.lo, e.hi, xl[k], xh[k], pl, ph);
+          add(wlo[k], whi[k], pl, ph, wlo[k], whi[k]);
+        }
+      }
+      double* xl = xlo + static_cast<size_t>(i) * m;
+      double* xh = xhi + static_cast<size_t>(i) * m;
+      for (int k = 0; k < m; ++k) {
+        xl[k] = std::max(xl[k], wlo[k]), xh[k] = std::min(xh[k], whi[k]);
+        w2[k] += xh[k] - xl[k];
+      }
+    }
+    bool more = false;
+    for (int k = 0; k < m; ++k) {
+      more = more || w2[k] < 0.99 * w1[k];
+      w1[k] = w2[k];
+    }
+    if (!more) break;
+  }
+}
+
 const MatNT<Interval>& Preconditioner::inverse() const {
   if (inverse_ok_) return inverse_;
   const int n = static_cast<int>(C.rows());
@@ -535,6 +604,30 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
 }
 
 template <class S>
+void DisturbanceEnclosure<S>::columns_rhs(const VecNT<S>& b, const VecNT<Interval>& x, int m) const {
+  using interval_detail::mul;
+  using interval_detail::sub;
+  const int nn = pr.n;
+  if constexpr (std::is_same<S, Interval>::value) return;  // no gradients
+  else
+  // row i, column k: b_i,k - sum_l D_il,k x_l
+  for (int i = 0; i < nn; ++i) {
+    double* rl = rlo_ + i * m;
+    double* rh = rhi_ + i * m;
+    for (int k = 0; k < m; ++k) rl[k] = b[i].g.lo[k], rh[k] = b[i].g.hi[k];
+    for (int l = 0; l < nn; ++l) {
+      const auto& g = D(i, l).g;
+      const Interval xl = x[l];
+      for (int k = 0; k < m; ++k) {
+        double pl, ph;
+        mul(g.lo[k], g.hi[k], xl.lo, xl.hi, pl, ph);
+        sub(rl[k], rh[k], pl, ph, rl[k], rh[k]);
+      }
+    }
+  }
+}
+
+template <class S>
 void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centre) const {
   const int nn = pr.n;
   const int m = m_;
@@ -550,29 +643,21 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centr
         // with b_k, D_k in the box's gradient enclosures (mean value theorem). x(c) is
         // narrow, so b_k - D_k x(c) is far narrower than b_k - D_k x(z) over the box, and the
         // value enclosure (used by every derivative below) with it.
+        // All m columns in one solve_columns (vectorised over the columns).
+        columns_rhs(b, *at_centre, m);
+        pre.solve_columns(m, rlo_, rhi_, xlo_, xhi_);
         VecNT<Interval> mv = *at_centre;
         for (int kk = 0; kk < m; ++kk) {
           if (!(radius_[kk] > 0)) continue;
-          for (int i = 0; i < nn; ++i) {
-            Interval acc = b[i].g[kk];
-            for (int l = 0; l < nn; ++l) acc -= D(i, l).g[kk] * (*at_centre)[l];
-            rhs[i] = acc;
-          }
-          pre.solve(rhs, g);
-          const Interval w(-radius_[kk], radius_[kk]);
-          for (int i = 0; i < nn; ++i) mv[i] += g[i] * w;
+          for (int i = 0; i < nn; ++i) mv[i] += symmetric(Interval(xlo_[i * m + kk], xhi_[i * m + kk]), radius_[kk]);
         }
         for (int i = 0; i < nn; ++i) xv[i] = intersect(xv[i], mv[i]);
       }
-      for (int kk = 0; kk < m; ++kk) {
-        for (int i = 0; i < nn; ++i) {
-          Interval acc = b[i].g[kk];
-          for (int l = 0; l < nn; ++l) acc -= D(i, l).g[kk] * xv[l];
-          rhs[i] = acc;
-        }
-        pre.solve(rhs, g);
-        for (int i = 0; i < nn; ++i) b[i].g[kk] = g[i];
-      }
+      // The derivatives D^-1 (b_k - D_k x) over the box, every column at once.
+      columns_rhs(b, xv, m);
+      pre.solve_columns(m, rlo_, rhi_, xlo_, xhi_);
+      for (int i = 0; i < nn; ++i)
+        for (int kk = 0; kk < m; ++kk) b[i].g[kk] = Interval(xlo_[i * m + kk], xhi_[i * m + kk]);
       if constexpr (is_second_order<S>::value) {
         // Differentiating D x = b twice: D x_kl = b_kl - D_kl x - D_k x_l - D_l x_k, with the
         // gradients x_k just enclosed (b[].g now holds them) and every factor over the box.

@@ -39,6 +39,12 @@ struct Preconditioner {
   /// call after init() and kept. [A^-1] b then encloses A^-1 b for every A in [A] and b in [b]
   /// (an interval matrix-vector product, one pass and no refinement steps).
   const MatNT<Interval>& inverse() const;
+  /// solve() for m right-hand sides at once, column k of B (n x m, row-major ends: entry (i, k)
+  /// at i * m + k) into X (same layout). Each column starts from C b + (E [A^-1]) b and is
+  /// refined as in solve(), every column until none narrows by 1 % (at most 10 steps); extra
+  /// steps only intersect further. The loops over the columns vectorise.
+  void solve_columns(int m, const double* blo, const double* bhi, double* xlo, double* xhi) const;
+  static constexpr int kMaxColumns = 64;  // m <= kMaxColumns
   MatN C;
   MatNT<Interval> E;
   double eps = 1;
@@ -134,6 +140,11 @@ struct DisturbanceEnclosure {
   bool payload_free;   // the payload range is not a point (set_plant's payload > 0 branch)
   Preconditioner pre;  // first-order boxes: D^-1 on the box
   bool preconditioned = false;  // the last evaluate() used `pre`
+  // solve(): the right-hand sides b_k - D_k x of every gradient column (row-major, i * m + k),
+  // and their solutions
+  void columns_rhs(const VecNT<S>& b, const VecNT<Interval>& x, int m) const;
+  mutable double rlo_[kMaxDof * Preconditioner::kMaxColumns], rhi_[kMaxDof * Preconditioner::kMaxColumns];
+  mutable double xlo_[kMaxDof * Preconditioner::kMaxColumns], xhi_[kMaxDof * Preconditioner::kMaxColumns];
   ModelTpl<Interval> box_plant;  // the plant's value enclosure, gravity zero (quadratic_velocity)
   DataTpl<Interval> box_data;
 
