@@ -439,61 +439,53 @@ void Preconditioner::solve_from(const VecNT<Interval>& b, VecNT<Interval>& x, bo
   }
 }
 
+namespace {
+// t += f x over m columns (ends in separate arrays), vectorised over the columns; a double f
+// (an exact point) takes two products per entry instead of four, with the same result.
+template <class T>
+void add_product(const T& f, const double* __restrict__ xl, const double* __restrict__ xh, int m,
+                 double* __restrict__ tl, double* __restrict__ th) {
+  for (int k = 0; k < m; ++k) {
+    double pl, ph;
+    if constexpr (std::is_same<T, double>::value) {
+      const double p1 = f * xl[k], p2 = f * xh[k];
+      pl = interval_detail::down(std::min(p1, p2)), ph = interval_detail::up(std::max(p1, p2));
+    } else {
+      interval_detail::mul(f.lo, f.hi, xl[k], xh[k], pl, ph);
+    }
+    interval_detail::add(tl[k], th[k], pl, ph, tl[k], th[k]);
+  }
+}
+}  // namespace
+
 void Preconditioner::solve_columns(int m, const double* blo, const double* bhi, double* xlo, double* xhi) const {
-  using interval_detail::add;
-  using interval_detail::mul;
   const int n = static_cast<int>(C.rows());
   inverse();
-  // y = C B (a double C: two products per entry), then x = y + (E [A^-1]) B
+  auto row = [m](const double* a, int i) { return a + static_cast<size_t>(i) * m; };
+  auto row_mut = [m](double* a, int i) { return a + static_cast<size_t>(i) * m; };
+  // y = C B, then x = y + (E [A^-1]) B
   double ylo[kMaxDof * kMaxColumns], yhi[kMaxDof * kMaxColumns], wlo[kMaxColumns], whi[kMaxColumns],
       w1[kMaxColumns], w2[kMaxColumns];
   for (int i = 0; i < n; ++i) {
-    double* yl = ylo + static_cast<size_t>(i) * m;
-    double* yh = yhi + static_cast<size_t>(i) * m;
+    double *yl = row_mut(ylo, i), *yh = row_mut(yhi, i), *xl = row_mut(xlo, i), *xh = row_mut(xhi, i);
     for (int k = 0; k < m; ++k) yl[k] = 0.0, yh[k] = 0.0;
-    for (int j = 0; j < n; ++j) {
-      const double c = C(i, j);
-      const double *bl = blo + static_cast<size_t>(j) * m, *bh = bhi + static_cast<size_t>(j) * m;
-      for (int k = 0; k < m; ++k) {
-        const double p1 = c * bl[k], p2 = c * bh[k];
-        add(yl[k], yh[k], interval_detail::down(std::min(p1, p2)), interval_detail::up(std::max(p1, p2)), yl[k], yh[k]);
-      }
-    }
-    double* xl = xlo + static_cast<size_t>(i) * m;
-    double* xh = xhi + static_cast<size_t>(i) * m;
+    for (int j = 0; j < n; ++j) add_product(C(i, j), row(blo, j), row(bhi, j), m, yl, yh);
     for (int k = 0; k < m; ++k) xl[k] = yl[k], xh[k] = yh[k];
-    for (int j = 0; j < n; ++j) {
-      const Interval f = start_(i, j);
-      const double *bl = blo + static_cast<size_t>(j) * m, *bh = bhi + static_cast<size_t>(j) * m;
-      for (int k = 0; k < m; ++k) {
-        double pl, ph;
-        mul(f.lo, f.hi, bl[k], bh[k], pl, ph);
-        add(xl[k], xh[k], pl, ph, xl[k], xh[k]);
-      }
-    }
+    for (int j = 0; j < n; ++j) add_product(start_(i, j), row(blo, j), row(bhi, j), m, xl, xh);
   }
   // Refinement x <- (y + E x) intersected with x, in place row by row (Gauss-Seidel order: a row
   // uses the rows already narrowed in this step; each still contains the solution).
   for (int k = 0; k < m; ++k) {
     double w = 0;
-    for (int i = 0; i < n; ++i) w += xhi[static_cast<size_t>(i) * m + k] - xlo[static_cast<size_t>(i) * m + k];
+    for (int i = 0; i < n; ++i) w += row(xhi, i)[k] - row(xlo, i)[k];
     w1[k] = w;
   }
   for (int step = 0; step < 10; ++step) {
     for (int k = 0; k < m; ++k) w2[k] = 0;
     for (int i = 0; i < n; ++i) {
-      for (int k = 0; k < m; ++k) wlo[k] = ylo[static_cast<size_t>(i) * m + k], whi[k] = yhi[static_cast<size_t>(i) * m + k];
-      for (int j = 0; j < n; ++j) {
-        const Interval e = E(i, j);
-        const double *xl = xlo + static_cast<size_t>(j) * m, *xh = xhi + static_cast<size_t>(j) * m;
-        for (int k = 0; k < m; ++k) {
-          double pl, ph;
-          mul(e.lo, e.hi, xl[k], xh[k], pl, ph);
-          add(wlo[k], whi[k], pl, ph, wlo[k], whi[k]);
-        }
-      }
-      double* xl = xlo + static_cast<size_t>(i) * m;
-      double* xh = xhi + static_cast<size_t>(i) * m;
+      for (int k = 0; k < m; ++k) wlo[k] = row(ylo, i)[k], whi[k] = row(yhi, i)[k];
+      for (int j = 0; j < n; ++j) add_product(E(i, j), row(xlo, j), row(xhi, j), m, wlo, whi);
+      double *xl = row_mut(xlo, i), *xh = row_mut(xhi, i);
       for (int k = 0; k < m; ++k) {
         xl[k] = std::max(xl[k], wlo[k]), xh[k] = std::min(xh[k], whi[k]);
         w2[k] += xh[k] - xl[k];

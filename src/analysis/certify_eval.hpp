@@ -42,7 +42,7 @@ struct Preconditioner {
   /// solve() for m right-hand sides at once, column k of B (n x m, row-major ends: entry (i, k)
   /// at i * m + k) into X (same layout). Each column starts from C b + (E [A^-1]) b and is
   /// refined as in solve(), every column until none narrows by 1 % (at most 10 steps); extra
-  /// steps only intersect further. The loops over the columns vectorise.
+  /// steps only intersect further. The loops over the columns vectorise. B and X must not overlap.
   void solve_columns(int m, const double* blo, const double* bhi, double* xlo, double* xhi) const;
   static constexpr int kMaxColumns = 64;  // m <= kMaxColumns
   MatN C;
