@@ -658,26 +658,54 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centr
         // Hessian enters the bounds only through the centred gradients' remainder; measured on
         // paper3dof (split N, 10 ms) it converged in 12 255 boxes against 12 273 with a solve
         // per pair, and puma560's N took a third less time for the same bound.
+        // The pairs (k, l >= k) of one row k are contiguous in h, so each step below is a loop
+        // over l (vectorised); the operations per entry are those of
+        //   rhs_i = b_i,kl - sum_j (D_ij,kl x_j + D_ij,k x_j,l + D_ij,l x_j,k),  x_i,kl = sum_j [D^-1]_ij rhs_j.
+        using interval_detail::add;
+        using interval_detail::mul;
+        using interval_detail::sub;
         const MatNT<Interval>& inv = pre.inverse();
-        for (int k = 0; k < static_cast<int>(b[0].g.size()); ++k)
-          for (int l = k; l < static_cast<int>(b[0].g.size()); ++l) {
-            const int p = S::pair(k, l);
-            if (k >= m || l >= m) {
-              for (int i = 0; i < nn; ++i) b[i].h[p] = Interval(0.0);
-              continue;
-            }
-            for (int i = 0; i < nn; ++i) {
-              Interval acc = b[i].h[p];
-              for (int j = 0; j < nn; ++j)
-                acc -= D(i, j).h[p] * xv[j] + D(i, j).g[k] * b[j].g[l] + D(i, j).g[l] * b[j].g[k];
-              rhs[i] = acc;
-            }
-            for (int i = 0; i < nn; ++i) {
-              Interval acc(0.0);
-              for (int j = 0; j < nn; ++j) acc += inv(i, j) * rhs[j];
-              b[i].h[p] = acc;
+        constexpr int K = static_cast<int>(decltype(b[0].g)::size());
+        double rl[kMaxDof][K], rh[kMaxDof][K];
+        for (int k = 0; k < K; ++k) {
+          const int row = S::row_start(k);
+          if (k >= m) {
+            for (int i = 0; i < nn; ++i)
+              for (int l = k; l < K; ++l) b[i].h.lo[row + l] = 0.0, b[i].h.hi[row + l] = 0.0;
+            continue;
+          }
+          for (int i = 0; i < nn; ++i) {
+            for (int l = k; l < m; ++l) rl[i][l] = b[i].h.lo[row + l], rh[i][l] = b[i].h.hi[row + l];
+            for (int j = 0; j < nn; ++j) {
+              const S& dij = D(i, j);
+              const Interval x = xv[j], dk = dij.g[k], xk = b[j].g[k];
+              const double *dhl = dij.h.lo + row, *dhh = dij.h.hi + row, *bgl = b[j].g.lo, *bgh = b[j].g.hi;
+              for (int l = k; l < m; ++l) {
+                double l1, h1, l2, h2, l3, h3, l4, h4;
+                mul(dhl[l], dhh[l], x.lo, x.hi, l1, h1);              // D_ij,kl x_j
+                mul(dk.lo, dk.hi, bgl[l], bgh[l], l2, h2);            // D_ij,k x_j,l
+                add(l1, h1, l2, h2, l3, h3);
+                mul(dij.g.lo[l], dij.g.hi[l], xk.lo, xk.hi, l1, h1);  // D_ij,l x_j,k
+                add(l3, h3, l1, h1, l4, h4);
+                sub(rl[i][l], rh[i][l], l4, h4, rl[i][l], rh[i][l]);
+              }
             }
           }
+          for (int i = 0; i < nn; ++i) {
+            double* ol = b[i].h.lo + row;
+            double* oh = b[i].h.hi + row;
+            for (int l = k; l < m; ++l) ol[l] = 0.0, oh[l] = 0.0;
+            for (int j = 0; j < nn; ++j) {
+              const Interval f = inv(i, j);
+              for (int l = k; l < m; ++l) {
+                double pl, ph;
+                mul(f.lo, f.hi, rl[j][l], rh[j][l], pl, ph);
+                add(ol[l], oh[l], pl, ph, ol[l], oh[l]);
+              }
+            }
+            for (int l = m; l < K; ++l) ol[l] = 0.0, oh[l] = 0.0;
+          }
+        }
         for (int i = 0; i < nn; ++i) b[i].order = 2, b[i].mask = S::kFull;
       }
       for (int i = 0; i < nn; ++i) {
