@@ -26,8 +26,17 @@ struct FirstOrder {
     return r;
   }
 
-  FirstOrder& operator+=(const FirstOrder& o) { return *this = *this + o; }
-  FirstOrder& operator-=(const FirstOrder& o) { return *this = *this - o; }
+  // In place (each entry reads and writes only its own index): no temporary to copy back.
+  FirstOrder& operator+=(const FirstOrder& o) {
+    v = v + o.v;
+    for (int k = 0; k < K; ++k) interval_detail::add(g.lo[k], g.hi[k], o.g.lo[k], o.g.hi[k], g.lo[k], g.hi[k]);
+    return *this;
+  }
+  FirstOrder& operator-=(const FirstOrder& o) {
+    v = v - o.v;
+    for (int k = 0; k < K; ++k) interval_detail::sub(g.lo[k], g.hi[k], o.g.lo[k], o.g.hi[k], g.lo[k], g.hi[k]);
+    return *this;
+  }
   FirstOrder& operator*=(const FirstOrder& o) { return *this = *this * o; }
   FirstOrder& operator/=(const FirstOrder& o) { return *this = *this / o; }
 

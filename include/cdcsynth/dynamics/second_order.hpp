@@ -74,8 +74,18 @@ struct SecondOrder {
     }
   }
 
-  SecondOrder& operator+=(const SecondOrder& o) { return *this = *this + o; }
-  SecondOrder& operator-=(const SecondOrder& o) { return *this = *this - o; }
+  // In place: elementwise reads and writes each entry at its own index only (no temporary).
+  SecondOrder& operator+=(const SecondOrder& o) { return accumulate(o, interval_detail::add, v + o.v); }
+  SecondOrder& operator-=(const SecondOrder& o) { return accumulate(o, interval_detail::sub, v - o.v); }
+  template <class Op>
+  SecondOrder& accumulate(const SecondOrder& o, Op op, const Interval& value) {
+    v = value;
+    order = std::max(order, o.order);
+    if (order == 0) return *this;
+    mask |= o.mask;
+    elementwise(*this, o, *this, op);
+    return *this;
+  }
   SecondOrder& operator*=(const SecondOrder& o) { return *this = *this * o; }
   SecondOrder& operator/=(const SecondOrder& o) { return *this = *this / o; }
 
