@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <stdexcept>
 #include <type_traits>
 
 #include "cdcsynth/io/errors.hpp"
@@ -460,6 +461,7 @@ void add_product(const T& f, const double* __restrict__ xl, const double* __rest
 
 void Preconditioner::solve_columns(int m, const double* blo, const double* bhi, double* xlo, double* xhi) const {
   const int n = static_cast<int>(C.rows());
+  if (m > kMaxColumns || n > kMaxDof) throw std::logic_error("solve_columns: more columns or rows than its buffers hold");
   inverse();
   auto row = [m](const double* a, int i) { return a + static_cast<size_t>(i) * m; };
   auto row_mut = [m](double* a, int i) { return a + static_cast<size_t>(i) * m; };
