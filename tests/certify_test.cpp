@@ -82,6 +82,10 @@ void check_against_scan(Spec spec, LemmaVariant variant, BoundKind kind, double 
   if (converges) {
     EXPECT_EQ(c.status, "converged");
     EXPECT_LE(c.upper, (1 + opt.tol) * c.lower);
+    // M and M_inf below 1 converge on their margin 1 - M as well (what Corollaries 1-2 divide by)
+    if ((kind == BoundKind::M || kind == BoundKind::M_inf) && c.lower < 1) {
+      EXPECT_GE(1 - c.upper, (1 - c.lower) / (1 + opt.tol) - 1e-12) << c.lower << " " << c.upper;
+    }
   }
   // A dense random scan: t anywhere, (e, e', s) on and inside the sets, parameters at
   // corners and inside, every payload.
@@ -144,12 +148,13 @@ TEST(Certify, Paper3dofSplitMConvergesWithoutPayload) {
 TEST(Certify, Paper3dofSplitMinfConvergesWithoutPayload) {
   check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M_inf, 0.05, 0.0, 1e9, true);
 }
-// With the payload range 0-0.5 kg (and for N) the gap stays open within the budget; the
-// bound is still proven and must be above everything sampled. Every budget here is a box
-// count, never a time (a 3-s limit left no upper bound under ASan, where each box costs
-// several times more): the result must not depend on the machine or its load.
+// With the payload range 0-0.5 kg M is 0.978, near 1: it converges on its margin 1 - M
+// (0.022 % on M itself, 7593 boxes at 10 ms, 21 December 2026), and must be above everything
+// sampled. Every budget here is a box count, never a time (a 3-s limit left no upper bound
+// under ASan, where each box costs several times more): the result must not depend on the
+// machine or its load.
 TEST(Certify, Paper3dofSplitMWithPayloadIsAboveEverySampledValue) {
-  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.5, 1e9, false, 60000);
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M, 0.01, 0.5, 1e9, true, 60000);
 }
 // N converges since its remainder near the lower bound enters the dual form as the box it is
 // (7563 boxes at 21 December 2026; 11 559 before).

@@ -176,6 +176,15 @@ class Solver {
   Bounded bound(int cell, const double* lo, const double* hi, double parent);
   void second_order_gradients(int cell, const double* lo, const double* hi, const double* c, const double* r);
   void try_lower(int cell, const double* z);
+  /// A box (or the run) settles when its upper bound is at most this: (1 + tol) times the lower
+  /// bound, and for M and M_inf below 1 also 1 - (1 - lower)/(1 + tol), i.e. the tolerance on the
+  /// margin 1 - M, which Corollaries 1-2 divide by (their k_o threshold is proportional to
+  /// 1/(1 - M); with M near 1 a 1 % tolerance on M moved it by 70 %, docs/analysis.md §4a).
+  double settle_level() const {
+    const double level = (1 + opt_.tol) * best_lower_;
+    if (space_.needs_n || !(best_lower_ < 1)) return level;
+    return std::min(level, 1 - (1 - best_lower_) / (1 + opt_.tol));
+  }
   /// Coulomb friction's part of n over the box and |e'_i| <= W_i.hi: D^-1 Delta(e') lies in
   /// shift + sum_j t_j (col_mid_j +- the column's radius), |t_j| <= 1; col_rad_i sums row i's
   /// column radii (rounded up). False when the box's solve is not available.
@@ -556,7 +565,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       // (1.5 times the lower bound): there the second form never came out smaller (counted on
       // paper3dof, 50 ms tight with and without payload and 10 ms split with payload, 21 December
       // 2026: 0 of 16 200 such boxes; below the gate it won on 3142 of 7843, by 0.1-0.4 %).
-      const bool refine = near_lower && !(upper <= (1 + opt_.tol) * best_lower_);
+      const bool refine = near_lower && !(upper <= settle_level());
       MatNT<Interval> Ac;
       MatNT<F> Ab;
       if (refine && !edot_index_.empty()) {
@@ -687,7 +696,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         // box is at a vertex of t_V: per vertex sigma, t_V's terms join a0 and the e' and s
         // blocks' matrices exactly, and the rest are blocks as above. V: the coordinates with the
         // largest bilinear blocks (up to kVertexCoordinates, each with its own one-column block).
-        if (!joint_whole && !(upper <= (1 + opt_.tol) * best_lower_)) {
+        if (!joint_whole && !(upper <= settle_level())) {
           std::vector<std::pair<double, int>> cand;
           for (size_t bb = 0; bb + 1 < starts.size() && starts[bb] < wz; ++bb) {
             if (starts[bb + 1] - starts[bb] != 1) continue;
@@ -1215,7 +1224,6 @@ CertifiedBound Solver<K>::run_torus(double lower) {
     desired_enclosure(pr_.trajectory_spec, Interval(t_lo(k)), q, qd, qdd);
     for (int i = 0; i < pr_.n; ++i) torus_qd_[k][i] = q[i].mid();
   }
-  const double tol = opt_.tol;
   struct Box {
     std::vector<double> lo, hi;
     std::vector<std::pair<int, double>> open;  // (cell, its upper bound on the box)
@@ -1270,14 +1278,14 @@ CertifiedBound Solver<K>::run_torus(double lower) {
         ++out.boxes;
         top = std::max(r.upper, rh.upper), split = rh.split;
         for (const auto& [k, pk] : parent_open) b.open.push_back({k, k == cell ? std::min(r.upper, rh.upper) : rh.upper});
-        if (!(top > (1 + tol) * best_lower_)) {
+        if (!(top > settle_level())) {
           for (const auto& [k, u] : b.open) settle(k, u);
           b.open.clear();
         }
         break;
       }
       const double u = std::min(r.upper, parent);  // the parent's bound holds on the box too
-      if (u <= (1 + tol) * best_lower_) {
+      if (u <= settle_level()) {
         settle(cell, u);
         continue;
       }
@@ -1310,7 +1318,7 @@ CertifiedBound Solver<K>::run_torus(double lower) {
   out.status = "budget";
   while (true) {
     // A box's cells whose bound fell within the tolerance of a raised lower bound settle.
-    while (!heap.empty() && heap.top().upper <= (1 + tol) * best_lower_) {
+    while (!heap.empty() && heap.top().upper <= settle_level()) {
       for (const auto& [cell, u] : boxes[heap.top().id].open) settle(cell, u);
       free_ids.push_back(heap.top().id);
       heap.pop();
@@ -1355,7 +1363,6 @@ CertifiedBound Solver<K>::run(double lower) {
   best_lower_ = lower;
   cell_lower_.assign(pr_.samples(), 0.0);
   std::vector<double> cell_upper(pr_.samples(), 0.0);  // settled boxes, per cell
-  const double tol = opt_.tol;
   // Box storage: lo then hi, m_ doubles each, in one pool with a free list.
   std::vector<double> pool;
   std::vector<int> cells, free_ids;
@@ -1404,7 +1411,7 @@ CertifiedBound Solver<K>::run(double lower) {
       ++out.boxes;
     }
     b.upper = std::min(b.upper, parent);
-    if (b.upper <= (1 + tol) * best_lower_) {
+    if (b.upper <= settle_level()) {
       settled = std::max(settled, b.upper);
       cell_upper[cell] = std::max(cell_upper[cell], b.upper);
       return;
@@ -1420,7 +1427,7 @@ CertifiedBound Solver<K>::run(double lower) {
   }
   out.status = "budget";
   while (true) {
-    if (heap.empty() || heap.top().upper <= (1 + tol) * best_lower_) {
+    if (heap.empty() || heap.top().upper <= settle_level()) {
       out.status = "converged";
       break;
     }

@@ -57,7 +57,7 @@ int run_synth(const std::vector<std::string>& args) {
     ("evaluations", po::value<long>(), "COBYLA evaluations (default 15 per outer gain + 10)")
     ("digits", po::value<long>()->default_value(5), "significant digits of the reported gains (0: unrounded)")
     ("no-simulation", "skip the torque limits (no corner simulations)")
-    ("tol", po::value<double>()->default_value(0.01), "certified bounds of the verification: stop when upper <= (1 + tol) lower")
+    ("tol", po::value<double>()->default_value(0.01), "certified bounds of the verification: stop when upper <= (1 + tol) lower (M, M_inf below 1: also 1 - upper >= (1 - lower)/(1 + tol))")
     ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 40000)")
     ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit)")
     ("no-certify", "verify with sampled lower bounds only (faster); then nothing is called certified")

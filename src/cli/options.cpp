@@ -131,7 +131,7 @@ void apply_gain_options(const po::variables_map& vm, int n, ProposedGains& g) {
 
 void add_certify_options(po::options_description& opts) {
   opts.add_options()
-    ("tol", po::value<double>()->default_value(CertifyOptions{}.tol), "certified bounds: stop when upper <= (1 + tol) lower (default 1 %)")
+    ("tol", po::value<double>()->default_value(CertifyOptions{}.tol), "certified bounds: stop when upper <= (1 + tol) lower, and for M, M_inf below 1 when 1 - upper >= (1 - lower)/(1 + tol) (default 1 %)")
     ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 40000)")
     ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit, so results do not depend on the load)")
     ("no-certify", "sampled lower bounds only (faster); then nothing is called certified");

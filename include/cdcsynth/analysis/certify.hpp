@@ -14,7 +14,8 @@
 namespace cdcsynth {
 
 struct CertifyOptions {
-  double tol = 0.01;          // stop when upper <= (1 + tol) lower
+  double tol = 0.01;          // stop when upper <= (1 + tol) lower; M, M_inf below 1: also
+                              // 1 - upper >= (1 - lower)/(1 + tol) (the margin Corollaries 1-2 divide by)
   // The default stop is a box count, so a result does not depend on the machine's load
   // (about 2 s per bound on paper3dof here); a wall-clock limit is optional.
   long max_boxes = 40000;     // boxes bounded, per bound
