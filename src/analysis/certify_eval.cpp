@@ -365,7 +365,7 @@ bool Preconditioner::init(const MatNT<Interval>& A, const MatNT<Interval>* centr
 }
 
 void Preconditioner::solve(const VecNT<Interval>& b, VecNT<Interval>& x) const {
-  if (!inverse_ok_) inverse();
+  inverse();  // once per init(): the second start below needs E [A^-1]
   solve_from(b, x, true);
 }
 
@@ -602,8 +602,7 @@ void DisturbanceEnclosure<S>::columns_rhs(const VecNT<S>& b, const VecNT<Interva
   using interval_detail::mul;
   using interval_detail::sub;
   const int nn = pr.n;
-  if constexpr (std::is_same<S, Interval>::value) return;  // no gradients
-  else
+  if constexpr (!std::is_same<S, Interval>::value) {  // an Interval has no gradients
   // row i, column k: b_i,k - sum_l D_il,k x_l
   for (int i = 0; i < nn; ++i) {
     double* rl = rlo_ + i * m;
@@ -619,6 +618,7 @@ void DisturbanceEnclosure<S>::columns_rhs(const VecNT<S>& b, const VecNT<Interva
       }
     }
   }
+  }
 }
 
 template <class S>
@@ -627,7 +627,7 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centr
   const int m = m_;
   if constexpr (!std::is_same<S, Interval>::value) {
     if (preconditioned) {
-      VecNT<Interval> bv(nn), xv(nn), rhs(nn), g(nn);
+      VecNT<Interval> bv(nn), xv(nn);
       for (int i = 0; i < nn; ++i) bv[i] = b[i].v;
       pre.solve(bv, xv);
       if (at_centre && static_cast<int>(radius_.size()) == m) {
@@ -696,16 +696,8 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centr
           for (int i = 0; i < nn; ++i) {
             double* ol = b[i].h.lo + row;
             double* oh = b[i].h.hi + row;
-            for (int l = k; l < m; ++l) ol[l] = 0.0, oh[l] = 0.0;
-            for (int j = 0; j < nn; ++j) {
-              const Interval f = inv(i, j);
-              for (int l = k; l < m; ++l) {
-                double pl, ph;
-                mul(f.lo, f.hi, rl[j][l], rh[j][l], pl, ph);
-                add(ol[l], oh[l], pl, ph, ol[l], oh[l]);
-              }
-            }
-            for (int l = m; l < K; ++l) ol[l] = 0.0, oh[l] = 0.0;
+            for (int l = k; l < K; ++l) ol[l] = 0.0, oh[l] = 0.0;
+            for (int j = 0; j < nn; ++j) add_product(inv(i, j), rl[j] + k, rh[j] + k, m - k, ol + k, oh + k);
           }
         }
         for (int i = 0; i < nn; ++i) b[i].order = 2, b[i].mask = S::kFull;
