@@ -201,14 +201,15 @@ TEST(Certify, CoulombFrictionSplitNAndNinfAreAboveEverySampledValue) {
 // lower bound (its parent within the second-order gate, so the refined form with its vertex form
 // runs): the bound is above every value of n inside the box (its box coordinates uniform, e'
 // and s anywhere in their balls). Boxes of a few half-widths, split and tight.
-TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
-  Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
-  spec.uncertainty.payload_max = 0;
+namespace {
+// Returns the number of boxes bounded (finite).
+int check_n_boxes_near_the_maximum(const Spec& spec, double t_beta, const std::vector<LemmaVariant>& variants,
+                                   const std::vector<double>& halves) {
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, t_beta);
   const int n = pr.n;
   int bounded = 0;
-  for (LemmaVariant variant : {LemmaVariant::Split, LemmaVariant::Tight}) {
+  for (LemmaVariant variant : variants) {
     const BoundTask task = make_task(pr, L, variant, BoundKind::N, spec.gains.gamma);
     const BoundResult sampled = compute_bound(task);
     const SearchSpace space(pr, task.neighbourhood, task.gamma, BoundKind::N);
@@ -219,6 +220,7 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
     for (int i = 0; i < n; ++i)
       x[1 + i] = sampled.argmax.e[i], x[1 + n + i] = sampled.argmax.edot[i], x[1 + 2 * n + i] = sampled.argmax.s[i];
     for (int k = 0; k < pr.p; ++k) x[1 + 3 * n + k] = sampled.argmax.relative[k];
+    x[pr.layout().payload()] = sampled.argmax.payload;
     space.to_z(x.data(), t_lo, t_hi, zs.data());
     std::vector<char> held(m, 0);  // e' and s: held at 0 in a box, their balls bounded exactly
     const SearchLayout layout = pr.layout();
@@ -228,7 +230,7 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
     }
     DisturbanceEvaluator ev(pr);
     std::mt19937 rng(11);
-    for (double half : {0.03, 0.1, 0.3}) {
+    for (double half : halves) {
       std::vector<double> lo(m), hi(m);
       for (int j = 0; j < m; ++j) {
         lo[j] = held[j] ? 0.0 : std::max(space.z_lower[j], zs[j] - half);
@@ -284,7 +286,96 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
       EXPECT_GT(most, 0.5 * sampled.value);  // the box is where the maximum is (the test is not vacuous)
     }
   }
-  EXPECT_GE(bounded, 4);
+  return bounded;
+}
+}  // namespace
+
+TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
+  Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  spec.uncertainty.payload_max = 0;
+  EXPECT_GE(check_n_boxes_near_the_maximum(spec, 0.05, {LemmaVariant::Split, LemmaVariant::Tight}, {0.03, 0.1, 0.3}), 4);
+}
+
+// puma560 has 23 box coordinates, too many for one second-order form: it runs over the 13 with
+// the largest remainder shares of each box, the others held as constants over the box, with the
+// first-order form's values and preconditioner (second_order_gradients' subset mode).
+TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideItWithTheSecondOrderFormOnASubset) {
+  const Spec spec = load_spec(test::source_path("specs/puma560.yaml"));
+  EXPECT_GE(check_n_boxes_near_the_maximum(spec, 0.05, {LemmaVariant::Split}, {0.01, 0.03, 0.1}), 2);
+}
+
+// The second-order form's claim, checked directly: on an N box near the maximum, moving the box
+// coordinates from the centre one at a time in the path's order, every step's difference quotient
+// of n lies in the narrowed coefficient of its coordinate (the mean value theorem on the step).
+// paper3dof runs the form over every box coordinate and e'; puma560 over the 13 box coordinates of
+// largest remainder share, the others held as constants over the box (subset mode).
+namespace {
+void check_path_coefficients(const Spec& spec, double t_beta, const std::vector<double>& halves) {
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, t_beta);
+  const int n = pr.n;
+  const BoundTask task = make_task(pr, L, LemmaVariant::Split, BoundKind::N, spec.gains.gamma);
+  const BoundResult sampled = compute_bound(task);
+  const SearchSpace space(pr, task.neighbourhood, task.gamma, BoundKind::N);
+  const int m = space.free(), cell = sampled.argmax.sample;
+  const double t_lo = pr.sample_time(cell), t_hi = std::min(pr.sample_time(cell + 1), pr.duration);
+  std::vector<double> x(pr.dimension(), 0.0), zs(m);
+  x[0] = sampled.argmax.t;
+  for (int i = 0; i < n; ++i) x[1 + i] = sampled.argmax.e[i];
+  for (int k = 0; k < pr.p; ++k) x[1 + 3 * n + k] = sampled.argmax.relative[k];
+  x[pr.layout().payload()] = sampled.argmax.payload;
+  space.to_z(x.data(), t_lo, t_hi, zs.data());
+  const SearchLayout layout = pr.layout();
+  DisturbanceEvaluator ev(pr);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (double half : halves) {
+    std::vector<double> lo(m), hi(m);
+    for (int j = 0; j < m; ++j) {
+      const SearchLayout::Group g = layout.at(space.full_index[j]).group;
+      const bool held = g == SearchLayout::Group::Edot || g == SearchLayout::Group::S;
+      lo[j] = held ? 0.0 : std::max(space.z_lower[j], zs[j] - half);
+      hi[j] = held ? 0.0 : std::min(1.0, zs[j] + half);
+    }
+    const BoxCoefficients co = certify_box_coefficients(task, cell, lo, hi, sampled.value, 1.05 * sampled.value);
+    ASSERT_FALSE(co.path.empty()) << "half-width " << half << ": the second-order form did not run";
+    auto n_at = [&](const std::vector<double>& z) {
+      space.to_full(z.data(), t_lo, t_hi, x.data());
+      return VecN(ev.evaluate(x.data(), cell, true).n);
+    };
+    int checked = 0;
+    double worst = -1;  // the largest excess of a quotient over its coefficient's width (must be <= 0)
+    for (int trial = 0; trial < 300; ++trial) {
+      std::vector<double> z = co.centre;
+      VecN before = n_at(z);
+      for (int k : co.path) {
+        const double zk = co.box_lo[k] + unit(rng) * (co.box_hi[k] - co.box_lo[k]);
+        const double step = zk - co.centre[k];
+        if (std::abs(step) < 1e-3 * (co.box_hi[k] - co.box_lo[k])) continue;
+        z[k] = zk;
+        const VecN after = n_at(z);
+        for (int i = 0; i < n; ++i) {
+          const double quotient = (after[i] - before[i]) / step;
+          // double rounding of the two evaluations, divided by the step
+          const double slack = 1e-12 * (1 + std::abs(after[i]) + std::abs(before[i])) / std::abs(step);
+          worst = std::max(worst, std::max(co.lo[i][k] - quotient, quotient - co.hi[i][k]) - slack);
+          ++checked;
+        }
+        before = after;
+      }
+    }
+    EXPECT_GT(checked, 1000) << "half-width " << half;
+    EXPECT_LE(worst, 0.0) << "half-width " << half << ": a step's difference quotient outside its coefficient";
+  }
+}
+}  // namespace
+
+TEST(Certify, SecondOrderPathCoefficientsHoldEveryStepsDifferenceQuotient) {
+  check_path_coefficients(load_spec(test::source_path("specs/paper3dof.yaml")), 0.05, {0.02, 0.1});
+}
+
+TEST(Certify, SecondOrderPathCoefficientsOnASubsetHoldEveryStepsDifferenceQuotient) {
+  check_path_coefficients(load_spec(test::source_path("specs/puma560.yaml")), 0.05, {0.01, 0.05});
 }
 
 // The paper variant covers every configuration (e over [-pi, pi]^n): M and M_inf are bounded

@@ -69,7 +69,11 @@ class Solver {
       for (int j : edot_index_) analytic_[j] = 1;
       for (int j = 0; j < m_; ++j)
         if (!is_s_[j]) so_index_.push_back(j);  // the box coordinates and e' 
-      if (options.second_order && static_cast<int>(so_index_.size()) <= kSecondOrderSize) {
+      // More than kSecondOrderSize (puma560: 23 box coordinates and 6 of e'): the form runs over
+      // the kSecondOrderSize box coordinates of each box with the largest remainder shares
+      // (second_order_gradients), the others and e' as constants over the box.
+      subset_ = static_cast<int>(so_index_.size()) > kSecondOrderSize;
+      if (options.second_order && (!subset_ || options.second_order_subset)) {
         so_ = std::make_unique<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>>(pr_);
         so_z_.resize(m_), so_x_.resize(pr_.layout().size());
       }
@@ -89,6 +93,14 @@ class Solver {
     cell_lower_.assign(pr_.samples(), 0.0);
     if (!tighten(lo.data(), hi.data())) return std::numeric_limits<double>::infinity();
     return bound(cell, lo.data(), hi.data(), parent).upper;  // not capped by `parent`: the box's own
+  }
+  BoxCoefficients box_coefficients(int cell, std::vector<double> lo, std::vector<double> hi, double lower,
+                                   double parent) {
+    record_ = std::make_unique<BoxCoefficients>();
+    box_upper(cell, std::move(lo), std::move(hi), lower, parent);
+    BoxCoefficients out = std::move(*record_);
+    record_.reset();
+    return out;
   }
   /// The paper variant's M and M_inf (torus_): one tree over the configurations for every held
   /// sample at once (run() would cover the torus once per cell).
@@ -199,6 +211,11 @@ class Solver {
   // the second-order form's variables in that order; s enters it as its value, 0).
   std::unique_ptr<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>> so_;
   std::vector<int> so_index_;
+  // so_index_ is chosen per box among the box coordinates (too many for one form), and so_ runs
+  // on the face where the others are at the centre (second_order_gradients).
+  bool subset_ = false;
+  std::vector<std::pair<double, int>> share_;  // (remainder share, z index) of the box coordinates
+  std::unique_ptr<BoxCoefficients> record_;   // certify_box_coefficients: filled by second_order_gradients
   // second_order_gradients' z and full-layout variables (1.7 KB each: kept, not rebuilt per box)
   std::vector<SecondOrder<kSecondOrderSize>> so_z_, so_x_;
   // Set by second_order_gradients on the box being bounded: n's Hessian entries in (e'_a, z_l),
@@ -279,7 +296,7 @@ bool Solver<K>::coulomb_parts(const VecNT<Interval>& W, VecNT<Interval>& shift, 
 // where the first-order form's own enclosures keep a constant excess factor however small the
 // box (docs/analysis.md §4a, "Second-order forms"). With H the Hessian enclosure over the box
 // and g(c) the gradient at the centre c, moving the box coordinates from c to z one at a time
-// in index order, the k-th step is
+// in the path's order (below; l < k: l moves before k), the k-th step is
 //   n(.., z_k, c_k+1, ..) - n(.., c_k, c_k+1, ..) = (g_k(c) + sum_{l<k} H_kl (z_l - c_l) + H_kk (z_k - c_k)/2) (z_k - c_k)
 // (Taylor in z_k about the path's previous point, whose gradient is g_k(c) plus the mean value
 // theorem along the earlier steps), so the mean-value form's coefficient of (z_k - c_k) lies in
@@ -292,9 +309,42 @@ template <int K>
 void Solver<K>::second_order_gradients(int cell, const double* lo, const double* hi, const double* c,
                                        const double* r) {
   using SO = SecondOrder<kSecondOrderSize>;
+  // The path's order among the box coordinates (below): by increasing first-order remainder
+  // share sum_i rad G_ik r_k of n and of s's coefficient -k_s gamma dD, so that the coordinate
+  // with the widest gradient enclosure moves last. Any order is sound (every function uses the
+  // same path); measured on puma560 (split N, 10 ms, 10 000 boxes) this one gave 7.63 % against
+  // 7.88 % in index order and 8.28 % in decreasing order.
+  const double ksg = std::abs(pr_.ks) * space_.gamma;
+  share_.clear();
+  for (int k = 0; k < m_; ++k) {
+    if (analytic_[k] || !(r[k] > 0)) continue;
+    double sh = 0;
+    for (int i = 0; i < pr_.n; ++i) {
+      sh += 0.5 * fo_.n[i].g[k].width();
+      for (int j = 0; j < pr_.n; ++j) sh += ksg * 0.5 * fo_.dD(i, j).g[k].width();
+    }
+    share_.emplace_back(sh * r[k], k);
+  }
+  if (subset_) {
+    // Too many coordinates for one form: it runs over the kSecondOrderSize box coordinates with
+    // the largest shares, on the face of the box where the others are at the centre. The path
+    // moves the chosen ones first, on that face, and then the others, whose coefficients stay the
+    // first-order enclosures G_k over the box: so the chosen ones' coefficients need the Hessian
+    // among them, and only on that face, where the centre's mean-value narrowing holds as well
+    // (nothing else moves there). e' stays out (its coefficient A(y) would need the Hessian in
+    // every box coordinate).
+    const size_t keep = std::min<size_t>(share_.size(), kSecondOrderSize);
+    std::partial_sort(share_.begin(), share_.begin() + keep, share_.end(),
+                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    share_.resize(keep);
+    so_index_.clear();
+    for (const auto& sk : share_) so_index_.push_back(sk.second);
+    std::sort(so_index_.begin(), so_index_.end());
+  }
+  std::sort(share_.begin(), share_.end());
   const int ms = static_cast<int>(so_index_.size());
   double rs[kSecondOrderSize];
-  for (int j = 0; j < m_; ++j) so_z_[j] = SO(Interval(lo[j], hi[j]));
+  for (int j = 0; j < m_; ++j) so_z_[j] = subset_ ? SO(Interval(c[j])) : SO(Interval(lo[j], hi[j]));
   for (int a = 0; a < ms; ++a) {
     const int j = so_index_[a];
     so_z_[j] = SO::variable(Interval(lo[j], hi[j]), a);
@@ -311,6 +361,9 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
   int a_of[K];
   std::fill(a_of, a_of + m_, -1);
   for (int a = 0; a < ms; ++a) a_of[so_index_[a]] = a;
+  int rank[kSecondOrderSize] = {};  // a variable's place on the path (box coordinates)
+  for (size_t p = 0; p < share_.size(); ++p)
+    if (a_of[share_[p].second] >= 0) rank[a_of[share_[p].second]] = static_cast<int>(p);
   auto narrow_gradients = [&](F& f, const SO& hess, const F& at_centre) {
     for (int k = 0; k < m_; ++k) {
       if (a_of[k] < 0) continue;  // s: not a second-order variable
@@ -318,7 +371,7 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
       const bool box = !analytic_[k];  // a box coordinate (the path's order), or e' (every path)
       Interval rho(0.0);
       for (int b = 0; b < ms; ++b) {
-        if (!(rs[b] > 0) || (box && b > a)) continue;  // e' has rs 0: only box coordinates move
+        if (!(rs[b] > 0) || (box && rank[b] > rank[a])) continue;  // e' has rs 0: only box coordinates move
         const Interval hb = Interval(hess.h[SO::pair(b, a)].mag()) * Interval(rs[b]);
         rho += b == a ? hb * Interval(0.5) : hb;
       }
@@ -334,10 +387,24 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
       for (int l = 0; l < m_; ++l)
         if (!analytic_[l] && a_of[l] >= 0 && a_of[k] >= 0)
           edot_h_[(static_cast<size_t>(i) * m_ + k) * m_ + l] = so_->n[i].h[SO::pair(a_of[l], a_of[k])];
-  so_ok_ = true;
+  so_ok_ = !subset_;  // edot_h_ needs e' among the variables
   for (int i = 0; i < pr_.n; ++i) {
     narrow_gradients(fo_.n[i], so_->n[i], fc_.n[i]);
     for (int j = 0; j < pr_.n; ++j) narrow_gradients(fo_.dD(i, j), so_->dD(i, j), fc_.dD(i, j));
+  }
+  if (record_) {
+    BoxCoefficients& rec = *record_;
+    rec.path.clear();
+    for (const auto& sk : share_) rec.path.push_back(sk.second);  // the narrowed ones, then the others
+    for (int k = 0; k < m_; ++k)
+      if (!analytic_[k] && r[k] > 0 && a_of[k] < 0) rec.path.push_back(k);
+    rec.centre.assign(c, c + m_), rec.box_lo.assign(lo, lo + m_), rec.box_hi.assign(hi, hi + m_);
+    rec.lo.assign(pr_.n, std::vector<double>(m_)), rec.hi.assign(pr_.n, std::vector<double>(m_));
+    for (int i = 0; i < pr_.n; ++i)
+      for (int k = 0; k < m_; ++k) {
+        const Interval g = fo_.n[i].g[k];
+        rec.lo[i][k] = g.lo, rec.hi[i][k] = g.hi;
+      }
   }
 }
 
@@ -1529,6 +1596,17 @@ double certify_box_upper(const BoundTask& task, int cell, const std::vector<doub
                                 std::to_string(m));
   if (m > kMaxFree) throw std::invalid_argument("certify_box_upper: " + std::to_string(m) + " free variables");
   return with_solver(task, options, m, [&](auto& solver) { return solver.box_upper(cell, lo, hi, lower, parent); });
+}
+
+BoxCoefficients certify_box_coefficients(const BoundTask& task, int cell, const std::vector<double>& lo,
+                                         const std::vector<double>& hi, double lower, double parent,
+                                         const CertifyOptions& options) {
+  const int m = free_coordinates(task);
+  if (static_cast<int>(lo.size()) != m || static_cast<int>(hi.size()) != m || m > kMaxFree)
+    throw std::invalid_argument("certify_box_coefficients: the box has " + std::to_string(lo.size()) +
+                                " coordinates, the set " + std::to_string(m));
+  return with_solver(task, options, m,
+                     [&](auto& solver) { return solver.box_coefficients(cell, lo, hi, lower, parent); });
 }
 
 std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,

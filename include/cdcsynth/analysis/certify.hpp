@@ -20,9 +20,13 @@ struct CertifyOptions {
   // (about 2 s per bound on paper3dof here); a wall-clock limit is optional.
   long max_boxes = 40000;     // boxes bounded, per bound
   double max_seconds = std::numeric_limits<double>::infinity();  // wall-clock seconds, per bound
-  // N, N_inf with at most 10 box coordinates (t, e, parameter errors, payload): n's gradient
-  // enclosures narrowed by its Hessian over the box (certify.cpp, second_order_gradients)
+  // N, N_inf: n's and dD's gradient enclosures narrowed by their Hessian over the box
+  // (certify.cpp, second_order_gradients), where the box coordinates (t, e, parameter errors,
+  // payload) and e' are at most 13 (paper3dof: 10 + 3)
   bool second_order = true;
+  // With more (puma560: 23 + 6, the Panda): the form over the 13 box coordinates of largest
+  // remainder share, chosen per box, on the face where the others are at the centre
+  bool second_order_subset = true;
 };
 
 struct CertifiedBound {
@@ -54,6 +58,21 @@ CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyO
 double certify_box_upper(const BoundTask& task, int cell, const std::vector<double>& lo,
                          const std::vector<double>& hi, double lower, double parent,
                          const CertifyOptions& options = {});
+
+/// Testing: the coefficients of n's mean-value form on one N box as bound() narrows them with the
+/// second-order form. Moving the box coordinates from the centre to any point z of the box one at a
+/// time, in the order of `path` (e' and s held at 0), each step's change of n_i divided by
+/// z_k - centre_k lies in [lo[i][k], hi[i][k]] (the mean value theorem on the step, with the
+/// Hessian's enclosure along the earlier steps). Coordinates not on the path do not move (their
+/// half-width is 0). `path` is empty where the second-order form did not run on the box.
+struct BoxCoefficients {
+  std::vector<int> path;
+  std::vector<double> centre, box_lo, box_hi;  // the box as bounded (tightened onto the balls)
+  std::vector<std::vector<double>> lo, hi;
+};
+BoxCoefficients certify_box_coefficients(const BoundTask& task, int cell, const std::vector<double>& lo,
+                                         const std::vector<double>& hi, double lower, double parent,
+                                         const CertifyOptions& options = {});
 
 /// Many bounds on `threads` threads, results in task order (independent of the thread count
 /// except for the time budget). `on_done` (optional) is called, from the worker's thread, as
