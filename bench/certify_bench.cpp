@@ -1,7 +1,8 @@
 // Certified bounds: boxes bounded per second (a fixed box budget, no stopping by tolerance)
 // and the wall time of one certified bound to the default 1 % tolerance, from the sampled
 // lower bound, on paper3dof (split, payload 0-0.5 kg); boxes per second from the lower bound
-// with and without the second-order form; the paper variant's M over every configuration.
+// with and without the second-order form (paper3dof, and puma560's subset form); the paper
+// variant's M over every configuration.
 // Medians over the repetitions.
 #include <benchmark/benchmark.h>
 
@@ -49,18 +50,27 @@ void boxes_per_second(benchmark::State& state, const char* name, BoundKind kind)
 // The same from the sampled lower bound, so that the boxes near it run the second-order form
 // (certify.cpp: the parent's bound within 1.5 times the lower bound), against the first-order
 // form alone on the same boxes' budget: the cost of a second-order box, as a ratio.
-void boxes_per_second_from_lower(benchmark::State& state, const char* name, BoundKind kind, bool second_order) {
+// puma560 (23 box coordinates and 6 of e', more than one second-order form takes): the form over
+// each box's 13 coordinates of largest remainder share (second_order_gradients' subset mode),
+// 3000 boxes, with the upper bound reached as a counter.
+void boxes_per_second_from_lower(benchmark::State& state, const char* name, BoundKind kind, bool second_order,
+                                 long max_boxes = 8000) {
   const Setup s(name, 0.01);
   const BoundTask task = s.task(kind, LemmaVariant::Split);
   const double lower = compute_bound(task).value;
   CertifyOptions opt;
   opt.tol = 0;
-  opt.max_boxes = 8000;
+  opt.max_boxes = max_boxes;  // 8000 on paper3dof: past the first few thousand, which are all above the gate
   opt.max_seconds = 1e9;
-  opt.second_order = second_order;  // 8000 boxes: past the first few thousand, which are all above the gate
+  opt.second_order = second_order;
   long boxes = 0;
-  for (auto _ : state) boxes += certify_bound(task, lower, opt).boxes;
+  CertifiedBound last;
+  for (auto _ : state) {
+    last = certify_bound(task, lower, opt);
+    boxes += last.boxes;
+  }
   state.SetItemsProcessed(boxes);
+  state.counters["gap_percent"] = 100 * last.gap;
 }
 
 void time_per_bound(benchmark::State& state, const char* name, BoundKind kind) {
@@ -92,6 +102,8 @@ BENCHMARK_CAPTURE(boxes_per_second, paper3dof_M, "paper3dof", BoundKind::M)->Uni
 BENCHMARK_CAPTURE(boxes_per_second, paper3dof_N, "paper3dof", BoundKind::N)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(boxes_per_second_from_lower, paper3dof_N_second_order, "paper3dof", BoundKind::N, true)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(boxes_per_second_from_lower, paper3dof_N_first_order, "paper3dof", BoundKind::N, false)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(boxes_per_second_from_lower, puma560_N_second_order_subset, "puma560", BoundKind::N, true, 3000L)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(boxes_per_second_from_lower, puma560_N_first_order, "puma560", BoundKind::N, false, 3000L)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(boxes_per_second, puma560_M, "puma560", BoundKind::M)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(time_per_bound, paper3dof_M, "paper3dof", BoundKind::M)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(time_per_bound, paper3dof_M_inf, "paper3dof", BoundKind::M_inf)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);

@@ -203,16 +203,17 @@ TEST(Certify, CoulombFrictionSplitNAndNinfAreAboveEverySampledValue) {
 // and s anywhere in their balls). Boxes of a few half-widths, split and tight.
 namespace {
 // Returns the number of boxes bounded (finite).
+// N or N_inf (e' and s then over their boxes: a vertex half of the time, where maxima are).
 int check_n_boxes_near_the_maximum(const Spec& spec, double t_beta, const std::vector<LemmaVariant>& variants,
-                                   const std::vector<double>& halves) {
+                                   const std::vector<double>& halves, BoundKind kind = BoundKind::N) {
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
   const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, t_beta);
   const int n = pr.n;
   int bounded = 0;
   for (LemmaVariant variant : variants) {
-    const BoundTask task = make_task(pr, L, variant, BoundKind::N, spec.gains.gamma);
+    const BoundTask task = make_task(pr, L, variant, kind, spec.gains.gamma);
     const BoundResult sampled = compute_bound(task);
-    const SearchSpace space(pr, task.neighbourhood, task.gamma, BoundKind::N);
+    const SearchSpace space(pr, task.neighbourhood, task.gamma, kind);
     const int m = space.free(), cell = sampled.argmax.sample;
     const double t_lo = pr.sample_time(cell), t_hi = std::min(pr.sample_time(cell + 1), pr.duration);
     std::vector<double> x(pr.dimension(), 0.0), z(m), zs(m);
@@ -248,6 +249,9 @@ int check_n_boxes_near_the_maximum(const Spec& spec, double t_beta, const std::v
       std::uniform_real_distribution<double> unit(0.0, 1.0);
       for (int trial = 0; trial < 40000 && inside < 4000; ++trial) {
         for (int j = 0; j < m; ++j) z[j] = held[j] ? 0.0 : lo[j] + unit(rng) * (hi[j] - lo[j]);
+        if (kind == BoundKind::N_inf)
+          for (int j = 0; j < m; ++j)
+            if (held[j]) z[j] = trial % 2 ? (unit(rng) < 0.5 ? -1.0 : 1.0) : 2 * unit(rng) - 1;
         // e' and s in what their balls leave: on the sphere half of the time (where maxima are)
         for (const auto& ball : space.balls) {
           double used = 0;
@@ -369,6 +373,14 @@ void check_path_coefficients(const Spec& spec, double t_beta, const std::vector<
   }
 }
 }  // namespace
+
+// N_inf on a 6-joint arm (puma560): no exact sign form there (it needs n <= 4 and e' in the
+// second-order form), so the sign enumeration with the plain and the s-structured forms bounds it,
+// on the narrowed gradients of the second-order form's subset mode.
+TEST(Certify, NinfBoxNearTheMaximumIsAboveEveryValueInsideItOnASixJointArm) {
+  const Spec spec = load_spec(test::source_path("specs/puma560.yaml"));
+  EXPECT_GE(check_n_boxes_near_the_maximum(spec, 0.05, {LemmaVariant::Split}, {0.01, 0.03, 0.1, 0.3}, BoundKind::N_inf), 2);
+}
 
 TEST(Certify, SecondOrderPathCoefficientsHoldEveryStepsDifferenceQuotient) {
   check_path_coefficients(load_spec(test::source_path("specs/paper3dof.yaml")), 0.05, {0.02, 0.1});
