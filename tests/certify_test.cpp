@@ -203,40 +203,60 @@ TEST(Certify, CoulombFrictionSplitNAndNinfAreAboveEverySampledValue) {
 // and s anywhere in their balls). Boxes of a few half-widths, split and tight.
 namespace {
 // Returns the number of boxes bounded (finite).
+// The sampled argmax in z (its cell's t span), and boxes about it: e' and s are held at 0 in a
+// box (their balls or boxes are bounded exactly, never split), the rest within `half` of it.
+struct ArgmaxBoxes {
+  int cell;
+  double t_lo, t_hi;
+  std::vector<double> zs;
+  std::vector<char> held;
+  ArgmaxBoxes(const DisturbanceProblem& pr, const SearchSpace& space, const BoundArgmax& a)
+      : cell(a.sample), t_lo(pr.sample_time(cell)), t_hi(std::min(pr.sample_time(cell + 1), pr.duration)),
+        zs(space.free()), held(space.free(), 0) {
+    const int n = pr.n;
+    std::vector<double> x(pr.dimension(), 0.0);
+    x[0] = a.t;
+    for (int i = 0; i < n; ++i) x[1 + i] = a.e[i], x[1 + n + i] = a.edot[i], x[1 + 2 * n + i] = a.s[i];
+    for (int k = 0; k < pr.p; ++k) x[1 + 3 * n + k] = a.relative[k];
+    x[pr.layout().payload()] = a.payload;
+    space.to_z(x.data(), t_lo, t_hi, zs.data());
+    const SearchLayout layout = pr.layout();
+    for (int j = 0; j < space.free(); ++j) {
+      const SearchLayout::Group g = layout.at(space.full_index[j]).group;
+      held[j] = g == SearchLayout::Group::Edot || g == SearchLayout::Group::S;
+    }
+  }
+  void box(const SearchSpace& space, double half, std::vector<double>& lo, std::vector<double>& hi) const {
+    const int m = space.free();
+    lo.resize(m), hi.resize(m);
+    for (int j = 0; j < m; ++j) {
+      lo[j] = held[j] ? 0.0 : std::max(space.z_lower[j], zs[j] - half);
+      hi[j] = held[j] ? 0.0 : std::min(1.0, zs[j] + half);
+    }
+  }
+};
+
 // N or N_inf (e' and s then over their boxes: a vertex half of the time, where maxima are).
 int check_n_boxes_near_the_maximum(const Spec& spec, double t_beta, const std::vector<LemmaVariant>& variants,
                                    const std::vector<double>& halves, BoundKind kind = BoundKind::N) {
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
   const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, t_beta);
-  const int n = pr.n;
   int bounded = 0;
   for (LemmaVariant variant : variants) {
     const BoundTask task = make_task(pr, L, variant, kind, spec.gains.gamma);
     const BoundResult sampled = compute_bound(task);
     const SearchSpace space(pr, task.neighbourhood, task.gamma, kind);
-    const int m = space.free(), cell = sampled.argmax.sample;
-    const double t_lo = pr.sample_time(cell), t_hi = std::min(pr.sample_time(cell + 1), pr.duration);
-    std::vector<double> x(pr.dimension(), 0.0), z(m), zs(m);
-    x[0] = sampled.argmax.t;
-    for (int i = 0; i < n; ++i)
-      x[1 + i] = sampled.argmax.e[i], x[1 + n + i] = sampled.argmax.edot[i], x[1 + 2 * n + i] = sampled.argmax.s[i];
-    for (int k = 0; k < pr.p; ++k) x[1 + 3 * n + k] = sampled.argmax.relative[k];
-    x[pr.layout().payload()] = sampled.argmax.payload;
-    space.to_z(x.data(), t_lo, t_hi, zs.data());
-    std::vector<char> held(m, 0);  // e' and s: held at 0 in a box, their balls bounded exactly
-    const SearchLayout layout = pr.layout();
-    for (int j = 0; j < m; ++j) {
-      const SearchLayout::Group g = layout.at(space.full_index[j]).group;
-      held[j] = g == SearchLayout::Group::Edot || g == SearchLayout::Group::S;
-    }
+    const ArgmaxBoxes at(pr, space, sampled.argmax);
+    const int m = space.free(), cell = at.cell;
+    const double t_lo = at.t_lo, t_hi = at.t_hi;
+    const std::vector<double>& zs = at.zs;
+    const std::vector<char>& held = at.held;
+    std::vector<double> x(pr.dimension(), 0.0), z(m);
     DisturbanceEvaluator ev(pr);
     std::mt19937 rng(11);
     for (double half : halves) {
-      std::vector<double> lo(m), hi(m);
-      for (int j = 0; j < m; ++j) {
-        lo[j] = held[j] ? 0.0 : std::max(space.z_lower[j], zs[j] - half);
-        hi[j] = held[j] ? 0.0 : std::min(1.0, zs[j] + half);
-      }
+      std::vector<double> lo, hi;
+      at.box(space, half, lo, hi);
       const double upper = certify_box_upper(task, cell, lo, hi, sampled.value, 1.2 * sampled.value);
       if (!std::isfinite(upper)) continue;
       ++bounded;
@@ -301,8 +321,8 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
 }
 
 // puma560 has 23 box coordinates, too many for one second-order form: it runs over the 13 with
-// the largest remainder shares of each box, the others held as constants over the box, with the
-// first-order form's values and preconditioner (second_order_gradients' subset mode).
+// the largest remainder shares of each box, on the face where the others sit at the centre
+// (second_order_gradients' subset mode).
 TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideItWithTheSecondOrderFormOnASubset) {
   const Spec spec = load_spec(test::source_path("specs/puma560.yaml"));
   EXPECT_GE(check_n_boxes_near_the_maximum(spec, 0.05, {LemmaVariant::Split}, {0.01, 0.03, 0.1}), 2);
@@ -312,7 +332,7 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideItWithTheSecondOrderFormO
 // coordinates from the centre one at a time in the path's order, every step's difference quotient
 // of n lies in the narrowed coefficient of its coordinate (the mean value theorem on the step).
 // paper3dof runs the form over every box coordinate and e'; puma560 over the 13 box coordinates of
-// largest remainder share, the others held as constants over the box (subset mode).
+// largest remainder share, on the face where the others sit at the centre (subset mode).
 namespace {
 void check_path_coefficients(const Spec& spec, double t_beta, const std::vector<double>& halves) {
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
@@ -321,26 +341,16 @@ void check_path_coefficients(const Spec& spec, double t_beta, const std::vector<
   const BoundTask task = make_task(pr, L, LemmaVariant::Split, BoundKind::N, spec.gains.gamma);
   const BoundResult sampled = compute_bound(task);
   const SearchSpace space(pr, task.neighbourhood, task.gamma, BoundKind::N);
-  const int m = space.free(), cell = sampled.argmax.sample;
-  const double t_lo = pr.sample_time(cell), t_hi = std::min(pr.sample_time(cell + 1), pr.duration);
-  std::vector<double> x(pr.dimension(), 0.0), zs(m);
-  x[0] = sampled.argmax.t;
-  for (int i = 0; i < n; ++i) x[1 + i] = sampled.argmax.e[i];
-  for (int k = 0; k < pr.p; ++k) x[1 + 3 * n + k] = sampled.argmax.relative[k];
-  x[pr.layout().payload()] = sampled.argmax.payload;
-  space.to_z(x.data(), t_lo, t_hi, zs.data());
-  const SearchLayout layout = pr.layout();
+  const ArgmaxBoxes at(pr, space, sampled.argmax);
+  const int cell = at.cell;
+  const double t_lo = at.t_lo, t_hi = at.t_hi;
+  std::vector<double> x(pr.dimension(), 0.0);
   DisturbanceEvaluator ev(pr);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (double half : halves) {
-    std::vector<double> lo(m), hi(m);
-    for (int j = 0; j < m; ++j) {
-      const SearchLayout::Group g = layout.at(space.full_index[j]).group;
-      const bool held = g == SearchLayout::Group::Edot || g == SearchLayout::Group::S;
-      lo[j] = held ? 0.0 : std::max(space.z_lower[j], zs[j] - half);
-      hi[j] = held ? 0.0 : std::min(1.0, zs[j] + half);
-    }
+    std::vector<double> lo, hi;
+    at.box(space, half, lo, hi);
     const BoxCoefficients co = certify_box_coefficients(task, cell, lo, hi, sampled.value, 1.05 * sampled.value);
     ASSERT_FALSE(co.path.empty()) << "half-width " << half << ": the second-order form did not run";
     auto n_at = [&](const std::vector<double>& z) {

@@ -70,8 +70,8 @@ class Solver {
       for (int j = 0; j < m_; ++j)
         if (!is_s_[j]) so_index_.push_back(j);  // the box coordinates and e' 
       // More than kSecondOrderSize (puma560: 23 box coordinates and 6 of e'): the form runs over
-      // the kSecondOrderSize box coordinates of each box with the largest remainder shares
-      // (second_order_gradients), the others and e' as constants over the box.
+      // the kSecondOrderSize box coordinates of each box with the largest remainder shares, on the
+      // face where the others sit at the centre (second_order_gradients).
       subset_ = static_cast<int>(so_index_.size()) > kSecondOrderSize;
       if (options.second_order && (!subset_ || options.second_order_subset)) {
         so_ = std::make_unique<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>>(pr_);
@@ -1588,23 +1588,29 @@ CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyO
   return with_solver(task, options, m, [&](auto& solver) { return solver.run(lower); });
 }
 
-double certify_box_upper(const BoundTask& task, int cell, const std::vector<double>& lo,
-                         const std::vector<double>& hi, double lower, double parent, const CertifyOptions& options) {
+namespace {
+// The free coordinates of the task's set, checked against a box given by a caller.
+int checked_box_size(const char* who, const BoundTask& task, const std::vector<double>& lo,
+                     const std::vector<double>& hi) {
   const int m = free_coordinates(task);
   if (static_cast<int>(lo.size()) != m || static_cast<int>(hi.size()) != m)
-    throw std::invalid_argument("certify_box_upper: the box has " + std::to_string(lo.size()) + " coordinates, the set " +
-                                std::to_string(m));
-  if (m > kMaxFree) throw std::invalid_argument("certify_box_upper: " + std::to_string(m) + " free variables");
+    throw std::invalid_argument(std::string(who) + ": the box has " + std::to_string(lo.size()) +
+                                " coordinates, the set " + std::to_string(m));
+  if (m > kMaxFree) throw std::invalid_argument(std::string(who) + ": " + std::to_string(m) + " free variables");
+  return m;
+}
+}  // namespace
+
+double certify_box_upper(const BoundTask& task, int cell, const std::vector<double>& lo,
+                         const std::vector<double>& hi, double lower, double parent, const CertifyOptions& options) {
+  const int m = checked_box_size("certify_box_upper", task, lo, hi);
   return with_solver(task, options, m, [&](auto& solver) { return solver.box_upper(cell, lo, hi, lower, parent); });
 }
 
 BoxCoefficients certify_box_coefficients(const BoundTask& task, int cell, const std::vector<double>& lo,
                                          const std::vector<double>& hi, double lower, double parent,
                                          const CertifyOptions& options) {
-  const int m = free_coordinates(task);
-  if (static_cast<int>(lo.size()) != m || static_cast<int>(hi.size()) != m || m > kMaxFree)
-    throw std::invalid_argument("certify_box_coefficients: the box has " + std::to_string(lo.size()) +
-                                " coordinates, the set " + std::to_string(m));
+  const int m = checked_box_size("certify_box_coefficients", task, lo, hi);
   return with_solver(task, options, m,
                      [&](auto& solver) { return solver.box_coefficients(cell, lo, hi, lower, parent); });
 }
