@@ -236,6 +236,65 @@ struct ArgmaxBoxes {
   }
 };
 
+// The largest value of the bound found inside the box [lo, hi] of at.cell (e' and s over what
+// their balls or boxes leave): up to 4000 points of the set (`inside` counts them), half of
+// them with e' and s on their spheres or vertices, where maxima are, from `start` if given
+// (a point of the box), then a random ascent from the best one, inside the box and the balls.
+double sampled_box_max(const SearchSpace& space, DisturbanceEvaluator& ev, const ArgmaxBoxes& at, BoundKind kind,
+                       const std::vector<double>& lo, const std::vector<double>& hi,
+                       const std::vector<double>* start, std::mt19937& rng, int& inside) {
+  const int m = space.free(), cell = at.cell;
+  const std::vector<char>& held = at.held;
+  std::vector<double> x(space.pr->dimension(), 0.0), z(m), zbest;
+  double most = -std::numeric_limits<double>::infinity();
+  if (start) {
+    zbest = *start;
+    space.to_full(start->data(), at.t_lo, at.t_hi, x.data());
+    most = space.value(ev.evaluate(x.data(), cell, true));
+  }
+  inside = 0;
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 40000 && inside < 4000; ++trial) {
+    for (int j = 0; j < m; ++j) z[j] = held[j] ? 0.0 : lo[j] + unit(rng) * (hi[j] - lo[j]);
+    if (kind == BoundKind::N_inf)
+      for (int j = 0; j < m; ++j)
+        if (held[j]) z[j] = trial % 2 ? (unit(rng) < 0.5 ? -1.0 : 1.0) : 2 * unit(rng) - 1;
+    // e' and s in what their balls leave: on the sphere half of the time (where maxima are)
+    for (const auto& ball : space.balls) {
+      double used = 0;
+      std::vector<int> free;
+      for (int j : ball) {
+        if (held[j]) free.push_back(j);
+        else used += z[j] * z[j];
+      }
+      if (free.empty() || used >= 1) continue;
+      double norm = 0;
+      for (int j : free) z[j] = gauss(rng), norm += z[j] * z[j];
+      const double radius = std::sqrt(1 - used) * (trial % 2 ? 1.0 : std::pow(unit(rng), 1.0 / free.size()));
+      for (int j : free) z[j] *= radius / std::sqrt(norm) * (1 - 1e-12);
+    }
+    if (!space.feasible(z.data())) continue;
+    ++inside;
+    space.to_full(z.data(), at.t_lo, at.t_hi, x.data());
+    const double v = space.value(ev.evaluate(x.data(), cell, true));
+    if (v > most) most = v, zbest = z;
+  }
+  for (int step = 0; step < 6000 && !zbest.empty(); ++step) {
+    z = zbest;
+    const double scale = 0.1 * std::pow(0.999, step);
+    for (int j = 0; j < m; ++j) {
+      z[j] += scale * gauss(rng);
+      if (!held[j]) z[j] = std::min(hi[j], std::max(lo[j], z[j]));
+    }
+    if (!space.feasible(z.data())) continue;
+    space.to_full(z.data(), at.t_lo, at.t_hi, x.data());
+    const double v = space.value(ev.evaluate(x.data(), cell, true));
+    if (v > most) most = v, zbest = z;
+  }
+  return most;
+}
+
 // N or N_inf (e' and s then over their boxes: a vertex half of the time, where maxima are).
 int check_n_boxes_near_the_maximum(const Spec& spec, double t_beta, const std::vector<LemmaVariant>& variants,
                                    const std::vector<double>& halves, BoundKind kind = BoundKind::N) {
@@ -247,11 +306,8 @@ int check_n_boxes_near_the_maximum(const Spec& spec, double t_beta, const std::v
     const BoundResult sampled = compute_bound(task);
     const SearchSpace space(pr, task.neighbourhood, task.gamma, kind);
     const ArgmaxBoxes at(pr, space, sampled.argmax);
-    const int m = space.free(), cell = at.cell;
-    const double t_lo = at.t_lo, t_hi = at.t_hi;
+    const int cell = at.cell;
     const std::vector<double>& zs = at.zs;
-    const std::vector<char>& held = at.held;
-    std::vector<double> x(pr.dimension(), 0.0), z(m);
     DisturbanceEvaluator ev(pr);
     std::mt19937 rng(11);
     for (double half : halves) {
@@ -260,51 +316,9 @@ int check_n_boxes_near_the_maximum(const Spec& spec, double t_beta, const std::v
       const double upper = certify_box_upper(task, cell, lo, hi, sampled.value, 1.2 * sampled.value);
       if (!std::isfinite(upper)) continue;
       ++bounded;
-      // the sampled maximum itself is in the box: its value is attained there
-      std::vector<double> zbest = zs;
-      space.to_full(zs.data(), t_lo, t_hi, x.data());
-      double most = space.value(ev.evaluate(x.data(), cell, true));
       int inside = 0;
-      std::normal_distribution<double> gauss(0.0, 1.0);
-      std::uniform_real_distribution<double> unit(0.0, 1.0);
-      for (int trial = 0; trial < 40000 && inside < 4000; ++trial) {
-        for (int j = 0; j < m; ++j) z[j] = held[j] ? 0.0 : lo[j] + unit(rng) * (hi[j] - lo[j]);
-        if (kind == BoundKind::N_inf)
-          for (int j = 0; j < m; ++j)
-            if (held[j]) z[j] = trial % 2 ? (unit(rng) < 0.5 ? -1.0 : 1.0) : 2 * unit(rng) - 1;
-        // e' and s in what their balls leave: on the sphere half of the time (where maxima are)
-        for (const auto& ball : space.balls) {
-          double used = 0;
-          std::vector<int> free;
-          for (int j : ball) {
-            if (held[j]) free.push_back(j);
-            else used += z[j] * z[j];
-          }
-          if (free.empty() || used >= 1) continue;
-          double norm = 0;
-          for (int j : free) z[j] = gauss(rng), norm += z[j] * z[j];
-          const double radius = std::sqrt(1 - used) * (trial % 2 ? 1.0 : std::pow(unit(rng), 1.0 / free.size()));
-          for (int j : free) z[j] *= radius / std::sqrt(norm) * (1 - 1e-12);
-        }
-        if (!space.feasible(z.data())) continue;
-        ++inside;
-        space.to_full(z.data(), t_lo, t_hi, x.data());
-        const double v = space.value(ev.evaluate(x.data(), cell, true));
-        if (v > most) most = v, zbest = z;
-      }
-      // then a random ascent from the best point, inside the box and the balls
-      for (int step = 0; step < 6000 && !zbest.empty(); ++step) {
-        z = zbest;
-        const double scale = 0.1 * std::pow(0.999, step);
-        for (int j = 0; j < m; ++j) {
-          z[j] += scale * gauss(rng);
-          if (!held[j]) z[j] = std::min(hi[j], std::max(lo[j], z[j]));
-        }
-        if (!space.feasible(z.data())) continue;
-        space.to_full(z.data(), t_lo, t_hi, x.data());
-        const double v = space.value(ev.evaluate(x.data(), cell, true));
-        if (v > most) most = v, zbest = z;
-      }
+      // the sampled maximum itself is in the box: its value is attained there
+      const double most = sampled_box_max(space, ev, at, kind, lo, hi, &zs, rng, inside);
       EXPECT_GT(inside, 1000) << "half-width " << half;
       EXPECT_GE(upper, most) << (variant == LemmaVariant::Split ? "split" : "tight") << ", half-width " << half;
       EXPECT_GT(most, 0.5 * sampled.value);  // the box is where the maximum is (the test is not vacuous)
@@ -318,6 +332,63 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
   Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
   spec.uncertainty.payload_max = 0;
   EXPECT_GE(check_n_boxes_near_the_maximum(spec, 0.05, {LemmaVariant::Split, LemmaVariant::Tight}, {0.03, 0.1, 0.3}), 4);
+}
+
+// The tight variant's joint ball [e; e'] once e is split: the e columns and e' as one block of
+// the unit ball, the centre moved to z_e = 0 (certify.cpp, plain_form's joint form). With a
+// payload range, where that form wins on most boxes: boxes about random points of the e-ball
+// (the rest of the box about the sampled maximum's point) bound every value found in them, with
+// a lower bound low enough that the joint form runs; and on the box about the sampled maximum
+// the bound is within 0.5 % of it at half-width 0.025 (1.55 % without the joint form, 0.21 %
+// with it, 21 December 2026).
+TEST(Certify, TightNJointBallFormOnSplitBoxesIsAboveEveryValueInsideThem) {
+  const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
+  const BoundTask task = make_task(pr, L, LemmaVariant::Tight, BoundKind::N, spec.gains.gamma);
+  const BoundResult sampled = compute_bound(task);
+  const SearchSpace space(pr, task.neighbourhood, task.gamma, BoundKind::N);
+  const ArgmaxBoxes at(pr, space, sampled.argmax);
+  const SearchLayout layout = pr.layout();
+  std::vector<int> e_index;
+  for (int j = 0; j < space.free(); ++j)
+    if (layout.at(space.full_index[j]).group == SearchLayout::Group::E) e_index.push_back(j);
+  ASSERT_EQ(e_index.size(), 3u);
+  DisturbanceEvaluator ev(pr);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int bounded = 0;
+  for (double half : {0.025, 0.05, 0.1}) {
+    for (int trial = 0; trial < 8; ++trial) {
+      std::vector<double> lo, hi;
+      at.box(space, half, lo, hi);
+      double norm = 0, dir[3];
+      for (double& d : dir) d = gauss(rng), norm += d * d;
+      const double radius = 0.85 + 0.14 * unit(rng);
+      for (int a = 0; a < 3; ++a) {
+        const int j = e_index[a];
+        const double c = dir[a] / std::sqrt(norm) * radius;
+        lo[j] = std::max(-1.0, c - half), hi[j] = std::min(1.0, c + half);
+      }
+      int inside = 0;
+      const double most = sampled_box_max(space, ev, at, BoundKind::N, lo, hi, nullptr, rng, inside);
+      if (inside < 1000) continue;
+      const double lower = 0.5 * most;
+      const double upper = certify_box_upper(task, at.cell, lo, hi, lower, 1.2 * lower);
+      if (!std::isfinite(upper)) continue;
+      ++bounded;
+      EXPECT_GE(upper, most) << "half-width " << half << ", trial " << trial << ": " << upper << " " << most;
+    }
+  }
+  EXPECT_GE(bounded, 16);
+  std::vector<double> lo, hi;
+  at.box(space, 0.025, lo, hi);
+  int inside = 0;
+  const double most = sampled_box_max(space, ev, at, BoundKind::N, lo, hi, &at.zs, rng, inside);
+  const double upper = certify_box_upper(task, at.cell, lo, hi, sampled.value, 1.2 * sampled.value);
+  EXPECT_GE(upper, most);
+  EXPECT_LE(upper, 1.005 * most);
 }
 
 // puma560 has 23 box coordinates, too many for one second-order form: it runs over the 13 with

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <memory>
 #include <queue>
+#include <tuple>
 #include <stdexcept>
 
 #include "cdcsynth/io/errors.hpp"
@@ -547,8 +548,10 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         centre_n[i] = iv_.n[i] - Interval(qc) - cshift[i];
         a0[i] = centre_n[i].mid();
       }
+      // ra_rest: the remainder without the centre's own rounding (the joint form moves the centre)
+      VecN ra_rest(n);
       for (int i = 0; i < n; ++i) {
-        Interval acc(radius_about(centre_n[i], a0[i]));
+        Interval acc(0.0);
         Interval re(0.0), rs(0.0), rj(0.0);
         for (int k = 0; k < m_; ++k) {
           const bool in_joint = joint_whole && std::find(joint_e.begin(), joint_e.end(), k) != joint_e.end();
@@ -559,62 +562,90 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           else re += sqr(Interval(Rg(i, k)));
         }
         acc += sqrt(rs) + sqrt(re) * Interval(rho_e) + sqrt(rj) + Interval(quad_rad[i]) + Interval(cq[i]);
-        ra[i] = acc.hi;
+        ra_rest[i] = acc.hi;
       }
       // Blocks of the linear part; `cols` maps block columns back to z indices, `width` is
-      // the factor from a block's unit ball to z_k - c_k.
-      std::vector<int> starts{0}, cols;
-      std::vector<double> width;
-      std::vector<char> used(m_, 0);
+      // the factor from a block's unit ball to z_k - base_k (base: c_k, or 0 in the joint form).
+      // The joint form (the tight variant with e split): the box's e and e' as one block, the
+      // unit ball [z_e; z_e'] of the set itself, with the centre moved to z_e = 0
+      // (a0 - sum_e J_k c_k): the set {z_e in the box, |[z_e; z_e']| <= 1} lies in that ball, and
+      // the e columns' coupling with e''s radius sqrt(1 - |z_e|^2), which the box form takes at
+      // its largest over the box whatever e's columns choose, is then exact in the linear part.
+      // The remainder is the box form's (it holds over the box and e''s radius rho_e).
+      std::vector<int> starts, cols;
+      std::vector<double> width, base;
+      std::vector<char> used;
       Eigen::MatrixXd J(n, m_ + n);
-      int w = 0;
-      auto add = [&](int k, double f) { J.col(w++) = Jc.col(k) * f, cols.push_back(k), width.push_back(f), used[k] = 1; };
-      if (joint_whole) {
-        for (int k : joint_e) add(k, 1.0);
-        for (int k : edot_index_) add(k, 1.0);
-        starts.push_back(w);
-      } else if (rho_e > 0) {
-        for (int k : edot_index_) add(k, rho_e);
-        starts.push_back(w);
-      }
-      for (int k : edot_index_) used[k] = 1;
-      for (int k : s_index_) add(k, 1.0);
-      starts.push_back(w);
-      for (const auto& ball : space_.balls) {  // an unsplit ball of box coordinates (split: e)
-        bool whole = true;
-        for (int j : ball) whole = whole && !used[j] && !analytic_[j] && lo[j] == -1.0 && hi[j] == 1.0;
-        if (!whole) continue;
-        for (int j : ball) add(j, 1.0);
-        starts.push_back(w);
-      }
-      for (int k = 0; k < m_; ++k)
-        if (!used[k] && r[k] > 0) add(k, r[k]), starts.push_back(w);
-      // Coulomb friction's columns, after every z column (wmax.head(w) maps back to z)
-      const int wz = w;
-      // J's columns were formed in double (Jc times the block's factor): each entry is within
-      // 2^-53 of its own magnitude of the exact product, and every w of a block's unit ball has
-      // |w_col| <= 1, so row i of the linear part is within jround_i of the exact one; it joins
-      // the remainder (of this form, and of the refined form, which reuses these columns).
-      VecN jround(n);
-      for (int i = 0; i < n; ++i) {
-        Interval acc(0.0);
-        for (int col = 0; col < wz; ++col) acc += Interval(std::fabs(J(i, col)));
-        jround[i] = (acc * Interval(0x1p-52)).hi;
-        ra[i] = (Interval(ra[i]) + Interval(jround[i])).hi;
-      }
-      for (int j = 0; j < ccol_mid.cols(); ++j) J.col(w++) = ccol_mid.col(j), starts.push_back(w);
+      int w = 0, wz = 0;
+      VecN jround(n), crad(n);
       Eigen::VectorXd wmax;
-      const double core = blocks_affine_upper(a0, J.leftCols(w), starts, wmax);
-      Interval nr(0.0);
-      for (int i = 0; i < n; ++i) nr += sqr(Interval(ra[i]));
-      upper = (Interval(core) + sqrt(nr)).hi;
-      // Near the lower bound, the remainder also as the box it is (|rho_i| <= ra_i: n one-column
-      // blocks of the dual form) instead of its 2-norm added to the core: the core's maximising
-      // direction rarely meets every row's remainder at once.
-      if (near_lower) {
-        Eigen::VectorXd wbox;
-        const double boxed = blocks_affine_box_upper(a0, J.leftCols(w), starts, ra, wbox);
-        if (boxed < upper) upper = boxed, wmax = wbox;
+      auto plain_form = [&](bool joint) {
+        starts.assign(1, 0), cols.clear(), width.clear(), base.clear(), used.assign(m_, 0);
+        w = 0;
+        auto add = [&](int k, double f, double b) {
+          J.col(w++) = Jc.col(k) * f, cols.push_back(k), width.push_back(f), base.push_back(b), used[k] = 1;
+        };
+        if (joint_whole || joint) {
+          for (int k : joint_e) add(k, 1.0, 0.0);
+          for (int k : edot_index_) add(k, 1.0, 0.0);
+          starts.push_back(w);
+        } else if (rho_e > 0) {
+          for (int k : edot_index_) add(k, rho_e, 0.0);
+          starts.push_back(w);
+        }
+        for (int k : edot_index_) used[k] = 1;
+        for (int k : s_index_) add(k, 1.0, 0.0);
+        starts.push_back(w);
+        for (const auto& ball : space_.balls) {  // an unsplit ball of box coordinates (split: e)
+          bool whole = true;
+          for (int j : ball) whole = whole && !used[j] && !analytic_[j] && lo[j] == -1.0 && hi[j] == 1.0;
+          if (!whole) continue;
+          for (int j : ball) add(j, 1.0, c[j]);
+          starts.push_back(w);
+        }
+        for (int k = 0; k < m_; ++k)
+          if (!used[k] && r[k] > 0) add(k, r[k], c[k]), starts.push_back(w);
+        // Coulomb friction's columns, after every z column (wmax.head(w) maps back to z)
+        wz = w;
+        for (int i = 0; i < n; ++i) {
+          Interval a = centre_n[i];
+          if (joint)
+            for (int k : joint_e) a -= Interval(Jc(i, k)) * Interval(c[k]);
+          a0[i] = a.mid();
+          crad[i] = radius_about(a, a0[i]);
+        }
+        // J's columns were formed in double (Jc times the block's factor): each entry is within
+        // 2^-53 of its own magnitude of the exact product, and every w of a block's unit ball has
+        // |w_col| <= 1, so row i of the linear part is within jround_i of the exact one; it joins
+        // the remainder (of this form, and of the refined form, which reuses these columns).
+        for (int i = 0; i < n; ++i) {
+          Interval acc(0.0);
+          for (int col = 0; col < wz; ++col) acc += Interval(std::fabs(J(i, col)));
+          jround[i] = (acc * Interval(0x1p-52)).hi;
+          ra[i] = (Interval(ra_rest[i]) + Interval(crad[i]) + Interval(jround[i])).hi;
+        }
+        for (int j = 0; j < ccol_mid.cols(); ++j) J.col(w++) = ccol_mid.col(j), starts.push_back(w);
+        const double core = blocks_affine_upper(a0, J.leftCols(w), starts, wmax);
+        Interval nr(0.0);
+        for (int i = 0; i < n; ++i) nr += sqr(Interval(ra[i]));
+        double up = (Interval(core) + sqrt(nr)).hi;
+        // Near the lower bound, the remainder also as the box it is (|rho_i| <= ra_i: n one-column
+        // blocks of the dual form) instead of its 2-norm added to the core: the core's maximising
+        // direction rarely meets every row's remainder at once.
+        if (near_lower) {
+          Eigen::VectorXd wbox;
+          const double boxed = blocks_affine_box_upper(a0, J.leftCols(w), starts, ra, wbox);
+          if (boxed < up) up = boxed, wmax = wbox;
+        }
+        return up;
+      };
+      upper = plain_form(false);
+      if (!joint_whole && !joint_e.empty() && rho_e > 0 && !(upper <= settle_level())) {
+        // the box form's columns and centre, which the forms below build on if it stays smaller
+        auto box_form = std::make_tuple(starts, cols, width, base, J, w, wz, jround, ra, a0, crad, wmax);
+        const double uj = plain_form(true);
+        if (uj < upper) upper = uj;
+        else std::tie(starts, cols, width, base, J, w, wz, jround, ra, a0, crad, wmax) = std::move(box_form);
       }
       // The e' and s parts by the structure of (34). n is affine in s with coefficient exactly
       // B(y) = -k_s gamma dD(y) (z units), and its part linear in e' has the coefficient
@@ -669,7 +700,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         }
         VecN ra2(n);
         for (int i = 0; i < n; ++i) {
-          Interval acc(radius_about(centre_n[i], a0[i]));
+          Interval acc(crad[i]);
           Interval re(0.0), rj(0.0), rs(0.0);
           for (int k = 0; k < m_; ++k) {
             const bool in_joint = joint_whole && std::find(joint_e.begin(), joint_e.end(), k) != joint_e.end();
@@ -808,7 +839,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         }
       }
       // The lower-bound point: the maximiser of the linear model.
-      for (size_t a = 0; a < cols.size(); ++a) cp[cols[a]] = c[cols[a]] + width[a] * wmax[a];
+      for (size_t a = 0; a < cols.size(); ++a) cp[cols[a]] = base[a] + width[a] * wmax[a];
     }
   } else if (space_.kind == BoundKind::M) {
     // ||A(z)|| <= ||A(c)|| + || sum_k |G_k| r_k ||  (mean value theorem, entrywise)
