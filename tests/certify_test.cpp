@@ -148,6 +148,13 @@ TEST(Certify, Paper3dofSplitMConvergesWithoutPayload) {
 TEST(Certify, Paper3dofSplitMinfConvergesWithoutPayload) {
   check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::M_inf, 0.05, 0.0, 1e9, true);
 }
+// The tight variant's M has its maximum on the sphere of the e-ball (radius 0.23 rad), where a
+// box's corner lies outside the ball: with the dilation bound's first term over the ball as well
+// it converges, on its margin 1 - M, in 17 182 boxes at 50 ms (0.92 % after 40 000 without it,
+// 21 December 2026).
+TEST(Certify, Paper3dofTightMConvergesWithoutPayload) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Tight, BoundKind::M, 0.05, 0.0, 1e9, true, 40000);
+}
 // With the payload range 0-0.5 kg M is 0.978, near 1: it converges on its margin 1 - M
 // (0.022 % on M itself, 7593 boxes at 10 ms, 21 December 2026), and must be above everything
 // sampled. Every budget here is a box count, never a time (a 3-s limit left no upper bound
@@ -634,6 +641,85 @@ TEST(Certify, MatrixAffineUpperIsAboveTheVertexMaximumAndSecondOrderClose) {
   }
   EXPECT_GE(trials, 20);
   EXPECT_EQ(second_order, trials);
+}
+
+// The same with a ball: z_k = c_k + w_k r_k, the first b coordinates also in the unit ball
+// sum z_k^2 <= 1, the box about a point near its sphere (where the set's corner is cut off).
+// ||A(z)||_2 is convex, so its maximum over box and ball is at a vertex in the others and, in
+// the ball's coordinates, at a vertex of the box inside the ball or on the sphere: sampled
+// there, then a random ascent. The bound must be above all of it; and the ball must make it
+// smaller on some cases (else the ball's part does nothing). It wins where q = (x^T F_k x)_B is
+// near the sphere's outward normal at the centre, as at a maximum on the sphere: 11 of these
+// 120 random cases.
+TEST(Certify, MatrixAffineUpperWithABallIsAboveEveryValueOverTheBoxInTheBall) {
+  std::mt19937 rng(23);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> u(-1, 1);
+  int smaller = 0;
+  const int cases = 120;
+  for (int trial = 0; trial < cases; ++trial) {
+    const int n = 1 + trial % 4, m = 2 + trial % 5, b = std::min(3, m);
+    AffineCase c{cdcsynth::MatN(n, n), std::vector<cdcsynth::MatN>(m, cdcsynth::MatN(n, n)), std::vector<double>(m)};
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) c.A0(i, j) = nd(rng);
+    std::vector<double> centre(m, 0.0), lo(m), hi(m);
+    double norm = 0;
+    for (int k = 0; k < b; ++k) centre[k] = nd(rng), norm += centre[k] * centre[k];
+    const double radius = 0.8 + 0.2 * std::abs(u(rng));
+    for (int k = 0; k < m; ++k) {
+      if (k < b) centre[k] *= radius / std::sqrt(norm);
+      c.r[k] = (trial % 2 ? 0.03 : 0.2) * (0.5 + std::abs(nd(rng)));
+      lo[k] = centre[k] - c.r[k], hi[k] = centre[k] + c.r[k];
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) c.J[k](i, j) = nd(rng);
+    }
+    const std::vector<std::vector<int>> balls{[&] { std::vector<int> v(b); for (int k = 0; k < b; ++k) v[k] = k; return v; }()};
+    std::vector<double> sign(m), smear(m);
+    const double ub = cdcsynth::matrix_affine_upper(c.A0, c.J, c.r.data(), sign.data(), smear.data(), &balls, centre.data());
+    const double ub_box = cdcsynth::matrix_affine_upper(c.A0, c.J, c.r.data(), sign.data(), smear.data());
+    smaller += ub < ub_box * (1 - 1e-6);
+    auto value = [&](const std::vector<double>& z) {
+      cdcsynth::MatN A = c.A0;
+      for (int k = 0; k < m; ++k) A += (z[k] - centre[k]) * c.J[k];
+      return Eigen::JacobiSVD<cdcsynth::MatN>(A).singularValues()(0);
+    };
+    auto inside = [&](const std::vector<double>& z) {
+      double s2 = 0;
+      for (int k = 0; k < m; ++k)
+        if (z[k] < lo[k] || z[k] > hi[k]) return false;
+      for (int k = 0; k < b; ++k) s2 += z[k] * z[k];
+      return s2 <= 1;
+    };
+    double best = -1;
+    std::vector<double> z(m), zbest;
+    for (int p = 0; p < 3000; ++p) {
+      for (int k = b; k < m; ++k) z[k] = u(rng) < 0 ? lo[k] : hi[k];
+      if (p % 2) {  // the ball's part on the sphere
+        double s2 = 0;
+        for (int k = 0; k < b; ++k) z[k] = centre[k] + c.r[k] * u(rng), s2 += z[k] * z[k];
+        for (int k = 0; k < b; ++k) z[k] /= std::sqrt(s2);
+      } else {
+        for (int k = 0; k < b; ++k) z[k] = u(rng) < 0 ? lo[k] : hi[k];
+      }
+      if (!inside(z)) continue;
+      const double v = value(z);
+      if (v > best) best = v, zbest = z;
+    }
+    for (int step = 0; step < 2000 && !zbest.empty(); ++step) {
+      z = zbest;
+      for (int k = 0; k < m; ++k) z[k] = std::min(hi[k], std::max(lo[k], z[k] + 0.05 * c.r[k] * nd(rng)));
+      double s2 = 0;
+      for (int k = 0; k < b; ++k) s2 += z[k] * z[k];
+      if (s2 > 1)
+        for (int k = 0; k < b; ++k) z[k] /= std::sqrt(s2) * (1 + 1e-15);
+      if (!inside(z)) continue;
+      const double v = value(z);
+      if (v > best) best = v, zbest = z;
+    }
+    if (best < 0) continue;  // no point of the set found in this box
+    EXPECT_GE(ub, best) << trial;
+  }
+  EXPECT_GE(smaller, 5);
 }
 
 // matrix_norm_monotone on affine families A(z) = A0 + sum_k (z_k - c_k) J_k + rho(z) (|rho| <=

@@ -865,7 +865,8 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       upper = std::min(spectral_upper(centred), spectral_upper(narrowed));
       // First-order exact: dD(z) = A0 + sum_k J_k (z_k - c_k) + rho, |rho_ij| <= rad dD_ij(c) +
       // sum_k rad G_ij,k r_k (the mean value theorem with G_k = J_k +- rad G_k), and the
-      // affine part maximised over the box by the dilation bound (matrix_affine_upper).
+      // affine part maximised over the box by the dilation bound (matrix_affine_upper); its
+      // first term also over each ball of the set (e's), where the box's corner is outside it.
       MatN A0(n, n), Rm(n, n);
       std::vector<MatN> Jk(m_, MatN(n, n)), RGk(m_, MatN(n, n));
       double rsmear[K] = {};
@@ -884,7 +885,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           Rm(i, j) = acc.hi;
         }
       double sign[K], gsmear[K];
-      const double dil = (Interval(matrix_affine_upper(A0, Jk, r, sign, gsmear)) + Interval(spectral_upper(Rm))).hi;
+      const double dil = (Interval(matrix_affine_upper(A0, Jk, r, sign, gsmear, &space_.balls, c)) + Interval(spectral_upper(Rm))).hi;
       if (dil < upper) {
         upper = dil;
         for (int k = 0; k < m_; ++k) {

@@ -296,7 +296,7 @@ Interval frobenius(const MatN& A) {
 }  // namespace
 
 double matrix_affine_upper(const MatN& A0, const std::vector<MatN>& J, const double* r, double* sign,
-                           double* smear) {
+                           double* smear, const std::vector<std::vector<int>>* balls, const double* centre) {
   const int m = static_cast<int>(J.size());
   TopPair t;
   if (!top_pair_terms(A0, t)) return std::numeric_limits<double>::infinity();
@@ -307,18 +307,36 @@ double matrix_affine_upper(const MatN& A0, const std::vector<MatN>& J, const dou
   // d: z^T H z over unit z orthogonal to x, d0 + sum_k r_k ||J_k||_F.
   Interval a = t.q0, g = t.p0, d = t.d0;
   std::vector<double> gk(m, 0.0);
+  std::vector<char> in_ball(m, 0);
+  if (balls && centre)
+    for (const auto& b : *balls)
+      for (int k : b) in_ball[k] = 1;
+  std::vector<Interval> q(m, Interval(0.0));
   for (int k = 0; k < m; ++k) {
     sign[k] = 1.0;
-    if (!(r[k] > 0)) continue;
+    if (!(r[k] > 0) && !in_ball[k]) continue;
     Interval qk, pk;
     dilation_terms(J[k], U, V, nu2, qk, pk);
+    q[k] = qk;
+    if (!(r[k] > 0)) continue;
     const Interval rk(r[k]);
-    a += Interval(qk.mag()) * rk;
+    if (!in_ball[k]) a += Interval(qk.mag()) * rk;
     g += pk * rk;
     d += frobenius(J[k]) * rk;
     sign[k] = qk.mid() >= 0 ? 1.0 : -1.0;
     gk[k] = (pk * rk).hi;
   }
+  if (balls && centre)
+    for (const auto& b : *balls) {
+      Interval boxed(0.0), shift(0.0), norm2(0.0);
+      for (int k : b) {
+        boxed += Interval(q[k].mag()) * Interval(r[k]);
+        shift -= Interval(centre[k]) * q[k];
+        norm2 += sqr(Interval(q[k].mag()));
+      }
+      const Interval ball = shift + sqrt(norm2);
+      a += Interval(std::min(boxed.hi, ball.hi));
+    }
   // The largest eigenvalue of [[a, g], [g, d]] bounds y^T H y over unit y = alpha x + beta z
   // (it is increasing in a, d and g >= 0).
   const Interval half_sum = (Interval(a.hi) + Interval(d.hi)) / Interval(2.0);

@@ -52,8 +52,14 @@ double spectral_upper(const MatNT<Interval>& A);
 /// sigma_1 + sum_k r_k |u^T J_k v| only by O(g^2 / (sigma_1 - sigma_2)). All in interval arithmetic.
 /// `sign` receives the vertex that maximises the linear part (sign of u^T J_k v), `smear` each
 /// coordinate's share of the excess over a (for the choice of the coordinate to split).
+/// With `balls` (groups of coordinates k whose z_k = centre_k + w_k r_k also satisfy
+/// sum_{k in B} z_k^2 <= 1, the set's balls), a is also maximised over each ball instead of its
+/// box: x^T H x's part in B is sum_{k in B} (z_k - centre_k) q_k <= -sum_B centre_k q_k + ||q_B||_2
+/// (q_k = x^T F_k x), the smaller of that and sum_B r_k |q_k| kept per ball; exact for the linear
+/// part where the box sits on the sphere, where the box's corner lies outside the ball.
 double matrix_affine_upper(const MatN& A0, const std::vector<MatN>& J, const double* r, double* sign,
-                           double* smear);
+                           double* smear, const std::vector<std::vector<int>>* balls = nullptr,
+                           const double* centre = nullptr);
 
 /// Where f(z) = ||dD(z)||_2 is monotone on a box, for dD(z) in A0 + sum_k (z_k - c_k) J_k + rho
 /// (|z_k - c_k| <= r_k, |rho| <= Rm entrywise) with d dD / d z_k in J_k +- RG_k (entrywise) on
