@@ -1,8 +1,9 @@
 // Certified bounds: boxes bounded per second (a fixed box budget, no stopping by tolerance)
 // and the wall time of one certified bound to the default 1 % tolerance, from the sampled
 // lower bound, on paper3dof (split, payload 0-0.5 kg); boxes per second from the lower bound
-// with and without the second-order form (paper3dof, and puma560's subset form); the paper
-// variant's M over every configuration.
+// with and without the second-order form (paper3dof, and puma560's subset form); the tight
+// variant without payload (M's time, N's boxes per second); the paper variant's M over every
+// configuration.
 // Medians over the repetitions.
 #include <benchmark/benchmark.h>
 
@@ -20,10 +21,14 @@ struct Setup {
   Spec spec;
   LemmaConstants lemma;
   DisturbanceProblem problem;
-  Setup(const char* name, double tbeta)
-      : spec(load_spec(std::string(CDCSYNTH_SOURCE_DIR) + "/specs/" + name + ".yaml")),
+  Setup(const char* name, double tbeta, bool payload = true)
+      : spec(without_payload(load_spec(std::string(CDCSYNTH_SOURCE_DIR) + "/specs/" + name + ".yaml"), !payload)),
         lemma(compute_lemma(spec.gains.kv, spec.gains.kp)),
         problem(make_disturbance_problem(run_inputs(spec), spec.gains, tbeta)) {}
+  static Spec without_payload(Spec s, bool drop) {
+    if (drop) s.uncertainty.payload_min = s.uncertainty.payload_max = 0;
+    return s;
+  }
   BoundTask task(BoundKind k, LemmaVariant v) const {
     BoundTask t;
     t.problem = &problem;
@@ -84,6 +89,38 @@ void time_per_bound(benchmark::State& state, const char* name, BoundKind kind) {
   state.counters["gap_percent"] = 100 * last.gap;
 }
 
+// The tight variant without payload at 50 ms, where its [e; e'] ball is kept whole in N's and M's
+// forms once e is split (certify.cpp's joint form, matrix_affine_upper's balls): M to the 1 %
+// tolerance (it converges on its margin), N's boxes per second from the lower bound (8000 boxes,
+// the gap reached as a counter; the full bound converges in about 34 500 boxes).
+void time_per_bound_tight(benchmark::State& state, BoundKind kind) {
+  const Setup s("paper3dof", 0.05, false);
+  const BoundTask task = s.task(kind, LemmaVariant::Tight);
+  const double lower = compute_bound(task).value;
+  CertifyOptions opt;
+  CertifiedBound last;
+  for (auto _ : state) last = certify_bound(task, lower, opt);
+  state.counters["boxes"] = static_cast<double>(last.boxes);
+  state.counters["gap_percent"] = 100 * last.gap;
+}
+void boxes_per_second_tight(benchmark::State& state, BoundKind kind) {
+  const Setup s("paper3dof", 0.05, false);
+  const BoundTask task = s.task(kind, LemmaVariant::Tight);
+  const double lower = compute_bound(task).value;
+  CertifyOptions opt;
+  opt.tol = 0;
+  opt.max_boxes = 8000;
+  opt.max_seconds = 1e9;
+  long boxes = 0;
+  CertifiedBound last;
+  for (auto _ : state) {
+    last = certify_bound(task, lower, opt);
+    boxes += last.boxes;
+  }
+  state.SetItemsProcessed(boxes);
+  state.counters["gap_percent"] = 100 * last.gap;
+}
+
 // The paper variant's M over every configuration (one tree of configuration boxes for the 41
 // cells at 50 ms, run_torus) to the 1 % tolerance: its boxes are counted per cell bounded.
 void time_per_bound_every_configuration(benchmark::State& state, BoundKind kind) {
@@ -109,6 +146,8 @@ BENCHMARK_CAPTURE(time_per_bound, paper3dof_M, "paper3dof", BoundKind::M)->Unit(
 BENCHMARK_CAPTURE(time_per_bound, paper3dof_M_inf, "paper3dof", BoundKind::M_inf)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(time_per_bound, paper3dof_N, "paper3dof", BoundKind::N)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(time_per_bound, paper3dof_N_inf, "paper3dof", BoundKind::N_inf)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(time_per_bound_tight, paper3dof_tight_M_50ms_no_payload, BoundKind::M)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(boxes_per_second_tight, paper3dof_tight_N_50ms_no_payload, BoundKind::N)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(time_per_bound_every_configuration, paper3dof_paper_M_50ms, BoundKind::M)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
 
 }  // namespace
