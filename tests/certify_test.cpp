@@ -462,6 +462,30 @@ void check_path_coefficients(const Spec& spec, double t_beta, const std::vector<
 }
 }  // namespace
 
+// Where the second-order form runs: on boxes whose parent's bound is within 1.5 times the lower
+// bound, or 3 times on arms with more box coordinates than one form takes (puma560: the subset
+// mode). certify_box_coefficients' path is empty where it did not run.
+TEST(Certify, SecondOrderGateIsWiderOnLongChains) {
+  for (const char* robot : {"specs/paper3dof.yaml", "specs/puma560.yaml"}) {
+    const Spec spec = load_spec(test::source_path(robot));
+    const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+    const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
+    const BoundTask task = make_task(pr, L, LemmaVariant::Split, BoundKind::N, spec.gains.gamma);
+    const BoundResult sampled = compute_bound(task);
+    const SearchSpace space(pr, task.neighbourhood, task.gamma, BoundKind::N);
+    const ArgmaxBoxes at(pr, space, sampled.argmax);
+    std::vector<double> lo, hi;
+    at.box(space, 0.03, lo, hi);
+    const bool long_chain = std::string(robot).find("puma560") != std::string::npos;
+    auto ran = [&](double ratio) {
+      return !certify_box_coefficients(task, at.cell, lo, hi, sampled.value, ratio * sampled.value).path.empty();
+    };
+    EXPECT_TRUE(ran(1.4)) << robot;
+    EXPECT_EQ(ran(2.5), long_chain) << robot;
+    EXPECT_FALSE(ran(3.5)) << robot;
+  }
+}
+
 // N_inf on a 6-joint arm (puma560): no exact sign form there (it needs n <= 4 and e' in the
 // second-order form), so the sign enumeration with the plain and the s-structured forms bounds it,
 // on the narrowed gradients of the second-order form's subset mode.

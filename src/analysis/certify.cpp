@@ -25,6 +25,14 @@ namespace {
 // MatNT of SecondOrder<13> (8 x 8 entries of 1680 bytes) stays under Eigen's 128 KiB check.
 constexpr int kSecondOrderSize = 13;
 constexpr double kSecondOrderRatio = 1.5;
+// The same gate on arms whose box coordinates exceed one second-order form (the subset mode:
+// puma560, the Panda). Measured with a temporary driver, split, 10 ms, one core (21 December
+// 2026): the Panda's N at 10 000 boxes 87.7 % in 17.6 s with the gate at 1.5, 37.5 % in 95 s at 3,
+// where 1.5 needs about 64 000 boxes for 71.9 %; its N_inf 87.9 % in 29 s -> 61.9 % in 51 s;
+// puma560 at 20 000 boxes: N 4.41 % in 79 s -> 4.38 % in 89 s, N_inf 25.30 % in 57 s -> 25.08 %
+// in 62 s. On paper3dof (one form over every coordinate) the same wider gate lost: the tight
+// variant with payload 127 -> 117 % in 3.8 times the time, where more first-order boxes reach 36.5 %.
+constexpr double kSecondOrderRatioSubset = 3.0;
 // N_inf: the e' box is cut into kEdotCells^n cells for the quadratic part (bound(), up to 4
 // joints). Measured on paper3dof (split, 0-0.5 kg, 10 / 50 ms): 2 cells per side converge in
 // 16 817 / 8537 boxes, 4 in 15 159 / 7657 (20.5 / 11.1 s), 8 in 14 807 / 7449 at 1.5 times the time.
@@ -466,9 +474,11 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   // The second-order form costs about three times a first-order box; it is used where the parent's
   // bound is within kSecondOrderRatio of the lower bound, where the last percent is being
   // closed. Far above (paper3dof's tight variant with payload, 3.4 times the lower bound after
-  // 40000 boxes) its gain was small (N 282 -> 238 %) for 2.3 times the time.
+  // 40000 boxes) its gain was small (N 282 -> 238 %) for 2.3 times the time. On long chains
+  // (subset mode) within kSecondOrderRatioSubset. The refined form of N and its boxed remainder
+  // share the gate.
   so_ok_ = false;
-  const bool near_lower = parent <= kSecondOrderRatio * best_lower_;
+  const bool near_lower = parent <= (subset_ ? kSecondOrderRatioSubset : kSecondOrderRatio) * best_lower_;
   if (so_ && centre_ok && near_lower) second_order_gradients(cell, lo, hi, c, r);
   // Per-entry gradient magnitudes over the box, and the smear |G_k| r_k of each coordinate.
   double smear[K] = {};
@@ -660,9 +670,10 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       // A box the plain form already settles (upper <= (1 + tol) lower) needs no second form:
       // it is set aside either way, and edot_coefficient's 2n first-order bias torques are the
       // dearest part of an N box. Nor does a box whose parent is above the second-order gate
-      // (1.5 times the lower bound): there the second form never came out smaller (counted on
-      // paper3dof, 50 ms tight with and without payload and 10 ms split with payload, 21 December
-      // 2026: 0 of 16 200 such boxes; below the gate it won on 3142 of 7843, by 0.1-0.4 %).
+      // (1.5 times the lower bound; 3 on long chains): there the second form never came out
+      // smaller (counted on paper3dof, 50 ms tight with and without payload and 10 ms split with
+      // payload, 21 December 2026: 0 of 16 200 such boxes; below the gate it won on 3142 of 7843,
+      // by 0.1-0.4 %).
       const bool refine = near_lower && !(upper <= settle_level());
       MatNT<Interval> Ac;
       MatNT<F> Ab;

@@ -52,8 +52,9 @@ CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyO
 /// For tests: the upper bound the branch and bound proves on one box [lo, hi] of held sample
 /// `cell`'s set, in the normalised coordinates z of the set (src/analysis/search_space.hpp),
 /// with `lower` as the lower bound so far and `parent` as the bound of the box it came from
-/// (the second-order and refined forms of N run where parent <= 1.5 lower; the result is the
-/// box's own bound, not capped by parent). Infinity where the box misses the set or D is not
+/// (the second-order and refined forms of N run where parent <= 1.5 lower, or 3 lower on arms with
+/// more box coordinates than one second-order form takes; the result is the box's own bound, not
+/// capped by parent). Infinity where the box misses the set or D is not
 /// proven positive definite on it.
 double certify_box_upper(const BoundTask& task, int cell, const std::vector<double>& lo,
                          const std::vector<double>& hi, double lower, double parent,
