@@ -243,6 +243,26 @@ struct ArgmaxBoxes {
   }
 };
 
+// One bound's problem, its sampled maximum and the boxes about it (ArgmaxBoxes), built in place
+// (task, space and at point into the members before them: not copied or moved).
+struct NearMaximum {
+  LemmaConstants L;
+  DisturbanceProblem pr;
+  BoundTask task;
+  BoundResult sampled;
+  SearchSpace space;
+  ArgmaxBoxes at;
+  NearMaximum(const Spec& spec, double t_beta, LemmaVariant variant, BoundKind kind)
+      : L(compute_lemma(spec.gains.kv, spec.gains.kp)),
+        pr(make_disturbance_problem(run_inputs(spec), spec.gains, t_beta)),
+        task(make_task(pr, L, variant, kind, spec.gains.gamma)),
+        sampled(compute_bound(task)),
+        space(pr, task.neighbourhood, task.gamma, kind),
+        at(pr, space, sampled.argmax) {}
+  NearMaximum(const NearMaximum&) = delete;
+  NearMaximum& operator=(const NearMaximum&) = delete;
+};
+
 // The largest value of the bound found inside the box [lo, hi] of at.cell (e' and s over what
 // their balls or boxes leave): up to 4000 points of the set (`inside` counts them), half of
 // them with e' and s on their spheres or vertices, where maxima are, from `start` if given
@@ -350,12 +370,12 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
 // with it, 21 December 2026).
 TEST(Certify, TightNJointBallFormOnSplitBoxesIsAboveEveryValueInsideThem) {
   const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
-  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
-  const BoundTask task = make_task(pr, L, LemmaVariant::Tight, BoundKind::N, spec.gains.gamma);
-  const BoundResult sampled = compute_bound(task);
-  const SearchSpace space(pr, task.neighbourhood, task.gamma, BoundKind::N);
-  const ArgmaxBoxes at(pr, space, sampled.argmax);
+  const NearMaximum nm(spec, 0.05, LemmaVariant::Tight, BoundKind::N);
+  const DisturbanceProblem& pr = nm.pr;
+  const BoundTask& task = nm.task;
+  const BoundResult& sampled = nm.sampled;
+  const SearchSpace& space = nm.space;
+  const ArgmaxBoxes& at = nm.at;
   const SearchLayout layout = pr.layout();
   std::vector<int> e_index;
   for (int j = 0; j < space.free(); ++j)
@@ -467,18 +487,13 @@ void check_path_coefficients(const Spec& spec, double t_beta, const std::vector<
 // mode). certify_box_coefficients' path is empty where it did not run.
 TEST(Certify, SecondOrderGateIsWiderOnLongChains) {
   for (const char* robot : {"specs/paper3dof.yaml", "specs/puma560.yaml"}) {
-    const Spec spec = load_spec(test::source_path(robot));
-    const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-    const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.05);
-    const BoundTask task = make_task(pr, L, LemmaVariant::Split, BoundKind::N, spec.gains.gamma);
-    const BoundResult sampled = compute_bound(task);
-    const SearchSpace space(pr, task.neighbourhood, task.gamma, BoundKind::N);
-    const ArgmaxBoxes at(pr, space, sampled.argmax);
+    const NearMaximum nm(load_spec(test::source_path(robot)), 0.05, LemmaVariant::Split, BoundKind::N);
     std::vector<double> lo, hi;
-    at.box(space, 0.03, lo, hi);
+    nm.at.box(nm.space, 0.03, lo, hi);
     const bool long_chain = std::string(robot).find("puma560") != std::string::npos;
     auto ran = [&](double ratio) {
-      return !certify_box_coefficients(task, at.cell, lo, hi, sampled.value, ratio * sampled.value).path.empty();
+      const double v = nm.sampled.value;
+      return !certify_box_coefficients(nm.task, nm.at.cell, lo, hi, v, ratio * v).path.empty();
     };
     EXPECT_TRUE(ran(1.4)) << robot;
     EXPECT_EQ(ran(2.5), long_chain) << robot;
