@@ -52,22 +52,13 @@ void boxes_per_second(benchmark::State& state, const char* name, BoundKind kind)
   state.SetItemsProcessed(boxes);  // items/s = boxes bounded per second
 }
 
-// The same from the sampled lower bound, so that the boxes near it run the second-order form
-// (certify.cpp: the parent's bound within 1.5 times the lower bound), against the first-order
-// form alone on the same boxes' budget: the cost of a second-order box, as a ratio.
-// puma560 (23 box coordinates and 6 of e', more than one second-order form takes): the form over
-// each box's 13 coordinates of largest remainder share (second_order_gradients' subset mode),
-// 3000 boxes, with the upper bound reached as a counter.
-void boxes_per_second_from_lower(benchmark::State& state, const char* name, BoundKind kind, bool second_order,
-                                 long max_boxes = 8000) {
-  const Setup s(name, 0.01);
-  const BoundTask task = s.task(kind, LemmaVariant::Split);
+// A fixed budget of boxes from the sampled lower bound (tolerance 0: it never stops early):
+// items/s = boxes per second, the gap reached as a counter.
+void run_boxes_from_lower(benchmark::State& state, const BoundTask& task, CertifyOptions opt, long max_boxes) {
   const double lower = compute_bound(task).value;
-  CertifyOptions opt;
   opt.tol = 0;
-  opt.max_boxes = max_boxes;  // 8000 on paper3dof: past the first few thousand, which are all above the gate
+  opt.max_boxes = max_boxes;
   opt.max_seconds = 1e9;
-  opt.second_order = second_order;
   long boxes = 0;
   CertifiedBound last;
   for (auto _ : state) {
@@ -78,15 +69,32 @@ void boxes_per_second_from_lower(benchmark::State& state, const char* name, Boun
   state.counters["gap_percent"] = 100 * last.gap;
 }
 
-void time_per_bound(benchmark::State& state, const char* name, BoundKind kind) {
-  const Setup s(name, 0.01);
-  const BoundTask task = s.task(kind, LemmaVariant::Split);
+// One bound from the sampled lower bound to the tolerance: its time, boxes and gap.
+void run_to_tolerance(benchmark::State& state, const BoundTask& task, const CertifyOptions& opt) {
   const double lower = compute_bound(task).value;
-  CertifyOptions opt;
   CertifiedBound last;
   for (auto _ : state) last = certify_bound(task, lower, opt);
   state.counters["boxes"] = static_cast<double>(last.boxes);
   state.counters["gap_percent"] = 100 * last.gap;
+}
+
+// The same from the sampled lower bound, so that the boxes near it run the second-order form
+// (certify.cpp: the parent's bound within 1.5 times the lower bound, 3 on long chains), against
+// the first-order form alone on the same boxes' budget: the cost of a second-order box, as a ratio.
+// puma560 (23 box coordinates and 6 of e', more than one second-order form takes): the form over
+// each box's 13 coordinates of largest remainder share (second_order_gradients' subset mode),
+// 3000 boxes, with the upper bound reached as a counter.
+void boxes_per_second_from_lower(benchmark::State& state, const char* name, BoundKind kind, bool second_order,
+                                 long max_boxes = 8000) {  // 8000 on paper3dof: past the first few thousand, all above the gate
+  const Setup s(name, 0.01);
+  CertifyOptions opt;
+  opt.second_order = second_order;
+  run_boxes_from_lower(state, s.task(kind, LemmaVariant::Split), opt, max_boxes);
+}
+
+void time_per_bound(benchmark::State& state, const char* name, BoundKind kind) {
+  const Setup s(name, 0.01);
+  run_to_tolerance(state, s.task(kind, LemmaVariant::Split), CertifyOptions{});
 }
 
 // The tight variant without payload at 50 ms, where its [e; e'] ball is kept whole in N's and M's
@@ -95,44 +103,20 @@ void time_per_bound(benchmark::State& state, const char* name, BoundKind kind) {
 // the gap reached as a counter; the full bound converges in about 34 500 boxes).
 void time_per_bound_tight(benchmark::State& state, BoundKind kind) {
   const Setup s("paper3dof", 0.05, false);
-  const BoundTask task = s.task(kind, LemmaVariant::Tight);
-  const double lower = compute_bound(task).value;
-  CertifyOptions opt;
-  CertifiedBound last;
-  for (auto _ : state) last = certify_bound(task, lower, opt);
-  state.counters["boxes"] = static_cast<double>(last.boxes);
-  state.counters["gap_percent"] = 100 * last.gap;
+  run_to_tolerance(state, s.task(kind, LemmaVariant::Tight), CertifyOptions{});
 }
 void boxes_per_second_tight(benchmark::State& state, BoundKind kind) {
   const Setup s("paper3dof", 0.05, false);
-  const BoundTask task = s.task(kind, LemmaVariant::Tight);
-  const double lower = compute_bound(task).value;
-  CertifyOptions opt;
-  opt.tol = 0;
-  opt.max_boxes = 8000;
-  opt.max_seconds = 1e9;
-  long boxes = 0;
-  CertifiedBound last;
-  for (auto _ : state) {
-    last = certify_bound(task, lower, opt);
-    boxes += last.boxes;
-  }
-  state.SetItemsProcessed(boxes);
-  state.counters["gap_percent"] = 100 * last.gap;
+  run_boxes_from_lower(state, s.task(kind, LemmaVariant::Tight), CertifyOptions{}, 8000);
 }
 
 // The paper variant's M over every configuration (one tree of configuration boxes for the 41
 // cells at 50 ms, run_torus) to the 1 % tolerance: its boxes are counted per cell bounded.
 void time_per_bound_every_configuration(benchmark::State& state, BoundKind kind) {
   const Setup s("paper3dof", 0.05);
-  const BoundTask task = s.task(kind, LemmaVariant::Paper);
-  const double lower = compute_bound(task).value;
   CertifyOptions opt;
   opt.max_boxes = 2000000;
-  CertifiedBound last;
-  for (auto _ : state) last = certify_bound(task, lower, opt);
-  state.counters["boxes"] = static_cast<double>(last.boxes);
-  state.counters["gap_percent"] = 100 * last.gap;
+  run_to_tolerance(state, s.task(kind, LemmaVariant::Paper), opt);
 }
 
 BENCHMARK_CAPTURE(boxes_per_second, paper3dof_M, "paper3dof", BoundKind::M)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);

@@ -325,14 +325,14 @@ double sampled_box_max(const SearchSpace& space, DisturbanceEvaluator& ev, const
 // N or N_inf (e' and s then over their boxes: a vertex half of the time, where maxima are).
 int check_n_boxes_near_the_maximum(const Spec& spec, double t_beta, const std::vector<LemmaVariant>& variants,
                                    const std::vector<double>& halves, BoundKind kind = BoundKind::N) {
-  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, t_beta);
   int bounded = 0;
   for (LemmaVariant variant : variants) {
-    const BoundTask task = make_task(pr, L, variant, kind, spec.gains.gamma);
-    const BoundResult sampled = compute_bound(task);
-    const SearchSpace space(pr, task.neighbourhood, task.gamma, kind);
-    const ArgmaxBoxes at(pr, space, sampled.argmax);
+    const NearMaximum nm(spec, t_beta, variant, kind);
+    const DisturbanceProblem& pr = nm.pr;
+    const BoundTask& task = nm.task;
+    const BoundResult& sampled = nm.sampled;
+    const SearchSpace& space = nm.space;
+    const ArgmaxBoxes& at = nm.at;
     const int cell = at.cell;
     const std::vector<double>& zs = at.zs;
     DisturbanceEvaluator ev(pr);
@@ -433,13 +433,13 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideItWithTheSecondOrderFormO
 // largest remainder share, on the face where the others sit at the centre (subset mode).
 namespace {
 void check_path_coefficients(const Spec& spec, double t_beta, const std::vector<double>& halves) {
-  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
-  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, t_beta);
+  const NearMaximum nm(spec, t_beta, LemmaVariant::Split, BoundKind::N);
+  const DisturbanceProblem& pr = nm.pr;
   const int n = pr.n;
-  const BoundTask task = make_task(pr, L, LemmaVariant::Split, BoundKind::N, spec.gains.gamma);
-  const BoundResult sampled = compute_bound(task);
-  const SearchSpace space(pr, task.neighbourhood, task.gamma, BoundKind::N);
-  const ArgmaxBoxes at(pr, space, sampled.argmax);
+  const BoundTask& task = nm.task;
+  const BoundResult& sampled = nm.sampled;
+  const SearchSpace& space = nm.space;
+  const ArgmaxBoxes& at = nm.at;
   const int cell = at.cell;
   const double t_lo = at.t_lo, t_hi = at.t_hi;
   std::vector<double> x(pr.dimension(), 0.0);
