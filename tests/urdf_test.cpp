@@ -379,3 +379,37 @@ TEST(Urdf, ALinkWithTwoParentsOrALoopIsRefusedBeforeUrdfdomParsesIt) {
       "tree_found", test::read_file(test::source_path("tests/fuzz/regressions/urdf_two_parents_leak.urdf"))));
   EXPECT_NE(found.find("link 'panda_link2' is already the child of joint"), std::string::npos) << found;
 }
+
+// fuzz_urdf found it (CI, stop 27; tests/fuzz/regressions/urdf_percent_format.urdf is the same
+// kind of input written by hand): urdfdom 3.0 prints some attribute values as the printf format
+// itself, so a material named "%s%n" crashed it. Such a '%' is refused, with its line and
+// attribute, before urdfdom sees the file; a mesh filename's URL escape is not printed by
+// urdfdom and stays allowed.
+TEST(Urdf, APercentSignUrdfdomWouldPrintAsAFormatIsRefusedBeforeItParses) {
+  const std::string found = message_of(write_case(
+      "percent_found", test::read_file(test::source_path("tests/fuzz/regressions/urdf_percent_format.urdf"))));
+  EXPECT_NE(found.find("r.urdf:3: <material> name: '%s%s%s%s%s%s%s%s%n' contains '%'"), std::string::npos)
+      << found;
+  EXPECT_EQ(found.find("urdfdom:"), std::string::npos) << found;  // refused before urdfdom parsed it
+  const std::string link1 = "<link name=\"a\">" + inertial(1, "0 0 0.1", kI) + "</link>\n";
+  struct Case {
+    std::string name, body, expected;
+  } cases[] = {
+      {"link_name", "<link name=\"base\"/>\n<link name=\"a%d\">" + inertial(1, "0 0 0.1", kI) + "</link>\n" +
+                        joint("j1", "revolute", "base", "a%d", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>"),
+       "r.urdf:3: <link> name: 'a%d' contains '%'"},
+      {"origin", "<link name=\"base\"/>\n" + link1 +
+                     joint("j1", "revolute", "base", "a", "0 0 %x", "0 0 0", "0 0 1", "<limit " + kLim + "/>"),
+       "r.urdf:4: <origin> xyz: '0 0 %x' contains '%'"},
+  };
+  for (const Case& c : cases) {
+    const std::string msg = message_of(write_case("percent_" + c.name, "<robot name=\"t\">\n" + c.body + "</robot>\n"));
+    EXPECT_NE(msg.find(c.expected), std::string::npos) << c.name << ": " << msg;
+  }
+  // A mesh file name with a URL escape loads: urdfdom only stores it.
+  const std::string mesh = "<link name=\"base\"/>\n<link name=\"a\">" + inertial(1, "0 0 0.1", kI) +
+                           "<visual><geometry><mesh filename=\"package://r/my%20arm.stl\"/></geometry></visual>"
+                           "</link>\n" +
+                           joint("j1", "revolute", "base", "a", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>");
+  EXPECT_EQ(load_spec(write_case("percent_mesh", "<robot name=\"t\">\n" + mesh + "</robot>\n")).robot.dof(), 1);
+}

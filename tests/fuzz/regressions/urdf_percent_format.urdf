@@ -1,0 +1,9 @@
+<?xml version="1.0"?>
+<robot name="r">
+  <material name="%s%s%s%s%s%s%s%s%n"/>
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="0 0 0.1"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
