@@ -413,3 +413,27 @@ TEST(Urdf, APercentSignUrdfdomWouldPrintAsAFormatIsRefusedBeforeItParses) {
                            joint("j1", "revolute", "base", "a", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>");
   EXPECT_EQ(load_spec(write_case("percent_mesh", "<robot name=\"t\">\n" + mesh + "</robot>\n")).robot.dof(), 1);
 }
+
+// fuzz_urdf found it (tests/fuzz/regressions/urdf_cut_utf8_overflow.urdf, a URDF cut after
+// the byte 0xD0): TinyXML 2.6 steps over a UTF-8 character's bytes without looking, so at the
+// end of the text it read past the buffer (a heap overflow), and mid-file a cut character
+// swallowed the characters after it (a Latin-1 'é' before "-->" would hide what follows the
+// comment). Such bytes, and a zero byte, are refused with their line before TinyXML reads them.
+TEST(Urdf, BytesTinyXmlCannotReadSafelyAreRefusedWithTheirLine) {
+  const std::string found = message_of(write_case(
+      "utf8_found", test::read_file(test::source_path("tests/fuzz/regressions/urdf_cut_utf8_overflow.urdf"))));
+  EXPECT_NE(found.find("byte 0xD0 starts a 2-byte UTF-8 character that the file ends before completing"),
+            std::string::npos) << found;
+  const std::string body = "<link name=\"base\"/>\n<link name=\"a\">" + inertial(1, "0 0 0.1", kI) + "</link>\n" +
+                           joint("j1", "revolute", "base", "a", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>");
+  const std::string latin1 = message_of(
+      write_case("utf8_latin1", "<robot name=\"t\">\n<!-- caf\xE9-->\n" + body + "</robot>\n"));
+  EXPECT_NE(latin1.find("r.urdf:2: XML: byte 0xE9 starts a 3-byte UTF-8 character that the file does not complete"),
+            std::string::npos) << latin1;
+  const std::string zero = message_of(
+      write_case("utf8_zero", std::string("<robot name=\"t\">\n") + body + std::string(1, '\0') + "</robot>\n"));
+  EXPECT_NE(zero.find("r.urdf:5: XML: a zero byte"), std::string::npos) << zero;
+  // Valid UTF-8 (a comment with 'é' and '°') loads as before.
+  EXPECT_EQ(load_spec(write_case("utf8_ok", "<robot name=\"t\">\n<!-- caf\xC3\xA9 90\xC2\xB0 -->\n" + body +
+                                                "</robot>\n")).robot.dof(), 1);
+}

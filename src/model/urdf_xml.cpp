@@ -200,6 +200,35 @@ void check_tree(const TiXmlElement* robot, const std::string& path) {
   }
 }
 
+/// The bytes TinyXML 2.6 (ours and urdfdom's parser) cannot read safely, refused before it
+/// parses them. It reads a byte 0xC0-0xF4 as the start of a UTF-8 character of 2-4 bytes and
+/// steps over that many without looking: with the character cut short (a Latin-1 byte, or a
+/// file cut in the middle of one) it swallowed the next characters, and at the end of the text
+/// it stepped past the terminating zero and read beyond the buffer (a heap overflow found by
+/// fuzz_urdf). A zero byte ended the text for TinyXML, which silently ignored the rest. A stray
+/// continuation byte (0x80-0xBF) is read as one character and stays allowed.
+void check_bytes(const std::string& text, const std::string& path) {
+  int line = 1;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') ++line;
+    if (c == 0)
+      throw InputError(path, line, "XML", "a zero byte: XML text cannot contain one (is this a binary file?)");
+    const std::size_t n = c >= 0xF0 && c <= 0xF4 ? 4 : c >= 0xE0 && c < 0xF0 ? 3 : c >= 0xC0 && c < 0xE0 ? 2 : 1;
+    for (std::size_t k = 1; k < n; ++k) {
+      const auto d = i + k < text.size() ? static_cast<unsigned char>(text[i + k]) : 0u;
+      if (d < 0x80 || d > 0xBF) {
+        std::ostringstream o;
+        o << "byte 0x" << std::hex << std::uppercase << static_cast<unsigned>(c) << std::dec
+          << " starts a " << n << "-byte UTF-8 character that the file "
+          << (i + k < text.size() ? "does not complete" : "ends before completing")
+          << ": a URDF is UTF-8 text (a Latin-1 file can be converted with iconv -f ISO-8859-1 -t UTF-8)";
+        throw InputError(path, line, "XML", o.str());
+      }
+    }
+  }
+}
+
 /// No '%' in an attribute value urdfdom may print: urdfdom 3.0 passes some messages built
 /// from the file's text to console_bridge as the printf format itself (link.cpp: a material's
 /// name, an unparsable radius, length, mass or vector; pose.cpp: an unparsable xyz or rpy;
@@ -258,6 +287,7 @@ std::string inertia_problem(const Mat3& I) {
 }
 
 XmlIndex read_urdf_xml(const std::string& text, const std::string& path) {
+  check_bytes(text, path);
   TiXmlDocument doc;
   doc.Parse(text.c_str(), nullptr, TIXML_ENCODING_UTF8);
   if (doc.Error())
