@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cdcsynth/analysis/analysis.hpp"
 #include "cdcsynth/io/sha256.hpp"
 #include "cdcsynth/report/report.hpp"
 #include "cdcsynth/report/sweep.hpp"
@@ -106,6 +107,60 @@ TEST(CertifiedOutputs, SweepCertifiesFromUpperBoundsAndReportsTheSampledApart) {
   ASSERT_TRUE(m.at("worst_cell").is_object()) << "a record keeps the worst cell";
   EXPECT_LE(m.at("worst_cell").at("upper").get<double>(), m.at("upper").get<double>());
   EXPECT_TRUE(m.at("certify_seconds").is_null()) << "a record holds no clock";
+}
+
+// A bound whose every result already has an empty k_o interval with the sampled lower bounds
+// is "decided": no upper bound can change a verdict or an interval, so it gets a tenth of the
+// budget (paper3dof at 50 ms with its payload range: the tight variant's M is above 1 and its
+// Theorem 1's sides are far apart; the split variant's results hold). With the full budget
+// (--certify-all) every verdict and every certified interval's emptiness is the same.
+TEST(CertifiedOutputs, BoundsWhoseResultsAlreadyFailWithTheSampledBoundsGetATenthOfTheBudget) {
+  const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  AnalysisOptions o;
+  o.tbeta = {0.05};
+  o.variants = {LemmaVariant::Tight, LemmaVariant::Split};
+  o.budget = 2000;
+  o.certify = true;
+  o.certify_options.max_boxes = 3000;
+  const AnalysisResult cut = run_analysis(run_inputs(spec), o);
+  o.certify_options.decided_fraction = 1.0;
+  const AnalysisResult full = run_analysis(run_inputs(spec), o);
+  const BoundKind kinds[4] = {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf};
+  int decided = 0, refined = 0;
+  for (size_t v = 0; v < 2; ++v) {
+    const VariantAnalysis& a = cut.runs[0].variants[v];
+    const VariantAnalysis& b = full.runs[0].variants[v];
+    for (BoundKind k : kinds) {
+      bool all_empty = true;  // every result on this bound, with the sampled bounds
+      for (int i = 0; i < 4; ++i)
+        if (result_info(i).n_bound == k || result_info(i).m_bound == k) all_empty = all_empty && !a.conditions[i].feasible;
+      const BoundResult& x = a.bound(k);
+      const std::string what = std::string(to_string(a.variant)) + " " + to_string(k);
+      if (all_empty && b.bound(k).certify_status == "budget") {
+        ++decided;
+        EXPECT_EQ(x.certify_status, "decided") << what;
+        EXPECT_LE(x.boxes, 301) << what;  // a budget stop counts the box it stops at
+        EXPECT_GE(b.bound(k).boxes, 3000) << what;
+        EXPECT_NE(x.certify_note.find("no upper bound can change a verdict"), std::string::npos) << x.certify_note;
+        EXPECT_GE(x.upper, x.value) << what;
+      } else {
+        ++refined;
+        EXPECT_NE(x.certify_status, "decided") << what;
+        EXPECT_EQ(x.boxes, b.bound(k).boxes) << what << ": a bound a verdict rests on keeps its budget";
+        EXPECT_EQ(x.upper, b.bound(k).upper) << what;
+      }
+    }
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_EQ(a.certified_conditions[i].certified(), b.certified_conditions[i].certified()) << i;
+      EXPECT_EQ(a.certified_conditions[i].feasible, b.certified_conditions[i].feasible) << i;
+    }
+  }
+  EXPECT_GE(decided, 4) << "the tight variant's bounds were not decided: the test proves nothing";
+  EXPECT_GE(refined, 2) << "nothing kept its budget: the test proves nothing";
+  // Corollary 1 (split) has a certified k_o interval: its N and M keep their budget.
+  EXPECT_TRUE(cut.runs[0].variants[1].certified_conditions[1].feasible);
+  EXPECT_NE(cut.runs[0].variants[1].N.certify_status, "decided");
+  EXPECT_NE(cut.runs[0].variants[1].M.certify_status, "decided");
 }
 
 TEST(CertifiedOutputs, NoCertifyCallsNothingCertified) {

@@ -1,5 +1,6 @@
 #include "cdcsynth/analysis/analysis.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -40,13 +41,54 @@ void validate(const RunInputs& in, const std::vector<double>& tbeta, long budget
   if (budget < 100) throw InputError("budget", "must be at least 100 evaluations");
 }
 
+// For each bound (in `bounds`' order: per T_beta, per variant, N, M, N_inf, M_inf), why no
+// upper bound of it can change a verdict or a k_o interval, or "" when one can: every result
+// that rests on it has an empty interval already with the sampled lower bounds. The
+// conditions only tighten as N or M grow ((39), (48), (60), (69): the lower side grows with
+// N, the upper side falls with M, and the corollaries need M < 1), so the upper bounds leave
+// them empty too. Not for a variant with a vacuous bound (the paper variant: issue 11 asks
+// for its M certified as well as it can be).
+std::vector<std::string> decided_bounds(const AnalysisResult& r, const std::vector<BoundResult>& bounds) {
+  std::vector<std::string> why(bounds.size());
+  const BoundKind kinds[4] = {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf};
+  size_t k = 0;
+  for (const TbetaAnalysis& run : r.runs)
+    for (const VariantAnalysis& va : run.variants) {
+      const BoundResult* b = &bounds[k];
+      bool vacuous = false;
+      for (int j = 0; j < 4; ++j) vacuous = vacuous || b[j].vacuous || !std::isfinite(b[j].value);
+      if (!vacuous) {
+        const auto c = gain_conditions(b[0].value, b[1].value, b[2].value, b[3].value, false, r.gains,
+                                       r.rho, va.variant, va.ball, va.box, r.start);
+        for (int j = 0; j < 4; ++j) {
+          std::string because;
+          bool any = false, all_empty = true;
+          for (int i = 0; i < 4; ++i) {
+            const ResultInfo& info = result_info(i);
+            if (info.n_bound != kinds[j] && info.m_bound != kinds[j]) continue;
+            any = true;
+            all_empty = all_empty && !c[i].feasible;
+            because += (because.empty() ? "" : " and ") + c[i].label;
+          }
+          if (any && all_empty) why[k + j] = because;
+        }
+      }
+      k += 4;
+    }
+  return why;
+}
+
 // Certified upper bounds for every bound that is not vacuous, from its sampled value; a box
 // centre that beats the sampled value replaces it (value and argmax stay an attained pair).
+// A decided bound (decided_bounds) gets certify_options.decided_fraction of the budget.
 void certify_results(const std::vector<BoundTask>& tasks, std::vector<BoundResult>& bounds,
-                     const AnalysisOptions& opt, const std::function<void()>& on_done) {
+                     const std::vector<std::string>& decided, const AnalysisOptions& opt,
+                     const std::function<void()>& on_done) {
   std::vector<BoundTask> todo;
   std::vector<double> lowers;
   std::vector<size_t> index;
+  std::vector<CertifyOptions> options;
+  const double share = std::clamp(opt.certify_options.decided_fraction, 0.0, 1.0);
   for (size_t i = 0; i < tasks.size(); ++i) {
     if (bounds[i].vacuous || !std::isfinite(bounds[i].value)) {
       bounds[i].certify_status = "vacuous";
@@ -56,11 +98,26 @@ void certify_results(const std::vector<BoundTask>& tasks, std::vector<BoundResul
     todo.push_back(tasks[i]);
     lowers.push_back(bounds[i].value);
     index.push_back(i);
+    CertifyOptions o = opt.certify_options;
+    if (!decided[i].empty() && share < 1) {
+      o.max_boxes = std::max(1L, std::lround(static_cast<double>(o.max_boxes) * share));
+      o.max_seconds *= share;
+    }
+    options.push_back(o);
   }
-  const std::vector<CertifiedBound> done = certify_bounds(todo, lowers, opt.certify_options, opt.threads, on_done);
+  const std::vector<CertifiedBound> done = certify_bounds(todo, lowers, options, opt.threads, on_done);
   for (size_t j = 0; j < done.size(); ++j) {
     BoundResult& b = bounds[index[j]];
-    const CertifiedBound& c = done[j];
+    CertifiedBound c = done[j];
+    if (c.status == "budget" && options[j].max_boxes < opt.certify_options.max_boxes) {
+      std::ostringstream o;
+      o << "stopped at " << c.boxes << " boxes (" << std::lround(100 * share) << " % of the budget): "
+        << decided[index[j]] << " leave no k_o already with the sampled lower bounds (their SAMPLED "
+        << "intervals say why), so no upper bound can change a verdict or a k_o interval "
+        << "(--certify-all: the full budget)";
+      c.status = "decided";
+      c.reason = o.str();
+    }
     if (c.lower > b.value && !c.lower_x.empty()) {
       b.value = c.lower;
       b.argmax = argmax_of(*todo[j].problem, c.lower_x, c.lower_sample);
@@ -139,7 +196,7 @@ AnalysisResult run_analysis(const RunInputs& in, const AnalysisOptions& opt) {
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.certify = opt.certify;
   r.tol = opt.certify_options.tol;
-  if (opt.certify) certify_results(tasks, bounds, opt, on_done);
+  if (opt.certify) certify_results(tasks, bounds, decided_bounds(r, bounds), opt, on_done);
   r.certify_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - r.seconds;
   size_t k = 0;

@@ -1662,9 +1662,16 @@ std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
                                            const std::vector<double>& lowers,
                                            const CertifyOptions& options, int threads,
                                            const std::function<void()>& on_done) {
+  return certify_bounds(tasks, lowers, std::vector<CertifyOptions>(tasks.size(), options), threads, on_done);
+}
+
+std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
+                                           const std::vector<double>& lowers,
+                                           const std::vector<CertifyOptions>& options, int threads,
+                                           const std::function<void()>& on_done) {
   std::vector<CertifiedBound> results(tasks.size());
   parallel_for(tasks.size(), threads, [&](size_t i) {
-    results[i] = certify_bound(tasks[i], i < lowers.size() ? lowers[i] : 0.0, options);
+    results[i] = certify_bound(tasks[i], i < lowers.size() ? lowers[i] : 0.0, options.at(i));
     if (on_done) on_done();
   });
   return results;

@@ -64,7 +64,9 @@ void bounds_tables(std::ostringstream& o, const json& j) {
        "bound** of the true maximum); "
     << (proven ? "`upper` is proven by interval branch and bound over the same set (`docs/analysis.md` §4a), "
                  "stopped at a relative gap of " + num(j.at("analysis").at("tol")) +
-                     " (`converged`) or at the box budget (`budget`). "
+                     " (`converged`), at the box budget (`budget`), or at a tenth of it (`decided`: every "
+                     "result that rests on the bound has no k_o already with the sampled lower bounds, so no "
+                     "upper bound could change a verdict; `--certify-all` gives it the full budget). "
                : "no upper bound was computed (`--no-certify`). ")
     << "`vacuous` marks a maximum over a neighbourhood that contains every configuration.\n\n";
   for (const json& run : j.at("analysis").at("runs")) {

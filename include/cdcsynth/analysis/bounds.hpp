@@ -61,7 +61,7 @@ struct BoundResult {
   double gap = std::numeric_limits<double>::infinity();  // (upper - value) / value
   long boxes = 0;
   double certify_seconds = 0;
-  std::string certify_status = "not run";  // converged | budget | vacuous | unsupported | not run
+  std::string certify_status = "not run";  // converged | budget | decided | vacuous | unsupported | not run
   std::string certify_note;
   // Per held-sample cell (CellBound above), in time order; the sampled value counts as
   // attained in its argmax's cell. Empty when not certified.

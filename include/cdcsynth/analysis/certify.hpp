@@ -27,6 +27,11 @@ struct CertifyOptions {
   // With more (puma560: 23 + 6, the Panda): the form over the 13 box coordinates of largest
   // remainder share, chosen per box, on the face where the others are at the centre
   bool second_order_subset = true;
+  // run_analysis (analysis.cpp): a bound whose every result already has an empty k_o interval
+  // with the sampled lower bounds gets this share of max_boxes and max_seconds ("decided": no
+  // upper bound can change a verdict or an interval). 1: every bound the full budget
+  // (--certify-all).
+  double decided_fraction = 0.1;
 };
 
 struct CertifiedBound {
@@ -36,7 +41,7 @@ struct CertifiedBound {
   double gap = std::numeric_limits<double>::infinity();    // (upper - lower) / lower
   long boxes = 0;
   double seconds = 0;
-  std::string status = "budget";  // converged | budget | unsupported
+  std::string status = "budget";  // converged | budget | unsupported (analysis.cpp adds decided)
   std::string reason;             // for unsupported: why no upper bound was attempted
   std::vector<double> lower_x;    // full layout of the lower point when a box centre beat `lower`
   int lower_sample = -1;
@@ -81,6 +86,11 @@ BoxCoefficients certify_box_coefficients(const BoundTask& task, int cell, const 
 std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
                                            const std::vector<double>& lowers,
                                            const CertifyOptions& options, int threads = 2,
+                                           const std::function<void()>& on_done = {});
+/// The same, each task with its own options (`options[i]` for `tasks[i]`).
+std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
+                                           const std::vector<double>& lowers,
+                                           const std::vector<CertifyOptions>& options, int threads = 2,
                                            const std::function<void()>& on_done = {});
 
 }  // namespace cdcsynth
