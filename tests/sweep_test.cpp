@@ -131,6 +131,9 @@ TEST(Sweep, RefusesToMixSweeps) {
   SweepRun resume = f.quiet();
   resume.resume = true;
   EXPECT_THROW(f.sweep(other, dir, resume), InputError);  // other options
+  SweepOptions all = f.options();
+  all.certify_options.decided_fraction = 1.0;  // --certify-all: decided bounds' budget differs
+  EXPECT_THROW(f.sweep(all, dir, resume), InputError);
   EXPECT_THROW(run_sweep(f.spec, "0000", f.options(), dir, resume), InputError);  // other spec
   EXPECT_THROW(f.sweep(f.options(), dir, f.quiet()), InputError);  // same, no --resume
   // Shards of two different sweeps do not merge.

@@ -73,6 +73,8 @@ void check_identity_(const json& id) {
     need_number(c, "tol", "sweep.certify");
     need(c, "boxes_per_bound", "sweep.certify", "an integer", [](const json& v) { return v.is_number_integer(); });
     need_number_or_null(c, "seconds_per_bound", "sweep.certify");
+    // Absent in a sweep written before decided bounds (it then differs from every new one).
+    if (c.contains("decided_fraction")) need_number(c, "decided_fraction", "sweep.certify");
   }
 }
 
