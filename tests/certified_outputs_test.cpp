@@ -111,14 +111,15 @@ TEST(CertifiedOutputs, SweepCertifiesFromUpperBoundsAndReportsTheSampledApart) {
 
 // A bound whose every result already has an empty k_o interval with the sampled lower bounds
 // is "decided": no upper bound can change a verdict or an interval, so it gets a tenth of the
-// budget (paper3dof at 50 ms with its payload range: the tight variant's M is above 1 and its
-// Theorem 1's sides are far apart; the split variant's results hold). With the full budget
-// (--certify-all) every verdict and every certified interval's emptiness is the same.
+// budget (paper3dof at 50 ms with its payload range: the paper variant's N is vacuous, the
+// tight variant's M is above 1 and its Theorem 1's sides are far apart; the split variant's
+// Corollary 1 has an interval). With the full budget (--certify-all) every verdict and every
+// certified interval's emptiness is the same.
 TEST(CertifiedOutputs, BoundsWhoseResultsAlreadyFailWithTheSampledBoundsGetATenthOfTheBudget) {
   const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
   AnalysisOptions o;
   o.tbeta = {0.05};
-  o.variants = {LemmaVariant::Tight, LemmaVariant::Split};
+  o.variants = {LemmaVariant::Paper, LemmaVariant::Tight, LemmaVariant::Split};
   o.budget = 2000;
   o.certify = true;
   o.certify_options.max_boxes = 3000;
@@ -127,7 +128,7 @@ TEST(CertifiedOutputs, BoundsWhoseResultsAlreadyFailWithTheSampledBoundsGetATent
   const AnalysisResult full = run_analysis(run_inputs(spec), o);
   const BoundKind kinds[4] = {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf};
   int decided = 0, refined = 0;
-  for (size_t v = 0; v < 2; ++v) {
+  for (size_t v = 0; v < 3; ++v) {
     const VariantAnalysis& a = cut.runs[0].variants[v];
     const VariantAnalysis& b = full.runs[0].variants[v];
     for (BoundKind k : kinds) {
@@ -155,12 +156,13 @@ TEST(CertifiedOutputs, BoundsWhoseResultsAlreadyFailWithTheSampledBoundsGetATent
       EXPECT_EQ(a.certified_conditions[i].feasible, b.certified_conditions[i].feasible) << i;
     }
   }
-  EXPECT_GE(decided, 4) << "the tight variant's bounds were not decided: the test proves nothing";
+  EXPECT_GE(decided, 6) << "the paper variant's M, M_inf and the tight variant's bounds were not decided";
+  EXPECT_EQ(cut.runs[0].variants[0].M.certify_status, "decided");  // the paper variant: N is vacuous
   EXPECT_GE(refined, 2) << "nothing kept its budget: the test proves nothing";
   // Corollary 1 (split) has a certified k_o interval: its N and M keep their budget.
-  EXPECT_TRUE(cut.runs[0].variants[1].certified_conditions[1].feasible);
-  EXPECT_NE(cut.runs[0].variants[1].N.certify_status, "decided");
-  EXPECT_NE(cut.runs[0].variants[1].M.certify_status, "decided");
+  EXPECT_TRUE(cut.runs[0].variants[2].certified_conditions[1].feasible);
+  EXPECT_NE(cut.runs[0].variants[2].N.certify_status, "decided");
+  EXPECT_NE(cut.runs[0].variants[2].M.certify_status, "decided");
 }
 
 TEST(CertifiedOutputs, NoCertifyCallsNothingCertified) {

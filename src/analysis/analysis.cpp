@@ -46,8 +46,10 @@ void validate(const RunInputs& in, const std::vector<double>& tbeta, long budget
 // that rests on it has an empty interval already with the sampled lower bounds. The
 // conditions only tighten as N or M grow ((39), (48), (60), (69): the lower side grows with
 // N, the upper side falls with M, and the corollaries need M < 1), so the upper bounds leave
-// them empty too. Not for a variant with a vacuous bound (the paper variant: issue 11 asks
-// for its M certified as well as it can be).
+// them empty too. The paper variant included: its N and N_inf are vacuous (astronomically
+// large), so its M and M_inf are decided whenever the spec's gains leave no k_o, and then get
+// "not certified within the decided budget, with the reason" (issue 11 §6) unless --certify-all.
+// A variant with a non-finite sampled bound is left alone.
 std::vector<std::string> decided_bounds(const AnalysisResult& r, const std::vector<BoundResult>& bounds) {
   std::vector<std::string> why(bounds.size());
   const BoundKind kinds[4] = {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf};
@@ -55,11 +57,12 @@ std::vector<std::string> decided_bounds(const AnalysisResult& r, const std::vect
   for (const TbetaAnalysis& run : r.runs)
     for (const VariantAnalysis& va : run.variants) {
       const BoundResult* b = &bounds[k];
-      bool vacuous = false;
-      for (int j = 0; j < 4; ++j) vacuous = vacuous || b[j].vacuous || !std::isfinite(b[j].value);
-      if (!vacuous) {
-        const auto c = gain_conditions(b[0].value, b[1].value, b[2].value, b[3].value, false, r.gains,
-                                       r.rho, va.variant, va.ball, va.box, r.start);
+      bool finite = true;
+      for (int j = 0; j < 4; ++j) finite = finite && std::isfinite(b[j].value);
+      if (finite) {
+        const auto c = gain_conditions(b[0].value, b[1].value, b[2].value, b[3].value,
+                                       b[0].vacuous || b[2].vacuous, r.gains, r.rho, va.variant, va.ball,
+                                       va.box, r.start);
         for (int j = 0; j < 4; ++j) {
           std::string because;
           bool any = false, all_empty = true;
