@@ -60,7 +60,6 @@ int run_synth(const std::vector<std::string>& args) {
     ("tol", po::value<double>()->default_value(0.01), "certified bounds of the verification: stop when upper <= (1 + tol) lower (M, M_inf below 1: also 1 - upper >= (1 - lower)/(1 + tol))")
     ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 40000)")
     ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit)")
-    ("certify-all", "certified bounds: the full budget also for bounds whose results already fail with the sampled lower bounds (by default a tenth)")
     ("no-certify", "verify with sampled lower bounds only (faster); then nothing is called certified")
     ("threads", po::value<long>()->default_value(2), "worker threads")
     ("json", po::value<std::string>(), "write every number to this JSON file")
@@ -119,7 +118,6 @@ int run_synth(const std::vector<std::string>& args) {
   o.certify = !vm.count("no-certify");
   o.certify_options.tol = vm["tol"].as<double>();
   if (!(o.certify_options.tol > 0 && o.certify_options.tol < 1)) throw InputError("--tol", "must be in (0, 1), e.g. 0.01 for 1 %");
-  if (vm.count("certify-all")) o.certify_options.decided_fraction = 1.0;
   if (vm.count("certify-budget")) o.certify_options.max_boxes = ranged_option(vm, "certify-budget", 1, limits::kMaxBudget);
   if (vm.count("certify-seconds")) {
     const double sec = vm["certify-seconds"].as<double>();

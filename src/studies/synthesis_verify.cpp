@@ -153,6 +153,12 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
   ao.threads = o.threads;
   ao.certify = o.certify;  // the verification proves upper bounds; (Delta, k_o) are chosen from them
   ao.certify_options = o.certify_options;
+  // Every bound to its full budget: (Delta, k_o) are chosen from these upper bounds after the
+  // analysis, which runs with placeholders for them, so a bound "decided" at the placeholders
+  // (run_analysis: no k_o for them) may still be the one a chosen Delta rests on. With a
+  // tenth of the budget for such bounds the paper3dof 0-0.3 kg synth answered k_o = 250
+  // instead of 69.4 rad/s^2.
+  ao.certify_options.decided_fraction = 1.0;
   for (int round = 1; round <= 4; ++round) {
     out.search_rounds = round;
     const Evaluation best = *s.best();
