@@ -120,9 +120,9 @@ TEST(CertifiedOutputs, BoundsWhoseResultsAlreadyFailWithTheSampledBoundsGetATent
   AnalysisOptions o;
   o.tbeta = {0.05};
   o.variants = {LemmaVariant::Paper, LemmaVariant::Tight, LemmaVariant::Split};
-  o.budget = 2000;
+  o.budget = 1000;
   o.certify = true;
-  o.certify_options.max_boxes = 3000;
+  o.certify_options.max_boxes = 1500;
   const AnalysisResult cut = run_analysis(run_inputs(spec), o);
   o.certify_options.decided_fraction = 1.0;
   const AnalysisResult full = run_analysis(run_inputs(spec), o);
@@ -140,8 +140,8 @@ TEST(CertifiedOutputs, BoundsWhoseResultsAlreadyFailWithTheSampledBoundsGetATent
       if (all_empty && b.bound(k).certify_status == "budget") {
         ++decided;
         EXPECT_EQ(x.certify_status, "decided") << what;
-        EXPECT_LE(x.boxes, 301) << what;  // a budget stop counts the box it stops at
-        EXPECT_GE(b.bound(k).boxes, 3000) << what;
+        EXPECT_LE(x.boxes, 151) << what;  // a budget stop counts the box it stops at
+        EXPECT_GE(b.bound(k).boxes, 1500) << what;
         EXPECT_NE(x.certify_note.find("no upper bound can change a verdict"), std::string::npos) << x.certify_note;
         EXPECT_GE(x.upper, x.value) << what;
       } else {
