@@ -380,6 +380,13 @@ TEST(Urdf, ALinkWithTwoParentsOrALoopIsRefusedBeforeUrdfdomParsesIt) {
   EXPECT_NE(found.find("link 'panda_link2' is already the child of joint"), std::string::npos) << found;
 }
 
+// A base link and one link "a" on revolute joint j1 (three lines from line 2 of the file):
+// `in_link` goes inside <link name="a">, `xyz` is the joint's origin.
+static std::string one_joint_arm(const std::string& in_link = "", const std::string& xyz = "0 0 0") {
+  return "<link name=\"base\"/>\n<link name=\"a\">" + inertial(1, "0 0 0.1", kI) + in_link + "</link>\n" +
+         joint("j1", "revolute", "base", "a", xyz, "0 0 0", "0 0 1", "<limit " + kLim + "/>");
+}
+
 // fuzz_urdf found it (CI, stop 27; tests/fuzz/regressions/urdf_percent_format.urdf is the same
 // kind of input written by hand): urdfdom 3.0 prints some attribute values as the printf format
 // itself, so a material named "%s%n" crashed it. Such a '%' is refused, with its line and
@@ -391,15 +398,13 @@ TEST(Urdf, APercentSignUrdfdomWouldPrintAsAFormatIsRefusedBeforeItParses) {
   EXPECT_NE(found.find("r.urdf:3: <material> name: '%s%s%s%s%s%s%s%s%n' contains '%'"), std::string::npos)
       << found;
   EXPECT_EQ(found.find("urdfdom:"), std::string::npos) << found;  // refused before urdfdom parsed it
-  const std::string link1 = "<link name=\"a\">" + inertial(1, "0 0 0.1", kI) + "</link>\n";
   struct Case {
     std::string name, body, expected;
   } cases[] = {
       {"link_name", "<link name=\"base\"/>\n<link name=\"a%d\">" + inertial(1, "0 0 0.1", kI) + "</link>\n" +
                         joint("j1", "revolute", "base", "a%d", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>"),
        "r.urdf:3: <link> name: 'a%d' contains '%'"},
-      {"origin", "<link name=\"base\"/>\n" + link1 +
-                     joint("j1", "revolute", "base", "a", "0 0 %x", "0 0 0", "0 0 1", "<limit " + kLim + "/>"),
+      {"origin", one_joint_arm("", "0 0 %x"),
        "r.urdf:4: <origin> xyz: '0 0 %x' contains '%'"},
   };
   for (const Case& c : cases) {
@@ -407,10 +412,8 @@ TEST(Urdf, APercentSignUrdfdomWouldPrintAsAFormatIsRefusedBeforeItParses) {
     EXPECT_NE(msg.find(c.expected), std::string::npos) << c.name << ": " << msg;
   }
   // A mesh file name with a URL escape loads: urdfdom only stores it.
-  const std::string mesh = "<link name=\"base\"/>\n<link name=\"a\">" + inertial(1, "0 0 0.1", kI) +
-                           "<visual><geometry><mesh filename=\"package://r/my%20arm.stl\"/></geometry></visual>"
-                           "</link>\n" +
-                           joint("j1", "revolute", "base", "a", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>");
+  const std::string mesh =
+      one_joint_arm("<visual><geometry><mesh filename=\"package://r/my%20arm.stl\"/></geometry></visual>");
   EXPECT_EQ(load_spec(write_case("percent_mesh", "<robot name=\"t\">\n" + mesh + "</robot>\n")).robot.dof(), 1);
 }
 
@@ -424,8 +427,7 @@ TEST(Urdf, BytesTinyXmlCannotReadSafelyAreRefusedWithTheirLine) {
       "utf8_found", test::read_file(test::source_path("tests/fuzz/regressions/urdf_cut_utf8_overflow.urdf"))));
   EXPECT_NE(found.find("byte 0xD0 starts a 2-byte UTF-8 character that the file ends before completing"),
             std::string::npos) << found;
-  const std::string body = "<link name=\"base\"/>\n<link name=\"a\">" + inertial(1, "0 0 0.1", kI) + "</link>\n" +
-                           joint("j1", "revolute", "base", "a", "0 0 0", "0 0 0", "0 0 1", "<limit " + kLim + "/>");
+  const std::string body = one_joint_arm();
   const std::string latin1 = message_of(
       write_case("utf8_latin1", "<robot name=\"t\">\n<!-- caf\xE9-->\n" + body + "</robot>\n"));
   EXPECT_NE(latin1.find("r.urdf:2: XML: byte 0xE9 starts a 3-byte UTF-8 character that the file does not complete"),

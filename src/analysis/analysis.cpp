@@ -14,6 +14,9 @@
 namespace cdcsynth {
 namespace {
 
+// The four bounds of a variant, in the order tasks and bounds are laid out.
+constexpr BoundKind kKinds[4] = {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf};
+
 // The start of the motion with the run's gains: e(t0), e'(t0) and s(t0) = e'(t0) + K_v e(t0).
 InitialState initial_state(const RunInputs& in, const ProposedGains& gains) {
   const auto traj = make_trajectory(in.trajectory, in.dof());
@@ -52,7 +55,6 @@ void validate(const RunInputs& in, const std::vector<double>& tbeta, long budget
 // A variant with a non-finite sampled bound is left alone.
 std::vector<std::string> decided_bounds(const AnalysisResult& r, const std::vector<BoundResult>& bounds) {
   std::vector<std::string> why(bounds.size());
-  const BoundKind kinds[4] = {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf};
   size_t k = 0;
   for (const TbetaAnalysis& run : r.runs)
     for (const VariantAnalysis& va : run.variants) {
@@ -68,7 +70,7 @@ std::vector<std::string> decided_bounds(const AnalysisResult& r, const std::vect
           bool any = false, all_empty = true;
           for (int i = 0; i < 4; ++i) {
             const ResultInfo& info = result_info(i);
-            if (info.n_bound != kinds[j] && info.m_bound != kinds[j]) continue;
+            if (info.n_bound != kKinds[j] && info.m_bound != kKinds[j]) continue;
             any = true;
             all_empty = all_empty && !c[i].feasible;
             because += (because.empty() ? "" : " and ") + c[i].label;
@@ -161,7 +163,6 @@ AnalysisResult run_analysis(const RunInputs& in, const AnalysisOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<DisturbanceProblem>> problems;
   std::vector<BoundTask> tasks;
-  const BoundKind kinds[4] = {BoundKind::N, BoundKind::M, BoundKind::N_inf, BoundKind::M_inf};
   for (double tb : tbeta) {
     problems.push_back(std::make_unique<DisturbanceProblem>(make_disturbance_problem(
         *in.robot, *in.uncertainty, in.trajectory, gains, tb, in.sampling.talpha)));
@@ -171,7 +172,7 @@ AnalysisResult run_analysis(const RunInputs& in, const AnalysisOptions& opt) {
       va.variant = v;
       va.ball = neighbourhood(r.lemma, v, false, gains.gamma);
       va.box = neighbourhood(r.lemma, v, true, gains.gamma);
-      for (BoundKind k : kinds) {
+      for (BoundKind k : kKinds) {
         BoundTask t;
         t.problem = problems.back().get();
         t.neighbourhood = (k == BoundKind::N || k == BoundKind::M) ? va.ball : va.box;

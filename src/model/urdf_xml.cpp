@@ -5,14 +5,12 @@
 #include <tinyxml.h>
 
 #include <Eigen/Eigenvalues>
-#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <map>
 #include <sstream>
-#include <vector>
 
 #include "cdcsynth/io/errors.hpp"
 #include "cdcsynth/model/urdf.hpp"
@@ -234,28 +232,28 @@ void check_bytes(const std::string& text, const std::string& path) {
 /// name, an unparsable radius, length, mass or vector; pose.cpp: an unparsable xyz or rpy;
 /// model.cpp: the version), so a value like "%s%n" made it read and write through arguments
 /// that were never passed: a crash (found by fuzz_urdf), or worse. Only a mesh's or texture's
-/// `filename` is stored and never printed, so a URL-escaped "%20" there stays allowed. The
-/// walk is iterative so that a deeply nested hostile file cannot overflow the stack.
-void check_no_format_text(const TiXmlElement* robot, const std::string& path) {
-  std::vector<const TiXmlElement*> todo{robot};
-  while (!todo.empty()) {
-    const TiXmlElement* e = todo.back();
-    todo.pop_back();
-    for (const TiXmlAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+/// `filename` is stored and never printed, so a URL-escaped "%20" there stays allowed.
+/// TinyXML's visitor walks the elements in document order, so the first offending attribute is
+/// the one named (its recursion is no deeper than the parse's own).
+class FormatTextCheck : public TiXmlVisitor {
+ public:
+  explicit FormatTextCheck(const std::string& path) : path_(path) {}
+  bool VisitEnter(const TiXmlElement& e, const TiXmlAttribute* first) override {
+    for (const TiXmlAttribute* a = first; a; a = a->Next()) {
       const std::string name = a->Name();
       if (name == "filename" || !std::strchr(a->Value(), '%')) continue;
-      throw InputError(path, a->Row() > 0 ? a->Row() : e->Row(), "<" + std::string(e->Value()) + "> " + name,
+      throw InputError(path_, a->Row() > 0 ? a->Row() : e.Row(), "<" + std::string(e.Value()) + "> " + name,
                        "'" + std::string(a->Value()) +
                            "' contains '%', which is not allowed in a URDF attribute here: urdfdom 3.0 "
                            "prints such values as printf formats, so a '%' can crash it (only a "
                            "mesh's or texture's filename may contain one)");
     }
-    // Children pushed last first, so the file's first offending attribute is the one named.
-    const std::size_t at = todo.size();
-    for (const TiXmlElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) todo.push_back(c);
-    std::reverse(todo.begin() + static_cast<std::ptrdiff_t>(at), todo.end());
+    return true;
   }
-}
+
+ private:
+  const std::string& path_;
+};
 
 }  // namespace
 
@@ -297,7 +295,8 @@ XmlIndex read_urdf_xml(const std::string& text, const std::string& path) {
   if (!robot || robot->ValueStr() != "robot")
     throw InputError(path, robot ? robot->Row() : 1, "XML",
                      "the root element must be <robot>");
-  check_no_format_text(robot, path);
+  FormatTextCheck format_text(path);
+  robot->Accept(&format_text);
   Reader rd(path);
   XmlIndex index;
   for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link")) {
