@@ -143,6 +143,7 @@ TEST(CertifiedOutputs, BoundsWhoseResultsAlreadyFailWithTheSampledBoundsGetATent
         EXPECT_LE(x.boxes, 151) << what;  // a budget stop counts the box it stops at
         EXPECT_GE(b.bound(k).boxes, 1500) << what;
         EXPECT_NE(x.certify_note.find("no upper bound can change a verdict"), std::string::npos) << x.certify_note;
+        EXPECT_NE(x.certify_note.find("first-order forms only"), std::string::npos) << x.certify_note;
         EXPECT_GE(x.upper, x.value) << what;
       } else {
         ++refined;

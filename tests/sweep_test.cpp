@@ -134,6 +134,9 @@ TEST(Sweep, RefusesToMixSweeps) {
   SweepOptions all = f.options();
   all.certify_options.decided_fraction = 1.0;  // --certify-all: decided bounds' budget differs
   EXPECT_THROW(f.sweep(all, dir, resume), InputError);
+  SweepOptions so = f.options();
+  so.certify_options.decided_second_order = true;  // decided bounds' forms differ
+  EXPECT_THROW(f.sweep(so, dir, resume), InputError);
   EXPECT_THROW(run_sweep(f.spec, "0000", f.options(), dir, resume), InputError);  // other spec
   EXPECT_THROW(f.sweep(f.options(), dir, f.quiet()), InputError);  // same, no --resume
   // Shards of two different sweeps do not merge.

@@ -107,6 +107,10 @@ void certify_results(const std::vector<BoundTask>& tasks, std::vector<BoundResul
     if (!decided[i].empty() && share < 1) {
       o.max_boxes = std::max(1L, std::lround(static_cast<double>(o.max_boxes) * share));
       o.max_seconds *= share;
+      // The second-order form closes a bound's last percent near its lower bound, at about three
+      // times a first-order box; a decided bound's last percent changes nothing (puma560's default
+      // analyze: 49.5 -> 34.6 s; docs/analysis.md §4a, "Decided bounds").
+      o.second_order = o.second_order && o.decided_second_order;
     }
     options.push_back(o);
   }
@@ -116,7 +120,8 @@ void certify_results(const std::vector<BoundTask>& tasks, std::vector<BoundResul
     CertifiedBound c = done[j];
     if (c.status == "budget" && options[j].max_boxes < opt.certify_options.max_boxes) {
       std::ostringstream o;
-      o << "stopped at " << c.boxes << " boxes (" << std::lround(100 * share) << " % of the budget): "
+      o << "stopped at " << c.boxes << " boxes (" << std::lround(100 * share) << " % of the budget"
+        << (options[j].second_order ? "" : ", first-order forms only") << "): "
         << decided[index[j]] << " leave no k_o already with the sampled lower bounds (their SAMPLED "
         << "intervals say why), so no upper bound can change a verdict or a k_o interval "
         << "(--certify-all: the full budget)";

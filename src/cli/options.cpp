@@ -134,7 +134,7 @@ void add_certify_options(po::options_description& opts) {
     ("tol", po::value<double>()->default_value(CertifyOptions{}.tol), "certified bounds: stop when upper <= (1 + tol) lower, and for M, M_inf below 1 when 1 - upper >= (1 - lower)/(1 + tol) (default 1 %)")
     ("certify-budget", po::value<long>(), "certified bounds: boxes per bound at most (default 40000)")
     ("certify-seconds", po::value<double>(), "certified bounds: wall seconds per bound at most (default: no limit, so results do not depend on the load)")
-    ("certify-all", "certified bounds: the full budget for every bound, also for those whose results already fail with the sampled lower bounds (by default these get a tenth: no upper bound could change their verdict)")
+    ("certify-all", "certified bounds: the full budget for every bound, also for those whose results already fail with the sampled lower bounds (by default these get a tenth, with first-order forms only: no upper bound could change their verdict)")
     ("no-certify", "sampled lower bounds only (faster); then nothing is called certified");
 }
 

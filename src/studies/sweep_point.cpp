@@ -66,12 +66,13 @@ std::vector<size_t> shard_points(const SweepOptions& o) {
 namespace {
 // What the certification of every point depends on (null seconds: no wall-clock limit;
 // decided_fraction: the budget share of a bound whose results already fail with the sampled
-// bounds, 1 with --certify-all, so a sweep resumed with the other choice is refused, not mixed).
+// bounds, 1 with --certify-all, so a sweep resumed with the other choice is refused, not mixed;
+// decided_second_order: whether such a bound runs the second-order form).
 json certify_identity(const SweepOptions& o) {
   const CertifyOptions& c = o.certify_options;
   return {{"enabled", o.certify}, {"tol", c.tol}, {"boxes_per_bound", c.max_boxes},
           {"seconds_per_bound", std::isfinite(c.max_seconds) ? json(c.max_seconds) : json(nullptr)},
-          {"decided_fraction", c.decided_fraction}};
+          {"decided_fraction", c.decided_fraction}, {"decided_second_order", c.decided_second_order}};
 }
 
 // A record holds no clock and no per-cell columns: its bytes depend on the options and the

@@ -32,6 +32,9 @@ struct CertifyOptions {
   // upper bound can change a verdict or an interval). 1: every bound the full budget
   // (--certify-all).
   double decided_fraction = 0.1;
+  // A decided bound with the second-order form (above); false: first-order forms only, about a
+  // third of the time per box near the lower bound, for a looser bound no verdict rests on.
+  bool decided_second_order = false;
 };
 
 struct CertifiedBound {
