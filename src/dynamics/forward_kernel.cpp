@@ -326,7 +326,7 @@ class KernelN final : public ForwardKernel::Impl {
       f[i] = mass_[i] * acc[i] + cross(dw[i], hh) + cross(w[i], cross(w[i], hh));
       n[i] = I_[i] * dw[i] + cross(w[i], I_[i] * w[i]) + cross(hh, acc[i]);
     };
-    if (N > 1) {
+    if constexpr (N > 1) {
       // Body 1: its parent has w = (0, 0, qd_0) and no angular acceleration, so
       // wp x (wp x p) = -qd_0^2 (p_x, p_y, 0).
       const V3 p = p_[1];
@@ -371,10 +371,13 @@ class KernelN final : public ForwardKernel::Impl {
       } else {
         // Body 0: w x (I w) has no z component for w along z.
         out[0] = h_[0].x * acc[0].y - h_[0].y * acc[0].x + nc.z;
-        if (!P1Zero) out[0] += p_[1].x * fc.y - p_[1].y * fc.x;
+        // N > 1 whenever this runs (j >= 1); the constexpr keeps p_[1] out of KernelN<1>'s code.
+        if constexpr (N > 1) {
+          if (!P1Zero) out[0] += p_[1].x * fc.y - p_[1].y * fc.x;
+        }
       }
     }
-    if (N == 1) out[0] = h_[0].x * acc[0].y - h_[0].y * acc[0].x;
+    if constexpr (N == 1) out[0] = h_[0].x * acc[0].y - h_[0].y * acc[0].x;
   }
 
   /// D(q) by the composite-rigid-body algorithm; the composite of body i is moved to its
