@@ -550,6 +550,43 @@ TEST(IntervalDynamics, BlocksAffineBoxUpperIsAboveTheMaximumAndMostlyBelowCorePl
   EXPECT_GE(below, 60);
 }
 
+// A box over several held-sample cells (certify.cpp's root boxes) evaluates with held_last: the
+// held q''bar_d, h^_d and D^_d enter as their hulls over samples k..held_last, so at any point the
+// enclosures of n and dD contain the values with each of those samples held. Without the hulls
+// (sample k only) they would not: checked too, so the test is not vacuous.
+TEST(IntervalDynamics, HeldSampleHullsContainEverySamplesValue) {
+  const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
+  const int n = pr.n, dim = pr.dimension();
+  DisturbanceEvaluator ev(pr);
+  DisturbanceEnclosure<Interval> hulls(pr), one(pr);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int outside_one = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const int k = static_cast<int>((0.5 + 0.5 * u(rng)) * (pr.samples() - 6)), last = k + 4;
+    std::vector<double> x(dim, 0.0);
+    x[0] = pr.sample_time(k) + (0.5 + 0.5 * u(rng)) * (pr.sample_time(last + 1) - pr.sample_time(k));
+    for (int i = 1; i < 1 + 3 * n; ++i) x[i] = 0.05 * u(rng);
+    for (int j = 0; j < pr.p; ++j) x[1 + 3 * n + j] = pr.uncertainty.parameters[j].bound * u(rng);
+    x[dim - 1] = pr.uncertainty.payload_min + (0.5 + 0.5 * u(rng)) * (pr.uncertainty.payload_max - pr.uncertainty.payload_min);
+    std::vector<Interval> X(dim);
+    for (int j = 0; j < dim; ++j) X[j] = Interval(x[j]);
+    hulls.held_last = last;
+    ASSERT_TRUE(hulls.evaluate(X.data(), k, true));
+    ASSERT_TRUE(one.evaluate(X.data(), k, true));
+    for (int j = k; j <= last; ++j) {
+      const DisturbanceValue& v = ev.evaluate(x.data(), j, true);
+      for (int i = 0; i < n; ++i) {
+        EXPECT_TRUE(hulls.n[i].contains(v.n[i])) << "sample " << j << " of " << k << ".." << last << ", n_" << i;
+        outside_one += !one.n[i].contains(v.n[i]);
+        for (int c = 0; c < n; ++c) EXPECT_TRUE(hulls.dD(i, c).contains(v.dD(i, c))) << "sample " << j << ", dD";
+      }
+    }
+  }
+  EXPECT_GT(outside_one, 20) << "the samples' values are inside one sample's enclosure: the test proves nothing";
+}
+
 }  // namespace
 // The spectral-norm bound of a rectangular matrix (a block of the N bound's linear part is
 // n x width, width up to 2n): at or above the largest singular value and close to it, for

@@ -98,6 +98,7 @@ void check_against_scan(Spec spec, LemmaVariant variant, BoundKind kind, double 
   const bool need_n = kind == BoundKind::N || kind == BoundKind::N_inf;
   std::vector<double> x(pr.dimension(), 0.0);
   double scan = 0;
+  std::vector<double> cell_scan(pr.samples(), 0.0);  // per held-sample cell
   auto ball = [&](VecN& v, double radius, bool surface) {
     v *= (surface ? 1.0 : u(rng)) * radius / v.norm();
   };
@@ -131,9 +132,23 @@ void check_against_scan(Spec spec, LemmaVariant variant, BoundKind kind, double 
     const double f = kind == BoundKind::M ? v.norm_dD : kind == BoundKind::M_inf ? v.sum_dD
                    : kind == BoundKind::N ? v.norm_n : v.sum_n;
     scan = std::max(scan, f);
+    const int k = pr.sample_index(x[0]);
+    cell_scan[k] = std::max(cell_scan[k], f);
   }
   EXPECT_GE(c.upper, scan);
   EXPECT_GT(scan, 0.5 * c.lower);  // the scan saw the same magnitude (the test is not vacuous)
+  // each cell's proven bound (boxes over several cells count for each of them) above its values
+  ASSERT_EQ(c.cells.size(), static_cast<size_t>(pr.samples()));
+  for (int k = 0; k < pr.samples(); ++k) EXPECT_GE(c.cells[k].upper, cell_scan[k]) << "cell " << k;
+  // the attained lower bound, where a box centre gave it: its t in its cell, its value again
+  if (!c.lower_x.empty()) {
+    EXPECT_GE(c.lower_x[0], c.cells[c.lower_sample].t_lo);
+    EXPECT_LE(c.lower_x[0], c.cells[c.lower_sample].t_hi);
+    const DisturbanceValue& v = ev.evaluate(c.lower_x.data(), c.lower_sample, need_n);
+    const double f = kind == BoundKind::M ? v.norm_dD : kind == BoundKind::M_inf ? v.sum_dD
+                   : kind == BoundKind::N ? v.norm_n : v.sum_n;
+    EXPECT_NEAR(f, c.lower, 1e-12 * c.lower);
+  }
 }
 
 void check_against_scan(const std::string& spec_file, LemmaVariant variant, BoundKind kind, double tbeta,
@@ -171,6 +186,24 @@ TEST(Certify, Paper3dofSplitNConvergesAboveEverySampledValue) {
 // The tight variant's joint ball [e; e'] (e' handled exactly inside it) and N_inf's boxes.
 TEST(Certify, Paper3dofTightNIsAboveEverySampledValue) {
   check_against_scan("specs/paper3dof.yaml", LemmaVariant::Tight, BoundKind::N, 0.05, 0.0, 1e9, false, 15000);
+}
+// At 10 ms the root boxes cover five cells each (CertifyOptions::root_span) and split their cells
+// in two when t is chosen: every cell's bound and the whole above what a scan finds.
+TEST(Certify, Paper3dofBoxesOverSeveralCellsAt10msAreAboveEverySampledValue) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Tight, BoundKind::N, 0.01, 0.0, 1e9, false, 6000);
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N_inf, 0.01, 0.5, 1e9, false, 3000);
+  // and they are in effect: the tight variant's N at 10 ms, where every cell's tree grew to about
+  // the same bound, gets a lower one from the same boxes (4.33 against 11.3 % at 40 000 boxes)
+  Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  spec.uncertainty.payload_max = 0;
+  const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, 0.01);
+  const BoundTask task = make_task(pr, L, LemmaVariant::Tight, BoundKind::N, spec.gains.gamma);
+  const double lower = compute_bound(task).value;
+  CertifyOptions roots, cells;
+  roots.max_boxes = cells.max_boxes = 6000;
+  cells.root_span = 0;
+  EXPECT_LT(certify_bound(task, lower, roots).upper, certify_bound(task, lower, cells).upper);
 }
 // N_inf with the payload converges since its e' part is bounded over cells of the e' box
 // together with the quadratic part (bound(); 7657 boxes at 21 December 2026, 1.98 % after 40 000
@@ -267,17 +300,31 @@ struct NearMaximum {
 // their balls or boxes leave): up to 4000 points of the set (`inside` counts them), half of
 // them with e' and s on their spheres or vertices, where maxima are, from `start` if given
 // (a point of the box), then a random ascent from the best one, inside the box and the balls.
+// With `last` > at.cell, t's z spans cells at.cell..last (at.t_lo to the end of cell last) and
+// each point is evaluated with the sample of its own cell, or with `any_sample` with any of
+// them (the pairs a box over those cells encloses too).
 double sampled_box_max(const SearchSpace& space, DisturbanceEvaluator& ev, const ArgmaxBoxes& at, BoundKind kind,
                        const std::vector<double>& lo, const std::vector<double>& hi,
-                       const std::vector<double>* start, std::mt19937& rng, int& inside) {
-  const int m = space.free(), cell = at.cell;
+                       const std::vector<double>* start, std::mt19937& rng, int& inside, int last = -1,
+                       bool any_sample = false) {
+  const int m = space.free();
+  const DisturbanceProblem& pr = *space.pr;
+  const double t_hi = last > at.cell ? std::min(pr.sample_time(last + 1), pr.duration) : at.t_hi;
+  auto value = [&](const double* z, std::vector<double>& x) {
+    space.to_full(z, at.t_lo, t_hi, x.data());
+    int cell = at.cell;
+    if (any_sample && last > at.cell)
+      cell = std::uniform_int_distribution<int>(at.cell, last)(rng);
+    else
+      while (cell < last && !(x[0] <= std::min(pr.sample_time(cell + 1), pr.duration))) ++cell;
+    return space.value(ev.evaluate(x.data(), cell, true));
+  };
   const std::vector<char>& held = at.held;
   std::vector<double> x(space.pr->dimension(), 0.0), z(m), zbest;
   double most = -std::numeric_limits<double>::infinity();
   if (start) {
     zbest = *start;
-    space.to_full(start->data(), at.t_lo, at.t_hi, x.data());
-    most = space.value(ev.evaluate(x.data(), cell, true));
+    most = value(start->data(), x);
   }
   inside = 0;
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -303,8 +350,7 @@ double sampled_box_max(const SearchSpace& space, DisturbanceEvaluator& ev, const
     }
     if (!space.feasible(z.data())) continue;
     ++inside;
-    space.to_full(z.data(), at.t_lo, at.t_hi, x.data());
-    const double v = space.value(ev.evaluate(x.data(), cell, true));
+    const double v = value(z.data(), x);
     if (v > most) most = v, zbest = z;
   }
   for (int step = 0; step < 6000 && !zbest.empty(); ++step) {
@@ -315,8 +361,7 @@ double sampled_box_max(const SearchSpace& space, DisturbanceEvaluator& ev, const
       if (!held[j]) z[j] = std::min(hi[j], std::max(lo[j], z[j]));
     }
     if (!space.feasible(z.data())) continue;
-    space.to_full(z.data(), at.t_lo, at.t_hi, x.data());
-    const double v = space.value(ev.evaluate(x.data(), cell, true));
+    const double v = value(z.data(), x);
     if (v > most) most = v, zbest = z;
   }
   return most;
@@ -359,6 +404,52 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideIt) {
   Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
   spec.uncertainty.payload_max = 0;
   EXPECT_GE(check_n_boxes_near_the_maximum(spec, 0.05, {LemmaVariant::Split, LemmaVariant::Tight}, {0.03, 0.1, 0.3}), 4);
+}
+
+// The branch and bound's root boxes cover the held-sample cells of 50 ms at once
+// (CertifyOptions::root_span): t's z spans their union and q''bar_d, h^_d, D^_d enter as their hulls. Such a
+// box, over five cells about the sampled maximum at 10 ms, bounds every value of each cell's own
+// set inside it (t anywhere in the union, each point evaluated with its own cell's sample),
+// for N and N_inf, tight and split, with the payload range.
+TEST(Certify, BoxOverSeveralCellsIsAboveEveryValueOfEachOfThem) {
+  const Spec spec = load_spec(test::source_path("specs/paper3dof.yaml"));
+  int bounded = 0;
+  for (LemmaVariant variant : {LemmaVariant::Tight, LemmaVariant::Split})
+    for (BoundKind kind : {BoundKind::N, BoundKind::N_inf}) {
+      const NearMaximum nm(spec, 0.01, variant, kind);
+      const SearchSpace& space = nm.space;
+      const int samples = nm.pr.samples();
+      const int first = std::max(0, std::min(samples - 5, nm.at.cell - 2)), last = first + 4;
+      ArgmaxBoxes at = nm.at;
+      at.cell = first, at.t_lo = nm.pr.sample_time(first);
+      int tz = -1;
+      for (int j = 0; j < space.free(); ++j)
+        if (nm.pr.layout().at(space.full_index[j]).group == SearchLayout::Group::Time) tz = j;
+      ASSERT_GE(tz, 0);
+      DisturbanceEvaluator ev(nm.pr);
+      std::mt19937 rng(17);
+      for (double half : {0.01, 0.2}) {
+        std::vector<double> lo, hi;
+        at.box(space, half, lo, hi);
+        lo[tz] = 0.0, hi[tz] = 1.0;
+        const double upper = certify_box_upper(nm.task, first, lo, hi, nm.sampled.value, 1.2 * nm.sampled.value, {}, last);
+        const std::string what = std::string(variant == LemmaVariant::Tight ? "tight " : "split ") + to_string(kind) +
+                                 ", half-width " + std::to_string(half);
+        if (!std::isfinite(upper)) continue;
+        ++bounded;
+        int inside = 0;
+        const double most = sampled_box_max(space, ev, at, kind, lo, hi, nullptr, rng, inside, last);
+        EXPECT_GT(inside, 1000) << what;
+        EXPECT_GE(upper, most) << what;
+        EXPECT_GT(most, 0.5 * nm.sampled.value) << what << ": the box is where the maximum is";
+        // and every pair of a t and a sample of those cells (what the hulls enclose), which comes
+        // close to the bound: t, or a sample, left out of the box's enclosure shows here
+        const double relaxed = sampled_box_max(space, ev, at, kind, lo, hi, nullptr, rng, inside, last, true);
+        EXPECT_GE(upper, relaxed) << what;
+        printf("DBG %s upper %g most %g relaxed %g\n", what.c_str(), upper, most, relaxed);
+      }
+    }
+  EXPECT_GE(bounded, 6);
 }
 
 // The tight variant's joint ball [e; e'] once e is split: the e columns and e' as one block of

@@ -137,6 +137,9 @@ TEST(Sweep, RefusesToMixSweeps) {
   SweepOptions so = f.options();
   so.certify_options.decided_second_order = true;  // decided bounds' forms differ
   EXPECT_THROW(f.sweep(so, dir, resume), InputError);
+  SweepOptions span = f.options();
+  span.certify_options.root_span = 0;  // one cell per root box
+  EXPECT_THROW(f.sweep(span, dir, resume), InputError);
   EXPECT_THROW(run_sweep(f.spec, "0000", f.options(), dir, resume), InputError);  // other spec
   EXPECT_THROW(f.sweep(f.options(), dir, f.quiet()), InputError);  // same, no --resume
   // Shards of two different sweeps do not merge.

@@ -37,6 +37,18 @@ constexpr double kSecondOrderRatioSubset = 3.0;
 // joints). Measured on paper3dof (split, 0-0.5 kg, 10 / 50 ms): 2 cells per side converge in
 // 16 817 / 8537 boxes, 4 in 15 159 / 7657 (20.5 / 11.1 s), 8 in 14 807 / 7449 at 1.5 times the time.
 constexpr int kEdotCells = 4;
+// N, N_inf: the branch and bound's root boxes cover the held-sample cells of about a span of
+// t at once (run(), Solver::last_). The maximum is flat along the trajectory, so at 10 ms each of
+// 201 cells grew its own tree to about the same bound (docs/analysis.md §4a, "Where a 10 ms
+// bound's boxes go"). Measured on paper3dof at 40 000 boxes (21 December 2026), cells per root
+// 1 / 5 / 8: tight N at 10 ms without payload 11.3 / 4.33 / 4.15 %, with payload 279 / 87.5 /
+// 87.6 %; split N at 10 ms converged in 11 249 / 10 749 / 11 008 boxes. At 50 ms 2 and 8 cells
+// lost (split N 5151 -> 5423 and 5500 boxes, tight with payload 67.1 -> 70.8 and 72.0 %), so the
+// span is 50 ms (CertifyOptions::root_span): one cell per root from T_beta = 50 ms up.
+int window_cells(double tbeta, double span) {
+  if (!(span > 0) || !(tbeta > 0)) return 1;
+  return std::max(1, static_cast<int>(std::min(1e6, std::floor(span / tbeta + 1e-9))));
+}
 // N's vertex form: the box coordinates whose bilinear terms with e' and s are taken at the
 // vertices (2^3 dual forms per box where it runs). Measured on paper3dof at 40 000 boxes
 // (21 December 2026): tight without payload 3.68 -> 2.92 % (50 ms), 16.8 -> 15.5 % (10 ms) for
@@ -62,6 +74,8 @@ class Solver {
       : pr_(*task.problem), space_(*task.problem, task.neighbourhood, task.gamma, task.kind),
         opt_(options), fo_(pr_), fc_(pr_), iv_(pr_), ivp_(pr_), ev_(pr_), m_(space_.free()) {
     torus_ = space_.e_torus && !space_.needs_n;
+    for (int j = 0; j < m_; ++j)
+      if (pr_.layout().at(space_.full_index[j]).group == SearchLayout::Group::Time) t_z_ = j;
     is_s_.assign(m_, 0);
     in_ball_.assign(m_, 0);
     for (const auto& ball : space_.balls)
@@ -97,11 +111,15 @@ class Solver {
   CertifiedBound run(double lower);
   /// certify_box_upper: the bound of one box (tightened onto the balls first), with `lower` as the
   /// lower bound so far; infinity where the box misses the set or D is not proven.
-  double box_upper(int cell, std::vector<double> lo, std::vector<double> hi, double lower, double parent) {
+  double box_upper(int cell, std::vector<double> lo, std::vector<double> hi, double lower, double parent,
+                   int last = -1) {
     best_lower_ = lower;
     cell_lower_.assign(pr_.samples(), 0.0);
     if (!tighten(lo.data(), hi.data())) return std::numeric_limits<double>::infinity();
-    return bound(cell, lo.data(), hi.data(), parent).upper;  // not capped by `parent`: the box's own
+    last_ = last;
+    const double upper = bound(cell, lo.data(), hi.data(), parent).upper;  // not capped by `parent`: the box's own
+    last_ = -1;
+    return upper;
   }
   BoxCoefficients box_coefficients(int cell, std::vector<double> lo, std::vector<double> hi, double lower,
                                    double parent) {
@@ -152,9 +170,10 @@ class Solver {
       switch (slot.group) {
         case G::Time: {
           // torus_: every cell's boxes are of q = q_d(t) + e at cell 0's t (see run_torus)
-          const int tc = torus_ ? 0 : cell;
-          x[f] = S(t_lo(tc)) + z[j] * (S(t_hi(tc)) - S(t_lo(tc)));
-          restrict_to(x[f], t_lo(tc), t_hi(tc));  // the exact t lies in the cell
+          // last_ > cell: a box over cells cell..last_ (run()), t over their union
+          const int tc = torus_ ? 0 : cell, tl = !torus_ && last_ > cell ? last_ : tc;
+          x[f] = S(t_lo(tc)) + z[j] * (S(t_hi(tl)) - S(t_lo(tc)));
+          restrict_to(x[f], t_lo(tc), t_hi(tl));  // the exact t lies in the cell (or the cells)
           break;
         }
         case G::E: x[f] = S(space_.scale_e[slot.k]) * z[j]; break;
@@ -220,6 +239,10 @@ class Solver {
   // the second-order form's variables in that order; s enters it as its value, 0).
   std::unique_ptr<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>> so_;
   std::vector<int> so_index_;
+  // run(): the box being bounded covers held samples cell..last_ (-1: one cell), its t over
+  // their cells' union and the held values as their hulls (DisturbanceEnclosure::held_last).
+  int last_ = -1;
+  int t_z_ = -1;  // t's z index
   // so_index_ is chosen per box among the box coordinates (too many for one form), and so_ runs
   // on the face where the others are at the centre (second_order_gradients).
   bool subset_ = false;
@@ -262,7 +285,13 @@ void Solver<K>::try_lower(int cell, const double* zc) {
   double z[4 * kMaxDof + kMaxParameters + 4], x[4 * kMaxDof + kMaxParameters + 4];
   std::copy(zc, zc + m_, z);
   if (!space_.feasible(z)) space_.project(z);
-  space_.to_full(z, t_lo(cell), t_hi(cell), x);
+  const int last = !torus_ && last_ > cell ? last_ : cell;
+  space_.to_full(z, t_lo(cell), t_hi(last), x);
+  // over several cells: the point's own (its t lies in that cell's span)
+  if (last > cell) {
+    const double t = x[pr_.layout().time()];
+    while (cell < last && !(t <= t_hi(cell))) ++cell;
+  }
   if (torus_) {
     // The box's q = q_d(t_0) + e (cell 0's t) is cell k's e' = q - q_d(t_k), taken into
     // [-pi, pi] (2 pi periodic dynamics): a point of cell k's set with the box point's value.
@@ -421,6 +450,12 @@ template <int K>
 typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const double* hi, double parent) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const int n = pr_.n;
+  const bool window = !torus_ && last_ > cell;
+  {
+    const int hl = window ? last_ : -1;
+    iv_.held_last = fo_.held_last = fc_.held_last = ivp_.held_last = hl;
+    if (so_) so_->held_last = hl;
+  }
   F zf[K];
   double c[K], r[K];
   for (int j = 0; j < m_; ++j) {
@@ -1300,13 +1335,17 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       smear[k] += dv * cn;
     }
   }
+  // Over several cells the held values' hulls widen the centre's own enclosure: that width is
+  // t's to remove (run() splits such a box's cells when t is chosen).
+  if (window && t_z_ >= 0 && centre_ok && space_.needs_n)
+    for (int i = 0; i < n; ++i) smear[t_z_] += iv_.n[i].rad();
   int split = -1;
   double most = 0;
   for (int k = 0; k < m_; ++k)
     if (smear[k] > most) most = smear[k], split = k;
   Bounded out{upper, split};
   for (int k = 0; k < m_; ++k)
-    if (!in_ball_[k] && !(analytic_.size() && analytic_[k]) && hi[k] > lo[k]) out.dir[k] = dir[k];
+    if (!in_ball_[k] && !(analytic_.size() && analytic_[k]) && hi[k] > lo[k] && !(window && k == t_z_)) out.dir[k] = dir[k];
   return out;
 }
 
@@ -1475,7 +1514,7 @@ CertifiedBound Solver<K>::run(double lower) {
   std::vector<double> cell_upper(pr_.samples(), 0.0);  // settled boxes, per cell
   // Box storage: lo then hi, m_ doubles each, in one pool with a free list.
   std::vector<double> pool;
-  std::vector<int> cells, free_ids;
+  std::vector<int> cells, lasts, free_ids;
   struct Entry {
     double upper;
     int id, split;
@@ -1483,25 +1522,30 @@ CertifiedBound Solver<K>::run(double lower) {
   };
   std::priority_queue<Entry> heap;
   double settled = 0;  // max upper of the boxes dropped below the stopping threshold
-  auto store = [&](int cell, const double* lo, const double* hi) {
+  auto store = [&](int cell, int last, const double* lo, const double* hi) {
     int id;
     if (!free_ids.empty()) {
       id = free_ids.back();
       free_ids.pop_back();
     } else {
       id = static_cast<int>(cells.size());
-      cells.push_back(0);
+      cells.push_back(0), lasts.push_back(0);
       pool.resize(pool.size() + 2 * m_);
     }
-    cells[id] = cell;
+    cells[id] = cell, lasts[id] = last;
     std::copy(lo, lo + m_, pool.begin() + 2L * m_ * id);
     std::copy(hi, hi + m_, pool.begin() + 2L * m_ * id + m_);
     return id;
   };
   // `parent`: the upper bound of the box this one was split from, which holds on it too (a
   // child's own bound can come out larger: the forms are not monotone in the box).
-  auto consider = [&](int cell, double* lo, double* hi, double parent) {
+  // A box of cells cell..last (one cell where last == cell): see last_.
+  auto settle_cells = [&](int cell, int last, double u) {
+    for (int k = cell; k <= last; ++k) cell_upper[k] = std::max(cell_upper[k], u);
+  };
+  auto consider = [&](int cell, int last, double* lo, double* hi, double parent) {
     if (!tighten(lo, hi)) return;  // misses the ball: no point of the set
+    last_ = last;
     Bounded b = bound(cell, lo, hi, parent);
     ++out.boxes;
     // Monotone in a coordinate on the whole box: the maximum over the box is on that face, so
@@ -1520,21 +1564,27 @@ CertifiedBound Solver<K>::run(double lower) {
       b = bound(cell, lo, hi, parent);
       ++out.boxes;
     }
+    last_ = -1;
     b.upper = std::min(b.upper, parent);
     if (b.upper <= settle_level()) {
       settled = std::max(settled, b.upper);
-      cell_upper[cell] = std::max(cell_upper[cell], b.upper);
+      settle_cells(cell, last, b.upper);
       return;
     }
-    heap.push({b.upper, store(cell, lo, hi), b.split});
+    heap.push({b.upper, store(cell, last, lo, hi), b.split});
   };
   std::vector<double> lo(m_), hi(m_);
-  for (int cell = 0; cell < pr_.samples(); ++cell) {
+  auto root = [&](int cell, int last) {
     for (int j = 0; j < m_; ++j) lo[j] = space_.z_lower[j], hi[j] = 1.0;
     for (int j : s_index_) lo[j] = hi[j] = 0.0;
     for (int j : edot_index_) lo[j] = hi[j] = 0.0;
-    consider(cell, lo.data(), hi.data(), std::numeric_limits<double>::infinity());
-  }
+    consider(cell, last, lo.data(), hi.data(), std::numeric_limits<double>::infinity());
+  };
+  // N, N_inf: root boxes over the cells of about root_span each (t over their union, the held
+  // values as their hulls); a split in t of such a box splits its cells in two, down to one cell
+  // per box, where t splits as any coordinate (see window_cells).
+  const int window = space_.needs_n && t_z_ >= 0 ? window_cells(pr_.tbeta, opt_.root_span) : 1;
+  for (int cell = 0; cell < pr_.samples(); cell += window) root(cell, std::min(pr_.samples() - 1, cell + window - 1));
   out.status = "budget";
   while (true) {
     if (heap.empty() || heap.top().upper <= settle_level()) {
@@ -1544,27 +1594,31 @@ CertifiedBound Solver<K>::run(double lower) {
     if (out_of_budget(out, start)) break;
     const Entry top = heap.top();
     heap.pop();
-    const int cell = cells[top.id];
+    const int cell = cells[top.id], last = lasts[top.id];
     const double* box = pool.data() + 2L * m_ * top.id;
     std::vector<double> l1(box, box + m_), h1(box + m_, box + 2 * m_);
     free_ids.push_back(top.id);
     int k = top.split;
     if (k < 0) {  // exact on the box yet above the threshold: the lower bound is the problem
       settled = std::max(settled, top.upper);
-      cell_upper[cell] = std::max(cell_upper[cell], top.upper);
+      settle_cells(cell, last, top.upper);
       continue;
     }
     std::vector<double> l2 = l1, h2 = h1;
+    if (k == t_z_ && last > cell) {
+      // t over several cells (its z the whole union: never split otherwise): the cells in two
+      const int mid = cell + (last - cell) / 2;
+      consider(cell, mid, l1.data(), h1.data(), top.upper);
+      consider(mid + 1, last, l2.data(), h2.data(), top.upper);
+      continue;
+    }
     const double mid = 0.5 * l1[k] + 0.5 * h1[k];
     h1[k] = mid, l2[k] = mid;
-    consider(cell, l1.data(), h1.data(), top.upper);
-    consider(cell, l2.data(), h2.data(), top.upper);
+    consider(cell, last, l1.data(), h1.data(), top.upper);
+    consider(cell, last, l2.data(), h2.data(), top.upper);
   }
   out.upper = std::max(settled, heap.empty() ? 0.0 : heap.top().upper);
-  for (; !heap.empty(); heap.pop()) {
-    const int cell = cells[heap.top().id];
-    cell_upper[cell] = std::max(cell_upper[cell], heap.top().upper);
-  }
+  for (; !heap.empty(); heap.pop()) settle_cells(cells[heap.top().id], lasts[heap.top().id], heap.top().upper);
   finish(out, cell_upper, start, "box (its enclosure there is too wide; more boxes, --certify-budget, split it further)");
   return out;
 }
@@ -1645,9 +1699,13 @@ int checked_box_size(const char* who, const BoundTask& task, const std::vector<d
 }  // namespace
 
 double certify_box_upper(const BoundTask& task, int cell, const std::vector<double>& lo,
-                         const std::vector<double>& hi, double lower, double parent, const CertifyOptions& options) {
+                         const std::vector<double>& hi, double lower, double parent, const CertifyOptions& options,
+                         int last) {
   const int m = checked_box_size("certify_box_upper", task, lo, hi);
-  return with_solver(task, options, m, [&](auto& solver) { return solver.box_upper(cell, lo, hi, lower, parent); });
+  if (last > cell && !(last < task.problem->samples()))
+    throw std::invalid_argument("certify_box_upper: cells " + std::to_string(cell) + ".." + std::to_string(last) +
+                                " outside the problem's " + std::to_string(task.problem->samples()));
+  return with_solver(task, options, m, [&](auto& solver) { return solver.box_upper(cell, lo, hi, lower, parent, last); });
 }
 
 BoxCoefficients certify_box_coefficients(const BoundTask& task, int cell, const std::vector<double>& lo,

@@ -582,14 +582,19 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
   if (centre)
     for (int i = 0; i < nn; ++i) narrow(h[i], centre->h[i], radius, m);
   // (34), corrected: dD [q''bar_d - Kv e' - Kp e - ks s] + [q''bar_d - q''_d] + D^-1 [h^_d - h]
+  // The held sample's q''bar_d and h^_d: sample k's, or their hulls over k..held_last.
+  VecNT<Interval> qb(nn), hb(nn);
+  for (int i = 0; i < nn; ++i) qb[i] = Interval(pr.qddbar[k][i]), hb[i] = Interval(pr.hhat[k][i]);
+  for (int kk = k + 1; kk <= held_last; ++kk)
+    for (int i = 0; i < nn; ++i) qb[i] = hull(qb[i], Interval(pr.qddbar[kk][i])), hb[i] = hull(hb[i], Interval(pr.hhat[kk][i]));
   for (int i = 0; i < nn; ++i)
-    v[i] = S(pr.qddbar[k][i]) - S(pr.kv[i]) * edot[i] - S(pr.kp[i]) * e[i] - S(pr.ks) * s[i];
+    v[i] = S(qb[i]) - S(pr.kv[i]) * edot[i] - S(pr.kp[i]) * e[i] - S(pr.ks) * s[i];
   VecNT<S> r(nn);
-  for (int i = 0; i < nn; ++i) r[i] = S(pr.hhat[k][i]) - h[i];
+  for (int i = 0; i < nn; ++i) r[i] = S(hb[i]) - h[i];
   solve(r, centre ? &centre->Dinv_r : nullptr);
   Dinv_r = r;
   for (int i = 0; i < nn; ++i) {
-    S acc = S(pr.qddbar[k][i]) - qdd_d[i] + r[i];
+    S acc = S(qb[i]) - qdd_d[i] + r[i];
     for (int j = 0; j < nn; ++j) acc += dD(i, j) * v[j];
     n[i] = acc;
     if (centre) narrow(n[i], centre->n[i], radius, m);
@@ -714,7 +719,11 @@ void DisturbanceEnclosure<S>::solve(VecNT<S>& b, const VecNT<Interval>* at_centr
 
 template <class S>
 void DisturbanceEnclosure<S>::resample(int k, const DisturbanceEnclosure<Interval>* centre) {
-  resample(pr.Dhat[k].template cast<Interval>(), centre);
+  MatNT<Interval> Dh = pr.Dhat[k].template cast<Interval>();
+  for (int kk = k + 1; kk <= held_last; ++kk)
+    for (int i = 0; i < pr.n; ++i)
+      for (int j = 0; j < pr.n; ++j) Dh(i, j) = hull(Dh(i, j), Interval(pr.Dhat[kk](i, j)));
+  resample(Dh, centre);
 }
 
 template <class S>

@@ -138,6 +138,10 @@ struct DisturbanceEnclosure {
   VecNT<S> qd_des;     // q'_d of the last evaluate() (qd is q'_d + e')
   VecNT<S> Dinv_r;     // D^-1 (h^_d - h), the solve inside (34) (a first-order box narrows with the centre's)
   bool payload_free;   // the payload range is not a point (set_plant's payload > 0 branch)
+  /// Held samples k..held_last at once (a box over several cells): with held_last > k,
+  /// evaluate(x, k, ...) and resample(k) take q''bar_d, h^_d and D^_d as their hulls over those
+  /// samples, so the enclosures hold for each of them (t then ranges over their cells' union).
+  int held_last = -1;
   Preconditioner pre;  // first-order boxes: D^-1 on the box
   bool preconditioned = false;  // the last evaluate() used `pre`
   // solve(): the right-hand sides b_k - D_k x of every gradient column (row-major, i * m + k),

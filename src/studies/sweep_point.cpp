@@ -67,12 +67,14 @@ namespace {
 // What the certification of every point depends on (null seconds: no wall-clock limit;
 // decided_fraction: the budget share of a bound whose results already fail with the sampled
 // bounds, 1 with --certify-all, so a sweep resumed with the other choice is refused, not mixed;
-// decided_second_order: whether such a bound runs the second-order form).
+// decided_second_order: whether such a bound runs the second-order form; root_span_s: the span
+// of t a root box of N, N_inf covers).
 json certify_identity(const SweepOptions& o) {
   const CertifyOptions& c = o.certify_options;
   return {{"enabled", o.certify}, {"tol", c.tol}, {"boxes_per_bound", c.max_boxes},
           {"seconds_per_bound", std::isfinite(c.max_seconds) ? json(c.max_seconds) : json(nullptr)},
-          {"decided_fraction", c.decided_fraction}, {"decided_second_order", c.decided_second_order}};
+          {"decided_fraction", c.decided_fraction}, {"decided_second_order", c.decided_second_order},
+          {"root_span_s", c.root_span}};
 }
 
 // A record holds no clock and no per-cell columns: its bytes depend on the options and the

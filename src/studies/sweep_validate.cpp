@@ -75,6 +75,7 @@ void check_identity_(const json& id) {
     need_number_or_null(c, "seconds_per_bound", "sweep.certify");
     // Absent in a sweep written before decided bounds (it then differs from every new one).
     if (c.contains("decided_fraction")) need_number(c, "decided_fraction", "sweep.certify");
+    if (c.contains("root_span_s")) need_number(c, "root_span_s", "sweep.certify");
     if (c.contains("decided_second_order"))
       need(c, "decided_second_order", "sweep.certify", "true or false", [](const json& v) { return v.is_boolean(); });
   }

@@ -35,6 +35,10 @@ struct CertifyOptions {
   // A decided bound with the second-order form (above); false: first-order forms only, about a
   // third of the time per box near the lower bound, for a looser bound no verdict rests on.
   bool decided_second_order = false;
+  // N, N_inf: each root box covers the held-sample cells of this span of t at once (t over their
+  // union, the held values as their hulls), split into single cells as the bound needs; 0: one
+  // cell per root (certify.cpp, window_cells).
+  double root_span = 0.05;  // s
 };
 
 struct CertifiedBound {
@@ -64,9 +68,11 @@ CertifiedBound certify_bound(const BoundTask& task, double lower, const CertifyO
 /// more box coordinates than one second-order form takes; the result is the box's own bound, not
 /// capped by parent). Infinity where the box misses the set or D is not
 /// proven positive definite on it.
+/// With `last` > `cell` (N, N_inf): one box over held samples cell..last at once, as the branch and
+/// bound's root boxes are (t's z then spans their cells' union, the held values enter as hulls).
 double certify_box_upper(const BoundTask& task, int cell, const std::vector<double>& lo,
                          const std::vector<double>& hi, double lower, double parent,
-                         const CertifyOptions& options = {});
+                         const CertifyOptions& options = {}, int last = -1);
 
 /// Testing: the coefficients of n's mean-value form on one N box as bound() narrows them with the
 /// second-order form. Moving the box coordinates from the centre to any point z of the box one at a
