@@ -44,7 +44,8 @@ constexpr int kEdotCells = 4;
 // 1 / 5 / 8: tight N at 10 ms without payload 11.3 / 4.33 / 4.15 %, with payload 279 / 87.5 /
 // 87.6 %; split N at 10 ms converged in 11 249 / 10 749 / 11 008 boxes. At 50 ms 2 and 8 cells
 // lost (split N 5151 -> 5423 and 5500 boxes, tight with payload 67.1 -> 70.8 and 72.0 %), so the
-// span is 50 ms (CertifyOptions::root_span): one cell per root from T_beta = 50 ms up.
+// span is 50 ms (CertifyOptions::root_span): one cell per root from T_beta = 50 ms up. Only where
+// one second-order form takes every box coordinate (paper3dof; not puma560 or the Panda, run()).
 int window_cells(double tbeta, double span) {
   if (!(span > 0) || !(tbeta > 0)) return 1;
   return std::max(1, static_cast<int>(std::min(1e6, std::floor(span / tbeta + 1e-9))));
@@ -1583,7 +1584,9 @@ CertifiedBound Solver<K>::run(double lower) {
   // N, N_inf: root boxes over the cells of about root_span each (t over their union, the held
   // values as their hulls); a split in t of such a box splits its cells in two, down to one cell
   // per box, where t splits as any coordinate (see window_cells).
-  const int window = space_.needs_n && t_z_ >= 0 ? window_cells(pr_.tbeta, opt_.root_span) : 1;
+  // Not on long chains (the subset mode): on puma560 at 10 ms, 120 s per bound, they took N from
+  // 4.22 to 10.4 % and N_inf from 21.6 to 38.3 % (21 December 2026).
+  const int window = space_.needs_n && t_z_ >= 0 && !subset_ ? window_cells(pr_.tbeta, opt_.root_span) : 1;
   for (int cell = 0; cell < pr_.samples(); cell += window) root(cell, std::min(pr_.samples() - 1, cell + window - 1));
   out.status = "budget";
   while (true) {

@@ -37,7 +37,8 @@ struct CertifyOptions {
   bool decided_second_order = false;
   // N, N_inf: each root box covers the held-sample cells of this span of t at once (t over their
   // union, the held values as their hulls), split into single cells as the bound needs; 0: one
-  // cell per root (certify.cpp, window_cells).
+  // cell per root (certify.cpp, window_cells). Not on arms with more box coordinates than one
+  // second-order form takes (puma560, the Panda), where it lost.
   double root_span = 0.05;  // s
 };
 
