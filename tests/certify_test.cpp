@@ -204,6 +204,16 @@ TEST(Certify, Paper3dofBoxesOverSeveralCellsAt10msAreAboveEverySampledValue) {
   roots.max_boxes = cells.max_boxes = 6000;
   cells.root_span = 0;
   EXPECT_LT(certify_bound(task, lower, roots).upper, certify_bound(task, lower, cells).upper);
+  // Not on a long chain (puma560: more box coordinates than one second-order form takes), where
+  // they lost: there every root is one cell, whatever root_span says.
+  const Spec puma = load_spec(test::source_path("specs/puma560.yaml"));
+  const LemmaConstants Lp = compute_lemma(puma.gains.kv, puma.gains.kp);
+  const DisturbanceProblem pp = make_disturbance_problem(run_inputs(puma), puma.gains, 0.01);
+  const BoundTask tp = make_task(pp, Lp, LemmaVariant::Split, BoundKind::N, puma.gains.gamma);
+  roots.max_boxes = cells.max_boxes = 400;
+  const CertifiedBound a = certify_bound(tp, 0.0, roots), b = certify_bound(tp, 0.0, cells);
+  EXPECT_EQ(a.upper, b.upper);
+  EXPECT_EQ(a.boxes, b.boxes);
 }
 // N_inf with the payload converges since its e' part is bounded over cells of the e' box
 // together with the quadratic part (bound(); 7657 boxes at 21 December 2026, 1.98 % after 40 000
