@@ -172,7 +172,7 @@ class Solver {
         case G::Time: {
           // torus_: every cell's boxes are of q = q_d(t) + e at cell 0's t (see run_torus)
           // last_ > cell: a box over cells cell..last_ (run()), t over their union
-          const int tc = torus_ ? 0 : cell, tl = !torus_ && last_ > cell ? last_ : tc;
+          const int tc = torus_ ? 0 : cell, tl = torus_ ? 0 : last_cell(cell);
           x[f] = S(t_lo(tc)) + z[j] * (S(t_hi(tl)) - S(t_lo(tc)));
           restrict_to(x[f], t_lo(tc), t_hi(tl));  // the exact t lies in the cell (or the cells)
           break;
@@ -243,6 +243,7 @@ class Solver {
   // run(): the box being bounded covers held samples cell..last_ (-1: one cell), its t over
   // their cells' union and the held values as their hulls (DisturbanceEnclosure::held_last).
   int last_ = -1;
+  int last_cell(int cell) const { return !torus_ && last_ > cell ? last_ : cell; }
   int t_z_ = -1;  // t's z index
   // so_index_ is chosen per box among the box coordinates (too many for one form), and so_ runs
   // on the face where the others are at the centre (second_order_gradients).
@@ -286,7 +287,7 @@ void Solver<K>::try_lower(int cell, const double* zc) {
   double z[4 * kMaxDof + kMaxParameters + 4], x[4 * kMaxDof + kMaxParameters + 4];
   std::copy(zc, zc + m_, z);
   if (!space_.feasible(z)) space_.project(z);
-  const int last = !torus_ && last_ > cell ? last_ : cell;
+  const int last = last_cell(cell);
   space_.to_full(z, t_lo(cell), t_hi(last), x);
   // over several cells: the point's own (its t lies in that cell's span)
   if (last > cell) {
@@ -451,7 +452,7 @@ template <int K>
 typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const double* hi, double parent) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const int n = pr_.n;
-  const bool window = !torus_ && last_ > cell;
+  const bool window = last_cell(cell) > cell;
   {
     const int hl = window ? last_ : -1;
     iv_.held_last = fo_.held_last = fc_.held_last = ivp_.held_last = hl;

@@ -583,7 +583,7 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
     for (int i = 0; i < nn; ++i) narrow(h[i], centre->h[i], radius, m);
   // (34), corrected: dD [q''bar_d - Kv e' - Kp e - ks s] + [q''bar_d - q''_d] + D^-1 [h^_d - h]
   // The held sample's q''bar_d and h^_d: sample k's, or their hulls over k..held_last.
-  VecNT<Interval> qb(nn), hb(nn);
+  Interval qb[kMaxDof], hb[kMaxDof];  // per box: no heap
   for (int i = 0; i < nn; ++i) qb[i] = Interval(pr.qddbar[k][i]), hb[i] = Interval(pr.hhat[k][i]);
   for (int kk = k + 1; kk <= held_last; ++kk)
     for (int i = 0; i < nn; ++i) qb[i] = hull(qb[i], Interval(pr.qddbar[kk][i])), hb[i] = hull(hb[i], Interval(pr.hhat[kk][i]));
