@@ -66,12 +66,15 @@ TEST(Certify, PendulumPayloadMaximumIsEnclosedWithinTolerance) {
 
 // Every value of the bound at random points of the set (and the sampled maximum) is below
 // the certified upper bound; where `converges`, the gap closes to the tolerance.
+// `sampling`: the sampled search's evaluations (the lower bound the branch and bound starts from;
+// analyze's default is 20 000).
 void check_against_scan(Spec spec, LemmaVariant variant, BoundKind kind, double tbeta, double payload_max,
-                        double seconds, bool converges, long boxes = 400000) {
+                        double seconds, bool converges, long boxes = 400000, long sampling = 4000) {
   spec.uncertainty.payload_max = payload_max;
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
   const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, tbeta);
-  const BoundTask task = make_task(pr, L, variant, kind, spec.gains.gamma);
+  BoundTask task = make_task(pr, L, variant, kind, spec.gains.gamma);
+  task.budget = sampling;
   const BoundResult sampled = compute_bound(task);
   CertifyOptions opt;
   opt.max_seconds = seconds;
@@ -152,9 +155,10 @@ void check_against_scan(Spec spec, LemmaVariant variant, BoundKind kind, double 
 }
 
 void check_against_scan(const std::string& spec_file, LemmaVariant variant, BoundKind kind, double tbeta,
-                        double payload_max, double seconds, bool converges, long boxes = 400000) {
+                        double payload_max, double seconds, bool converges, long boxes = 400000,
+                        long sampling = 4000) {
   check_against_scan(load_spec(test::source_path(spec_file)), variant, kind, tbeta, payload_max, seconds, converges,
-                     boxes);
+                     boxes, sampling);
 }
 
 TEST(Certify, Paper3dofSplitMConvergesWithoutPayload) {
@@ -616,6 +620,95 @@ TEST(Certify, SecondOrderPathCoefficientsHoldEveryStepsDifferenceQuotient) {
 
 TEST(Certify, SecondOrderPathCoefficientsOnASubsetHoldEveryStepsDifferenceQuotient) {
   check_path_coefficients(load_spec(test::source_path("specs/puma560.yaml")), 0.05, {0.01, 0.05});
+}
+
+// M and M_inf run the same second-order form over every box coordinate (paper3dof: t, e, five
+// parameter errors, payload) near the lower bound. Two claims, checked on M boxes near the
+// maximum: (1) the path's coefficients, which the forms centred at the box centre use: moving the
+// coordinates from the centre one at a time in the path's order, every step's difference quotient
+// of dD lies in its coordinate's coefficient; (2) the gradient enclosures matrix_norm_monotone and
+// M_inf's slope form use hold at every point of the box: the quotient between two points that
+// differ in one coordinate only, both anywhere in the box, lies in them. The path's coefficients
+// are not such enclosures (their Hessian terms are the earlier steps' and half the own one): the
+// test also asserts that some of those quotients fall outside them, so (2) is not vacuous.
+TEST(Certify, MatrixSecondOrderCoefficientsHoldTheirDifferenceQuotients) {
+  for (const LemmaVariant variant : {LemmaVariant::Split, LemmaVariant::Tight}) {
+    const NearMaximum nm(load_spec(test::source_path("specs/paper3dof.yaml")), 0.05, variant, BoundKind::M);
+    const DisturbanceProblem& pr = nm.pr;
+    const int n = pr.n;
+    const double t_lo = nm.at.t_lo, t_hi = nm.at.t_hi;
+    std::vector<double> x(pr.dimension(), 0.0);
+    DisturbanceEvaluator ev(pr);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    auto dD_at = [&](const std::vector<double>& z) {
+      nm.space.to_full(z.data(), t_lo, t_hi, x.data());
+      return MatN(ev.evaluate(x.data(), nm.at.cell, false).dD);
+    };
+    long outside_path = 0;
+    for (double half : {0.03, 0.1}) {
+      std::vector<double> lo, hi;
+      nm.at.box(nm.space, half, lo, hi);
+      const double v = nm.sampled.value;
+      // parent just above the lower bound: the form runs (its gate is the tolerance's excess)
+      const BoxCoefficients co = certify_box_coefficients(nm.task, nm.at.cell, lo, hi, v, v * (1 + 1e-4));
+      ASSERT_FALSE(co.path.empty()) << "half-width " << half << ": the second-order form did not run";
+      ASSERT_EQ(co.lo.size(), static_cast<size_t>(n * n));
+      ASSERT_EQ(co.grad_lo.size(), static_cast<size_t>(n * n));
+      const int m = static_cast<int>(co.centre.size());
+      auto slack = [](const MatN& a, const MatN& b, int e, double step) {
+        return 1e-12 * (1 + std::abs(a(e / 3, e % 3)) + std::abs(b(e / 3, e % 3))) / std::abs(step);
+      };
+      ASSERT_EQ(n, 3);
+      double worst_path = -1, worst_box = -1;
+      int checked = 0;
+      for (int trial = 0; trial < 200; ++trial) {
+        // (1) along the path from the centre
+        std::vector<double> z = co.centre;
+        MatN before = dD_at(z);
+        for (int k : co.path) {
+          const double zk = co.box_lo[k] + unit(rng) * (co.box_hi[k] - co.box_lo[k]);
+          const double step = zk - co.centre[k];
+          if (std::abs(step) < 1e-3 * (co.box_hi[k] - co.box_lo[k])) continue;
+          z[k] = zk;
+          const MatN after = dD_at(z);
+          for (int e = 0; e < n * n; ++e) {
+            const double q = (after(e / n, e % n) - before(e / n, e % n)) / step;
+            worst_path = std::max(worst_path, std::max(co.lo[e][k] - q, q - co.hi[e][k]) - slack(after, before, e, step));
+          }
+          before = after;
+        }
+        // (2) two points anywhere in the box, one coordinate apart
+        std::vector<double> a(m), b;
+        for (int j = 0; j < m; ++j) a[j] = co.box_lo[j] + unit(rng) * (co.box_hi[j] - co.box_lo[j]);
+        for (int k : co.path) {
+          b = a;
+          b[k] = co.box_lo[k] + unit(rng) * (co.box_hi[k] - co.box_lo[k]);
+          const double step = b[k] - a[k];
+          if (std::abs(step) < 1e-2 * (co.box_hi[k] - co.box_lo[k])) continue;
+          const MatN fa = dD_at(a), fb = dD_at(b);
+          for (int e = 0; e < n * n; ++e) {
+            const double q = (fb(e / n, e % n) - fa(e / n, e % n)) / step, sl = slack(fa, fb, e, step);
+            worst_box = std::max(worst_box, std::max(co.grad_lo[e][k] - q, q - co.grad_hi[e][k]) - sl);
+            if (q < co.lo[e][k] - sl || q > co.hi[e][k] + sl) ++outside_path;
+            ++checked;
+          }
+        }
+      }
+      EXPECT_GT(checked, 1000) << "half-width " << half;
+      EXPECT_LE(worst_path, 0.0) << "half-width " << half << ": a path step's quotient outside its coefficient";
+      EXPECT_LE(worst_box, 0.0) << "half-width " << half << ": a quotient outside the box's gradient enclosure";
+    }
+    EXPECT_GT(outside_path, 0) << "the path's coefficients held every quotient of the box: (2) tests nothing";
+  }
+}
+
+// With that form the tight variant's M without payload converges at 10 ms too, on its margin
+// 1 - M (20 417 boxes from analyze's sampled lower bound, 21 December 2026; without it 0.446 %
+// after 40 000 boxes, so this test fails with CertifyOptions::second_order_matrix off), and stays
+// above every sampled value of every cell.
+TEST(Certify, Paper3dofTightMAt10msConvergesWithTheMatrixSecondOrderFormAboveEverySampledValue) {
+  check_against_scan("specs/paper3dof.yaml", LemmaVariant::Tight, BoundKind::M, 0.01, 0.0, 1e9, true, 40000, 20000);
 }
 
 // The paper variant covers every configuration (e over [-pi, pi]^n): M and M_inf are bounded

@@ -140,6 +140,9 @@ TEST(Sweep, RefusesToMixSweeps) {
   SweepOptions span = f.options();
   span.certify_options.root_span = 0;  // one cell per root box
   EXPECT_THROW(f.sweep(span, dir, resume), InputError);
+  SweepOptions matrix = f.options();
+  matrix.certify_options.second_order_matrix = false;  // M, M_inf first-order only
+  EXPECT_THROW(f.sweep(matrix, dir, resume), InputError);
   EXPECT_THROW(run_sweep(f.spec, "0000", f.options(), dir, resume), InputError);  // other spec
   EXPECT_THROW(f.sweep(f.options(), dir, f.quiet()), InputError);  // same, no --resume
   // Shards of two different sweeps do not merge.

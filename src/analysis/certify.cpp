@@ -33,6 +33,17 @@ constexpr double kSecondOrderRatio = 1.5;
 // in 62 s. On paper3dof (one form over every coordinate) the same wider gate lost: the tight
 // variant with payload 127 -> 117 % in 3.8 times the time, where more first-order boxes reach 36.5 %.
 constexpr double kSecondOrderRatioSubset = 3.0;
+// M, M_inf (CertifyOptions::second_order_matrix): the form runs on a box whose parent's bound
+// exceeds the lower bound by at most this many times what the tolerance allows (the stopping
+// level minus the lower bound). Measured on paper3dof (scripts/certify_table's cases, 40 000
+// boxes, 21 December 2026): for M (below 1 its tolerance is on the margin 1 - M, so the allowed
+// excess is small) 20 / 50 / 100 gave the tight variant without payload at 10 ms 37 369 / 20 417 /
+// 16 035 boxes to converge (none at 40 000 without the form) and the split variant with payload
+// 0.82 / 0.95 / 1.09 s for 10 and 50 ms together (0.91 s without); for M_inf (>= 1: 1 % of it) 5 / 10 / 20
+// gave the tight variant with payload at 50 ms 2.01 % / converged in 39 093 / 39 131 boxes
+// (2.57 % without) and the split variant with payload at 10 ms 1.9 / 2.1 / 2.5 s (0.85 s without).
+constexpr double kMatrixGateM = 50;
+constexpr double kMatrixGateMinf = 10;
 // N_inf: the e' box is cut into kEdotCells^n cells for the quadratic part (bound(), up to 4
 // joints). Measured on paper3dof (split, 0-0.5 kg, 10 / 50 ms): 2 cells per side converge in
 // 16 817 / 8537 boxes, 4 in 15 159 / 7657 (20.5 / 11.1 s), 8 in 14 807 / 7449 at 1.5 times the time.
@@ -106,6 +117,16 @@ class Solver {
       for (int i = 0; i < pr_.n; ++i) coulomb_ = coulomb_ || (pr_.model.drive_train && pr_.model.coulomb[i] != 0);
       fo_.coulomb_split = fc_.coulomb_split = iv_.coulomb_split = coulomb_;
       if (so_) so_->coulomb_split = coulomb_;
+    } else if (!torus_) {
+      // M, M_inf: the same form over every box coordinate (t, e, parameter errors, payload: no
+      // e', s), where they are at most kSecondOrderSize; the long chains stay first-order.
+      analytic_.assign(m_, 0);
+      for (int j = 0; j < m_; ++j) so_index_.push_back(j);
+      subset_ = m_ > kSecondOrderSize;
+      if (options.second_order && options.second_order_matrix && !subset_) {
+        so_ = std::make_unique<DisturbanceEnclosure<SecondOrder<kSecondOrderSize>>>(pr_);
+        so_z_.resize(m_), so_x_.resize(pr_.layout().size());
+      }
     }
   }
 
@@ -216,6 +237,8 @@ class Solver {
   /// `parent`: the upper bound of the box this one was split from (infinity for a root box).
   Bounded bound(int cell, const double* lo, const double* hi, double parent);
   void second_order_gradients(int cell, const double* lo, const double* hi, const double* c, const double* r);
+  void matrix_gradients(int ms, const double* rs, const int* a_of);
+  void record_coefficients(const double* lo, const double* hi, const double* c, const double* r);
   void try_lower(int cell, const double* z);
   /// A box (or the run) settles when its upper bound is at most this: (1 + tol) times the lower
   /// bound, and for M and M_inf below 1 also 1 - (1 - lower)/(1 + tol), i.e. the tolerance on the
@@ -257,6 +280,11 @@ class Solver {
   // exact sign form uses them; fc_ holds the gradients at the centre).
   bool so_ok_ = false;
   std::vector<Interval> edot_h_;
+  // M, M_inf, set by second_order_gradients (gbox_ok_): dD's gradient enclosures over the whole
+  // box, gbox_[(i * n + j) * m_ + k] (matrix_gradients); fo_.dD's gradients then hold the path's
+  // narrower coefficients, valid for the forms centred at the box centre only.
+  bool gbox_ok_ = false;
+  std::vector<Interval> gbox_;
   DisturbanceEnclosure<Interval> iv_;
   DisturbanceEnclosure<Interval> ivp_;  // M_inf: the value at a face point (iv_ stays at the centre)
   DisturbanceEvaluator ev_;
@@ -359,9 +387,10 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
   for (int k = 0; k < m_; ++k) {
     if (analytic_[k] || !(r[k] > 0)) continue;
     double sh = 0;
+    const double w_dD = space_.needs_n ? ksg : 1.0;  // M, M_inf: dD itself
     for (int i = 0; i < pr_.n; ++i) {
-      sh += 0.5 * fo_.n[i].g[k].width();
-      for (int j = 0; j < pr_.n; ++j) sh += ksg * 0.5 * fo_.dD(i, j).g[k].width();
+      if (space_.needs_n) sh += 0.5 * fo_.n[i].g[k].width();
+      for (int j = 0; j < pr_.n; ++j) sh += w_dD * 0.5 * fo_.dD(i, j).g[k].width();
     }
     share_.emplace_back(sh * r[k], k);
   }
@@ -391,12 +420,12 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
     rs[a] = r[j];
   }
   to_full(so_z_.data(), cell, so_x_.data());
-  if (!so_->evaluate(so_x_.data(), cell, true, &iv_, rs, ms)) return;
+  if (!so_->evaluate(so_x_.data(), cell, space_.needs_n, &iv_, rs, ms)) return;
   F zp[K], xp[4 * kMaxDof + kMaxParameters + 4];
   for (int j = 0; j < m_; ++j) zp[j] = F::variable(Interval(c[j]), j);
   to_full(zp, cell, xp);
   double zero[K] = {};
-  if (!fc_.evaluate(xp, cell, true, &iv_, zero, m_)) return;
+  if (!fc_.evaluate(xp, cell, space_.needs_n, &iv_, zero, m_)) return;
   // a_of[k]: the second-order variable of z index k (-1: s)
   int a_of[K];
   std::fill(a_of, a_of + m_, -1);
@@ -419,6 +448,13 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
       if (both.lo <= both.hi) f.g[k] = both;
     }
   };
+  if (!space_.needs_n) {
+    matrix_gradients(ms, rs, a_of);
+    for (int i = 0; i < pr_.n; ++i)
+      for (int j = 0; j < pr_.n; ++j) narrow_gradients(fo_.dD(i, j), so_->dD(i, j), fc_.dD(i, j));
+    if (record_) record_coefficients(lo, hi, c, r);
+    return;
+  }
   // n, and dD: the coefficient of s is -k_s gamma dD(y), whose mean-value forms over the box
   // (N's second form, N_inf's structured s columns) use dD's gradients in the same way.
   edot_h_.assign(static_cast<size_t>(pr_.n) * m_ * m_, Interval(0.0));
@@ -432,20 +468,58 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
     narrow_gradients(fo_.n[i], so_->n[i], fc_.n[i]);
     for (int j = 0; j < pr_.n; ++j) narrow_gradients(fo_.dD(i, j), so_->dD(i, j), fc_.dD(i, j));
   }
-  if (record_) {
-    BoxCoefficients& rec = *record_;
-    rec.path.clear();
-    for (const auto& sk : share_) rec.path.push_back(sk.second);  // the narrowed ones, then the others
-    for (int k = 0; k < m_; ++k)
-      if (!analytic_[k] && r[k] > 0 && a_of[k] < 0) rec.path.push_back(k);
-    rec.centre.assign(c, c + m_), rec.box_lo.assign(lo, lo + m_), rec.box_hi.assign(hi, hi + m_);
-    rec.lo.assign(pr_.n, std::vector<double>(m_)), rec.hi.assign(pr_.n, std::vector<double>(m_));
-    for (int i = 0; i < pr_.n; ++i)
+  if (record_) record_coefficients(lo, hi, c, r);
+}
+
+// M, M_inf: the path's coefficients (narrow_gradients, after this) hold for the mean-value forms
+// centred at c only. matrix_norm_monotone and M_inf's slope form need dD's gradient at every
+// point z of the box, which is g(c) + sum_l H_kl(xi) (z_l - c_l) for a xi of the box (the mean
+// value theorem on the gradient), so in g(c) + sum_l |H_kl| r_l [-1, 1] with every l and the
+// whole r_k; intersected with the first-order enclosure G_k. Kept in gbox_.
+template <int K>
+void Solver<K>::matrix_gradients(int ms, const double* rs, const int* a_of) {
+  using SO = SecondOrder<kSecondOrderSize>;
+  const int n = pr_.n;
+  gbox_.assign(static_cast<size_t>(n) * n * m_, Interval(0.0));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
       for (int k = 0; k < m_; ++k) {
-        const Interval g = fo_.n[i].g[k];
-        rec.lo[i][k] = g.lo, rec.hi[i][k] = g.hi;
+        Interval g = fo_.dD(i, j).g[k];
+        if (a_of[k] >= 0) {
+          Interval rho(0.0);
+          for (int b = 0; b < ms; ++b)
+            if (rs[b] > 0) rho += Interval(so_->dD(i, j).h[SO::pair(b, a_of[k])].mag()) * Interval(rs[b]);
+          const Interval both = intersect(g, fc_.dD(i, j).g[k] + Interval(-rho.hi, rho.hi));
+          if (both.lo <= both.hi) g = both;
+        }
+        gbox_[(static_cast<size_t>(i) * n + j) * m_ + k] = g;
       }
-  }
+  gbox_ok_ = true;
+}
+
+template <int K>
+void Solver<K>::record_coefficients(const double* lo, const double* hi, const double* c, const double* r) {
+  BoxCoefficients& rec = *record_;
+  const int n = pr_.n;
+  const bool matrix = !space_.needs_n;
+  std::vector<char> on(m_, 0);
+  rec.path.clear();
+  for (const auto& sk : share_) rec.path.push_back(sk.second), on[sk.second] = 1;  // the narrowed ones
+  for (int k = 0; k < m_; ++k)
+    if (!analytic_[k] && r[k] > 0 && !on[k]) rec.path.push_back(k);  // then the others (subset mode)
+  rec.centre.assign(c, c + m_), rec.box_lo.assign(lo, lo + m_), rec.box_hi.assign(hi, hi + m_);
+  const int rows = matrix ? n * n : n;
+  rec.lo.assign(rows, std::vector<double>(m_)), rec.hi.assign(rows, std::vector<double>(m_));
+  if (matrix) rec.grad_lo = rec.lo, rec.grad_hi = rec.hi;
+  for (int e = 0; e < rows; ++e)
+    for (int k = 0; k < m_; ++k) {
+      const Interval g = matrix ? fo_.dD(e / n, e % n).g[k] : fo_.n[e].g[k];
+      rec.lo[e][k] = g.lo, rec.hi[e][k] = g.hi;
+      if (matrix) {
+        const Interval& gb = gbox_[static_cast<size_t>(e) * m_ + k];
+        rec.grad_lo[e][k] = gb.lo, rec.grad_hi[e][k] = gb.hi;
+      }
+    }
 }
 
 template <int K>
@@ -515,7 +589,11 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
   // (subset mode) within kSecondOrderRatioSubset. The refined form of N and its boxed remainder
   // share the gate.
   so_ok_ = false;
-  const bool near_lower = parent <= (subset_ ? kSecondOrderRatioSubset : kSecondOrderRatio) * best_lower_;
+  gbox_ok_ = false;
+  const bool near_lower =
+      space_.needs_n ? parent <= (subset_ ? kSecondOrderRatioSubset : kSecondOrderRatio) * best_lower_
+                     : parent - best_lower_ <= (space_.kind == BoundKind::M ? kMatrixGateM : kMatrixGateMinf) *
+                                                   (settle_level() - best_lower_);
   if (so_ && centre_ok && near_lower) second_order_gradients(cell, lo, hi, c, r);
   // Per-entry gradient magnitudes over the box, and the smear |G_k| r_k of each coordinate.
   double smear[K] = {};
@@ -943,7 +1021,24 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       }
       if (!torus_) {  // run_torus does not collapse boxes (a face of one cell is not of another)
         int mono[K];
-        matrix_norm_monotone(A0, Jk, RGk, r, Rm, mono);
+        if (gbox_ok_) {
+          // the gradient at every point of the box (gbox_), not the path's coefficients
+          MatN Rv(n, n);
+          for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+              Interval acc(radius_about(iv_.dD(i, j), A0(i, j)));
+              for (int k = 0; k < m_; ++k) {
+                const Interval& g = gbox_[(static_cast<size_t>(i) * n + j) * m_ + k];
+                Jk[k](i, j) = g.mid();
+                RGk[k](i, j) = radius_about(g, Jk[k](i, j));
+                acc += Interval(RGk[k](i, j)) * Interval(r[k]);
+              }
+              Rv(i, j) = acc.hi;
+            }
+          matrix_norm_monotone(A0, Jk, RGk, r, Rv, mono);
+        } else {
+          matrix_norm_monotone(A0, Jk, RGk, r, Rm, mono);
+        }
         for (int k = 0; k < m_; ++k) dir[k] = static_cast<signed char>(mono[k]);
       }
     }
@@ -1287,7 +1382,9 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         const Interval& a = fo_entry(e).v;
         natural += Interval(a.mag());
         const Interval sg = a.lo >= 0 ? Interval(1.0) : a.hi <= 0 ? Interval(-1.0) : Interval(-1.0, 1.0);
-        for (int k = 0; k < m_; ++k) G[k] += sg * fo_entry(e).g[k];
+        // the gradient at every point of the box (gbox_ where the second-order form ran)
+        for (int k = 0; k < m_; ++k)
+          G[k] += sg * (gbox_ok_ ? gbox_[(static_cast<size_t>(e % n) * n + e / n) * m_ + k] : fo_entry(e).g[k]);
       }
       Interval slope(0.0);
       for (int k = 0; k < m_; ++k) {

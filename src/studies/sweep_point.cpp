@@ -68,13 +68,13 @@ namespace {
 // decided_fraction: the budget share of a bound whose results already fail with the sampled
 // bounds, 1 with --certify-all, so a sweep resumed with the other choice is refused, not mixed;
 // decided_second_order: whether such a bound runs the second-order form; root_span_s: the span
-// of t a root box of N, N_inf covers).
+// of t a root box of N, N_inf covers; second_order_matrix: whether M, M_inf run it too).
 json certify_identity(const SweepOptions& o) {
   const CertifyOptions& c = o.certify_options;
   return {{"enabled", o.certify}, {"tol", c.tol}, {"boxes_per_bound", c.max_boxes},
           {"seconds_per_bound", std::isfinite(c.max_seconds) ? json(c.max_seconds) : json(nullptr)},
           {"decided_fraction", c.decided_fraction}, {"decided_second_order", c.decided_second_order},
-          {"root_span_s", c.root_span}};
+          {"root_span_s", c.root_span}, {"second_order_matrix", c.second_order_matrix}};
 }
 
 // A record holds no clock and no per-cell columns: its bytes depend on the options and the

@@ -78,6 +78,8 @@ void check_identity_(const json& id) {
     if (c.contains("root_span_s")) need_number(c, "root_span_s", "sweep.certify");
     if (c.contains("decided_second_order"))
       need(c, "decided_second_order", "sweep.certify", "true or false", [](const json& v) { return v.is_boolean(); });
+    if (c.contains("second_order_matrix"))
+      need(c, "second_order_matrix", "sweep.certify", "true or false", [](const json& v) { return v.is_boolean(); });
   }
 }
 

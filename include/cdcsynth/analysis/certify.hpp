@@ -27,6 +27,10 @@ struct CertifyOptions {
   // With more (puma560: 23 + 6, the Panda): the form over the 13 box coordinates of largest
   // remainder share, chosen per box, on the face where the others are at the centre
   bool second_order_subset = true;
+  // M, M_inf: dD's gradient enclosures narrowed by the same form over every box coordinate (t, e,
+  // parameter errors, payload; paper3dof: 10), near the lower bound (certify.cpp, kMatrixGateM);
+  // not on the long chains. Off with second_order.
+  bool second_order_matrix = true;
   // run_analysis (analysis.cpp): a bound whose every result already has an empty k_o interval
   // with the sampled lower bounds gets this share of max_boxes and max_seconds ("decided": no
   // upper bound can change a verdict or an interval). 1: every bound the full budget
@@ -81,10 +85,13 @@ double certify_box_upper(const BoundTask& task, int cell, const std::vector<doub
 /// z_k - centre_k lies in [lo[i][k], hi[i][k]] (the mean value theorem on the step, with the
 /// Hessian's enclosure along the earlier steps). Coordinates not on the path do not move (their
 /// half-width is 0). `path` is empty where the second-order form did not run on the box.
+/// On an M or M_inf box the rows are dD's entries, row i * n + j for dD(i, j), and grad_lo, grad_hi
+/// enclose dD's gradient at every point of the box (what its monotonicity and slope forms use).
 struct BoxCoefficients {
   std::vector<int> path;
   std::vector<double> centre, box_lo, box_hi;  // the box as bounded (tightened onto the balls)
   std::vector<std::vector<double>> lo, hi;
+  std::vector<std::vector<double>> grad_lo, grad_hi;  // M, M_inf only
 };
 BoxCoefficients certify_box_coefficients(const BoundTask& task, int cell, const std::vector<double>& lo,
                                          const std::vector<double>& hi, double lower, double parent,
