@@ -537,6 +537,33 @@ TEST(Certify, NBoxNearTheMaximumIsAboveEveryValueInsideItWithTheSecondOrderFormO
 // paper3dof runs the form over every box coordinate and e'; puma560 over the 13 box coordinates of
 // largest remainder share, on the face where the others sit at the centre (subset mode).
 namespace {
+// One walk along co.path from the centre: each box coordinate in turn moved to a random point of
+// its range. Returns the largest excess of a step's difference quotient of entries(z) (n's rows,
+// or dD's entries row by row) over its coefficient co.lo/hi[e][k], less the double rounding of the
+// two evaluations divided by the step (must be <= 0); `checked` counts the quotients.
+template <class Entries>
+double path_step_excess(const BoxCoefficients& co, Entries entries, std::mt19937& rng, int& checked) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  double worst = -1;
+  std::vector<double> z = co.centre;
+  std::vector<double> before = entries(z);
+  for (int k : co.path) {
+    const double zk = co.box_lo[k] + unit(rng) * (co.box_hi[k] - co.box_lo[k]);
+    const double step = zk - co.centre[k];
+    if (std::abs(step) < 1e-3 * (co.box_hi[k] - co.box_lo[k])) continue;
+    z[k] = zk;
+    const std::vector<double> after = entries(z);
+    for (size_t e = 0; e < after.size(); ++e) {
+      const double quotient = (after[e] - before[e]) / step;
+      const double slack = 1e-12 * (1 + std::abs(after[e]) + std::abs(before[e])) / std::abs(step);
+      worst = std::max(worst, std::max(co.lo[e][k] - quotient, quotient - co.hi[e][k]) - slack);
+      ++checked;
+    }
+    before = after;
+  }
+  return worst;
+}
+
 void check_path_coefficients(const Spec& spec, double t_beta, const std::vector<double>& halves) {
   const NearMaximum nm(spec, t_beta, LemmaVariant::Split, BoundKind::N);
   const DisturbanceProblem& pr = nm.pr;
@@ -550,7 +577,6 @@ void check_path_coefficients(const Spec& spec, double t_beta, const std::vector<
   std::vector<double> x(pr.dimension(), 0.0);
   DisturbanceEvaluator ev(pr);
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (double half : halves) {
     std::vector<double> lo, hi;
     at.box(space, half, lo, hi);
@@ -558,29 +584,12 @@ void check_path_coefficients(const Spec& spec, double t_beta, const std::vector<
     ASSERT_FALSE(co.path.empty()) << "half-width " << half << ": the second-order form did not run";
     auto n_at = [&](const std::vector<double>& z) {
       space.to_full(z.data(), t_lo, t_hi, x.data());
-      return VecN(ev.evaluate(x.data(), cell, true).n);
+      const VecN v = ev.evaluate(x.data(), cell, true).n;
+      return std::vector<double>(v.data(), v.data() + n);
     };
     int checked = 0;
-    double worst = -1;  // the largest excess of a quotient over its coefficient's width (must be <= 0)
-    for (int trial = 0; trial < 300; ++trial) {
-      std::vector<double> z = co.centre;
-      VecN before = n_at(z);
-      for (int k : co.path) {
-        const double zk = co.box_lo[k] + unit(rng) * (co.box_hi[k] - co.box_lo[k]);
-        const double step = zk - co.centre[k];
-        if (std::abs(step) < 1e-3 * (co.box_hi[k] - co.box_lo[k])) continue;
-        z[k] = zk;
-        const VecN after = n_at(z);
-        for (int i = 0; i < n; ++i) {
-          const double quotient = (after[i] - before[i]) / step;
-          // double rounding of the two evaluations, divided by the step
-          const double slack = 1e-12 * (1 + std::abs(after[i]) + std::abs(before[i])) / std::abs(step);
-          worst = std::max(worst, std::max(co.lo[i][k] - quotient, quotient - co.hi[i][k]) - slack);
-          ++checked;
-        }
-        before = after;
-      }
-    }
+    double worst = -1;
+    for (int trial = 0; trial < 300; ++trial) worst = std::max(worst, path_step_excess(co, n_at, rng, checked));
     EXPECT_GT(checked, 1000) << "half-width " << half;
     EXPECT_LE(worst, 0.0) << "half-width " << half << ": a step's difference quotient outside its coefficient";
   }
@@ -641,9 +650,13 @@ TEST(Certify, MatrixSecondOrderCoefficientsHoldTheirDifferenceQuotients) {
     DisturbanceEvaluator ev(pr);
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    auto dD_at = [&](const std::vector<double>& z) {
+    auto dD_at = [&](const std::vector<double>& z) {  // dD's entries row by row (BoxCoefficients' rows)
       nm.space.to_full(z.data(), t_lo, t_hi, x.data());
-      return MatN(ev.evaluate(x.data(), nm.at.cell, false).dD);
+      const MatN d = ev.evaluate(x.data(), nm.at.cell, false).dD;
+      std::vector<double> out(static_cast<size_t>(n) * n);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) out[static_cast<size_t>(i) * n + j] = d(i, j);
+      return out;
     };
     long outside_path = 0;
     for (double half : {0.03, 0.1}) {
@@ -656,28 +669,11 @@ TEST(Certify, MatrixSecondOrderCoefficientsHoldTheirDifferenceQuotients) {
       ASSERT_EQ(co.lo.size(), static_cast<size_t>(n * n));
       ASSERT_EQ(co.grad_lo.size(), static_cast<size_t>(n * n));
       const int m = static_cast<int>(co.centre.size());
-      auto slack = [](const MatN& a, const MatN& b, int e, double step) {
-        return 1e-12 * (1 + std::abs(a(e / 3, e % 3)) + std::abs(b(e / 3, e % 3))) / std::abs(step);
-      };
-      ASSERT_EQ(n, 3);
       double worst_path = -1, worst_box = -1;
-      int checked = 0;
+      int checked = 0, path_checked = 0;  // (2)'s quotients; (1)'s
       for (int trial = 0; trial < 200; ++trial) {
         // (1) along the path from the centre
-        std::vector<double> z = co.centre;
-        MatN before = dD_at(z);
-        for (int k : co.path) {
-          const double zk = co.box_lo[k] + unit(rng) * (co.box_hi[k] - co.box_lo[k]);
-          const double step = zk - co.centre[k];
-          if (std::abs(step) < 1e-3 * (co.box_hi[k] - co.box_lo[k])) continue;
-          z[k] = zk;
-          const MatN after = dD_at(z);
-          for (int e = 0; e < n * n; ++e) {
-            const double q = (after(e / n, e % n) - before(e / n, e % n)) / step;
-            worst_path = std::max(worst_path, std::max(co.lo[e][k] - q, q - co.hi[e][k]) - slack(after, before, e, step));
-          }
-          before = after;
-        }
+        worst_path = std::max(worst_path, path_step_excess(co, dD_at, rng, path_checked));
         // (2) two points anywhere in the box, one coordinate apart
         std::vector<double> a(m), b;
         for (int j = 0; j < m; ++j) a[j] = co.box_lo[j] + unit(rng) * (co.box_hi[j] - co.box_lo[j]);
@@ -686,9 +682,10 @@ TEST(Certify, MatrixSecondOrderCoefficientsHoldTheirDifferenceQuotients) {
           b[k] = co.box_lo[k] + unit(rng) * (co.box_hi[k] - co.box_lo[k]);
           const double step = b[k] - a[k];
           if (std::abs(step) < 1e-2 * (co.box_hi[k] - co.box_lo[k])) continue;
-          const MatN fa = dD_at(a), fb = dD_at(b);
+          const std::vector<double> fa = dD_at(a), fb = dD_at(b);
           for (int e = 0; e < n * n; ++e) {
-            const double q = (fb(e / n, e % n) - fa(e / n, e % n)) / step, sl = slack(fa, fb, e, step);
+            const double q = (fb[e] - fa[e]) / step;
+            const double sl = 1e-12 * (1 + std::abs(fa[e]) + std::abs(fb[e])) / std::abs(step);
             worst_box = std::max(worst_box, std::max(co.grad_lo[e][k] - q, q - co.grad_hi[e][k]) - sl);
             if (q < co.lo[e][k] - sl || q > co.hi[e][k] + sl) ++outside_path;
             ++checked;

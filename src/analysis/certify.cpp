@@ -285,6 +285,7 @@ class Solver {
   // narrower coefficients, valid for the forms centred at the box centre only.
   bool gbox_ok_ = false;
   std::vector<Interval> gbox_;
+  Interval& gbox(int i, int j, int k) { return gbox_[(static_cast<size_t>(i) * pr_.n + j) * m_ + k]; }
   DisturbanceEnclosure<Interval> iv_;
   DisturbanceEnclosure<Interval> ivp_;  // M_inf: the value at a face point (iv_ stays at the centre)
   DisturbanceEvaluator ev_;
@@ -383,11 +384,11 @@ void Solver<K>::second_order_gradients(int cell, const double* lo, const double*
   // same path); measured on puma560 (split N, 10 ms, 10 000 boxes) this one gave 7.63 % against
   // 7.88 % in index order and 8.28 % in decreasing order.
   const double ksg = std::abs(pr_.ks) * space_.gamma;
+  const double w_dD = space_.needs_n ? ksg : 1.0;  // M, M_inf: dD itself
   share_.clear();
   for (int k = 0; k < m_; ++k) {
     if (analytic_[k] || !(r[k] > 0)) continue;
     double sh = 0;
-    const double w_dD = space_.needs_n ? ksg : 1.0;  // M, M_inf: dD itself
     for (int i = 0; i < pr_.n; ++i) {
       if (space_.needs_n) sh += 0.5 * fo_.n[i].g[k].width();
       for (int j = 0; j < pr_.n; ++j) sh += w_dD * 0.5 * fo_.dD(i, j).g[k].width();
@@ -492,7 +493,7 @@ void Solver<K>::matrix_gradients(int ms, const double* rs, const int* a_of) {
           const Interval both = intersect(g, fc_.dD(i, j).g[k] + Interval(-rho.hi, rho.hi));
           if (both.lo <= both.hi) g = both;
         }
-        gbox_[(static_cast<size_t>(i) * n + j) * m_ + k] = g;
+        gbox(i, j, k) = g;
       }
   gbox_ok_ = true;
 }
@@ -516,7 +517,7 @@ void Solver<K>::record_coefficients(const double* lo, const double* hi, const do
       const Interval g = matrix ? fo_.dD(e / n, e % n).g[k] : fo_.n[e].g[k];
       rec.lo[e][k] = g.lo, rec.hi[e][k] = g.hi;
       if (matrix) {
-        const Interval& gb = gbox_[static_cast<size_t>(e) * m_ + k];
+        const Interval& gb = gbox(e / n, e % n, k);
         rec.grad_lo[e][k] = gb.lo, rec.grad_hi[e][k] = gb.hi;
       }
     }
@@ -997,19 +998,25 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       std::vector<MatN> Jk(m_, MatN(n, n)), RGk(m_, MatN(n, n));
       double rsmear[K] = {};
       for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
-          A0(i, j) = iv_.dD(i, j).mid();
-          Interval acc(radius_about(iv_.dD(i, j), A0(i, j)));
-          for (int k = 0; k < m_; ++k) {
-            const Interval& g = fo_.dD(i, j).g[k];
-            Jk[k](i, j) = g.mid();
-            RGk[k](i, j) = radius_about(g, Jk[k](i, j));
-            const Interval t = Interval(RGk[k](i, j)) * Interval(r[k]);
-            acc += t;
-            rsmear[k] += t.hi;
+        for (int j = 0; j < n; ++j) A0(i, j) = iv_.dD(i, j).mid();
+      // J_k = mid G_k, RG_k = rad G_k and the remainder R = rad dD(c) + sum_k RG_k r_k, for the
+      // gradient enclosures G(i, j, k) given (adding each term to rsmear when `tally`)
+      auto affine_parts = [&](auto G, MatN& R, bool tally) {
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) {
+            Interval acc(radius_about(iv_.dD(i, j), A0(i, j)));
+            for (int k = 0; k < m_; ++k) {
+              const Interval g = G(i, j, k);
+              Jk[k](i, j) = g.mid();
+              RGk[k](i, j) = radius_about(g, Jk[k](i, j));
+              const Interval t = Interval(RGk[k](i, j)) * Interval(r[k]);
+              acc += t;
+              if (tally) rsmear[k] += t.hi;
+            }
+            R(i, j) = acc.hi;
           }
-          Rm(i, j) = acc.hi;
-        }
+      };
+      affine_parts([&](int i, int j, int k) -> Interval { return fo_.dD(i, j).g[k]; }, Rm, true);
       double sign[K], gsmear[K];
       const double dil = (Interval(matrix_affine_upper(A0, Jk, r, sign, gsmear, &space_.balls, c)) + Interval(spectral_upper(Rm))).hi;
       if (dil < upper) {
@@ -1021,24 +1028,10 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
       }
       if (!torus_) {  // run_torus does not collapse boxes (a face of one cell is not of another)
         int mono[K];
-        if (gbox_ok_) {
-          // the gradient at every point of the box (gbox_), not the path's coefficients
-          MatN Rv(n, n);
-          for (int i = 0; i < n; ++i)
-            for (int j = 0; j < n; ++j) {
-              Interval acc(radius_about(iv_.dD(i, j), A0(i, j)));
-              for (int k = 0; k < m_; ++k) {
-                const Interval& g = gbox_[(static_cast<size_t>(i) * n + j) * m_ + k];
-                Jk[k](i, j) = g.mid();
-                RGk[k](i, j) = radius_about(g, Jk[k](i, j));
-                acc += Interval(RGk[k](i, j)) * Interval(r[k]);
-              }
-              Rv(i, j) = acc.hi;
-            }
-          matrix_norm_monotone(A0, Jk, RGk, r, Rv, mono);
-        } else {
-          matrix_norm_monotone(A0, Jk, RGk, r, Rm, mono);
+        if (gbox_ok_) {  // the gradient at every point of the box, not the path's coefficients
+          affine_parts([&](int i, int j, int k) -> Interval { return gbox(i, j, k); }, Rm, false);
         }
+        matrix_norm_monotone(A0, Jk, RGk, r, Rm, mono);
         for (int k = 0; k < m_; ++k) dir[k] = static_cast<signed char>(mono[k]);
       }
     }
@@ -1384,7 +1377,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
         const Interval sg = a.lo >= 0 ? Interval(1.0) : a.hi <= 0 ? Interval(-1.0) : Interval(-1.0, 1.0);
         // the gradient at every point of the box (gbox_ where the second-order form ran)
         for (int k = 0; k < m_; ++k)
-          G[k] += sg * (gbox_ok_ ? gbox_[(static_cast<size_t>(e % n) * n + e / n) * m_ + k] : fo_entry(e).g[k]);
+          G[k] += sg * (gbox_ok_ ? gbox(e % n, e / n, k) : fo_entry(e).g[k]);
       }
       Interval slope(0.0);
       for (int k = 0; k < m_; ++k) {
