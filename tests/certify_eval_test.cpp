@@ -8,11 +8,13 @@
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "../src/analysis/certify_eval.hpp"
 #include "../src/analysis/certify_norm.hpp"
 #include "../src/analysis/disturbance_evaluator.hpp"
+#include "cdcsynth/control/trajectory.hpp"
 #include "cdcsynth/dynamics/algorithms.hpp"
 #include "cdcsynth/model/spec.hpp"
 #include "test_util.hpp"
@@ -585,6 +587,93 @@ TEST(IntervalDynamics, HeldSampleHullsContainEverySamplesValue) {
     }
   }
   EXPECT_GT(outside_one, 20) << "the samples' values are inside one sample's enclosure: the test proves nothing";
+}
+
+// A CSV trajectory's spline (irregular knots, two joints): on random intervals of t, within a
+// segment, across one to three knots, thin, and at both ends, the enclosures of q_d, q'_d, q''_d
+// contain the double trajectory's values; the first-order gradients contain q'_d, q''_d and every
+// difference quotient of q''_d (its third derivative jumps at knots); the second-order form's
+// t-Hessian contains q''_d and q''_d's difference quotients for q_d, q'_d, and is 0 for q''_d
+// within a segment and the whole line across a knot.
+TEST(IntervalDynamics, CsvSplineEnclosuresContainTheTrajectoryAndItsDerivatives) {
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> u(0, 1);
+  const std::string file = test::temp_dir("spline_enclosure") + "/t.csv";
+  {
+    std::ofstream out(file);
+    out << "t,q1,q2\n";
+    double t = 0;
+    for (int r = 0; r < 14; ++r) {
+      out << t << "," << std::sin(3 * t) + 0.3 * u(rng) << "," << 0.5 * t * t - 0.2 * u(rng) << "\n";
+      t += 0.02 + 0.08 * u(rng);
+    }
+  }
+  TrajectorySpec spec;
+  spec.type = "csv";
+  spec.file = file;
+  const std::unique_ptr<Trajectory> tr = make_trajectory(spec, 2);
+  const SplineKnots& sp = *tr->spline();
+  const double T = tr->duration();
+  // q'_d is continuous at the end: at T the last segment's value (trajectory.cpp)
+  EXPECT_NEAR(tr->at(T).qd[0], tr->at(T - 1e-9).qd[0], 1e-6);
+  using SO = SecondOrder<13>;
+  int straddling = 0, interior_extrema = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    double a, b;
+    const int kind = trial % 5;
+    const size_t k = 1 + static_cast<size_t>(u(rng) * (sp.t.size() - 3));
+    if (kind == 0) a = sp.t[k] + 0.2 * u(rng) * (sp.t[k + 1] - sp.t[k]), b = a + 0.6 * u(rng) * (sp.t[k + 1] - a);
+    else if (kind == 1) a = sp.t[k] - 0.5 * u(rng) * (sp.t[k] - sp.t[k - 1]), b = sp.t[k + 1 + (trial % 2)] - 1e-3 * u(rng);
+    else if (kind == 2) a = b = u(rng) * T;
+    else if (kind == 3) a = 0, b = (0.05 + 0.3 * u(rng)) * T;
+    else b = T, a = (0.6 + 0.3 * u(rng)) * T;
+    b = std::min(b, T);
+    bool across = false;
+    for (double tk : sp.t) across = across || (a < tk && tk < b);
+    straddling += across;
+    VecNT<Interval> qi, qdi, qddi;
+    VecNT<FirstOrder<16>> qf, qdf, qddf;
+    VecNT<SO> qs, qds, qdds;
+    desired_enclosure(spec, tr.get(), Interval(a, b), qi, qdi, qddi);
+    desired_enclosure(spec, tr.get(), FirstOrder<16>::variable(Interval(a, b), 0), qf, qdf, qddf);
+    desired_enclosure(spec, tr.get(), SO::variable(Interval(a, b), 0), qs, qds, qdds);
+    for (int i = 0; i < 2; ++i) {
+      const Interval h_qdd = qdds[i].h[SO::pair(0, 0)], h_qd = qds[i].h[SO::pair(0, 0)], h_q = qs[i].h[SO::pair(0, 0)];
+      const Interval gf_q = qf[i].g[0], gs_q = qs[i].g[0], gf_qd = qdf[i].g[0], gs_qd = qds[i].g[0];
+      const Interval gf_qdd = qddf[i].g[0], gs_qdd = qdds[i].g[0];
+      if (across) {
+        EXPECT_FALSE(std::isfinite(h_qdd.hi)) << "[" << a << ", " << b << "]";
+      } else if (b > a) {
+        EXPECT_TRUE(h_qdd.contains(0.0) && std::isfinite(h_qdd.hi));
+      }
+      double lo_qd = 1e300, hi_qd = -1e300;
+      for (int j = 0; j <= 40; ++j) {
+        const double t = a + (b - a) * j / 40.0;
+        const TrajectoryPoint p = tr->at(t);
+        lo_qd = std::min(lo_qd, p.qd[i]), hi_qd = std::max(hi_qd, p.qd[i]);
+        for (const auto* q : {&qi[i], &qf[i].v, &qs[i].v}) EXPECT_TRUE(inside(*q, p.q[i])) << "q at " << t;
+        for (const auto* q : {&qdi[i], &qdf[i].v, &qds[i].v}) EXPECT_TRUE(inside(*q, p.qd[i])) << "q' at " << t;
+        for (const auto* q : {&qddi[i], &qddf[i].v, &qdds[i].v}) EXPECT_TRUE(inside(*q, p.qdd[i])) << "q'' at " << t;
+        EXPECT_TRUE(inside(gf_q, p.qd[i]) && inside(gs_q, p.qd[i])) << "dq/dt at " << t;
+        EXPECT_TRUE(inside(gf_qd, p.qdd[i]) && inside(gs_qd, p.qdd[i])) << "dq'/dt at " << t;
+        EXPECT_TRUE(inside(h_q, p.qdd[i])) << "d2q/dt2 at " << t;
+        if (j > 0) {  // difference quotients of q''_d (third derivative: mean value, Lipschitz)
+          const double t0 = a + (b - a) * (j - 1) / 40.0;
+          if (t - t0 < 1e-6) continue;
+          const double dq3 = (p.qdd[i] - tr->at(t0).qdd[i]) / (t - t0);
+          const double tol = 1e-6 * (1 + std::fabs(dq3));
+          EXPECT_TRUE(gf_qdd.lo - tol <= dq3 && dq3 <= gf_qdd.hi + tol) << "dq''/dt near " << t;
+          EXPECT_TRUE(gs_qdd.lo - tol <= dq3 && dq3 <= gs_qdd.hi + tol) << "dq''/dt near " << t;
+          EXPECT_TRUE(h_qd.lo - tol <= dq3 && dq3 <= h_qd.hi + tol) << "d2q'/dt2 near " << t;
+        }
+      }
+      // q'_d with an extremum inside [a, b], away from its ends: its range is not the ends' hull
+      const double ends_lo = std::min(tr->at(a).qd[i], tr->at(b).qd[i]), ends_hi = std::max(tr->at(a).qd[i], tr->at(b).qd[i]);
+      interior_extrema += lo_qd < ends_lo - 1e-6 || hi_qd > ends_hi + 1e-6;
+    }
+  }
+  EXPECT_GT(straddling, 150);
+  EXPECT_GT(interior_extrema, 20) << "no interval with q'_d's extremum inside: the monotone case alone was tested";
 }
 
 }  // namespace

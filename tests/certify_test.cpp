@@ -6,11 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iomanip>
 #include <random>
 
 #include <Eigen/LU>
 
 #include "cdcsynth/analysis/lemma.hpp"
+#include "cdcsynth/control/trajectory.hpp"
 #include "../src/analysis/disturbance_evaluator.hpp"
 #include "../src/analysis/search_space.hpp"
 #include "cdcsynth/model/spec.hpp"
@@ -69,7 +72,8 @@ TEST(Certify, PendulumPayloadMaximumIsEnclosedWithinTolerance) {
 // `sampling`: the sampled search's evaluations (the lower bound the branch and bound starts from;
 // analyze's default is 20 000).
 void check_against_scan(Spec spec, LemmaVariant variant, BoundKind kind, double tbeta, double payload_max,
-                        double seconds, bool converges, long boxes = 400000, long sampling = 4000) {
+                        double seconds, bool converges, long boxes = 400000, long sampling = 4000,
+                        CertifiedBound* out = nullptr) {
   spec.uncertainty.payload_max = payload_max;
   const LemmaConstants L = compute_lemma(spec.gains.kv, spec.gains.kp);
   const DisturbanceProblem pr = make_disturbance_problem(run_inputs(spec), spec.gains, tbeta);
@@ -80,6 +84,7 @@ void check_against_scan(Spec spec, LemmaVariant variant, BoundKind kind, double 
   opt.max_seconds = seconds;
   opt.max_boxes = boxes;
   const CertifiedBound c = certify_bound(task, sampled.value, opt);
+  if (out) *out = c;
   EXPECT_GE(c.upper, sampled.value);
   EXPECT_TRUE(std::isfinite(c.upper));
   if (converges) {
@@ -186,6 +191,34 @@ TEST(Certify, Paper3dofSplitMWithPayloadIsAboveEverySampledValue) {
 // (7563 boxes at 21 December 2026; 11 559 before).
 TEST(Certify, Paper3dofSplitNConvergesAboveEverySampledValue) {
   check_against_scan("specs/paper3dof.yaml", LemmaVariant::Split, BoundKind::N, 0.05, 0.0, 1e9, true, 10000);
+}
+// A CSV trajectory (certify_eval.cpp's spline enclosure): paper3dof's cycloid written as rows
+// every 10 ms, so that each 50 ms cell holds four knots. Its split N with payload converges above
+// every value a scan of the set finds, and within 1.5 % of the closed form's certified bound
+// (the spline is within about 1e-7 rad/s^2 of the cycloid's q''_d).
+TEST(Certify, CsvTrajectorySplitNConvergesLikeItsClosedFormAboveEverySampledValue) {
+  const Spec closed = load_spec(test::source_path("specs/paper3dof.yaml"));
+  const std::unique_ptr<Trajectory> cyc = make_trajectory(closed.trajectory, 3);
+  Spec csv = closed;
+  csv.trajectory.type = "csv";
+  csv.trajectory.file = test::temp_dir("certify_csv") + "/cycloid.csv";
+  {
+    std::ofstream out(csv.trajectory.file);
+    out << std::setprecision(17) << "t,q1,q2,q3\n";
+    for (int r = 0; r <= 200; ++r) {
+      const double t = 0.01 * r;
+      const VecN q = cyc->at(t).q;
+      out << t << "," << q[0] << "," << q[1] << "," << q[2] << "\n";
+    }
+  }
+  CertifiedBound from_csv;
+  check_against_scan(csv, LemmaVariant::Split, BoundKind::N, 0.05, 0.5, 1e9, true, 20000, 4000, &from_csv);
+  const LemmaConstants L = compute_lemma(closed.gains.kv, closed.gains.kp);
+  const DisturbanceProblem pr = make_disturbance_problem(run_inputs(closed), closed.gains, 0.05);
+  const BoundTask task = make_task(pr, L, LemmaVariant::Split, BoundKind::N, closed.gains.gamma);
+  const CertifiedBound c = certify_bound(task, compute_bound(task).value, CertifyOptions{});
+  EXPECT_EQ(c.status, "converged");
+  EXPECT_NEAR(from_csv.upper, c.upper, 0.015 * c.upper);
 }
 // The tight variant's joint ball [e; e'] (e' handled exactly inside it) and N_inf's boxes.
 TEST(Certify, Paper3dofTightNIsAboveEverySampledValue) {

@@ -1462,7 +1462,7 @@ CertifiedBound Solver<K>::run_torus(double lower) {
   torus_qd_.assign(cells, VecN::Zero(pr_.n));
   for (int k = 0; k < cells; ++k) {
     VecNT<Interval> q, qd, qdd;
-    desired_enclosure(pr_.trajectory_spec, Interval(t_lo(k)), q, qd, qdd);
+    desired_enclosure(pr_.trajectory_spec, pr_.trajectory.get(), Interval(t_lo(k)), q, qd, qdd);
     for (int i = 0; i < pr_.n; ++i) torus_qd_[k][i] = q[i].mid();
   }
   struct Box {

@@ -3,6 +3,8 @@
 #include "certify_eval.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
+#include <limits>
 #include <Eigen/LU>
 #include <stdexcept>
 #include <type_traits>
@@ -12,9 +14,106 @@
 
 namespace cdcsynth {
 
+namespace {
+
+// A form's value enclosure (the interval itself for Interval).
+inline const Interval& value_of(const Interval& x) { return x; }
+template <int K>
+const Interval& value_of(const FirstOrder<K>& x) { return x.v; }
+template <int K>
+const Interval& value_of(const SecondOrder<K>& x) { return x.v; }
+template <class T>
+struct is_second_order : std::false_type {};
+template <int K>
+struct is_second_order<SecondOrder<K>> : std::true_type {};
+
+// f(t) from enclosures of f, f' and f'' over t's range (each form's chain rule).
+Interval compose(const Interval&, const Interval& f, const Interval&, const Interval&) { return f; }
+template <int K>
+FirstOrder<K> compose(const FirstOrder<K>& t, const Interval& f, const Interval& d1, const Interval&) {
+  return FirstOrder<K>::gradient_scaled(t, f, d1);
+}
+template <int K>
+SecondOrder<K> compose(const SecondOrder<K>& t, const Interval& f, const Interval& d1, const Interval& d2) {
+  return SecondOrder<K>::apply(t, f, d1, d2);
+}
+
+// One joint of a natural cubic spline (SplineKnots) over [a, b], part of the segment
+// [t_k, t_k+1]. There the third derivative (m_k+1 - m_k)/h is constant, q''_d is linear (its
+// range the hull of its end values), q'_d quadratic and q_d cubic: each is monotone where the
+// next derivative's range excludes 0 (the hull of its end values again), and otherwise also
+// enclosed by its natural interval extension over [a, b].
+struct SplineRanges {
+  Interval q, qd, qdd, qddd;
+};
+SplineRanges spline_segment(const SplineKnots& sp, size_t k, int i, const Interval& a, const Interval& b) {
+  const Interval tk(sp.t[k]), tk1(sp.t[k + 1]), h = tk1 - tk;
+  const Interval q0(sp.q[k][i]), q1(sp.q[k + 1][i]), m0(sp.m2[k][i]), m1(sp.m2[k + 1][i]);
+  const Interval one(1.0), three(3.0), six(6.0), h2 = sqr(h) / six;
+  auto at = [&](const Interval& tau, Interval& q, Interval& qd, Interval& qdd) {
+    const Interval A = (tk1 - tau) / h, B = (tau - tk) / h;
+    q = A * q0 + B * q1 + ((A * sqr(A) - A) * m0 + (B * sqr(B) - B) * m1) * h2;
+    qd = (q1 - q0) / h - (three * sqr(A) - one) * h * m0 / six + (three * sqr(B) - one) * h * m1 / six;
+    qdd = A * m0 + B * m1;
+  };
+  SplineRanges r;
+  Interval qa, qda, qdda, qb, qdb, qddb;
+  at(a, qa, qda, qdda);
+  at(b, qb, qdb, qddb);
+  r.qddd = (m1 - m0) / h;
+  r.qdd = hull(qdda, qddb);
+  r.qd = hull(qda, qdb);
+  r.q = hull(qa, qb);
+  if (r.qdd.contains(0.0) || r.qd.contains(0.0)) {
+    Interval qw, qdw, qddw;
+    at(hull(a, b), qw, qdw, qddw);
+    if (r.qdd.contains(0.0)) r.qd = hull(r.qd, qdw);
+    if (r.qd.contains(0.0)) r.q = hull(r.q, qw);
+  }
+  return r;
+}
+
+}  // namespace
+
 template <class S>
-void desired_enclosure(const TrajectorySpec& spec, const S& t, VecNT<S>& q, VecNT<S>& qd,
-                       VecNT<S>& qdd) {
+void desired_enclosure(const TrajectorySpec& spec, const Trajectory* trajectory, const S& t, VecNT<S>& q,
+                       VecNT<S>& qd, VecNT<S>& qdd) {
+  const SplineKnots* sp = trajectory ? trajectory->spline() : nullptr;
+  if (spec.type == "csv") {
+    if (!sp) throw InputError("trajectory.type", "a CSV trajectory's enclosure needs its spline (the problem's trajectory)");
+    const int n = static_cast<int>(sp->q[0].size());
+    q.resize(n), qd.resize(n), qdd.resize(n);
+    // t's range, in [t_0, t_last] (the bounds take t in [0, T]; at T itself the last segment's
+    // value, trajectory.cpp)
+    const Interval tv = intersect(value_of(t), Interval(sp->t.front(), sp->t.back()));
+    if (!(tv.lo <= tv.hi)) throw InputError("trajectory.file", "t lies outside the CSV trajectory's span");
+    const size_t m = sp->t.size();
+    // The segments [t_k, t_k+1] that meet t's range. Across a knot strictly inside it q''_d's
+    // derivative jumps, so it has no second derivative to enclose there: a second-order form
+    // gets the whole line for it (its gradient enclosure, the hull of the pieces', still holds:
+    // q''_d is Lipschitz, and the narrowing by that entry then leaves the gradient as it is).
+    size_t first = std::upper_bound(sp->t.begin(), sp->t.end(), tv.lo) - sp->t.begin();
+    first = first == 0 ? 0 : first - 1;
+    if (first > m - 2) first = m - 2;
+    bool straddles = false;
+    for (size_t k = first + 1; k + 1 < m && sp->t[k] <= tv.hi; ++k) straddles = straddles || sp->t[k] < tv.hi;
+    for (int i = 0; i < n; ++i) {
+      SplineRanges all;
+      bool any = false;
+      for (size_t k = first; k + 1 < m && sp->t[k] <= tv.hi; ++k) {
+        const double a = std::max(tv.lo, sp->t[k]), b = std::min(tv.hi, sp->t[k + 1]);
+        if (a > b) continue;
+        const SplineRanges r = spline_segment(*sp, k, i, Interval(a), Interval(b));
+        all = !any ? r : SplineRanges{hull(all.q, r.q), hull(all.qd, r.qd), hull(all.qdd, r.qdd), hull(all.qddd, r.qddd)};
+        any = true;
+      }
+      q[i] = compose(t, all.q, all.qd, all.qdd);
+      qd[i] = compose(t, all.qd, all.qdd, all.qddd);
+      const double inf = std::numeric_limits<double>::infinity();
+      qdd[i] = compose(t, all.qdd, all.qddd, straddles ? Interval(-inf, inf) : Interval(0.0));  // linear within a segment
+    }
+    return;
+  }
   const int n = static_cast<int>(spec.q_init.size());
   q.resize(n), qd.resize(n), qdd.resize(n);
   const S T(spec.duration);
@@ -32,7 +131,7 @@ void desired_enclosure(const TrajectorySpec& spec, const S& t, VecNT<S>& q, VecN
     dp = S(30.0) * square(u) * square(S(1.0) - u) / T;
     ddp = S(60.0) * u * (S(1.0) - S(3.0) * u + S(2.0) * u * u) / (T * T);
   } else {
-    throw InputError("trajectory.type", "certified bounds support the cycloidal and quintic "
+    throw InputError("trajectory.type", "certified bounds support the cycloidal, quintic and csv "
                                         "profiles, not '" + spec.type + "'");
   }
   for (int i = 0; i < n; ++i) {
@@ -141,10 +240,6 @@ void narrow(F& f, const Interval& centre, const double* radius, int m) {
   for (int k = 0; k < m; ++k) mv += f.g[k] * Interval(-radius[k], radius[k]);
   f.v = intersect(f.v, mv);
 }
-template <class T>
-struct is_second_order : std::false_type {};
-template <int K>
-struct is_second_order<SecondOrder<K>> : std::true_type {};
 }  // namespace
 
 namespace {
@@ -530,7 +625,7 @@ bool DisturbanceEnclosure<S>::evaluate(const S* x, int k, bool need_n,
   const int nn = pr.n;
   const SearchLayout at = pr.layout();
   const S *e = x + at.e(), *edot = x + at.edot(), *s = x + at.s();
-  desired_enclosure(pr.trajectory_spec, x[at.time()], qdes, qd, qdd_d);
+  desired_enclosure(pr.trajectory_spec, pr.trajectory.get(), x[at.time()], qdes, qd, qdd_d);
   set_plant(x + at.relative(), x[at.payload()]);
   qd_des = qd;
   for (int i = 0; i < nn; ++i) {
@@ -780,11 +875,6 @@ void DisturbanceEnclosure<S>::edot_coefficient(const VecN& scale, MatNT<S>& A,
 }
 
 namespace {
-inline const Interval& value_of(const Interval& x) { return x; }
-template <int K>
-const Interval& value_of(const FirstOrder<K>& x) { return x.v; }
-template <int K>
-const Interval& value_of(const SecondOrder<K>& x) { return x.v; }
 template <class S>
 Vec3T<Interval> value_of(const Vec3T<S>& x) {
   return Vec3T<Interval>(value_of(x[0]), value_of(x[1]), value_of(x[2]));
@@ -956,8 +1046,8 @@ bool DisturbanceEnclosure<S>::coulomb_columns(const VecN& half_width, VecNT<Inte
 }
 
 #define CDCSYNTH_CERTIFY_INSTANTIATE(S)                                                     \
-  template void desired_enclosure(const TrajectorySpec&, const S&, VecNT<S>&, VecNT<S>&,   \
-                                  VecNT<S>&);                                              \
+  template void desired_enclosure(const TrajectorySpec&, const Trajectory*, const S&, VecNT<S>&, \
+                                  VecNT<S>&, VecNT<S>&);                                   \
   template struct DisturbanceEnclosure<S>;
 CDCSYNTH_CERTIFY_INSTANTIATE(Interval)
 CDCSYNTH_CERTIFY_INSTANTIATE(FirstOrder<16>)

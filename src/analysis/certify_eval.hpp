@@ -10,11 +10,14 @@
 
 namespace cdcsynth {
 
-/// q_d, q'_d, q''_d of a cycloidal or quintic profile over an interval of t.
-/// Throws InputError for a CSV trajectory (no interval spline yet).
+/// q_d, q'_d, q''_d over an interval of t (in [0, T]): a cycloidal or quintic profile from its
+/// formula, a CSV trajectory from `trajectory`'s spline (SplineKnots, its numbers taken as exact
+/// data; where t's range straddles a knot, q''_d's second derivative is the whole line, since its
+/// third derivative jumps there).
 template <class S>
-void desired_enclosure(const TrajectorySpec& spec, const S& t, VecNT<S>& q, VecNT<S>& qd,
-                       VecNT<S>& qdd);
+void desired_enclosure(const TrajectorySpec& spec, const Trajectory* trajectory, const S& t, VecNT<S>& q,
+                       VecNT<S>& qd, VecNT<S>& qdd);
+
 
 /// Solutions of A x = b for every A in an interval matrix [A], by preconditioning with
 /// C ~ mid(A)^-1: with E = I - C[A] and eps = ||E||_inf < 1, every solution satisfies

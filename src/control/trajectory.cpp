@@ -51,10 +51,13 @@ class PointToPoint : public Trajectory {
 // Natural cubic splines through (t_k, q_k), one per joint.
 class SplineTrajectory : public Trajectory {
  public:
-  SplineTrajectory(std::vector<double> t, std::vector<VecN> q) : t_(std::move(t)), q_(std::move(q)) {
+  SplineTrajectory(std::vector<double> t, std::vector<VecN> q) {
+    k_.t = std::move(t), k_.q = std::move(q);
+    const auto& t_ = k_.t;
+    const auto& q_ = k_.q;
     const size_t m = t_.size();
     const int n = static_cast<int>(q_[0].size());
-    m2_.assign(m, VecN::Zero(n));  // second derivatives at the knots
+    k_.m2.assign(m, VecN::Zero(n));  // second derivatives at the knots
     // Tridiagonal solve (Thomas algorithm) with natural end conditions.
     std::vector<double> c(m, 0.0);
     std::vector<VecN> d(m, VecN::Zero(n));
@@ -67,14 +70,17 @@ class SplineTrajectory : public Trajectory {
       d[k] = (r - a * d[k - 1]) / denom;
     }
     for (size_t k = m - 2; k >= 1; --k) {
-      m2_[k] = d[k] - c[k] * m2_[k + 1];
+      k_.m2[k] = d[k] - c[k] * k_.m2[k + 1];
       if (k == 1) break;
     }
   }
   TrajectoryPoint at(double t) const override {
+    const auto& t_ = k_.t;
+    const auto& q_ = k_.q;
+    const auto& m2_ = k_.m2;
     const size_t m = t_.size();
-    if (t <= t_.front()) return {q_.front(), slope(0, 0.0), VecN::Zero(q_[0].size())};
-    if (t >= t_.back()) {
+    if (t <= t_.front()) return {q_.front(), slope(0), VecN::Zero(q_[0].size())};
+    if (t > t_.back()) {  // after the duration: at rest (at t = T itself, the last segment)
       const int n = static_cast<int>(q_[0].size());
       return {q_.back(), VecN::Zero(n), VecN::Zero(n)};
     }
@@ -87,17 +93,16 @@ class SplineTrajectory : public Trajectory {
     p.qdd = A * m2_[k] + B * m2_[k + 1];
     return p;
   }
-  double duration() const override { return t_.back(); }
-  int dof() const override { return static_cast<int>(q_[0].size()); }
+  double duration() const override { return k_.t.back(); }
+  int dof() const override { return static_cast<int>(k_.q[0].size()); }
+  const SplineKnots* spline() const override { return &k_; }
 
  private:
-  VecN slope(size_t k, double) const {
-    const double h = t_[k + 1] - t_[k];
-    return (q_[k + 1] - q_[k]) / h - h / 6 * (2 * m2_[k] + m2_[k + 1]);
+  VecN slope(size_t k) const {
+    const double h = k_.t[k + 1] - k_.t[k];
+    return (k_.q[k + 1] - k_.q[k]) / h - h / 6 * (2 * k_.m2[k] + k_.m2[k + 1]);
   }
-  std::vector<double> t_;
-  std::vector<VecN> q_;
-  std::vector<VecN> m2_;
+  SplineKnots k_;
 };
 
 std::unique_ptr<Trajectory> load_csv(const std::string& path, int dof) {
