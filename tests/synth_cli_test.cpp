@@ -48,6 +48,13 @@ TEST(SynthCli, WrittenSpecRoundTripsAndCheckCertifiesIt) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("SYNTHESIZED, CERTIFIED by"), std::string::npos) << r.out;  // proven upper bounds
   EXPECT_NE(r.out.find("within the guaranteed bound and the torque limits: yes"), std::string::npos) << r.out;
+  {  // the report says what its N and M are: proven upper bounds here (it once called them sampled)
+    std::ifstream md(dir + "/s.md");
+    std::stringstream m;
+    m << md.rdbuf();
+    EXPECT_NE(m.str().find("N, M are proven upper bounds"), std::string::npos) << m.str();
+    EXPECT_EQ(m.str().find("sampled lower bounds"), std::string::npos) << m.str();
+  }
   std::ifstream jin(dir + "/s.json");
   const nlohmann::json j = nlohmann::json::parse(jin);
   EXPECT_TRUE(j["feasible"].get<bool>());

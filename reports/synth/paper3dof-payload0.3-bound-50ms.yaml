@@ -1,5 +1,5 @@
 # Written by `cdcsynth synth specs/paper3dof.yaml --objective bound --tbeta 50ms --json reports/synth/paper3dof-payload0.3-bound-50ms.json --markdown reports/synth/paper3dof-payload0.3-bound-50ms.md --payload 0:0.3 --write-spec reports/synth/paper3dof-payload0.3-bound-50ms.yaml`:
-# gains synthesized (objective bound), certified by Corollary 1 (48) (split) from sampled lower bounds of N, M; every other line as in specs/paper3dof.yaml.
+# gains synthesized (objective bound), certified by Corollary 1 (48) (split) with proven upper bounds of N, M; every other line as in specs/paper3dof.yaml.
 # paper3dof: the 3-DOF arm of paper.md, Section 4, as we read it (its Figure 1 is missing).
 # Numbers from the paper: waist inertia D = 0.0213 kg m^2 about the vertical axis;
 # m1 = m2 = 0.782 kg and l1 = l2 = 0.23 m for the two arm links (our links 2 and 3);
@@ -40,6 +40,6 @@ trajectory:
   duration: 2s
 controllers: [ctm, theorem1, theorem2]
 ctm: {kp: 100, kv: 100, tgamma: 10ms, timing: paper}
-gains: {kv: 20, kp: 100, ks: 1.1081, ko: 2734.5, gamma: 0.089657, delta: 2.7376000000000045}
+gains: {kv: 20, kp: 100, ks: 1.3129, ko: 1158.7, gamma: 0.096857, delta: 1.1602999999999999}
 sampling: {talpha: 0.001, tbeta: [0.05], substeps: 10}
 analysis: {seed: 1, budget: 20000, kappa: auto}

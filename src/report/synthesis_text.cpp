@@ -158,7 +158,9 @@ std::string synthesis_markdown(const SynthesisResult& r, const std::string& comm
      << "| K_v [1/s] | K_p [1/s²] | k_s [1/s] | k_o [rad/s²] | γ [rad/s] | Δ [rad/s] | objective |\n|---|---|---|---|---|---|---|\n| "
      << format_vector(g.kv, 5) << " | " << format_vector(g.kp, 5) << " | " << num(g.ks) << " | " << num(g.ko) << " | "
      << num(g.gamma) << " | " << num(g.delta) << " | " << num(r.objective) << " " << r.objective_unit << " |\n\n";
-  md << "| T_β | N | M | k_o interval [rad/s²] | verdict |\n|---|---|---|---|---|\n";
+  md << (r.verification.certify ? "| T_β | N ≤ [rad/s²] | M ≤ | k_o interval [rad/s²] | verdict |\n"
+                                  : "| T_β | N [rad/s²] | M | k_o interval [rad/s²] | verdict |\n")
+     << "|---|---|---|---|---|\n";
   for (size_t j = 0; j < r.verification.runs.size(); ++j) {
     const GainCondition* c = condition(r, j);
     md << "| " << format_duration(r.verification.runs[j].tbeta) << " | " << num(r.N[j]) << " | " << num(r.M[j]) << " | ("
@@ -167,7 +169,9 @@ std::string synthesis_markdown(const SynthesisResult& r, const std::string& comm
   }
   md << "\nSampled-data margin (k_s + k_o/Δ)·T_α = " << num(r.choice.margin_value, 6) << ". Guaranteed while ‖s‖ ≤ γ: ‖x − x_d‖ ≤ "
      << num(r.bound.state) << " (rad, rad/s), ‖e‖ ≤ " << num(r.bound.position)
-     << " rad. N, M are sampled lower bounds of the true maxima (docs/analysis.md).\n\n";
+     << " rad. "
+     << (r.verification.certify ? "N, M are proven upper bounds of the true maxima (interval branch and bound, docs/analysis.md §4a).\n\n"
+                                : "N, M are sampled lower bounds of the true maxima (--no-certify: nothing is certified).\n\n");
   if (r.torque_checked) {
     md << "| T_β | corner runs | max ‖s‖ (‖s‖∞) [rad/s] | max ‖x − x_d‖ | max ‖e‖∞ [rad] | peak abs(τ_i) [N m] | limits [N m] |\n"
           "|---|---|---|---|---|---|---|\n";
