@@ -642,7 +642,8 @@ TEST(IntervalDynamics, CsvSplineEnclosuresContainTheTrajectoryAndItsDerivatives)
       const Interval gf_q = qf[i].g[0], gs_q = qs[i].g[0], gf_qd = qdf[i].g[0], gs_qd = qds[i].g[0];
       const Interval gf_qdd = qddf[i].g[0], gs_qdd = qdds[i].g[0];
       if (across) {
-        EXPECT_FALSE(std::isfinite(h_qdd.hi)) << "[" << a << ", " << b << "]";
+        const double inf = std::numeric_limits<double>::infinity();  // the whole line, not NaN
+        EXPECT_TRUE(h_qdd.lo == -inf && h_qdd.hi == inf) << "[" << a << ", " << b << "]: " << h_qdd.lo << ", " << h_qdd.hi;
       } else if (b > a) {
         EXPECT_TRUE(h_qdd.contains(0.0) && std::isfinite(h_qdd.hi));
       }
