@@ -78,6 +78,8 @@ TEST(SynthCli, InfeasibleExitsOneNamingTheBlockingConstraint) {
   const RunResult r = run_cli("synth " + spec + " --vary gamma,delta,ko --objective ko --margin 0.02 --no-simulation" + kFastSynth);
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("blocking: sampled-data margin"), std::string::npos) << r.out;
+  // the least-violating candidate's bounds are the search's: said so
+  EXPECT_NE(r.out.find("its sampled bounds (search budget): N = "), std::string::npos) << r.out;
 }
 
 TEST(SynthCli, BadInputExitsTwo) {

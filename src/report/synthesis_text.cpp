@@ -95,7 +95,10 @@ std::string format_synthesis(const SynthesisResult& r) {
     out << "\nNO GAIN SET in the allowed ranges is both certified and implementable.\n"
         << "  blocking: " << r.blocking << "\n"
         << "  least-violating candidate: " << gains_line(r.gains) << (r.result_key().empty() ? "" : ", " + r.result_key()) << "\n";
-    if (!r.N.empty()) out << "  its bounds (search budget): N = " << list(r.N) << ", M = " << list(r.M) << "\n";
+    if (!r.N.empty())
+      out << (r.bounds_verified ? "  its proven upper bounds (full budget; inf: none proven): N = "
+                                : "  its sampled bounds (search budget): N = ")
+          << list(r.N) << ", M = " << list(r.M) << "\n";
     if (r.nominal) out << format_nominal(*r.nominal);
     return out.str();
   }
@@ -149,7 +152,10 @@ std::string synthesis_markdown(const SynthesisResult& r, const std::string& comm
   if (!r.feasible) {
     md << "## Result: no certified and implementable gain set\n\n**Blocking:** " << r.blocking
        << "\n\nLeast-violating candidate: " << gains_line(r.gains) << (r.result_key().empty() ? "" : " (" + r.result_key() + ")") << ".\n";
-    if (!r.N.empty()) md << "Its bounds at the search budget: N = " << list(r.N) << " rad/s², M = " << list(r.M) << ".\n";
+    if (!r.N.empty())
+      md << (r.bounds_verified ? "Its proven upper bounds at the full budget (∞: none proven): N = "
+                               : "Its sampled bounds at the search budget: N = ")
+         << list(r.N) << " rad/s², M = " << list(r.M) << ".\n";
     if (r.nominal) md << "\n## Why: the bounds at the nominal point\n\n```" << format_nominal(*r.nominal) << "```\n";
     return md.str();
   }

@@ -194,6 +194,7 @@ SynthesisResult synthesize(const Spec& spec, const SynthesisOptions& options) {
         say("synth: " + out.blocking);
         out.gains = best.gains, out.result = info.result, out.choice = best.choice;
         for (const RawBounds& r : full) out.N.push_back(at(r, info.n_bound)), out.M.push_back(at(r, info.m_bound));
+        out.bounds_verified = true;
         break;
       }
     }

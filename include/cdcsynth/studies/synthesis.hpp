@@ -127,6 +127,9 @@ struct SynthesisResult {
   GuaranteedBound bound;
   InnerChoice choice;        // from the verification's bounds
   std::vector<double> N, M;  // per T_beta, from the verification
+  // Infeasible: N, M are the search's sampled bounds, or (true) the verification's proven upper
+  // bounds (infinite where none was proven), when the verification is what failed.
+  bool bounds_verified = false;
   AnalysisResult verification;  // the fresh run_analysis of the final set
   CheckOutcome check;
   // The named result holds at every T_beta of `verification` with the proven upper bounds
