@@ -78,8 +78,8 @@ SplineRanges spline_segment(const SplineKnots& sp, size_t k, int i, const Interv
 template <class S>
 void desired_enclosure(const TrajectorySpec& spec, const Trajectory* trajectory, const S& t, VecNT<S>& q,
                        VecNT<S>& qd, VecNT<S>& qdd) {
-  const SplineKnots* sp = trajectory ? trajectory->spline() : nullptr;
   if (spec.type == "csv") {
+    const SplineKnots* sp = trajectory ? trajectory->spline() : nullptr;
     if (!sp) throw InputError("trajectory.type", "a CSV trajectory's enclosure needs its spline (the problem's trajectory)");
     const int n = static_cast<int>(sp->q[0].size());
     q.resize(n), qd.resize(n), qdd.resize(n);

@@ -51,20 +51,20 @@ class PointToPoint : public Trajectory {
 // Natural cubic splines through (t_k, q_k), one per joint.
 class SplineTrajectory : public Trajectory {
  public:
-  SplineTrajectory(std::vector<double> t, std::vector<VecN> q) {
-    k_.t = std::move(t), k_.q = std::move(q);
-    const auto& t_ = k_.t;
-    const auto& q_ = k_.q;
-    const size_t m = t_.size();
-    const int n = static_cast<int>(q_[0].size());
+  SplineTrajectory(std::vector<double> times, std::vector<VecN> values) {
+    k_.t = std::move(times), k_.q = std::move(values);
+    const std::vector<double>& ts = k_.t;
+    const std::vector<VecN>& qs = k_.q;
+    const size_t m = ts.size();
+    const int n = static_cast<int>(qs[0].size());
     k_.m2.assign(m, VecN::Zero(n));  // second derivatives at the knots
     // Tridiagonal solve (Thomas algorithm) with natural end conditions.
     std::vector<double> c(m, 0.0);
     std::vector<VecN> d(m, VecN::Zero(n));
     for (size_t k = 1; k + 1 < m; ++k) {
-      const double h0 = t_[k] - t_[k - 1], h1 = t_[k + 1] - t_[k];
+      const double h0 = ts[k] - ts[k - 1], h1 = ts[k + 1] - ts[k];
       const double a = h0 / 6, b = (h0 + h1) / 3, cc = h1 / 6;
-      const VecN r = (q_[k + 1] - q_[k]) / h1 - (q_[k] - q_[k - 1]) / h0;
+      const VecN r = (qs[k + 1] - qs[k]) / h1 - (qs[k] - qs[k - 1]) / h0;
       const double denom = b - a * c[k - 1];
       c[k] = cc / denom;
       d[k] = (r - a * d[k - 1]) / denom;
@@ -75,22 +75,22 @@ class SplineTrajectory : public Trajectory {
     }
   }
   TrajectoryPoint at(double t) const override {
-    const auto& t_ = k_.t;
-    const auto& q_ = k_.q;
-    const auto& m2_ = k_.m2;
-    const size_t m = t_.size();
-    if (t <= t_.front()) return {q_.front(), slope(0), VecN::Zero(q_[0].size())};
-    if (t > t_.back()) {  // after the duration: at rest (at t = T itself, the last segment)
-      const int n = static_cast<int>(q_[0].size());
-      return {q_.back(), VecN::Zero(n), VecN::Zero(n)};
+    const std::vector<double>& ts = k_.t;
+    const std::vector<VecN>& qs = k_.q;
+    const std::vector<VecN>& m2 = k_.m2;
+    const size_t m = ts.size();
+    if (t <= ts.front()) return {qs.front(), slope(0), VecN::Zero(qs[0].size())};
+    if (t > ts.back()) {  // after the duration: at rest (at t = T itself, the last segment)
+      const int n = static_cast<int>(qs[0].size());
+      return {qs.back(), VecN::Zero(n), VecN::Zero(n)};
     }
-    size_t k = std::upper_bound(t_.begin(), t_.end(), t) - t_.begin() - 1;
+    size_t k = std::upper_bound(ts.begin(), ts.end(), t) - ts.begin() - 1;
     if (k >= m - 1) k = m - 2;
-    const double h = t_[k + 1] - t_[k], A = (t_[k + 1] - t) / h, B = (t - t_[k]) / h;
+    const double h = ts[k + 1] - ts[k], A = (ts[k + 1] - t) / h, B = (t - ts[k]) / h;
     TrajectoryPoint p;
-    p.q = A * q_[k] + B * q_[k + 1] + ((A * A * A - A) * m2_[k] + (B * B * B - B) * m2_[k + 1]) * h * h / 6;
-    p.qd = (q_[k + 1] - q_[k]) / h - (3 * A * A - 1) / 6 * h * m2_[k] + (3 * B * B - 1) / 6 * h * m2_[k + 1];
-    p.qdd = A * m2_[k] + B * m2_[k + 1];
+    p.q = A * qs[k] + B * qs[k + 1] + ((A * A * A - A) * m2[k] + (B * B * B - B) * m2[k + 1]) * h * h / 6;
+    p.qd = (qs[k + 1] - qs[k]) / h - (3 * A * A - 1) / 6 * h * m2[k] + (3 * B * B - 1) / 6 * h * m2[k + 1];
+    p.qdd = A * m2[k] + B * m2[k + 1];
     return p;
   }
   double duration() const override { return k_.t.back(); }
