@@ -1156,6 +1156,109 @@ TEST(Certify, LinearQuadraticBoxUpperIsAboveTheGridMaximumAndCloseToIt) {
   EXPECT_GE(below_vertex_bound, 20);  // the quadratic part's sign is used in many cases
 }
 
+// quadratic_face_upper (N_inf's quadratic part on the face of the e' box where the maximum of
+// g^T t + t^T P t lies): for members g, P of the interval data, the maximum of g^T t + t^T P t over
+// [-1, 1]^n (vertices, a grid for n <= 3, random points, coordinate ascent from many starts) is at
+// most sum_a |g_a| + the bound, for n = 2..6, with P definite either way or indefinite and g from
+// small (the maximiser inside the box) to large (at a vertex). Where g is large the bound keeps
+// P's negative diagonal, so it is below quadratic_pattern_upper's magnitude bound there.
+TEST(Certify, QuadraticFaceUpperBoundsTheQuadraticPartOnTheMaximisersFace) {
+  using namespace cdcsynth;
+  std::mt19937 rng(53);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int below_magnitude = 0, interior = 0;
+  for (int trial = 0; trial < 240; ++trial) {
+    const int n = 2 + trial % 5;
+    const double shift = trial % 3 == 0 ? -3.0 : trial % 3 == 1 ? 2.0 : 0.0;
+    const double gscale = (trial / 3) % 4 == 0 ? 0.3 : (trial / 3) % 4 == 1 ? 3.0 : (trial / 3) % 4 == 2 ? 10.0 : 30.0;
+    MatN Pm(n, n), Pr(n, n);
+    MatNT<Interval> P(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) {
+        Pm(i, j) = Pm(j, i) = nd(rng) + (i == j ? shift : 0.0);
+        Pr(i, j) = Pr(j, i) = 0.05 * unit(rng);
+        P(i, j) = P(j, i) = Interval(Pm(i, j) - Pr(i, j), Pm(i, j) + Pr(i, j));
+      }
+    Interval slope[kMaxDof];
+    VecN gm(n), gr(n);
+    for (int a = 0; a < n; ++a) {
+      gm[a] = gscale * nd(rng), gr[a] = 0.1 * unit(rng) * gscale;
+      slope[a] = Interval(gm[a] - gr[a], gm[a] + gr[a]);
+    }
+    const double bound = quadratic_face_upper(P, slope).hi;
+    double magnitude = 0;  // quadratic_pattern_upper's first bound, on the interval data
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) magnitude += j == k ? std::max(0.0, P(j, j).hi) : P(j, k).mag();
+    EXPECT_LE(bound, magnitude + 1e-9) << trial;
+    below_magnitude += bound < magnitude - 1e-3;
+    for (int member = 0; member < 4; ++member) {
+      // a member of the data: the ends half of the time
+      MatN X = Pm;
+      VecN g = gm;
+      for (int i = 0; i < n; ++i) {
+        g[i] += gr[i] * (member % 2 ? (unit(rng) < 0.5 ? -1 : 1) : 2 * unit(rng) - 1);
+        for (int j = 0; j <= i; ++j) {
+          const double d = Pr(i, j) * (member % 2 ? (unit(rng) < 0.5 ? -1 : 1) : 2 * unit(rng) - 1);
+          X(i, j) += d;
+          if (j != i) X(j, i) += d;
+        }
+      }
+      auto f = [&](const VecN& t) { return g.dot(t) + t.dot(X * t); };
+      double most = -1e300;
+      VecN best(n);
+      auto consider = [&](const VecN& t) {
+        const double v = f(t);
+        if (v > most) most = v, best = t;
+      };
+      for (int mask = 0; mask < (1 << n); ++mask) {
+        VecN t(n);
+        for (int a = 0; a < n; ++a) t[a] = mask >> a & 1 ? 1.0 : -1.0;
+        consider(t);
+      }
+      if (n <= 3) {
+        const int G = 41;
+        for (long c = 0; c < static_cast<long>(std::pow(G, n)); ++c) {
+          VecN t(n);
+          long rest = c;
+          for (int j = 0; j < n; ++j, rest /= G) t[j] = -1.0 + 2.0 * static_cast<double>(rest % G) / (G - 1);
+          consider(t);
+        }
+      }
+      // coordinate ascent (f is quadratic in each t_a: its maximum on [-1, 1] in closed form)
+      for (int start = 0; start < 40; ++start) {
+        VecN t(n);
+        for (int a = 0; a < n; ++a) t[a] = start == 0 ? best[a] : 2 * unit(rng) - 1;
+        for (int sweep = 0; sweep < 60; ++sweep)
+          for (int a = 0; a < n; ++a) {
+            // f along t_a: X_aa t_a^2 + (g_a + 2 sum_{b != a} X_ab t_b) t_a + const
+            double lin = g[a];
+            for (int b = 0; b < n; ++b)
+              if (b != a) lin += 2 * X(a, b) * t[b];
+            double cand[3] = {-1.0, 1.0, 0.0};
+            int nc = 2;
+            if (X(a, a) < 0) cand[nc++] = std::clamp(-lin / (2 * X(a, a)), -1.0, 1.0);
+            double bv = -1e300, bt = t[a];
+            for (int c = 0; c < nc; ++c) {
+              const double v = X(a, a) * cand[c] * cand[c] + lin * cand[c];
+              if (v > bv) bv = v, bt = cand[c];
+            }
+            t[a] = bt;
+          }
+        consider(t);
+      }
+      double linear = 0;
+      for (int a = 0; a < n; ++a) linear += std::fabs(g[a]);
+      EXPECT_GE(linear + bound, most - 1e-9 * (1 + std::fabs(most))) << trial << " member " << member;
+      bool inside = false;
+      for (int a = 0; a < n; ++a) inside = inside || std::fabs(best[a]) < 1 - 1e-6;
+      interior += inside;
+    }
+  }
+  EXPECT_GE(below_magnitude, 40);  // the negative diagonal kept on the fixed coordinates
+  EXPECT_GE(interior, 40);         // and maximisers off the vertices, where nothing may be fixed
+}
+
 // symmetric_eigen_range (the N bound's quadratic part over the e'-ball: radius^2 times
 // [min(0, lambda_min), max(0, lambda_max)]): on random symmetric interval matrices, every
 // eigenvalue of sampled symmetric members lies inside, and the ends are within Weyl's

@@ -1257,6 +1257,25 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             const Interval qb = quadratic_pattern_upper(qm, u.data());
             if (qb.hi < qpart.hi) qpart = qb;
           }
+          // qface: the quadratic part on the face of the e' box where the pattern's maximum lies
+          // (quadratic_face_upper). For fixed y and s, f is tau^T A(y)^T u + tau^T P(y) tau plus
+          // terms free of tau (n has no e'-s product), and A(y)^T u lies in the box's enclosure of
+          // u^T n's e' gradient, so max over tau of f is at most the linear part's own maximum
+          // (which the forms below take over the whole box, a superset) plus qface. Unlike qpart
+          // it keeps P's negative diagonal on the fixed coordinates. Not with Coulomb friction,
+          // whose part also moves with e'.
+          Interval qface = qpart;
+          if (vec && have_qm && !coulomb_ && static_cast<int>(edot_index_.size()) == n) {
+            const SearchLayout layout = pr_.layout();
+            Interval slope[kMaxDof];
+            for (int k : edot_index_) {
+              Interval d(0.0);
+              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * fo_.n[e].g[k];
+              slope[layout.at(space_.full_index[k]).k] = d;
+            }
+            const Interval qf = quadratic_face_upper(quadratic_pattern_matrix(qm, u.data()), slope);
+            if (qf.hi < qface.hi) qface = qf;
+          }
           // Coulomb friction's part for this pattern: max over t of -u^T (cshift + sum_j t_j ccol_j)
           Interval cpat(0.0);
           if (vec && ccol_mid.cols() > 0) {
@@ -1267,7 +1286,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
               cpat += Interval(d.mag());
             }
           }
-          double ub = (val + remainder + qpart + cpat).hi;
+          double ub = (val + remainder + qface + cpat).hi;
           if (structured) {
             Interval val2(0.0);
             for (int e = 0; e < entries; ++e) val2 += Interval(u[e]) * Interval(am[e]);
@@ -1287,7 +1306,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
               for (int e = 0; e < entries; ++e) d += Interval(u[e]) * Interval(Jb(e, col));
               val2 += Interval(d.mag());
             }
-            ub = std::min(ub, (val2 + remainder2 + qpart + cpat).hi);
+            ub = std::min(ub, (val2 + remainder2 + qface + cpat).hi);
           }
           if (exact) {
             const int L = static_cast<int>(yl.size());
@@ -1340,7 +1359,7 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
                 }
               }
             }
-            ub = std::min(ub, (Interval(most_g) + base + rest + rem3 + qpart + cpat).hi);
+            ub = std::min(ub, (Interval(most_g) + base + rest + rem3 + qface + cpat).hi);
             // e''s linear part with the quadratic part, apart from the rest: at the e'-vertex the
             // linear part favours, -D^-1 Gamma[e', e'] can be far below qpart, which raises P's
             // negative diagonal to 0 (on paper3dof's last box, split 10 ms with payload, qpart was

@@ -432,6 +432,32 @@ Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const do
   return Interval(std::min(qb.hi, best));
 }
 
+Interval quadratic_face_upper(const MatNT<Interval>& P, const Interval* slope) {
+  const int n = static_cast<int>(P.rows());
+  double tau[kMaxDof];
+  for (int a = 0; a < n; ++a) {
+    Interval pm(0.0);
+    for (int b = 0; b < n; ++b) pm += Interval(P(a, b).mag());
+    pm = pm * Interval(2.0);
+    tau[a] = (slope[a] - pm).lo > 0 ? 1.0 : (slope[a] + pm).hi < 0 ? -1.0 : 0.0;
+  }
+  Interval q(0.0);
+  for (int a = 0; a < n; ++a) {
+    if (tau[a] != 0.0) {  // the fixed block, exactly
+      for (int b = 0; b < n; ++b)
+        if (tau[b] != 0.0) q += Interval(tau[a] * tau[b]) * P(a, b);
+    } else {  // a free row: its products with the fixed ones, its own square, the other free ones
+      Interval cross(0.0);
+      for (int b = 0; b < n; ++b)
+        if (tau[b] != 0.0) cross += Interval(tau[b]) * P(a, b);
+      q += Interval(2.0) * Interval(cross.mag()) + Interval(std::max(0.0, P(a, a).hi));
+      for (int b = 0; b < n; ++b)
+        if (b != a && tau[b] == 0.0) q += Interval(P(a, b).mag());
+    }
+  }
+  return Interval(q.hi);
+}
+
 double linear_quadratic_box_upper(const Interval* g, const MatNT<Interval>& P, double quadratic, int cells) {
   const int n = static_cast<int>(P.rows());
   const Interval S(static_cast<double>(cells));

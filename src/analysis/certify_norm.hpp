@@ -83,6 +83,16 @@ Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const do
 /// P = -sum_i u_i N_i, the quadratic form of that part for the sign pattern u.
 MatNT<Interval> quadratic_pattern_matrix(const std::vector<MatNT<Interval>>& N, const double* u);
 
+/// An upper bound q of t^T P t on the face of the box |t_a| <= 1 where g^T t + t^T P t is largest,
+/// for every vector g in the interval vector `slope` and every symmetric P in the interval matrix
+/// P (n <= kMaxDof), such that max over the box of (g^T t + t^T P t) <= sum_a |g_a| + q. Where
+/// |slope_a| > 2 sum_b |P_ab| (smallest magnitude), the derivative g_a + 2 (P t)_a keeps slope_a's
+/// sign on the whole box, so some maximiser has t_a = that sign: the fixed coordinates' block
+/// enters exactly (negative diagonal included), each free coordinate with 2 |(P t_F)_a| + max(0,
+/// P_aa) + sum of |P_ab| over the other free ones. With no coordinate fixed this is
+/// quadratic_pattern_upper's first bound. The N_inf bound's e' part (certify.cpp).
+Interval quadratic_face_upper(const MatNT<Interval>& P, const Interval* slope);
+
 /// An upper bound of max over |t_a| <= 1 of g^T t + t^T P t, for every vector in the interval
 /// vector g and every symmetric matrix in the interval matrix P (n <= kMaxDof), given
 /// `quadratic` >= max over |d_a| <= 1 of d^T P d (e.g. quadratic_pattern_upper's value). The box
