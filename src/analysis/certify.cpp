@@ -5,7 +5,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
+#include <exception>
 #include <memory>
+#include <numeric>
 #include <queue>
 #include <tuple>
 #include <stdexcept>
@@ -1840,11 +1842,32 @@ std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
                                            const std::vector<double>& lowers,
                                            const std::vector<CertifyOptions>& options, int threads,
                                            const std::function<void()>& on_done) {
+  // The dearest bounds first (the longest-first rule, as compute_bounds does for the sampled
+  // search): by box budget, and N, N_inf before M, M_inf at the same budget (an N box costs
+  // several M boxes). In task order the default analyze of paper3dof started its 50 ms split N
+  // (4 s) behind the decided bounds and ended alone: 10.16, 10.23, 10.18 s against 9.74, 9.76,
+  // 9.70 s longest first (in turns, 22 December 2026). Results stay in task order and do not
+  // depend on the order run; an exception is rethrown by task order, as before.
+  std::vector<size_t> order(tasks.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  auto cost = [&](size_t i) {
+    const bool vec = tasks[i].kind == BoundKind::N || tasks[i].kind == BoundKind::N_inf;
+    return static_cast<double>(options.at(i).max_boxes) * (vec ? 4.0 : 1.0);
+  };
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return cost(a) > cost(b); });
   std::vector<CertifiedBound> results(tasks.size());
-  parallel_for(tasks.size(), threads, [&](size_t i) {
-    results[i] = certify_bound(tasks[i], i < lowers.size() ? lowers[i] : 0.0, options.at(i));
-    if (on_done) on_done();
+  std::vector<std::exception_ptr> errors(tasks.size());
+  parallel_for(tasks.size(), threads, [&](size_t j) {
+    const size_t i = order[j];
+    try {
+      results[i] = certify_bound(tasks[i], i < lowers.size() ? lowers[i] : 0.0, options.at(i));
+      if (on_done) on_done();
+    } catch (...) {
+      errors[i] = std::current_exception();  // rethrown below by task order
+    }
   });
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
   return results;
 }
 
