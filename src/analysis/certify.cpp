@@ -1842,19 +1842,21 @@ std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
                                            const std::vector<double>& lowers,
                                            const std::vector<CertifyOptions>& options, int threads,
                                            const std::function<void()>& on_done) {
-  // The dearest bounds first (the longest-first rule, as compute_bounds does for the sampled
-  // search): by box budget, and N, N_inf before M, M_inf at the same budget (an N box costs
-  // several M boxes). In task order the default analyze of paper3dof started its 50 ms split N
-  // (4 s) behind the decided bounds and ended alone: 10.16, 10.23, 10.18 s against 9.74, 9.76,
-  // 9.70 s longest first (in turns, 22 December 2026). Results stay in task order and do not
-  // depend on the order run; an exception is rethrown by task order, as before.
+  // The bounds with the larger box budget first (the longest-first rule, as compute_bounds does
+  // for the sampled search), in task order among equal budgets: the default analyze's decided
+  // bounds (a tenth of the budget) then fill the gaps while the full-budget ones run. In task
+  // order the default analyze of paper3dof can start its 50 ms split N (4 s) behind the decided
+  // bounds and end with it alone: in turns (22 December 2026) 10.17, 9.99, 8.98 s in task order
+  // against 9.60, 9.64, 9.14 s, and in a faster spell 8.88-8.92 s both. Weighting N and N_inf
+  // above M at equal budgets was tried: under
+  // --certify-all it started the tight variant's M at 50 ms (12.8 s with its second-order form,
+  // the longest bound) last, 43.1 s against 41.5 s in task order by the measured times. Results
+  // stay in task order and do not depend on the order run; an exception is rethrown by task
+  // order, as before.
   std::vector<size_t> order(tasks.size());
   std::iota(order.begin(), order.end(), size_t{0});
-  auto cost = [&](size_t i) {
-    const bool vec = tasks[i].kind == BoundKind::N || tasks[i].kind == BoundKind::N_inf;
-    return static_cast<double>(options.at(i).max_boxes) * (vec ? 4.0 : 1.0);
-  };
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return cost(a) > cost(b); });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return options.at(a).max_boxes > options.at(b).max_boxes; });
   std::vector<CertifiedBound> results(tasks.size());
   std::vector<std::exception_ptr> errors(tasks.size());
   parallel_for(tasks.size(), threads, [&](size_t j) {
