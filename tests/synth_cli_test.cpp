@@ -82,6 +82,27 @@ TEST(SynthCli, InfeasibleExitsOneNamingTheBlockingConstraint) {
   EXPECT_NE(r.out.find("its sampled bounds (search budget): N = "), std::string::npos) << r.out;
 }
 
+// The verification proves no finite upper bound (one box per bound; the tight ball at gamma >= 0.1
+// rad/s, 0.23 rad and more, is too wide for D to be proven positive definite on it): the answer
+// names that, and the least-violating candidate's bounds are the verification's own, infinite,
+// not the search's sampled ones (synthesis_verify.cpp, `!proven`).
+TEST(SynthCli, NoProvenUpperBoundIsNamedAndItsBoundsAreTheVerifications) {
+  const std::string dir = temp_dir("synth_cli_unproven");
+  const RunResult r = run_cli("synth " + source_path("specs/paper3dof.yaml") +
+                              " --lemma tight --payload 0:0 --tbeta 50ms --certify-budget 1 --budget 400 --margin 3"
+                              " --range gamma=0.1:0.3 --objective ko --no-simulation --markdown " + dir + "/s.md" + kFastSynth);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("blocking: not certified: no upper bound of N, M was proven within the certification budget"),
+            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("its proven upper bounds (full budget; inf: none proven): N = [inf], M = [inf]"), std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("its sampled bounds"), std::string::npos) << r.out;
+  std::ifstream md(dir + "/s.md");
+  std::stringstream m;
+  m << md.rdbuf();
+  EXPECT_NE(m.str().find("Its proven upper bounds at the full budget"), std::string::npos) << m.str();
+}
+
 TEST(SynthCli, BadInputExitsTwo) {
   const std::string spec = arm_spec(temp_dir("synth_cli_bad"));
   for (const char* args : {"--objective fastest", "--vary kq", "--range gamma=1:0.1", "--margin 0",
