@@ -1848,11 +1848,10 @@ std::vector<CertifiedBound> certify_bounds(const std::vector<BoundTask>& tasks,
   // order the default analyze of paper3dof can start its 50 ms split N (4 s) behind the decided
   // bounds and end with it alone: in turns (22 December 2026) 10.17, 9.99, 8.98 s in task order
   // against 9.60, 9.64, 9.14 s, and in a faster spell 8.88-8.92 s both. Weighting N and N_inf
-  // above M at equal budgets was tried: under
-  // --certify-all it started the tight variant's M at 50 ms (12.8 s with its second-order form,
-  // the longest bound) last, 43.1 s against 41.5 s in task order by the measured times. Results
-  // stay in task order and do not depend on the order run; an exception is rethrown by task
-  // order, as before.
+  // above M at equal budgets was tried: under --certify-all it started the tight variant's M at
+  // 50 ms (12.8 s with its second-order form, the longest bound) last, 43.1 s against 41.5 s in
+  // task order by the measured times. Results stay in task order and do not depend on the order
+  // run; an exception is rethrown by task order, as before.
   std::vector<size_t> order(tasks.size());
   std::iota(order.begin(), order.end(), size_t{0});
   std::stable_sort(order.begin(), order.end(),
