@@ -1085,6 +1085,12 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
     }
     if (centre_ok && quad_ok) {
       std::vector<int> ambiguous;
+      int edot_joint[kMaxDof];  // the joint of each e' column (qface's slopes)
+      {
+        const SearchLayout layout = pr_.layout();
+        for (size_t a = 0; a < edot_index_.size() && a < static_cast<size_t>(kMaxDof); ++a)
+          edot_joint[a] = layout.at(space_.full_index[edot_index_[a]]).k;
+      }
       std::vector<double> u(entries), am(entries);
       Eigen::MatrixXd Je(entries, m_);
       Interval remainder(0.0);
@@ -1255,8 +1261,10 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           // sum_{j != k} |P_jk| over the box |z| <= 1 (z_j^2 in [0, 1], z_j z_k in [-1, 1]), and at
           // most sum_i |q_i| (the box enclosure's magnitudes, sign-blind).
           Interval qpart = quad_sum;
+          MatNT<Interval> P;  // the pattern's quadratic form, once (qpart, qface, the cell form)
           if (vec && have_qm) {
-            const Interval qb = quadratic_pattern_upper(qm, u.data());
+            P = quadratic_pattern_matrix(qm, u.data());
+            const Interval qb = quadratic_pattern_upper(P);
             if (qb.hi < qpart.hi) qpart = qb;
           }
           // qface: the quadratic part on the face of the e' box where the pattern's maximum lies
@@ -1268,14 +1276,13 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
           // whose part also moves with e'.
           Interval qface = qpart;
           if (vec && have_qm && !coulomb_ && static_cast<int>(edot_index_.size()) == n) {
-            const SearchLayout layout = pr_.layout();
             Interval slope[kMaxDof];
-            for (int k : edot_index_) {
+            for (size_t a = 0; a < edot_index_.size(); ++a) {
               Interval d(0.0);
-              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * fo_.n[e].g[k];
-              slope[layout.at(space_.full_index[k]).k] = d;
+              for (int e = 0; e < entries; ++e) d += Interval(u[e]) * fo_.n[e].g[edot_index_[a]];
+              slope[edot_joint[a]] = d;
             }
-            const Interval qf = quadratic_face_upper(quadratic_pattern_matrix(qm, u.data()), slope);
+            const Interval qf = quadratic_face_upper(P, slope);
             if (qf.hi < qface.hi) qface = qf;
           }
           // Coulomb friction's part for this pattern: max over t of -u^T (cshift + sum_j t_j ccol_j)
@@ -1376,7 +1383,6 @@ typename Solver<K>::Bounded Solver<K>::bound(int cell, const double* lo, const d
             // taken on its own, so their sum bounds the maximum of the sum. Coupling them per cell
             // (the y term at the cell's centre, widened by rho) was tried: more boxes and time.
             if (have_qm) {
-              const MatNT<Interval> P = quadratic_pattern_matrix(qm, u.data());
               const double bestF = linear_quadratic_box_upper(uG, P, qpart.hi, kEdotCells);
               ub = std::min(ub, (Interval(most_y) + Interval(bestF) + base + rest + rem3 + cpat).hi);
             }

@@ -408,7 +408,10 @@ MatNT<Interval> quadratic_pattern_matrix(const std::vector<MatNT<Interval>>& N, 
 }
 
 Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const double* u) {
-  const MatNT<Interval> P = quadratic_pattern_matrix(N, u);
+  return quadratic_pattern_upper(quadratic_pattern_matrix(N, u));
+}
+
+Interval quadratic_pattern_upper(const MatNT<Interval>& P) {
   const int n = static_cast<int>(P.rows());
   Interval qb(0.0);
   for (int j = 0; j < n; ++j)

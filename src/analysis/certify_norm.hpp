@@ -80,6 +80,8 @@ void matrix_norm_monotone(const MatN& A0, const std::vector<MatN>& J, const std:
 /// n <= 4 also the maximum over the vertices of z^T P' z (P' = P with its diagonal raised to >= 0,
 /// convex in each z_j, so maximal at a vertex), whichever is smaller.
 Interval quadratic_pattern_upper(const std::vector<MatNT<Interval>>& N, const double* u);
+/// The same from the pattern's matrix P = quadratic_pattern_matrix(N, u), formed once per pattern.
+Interval quadratic_pattern_upper(const MatNT<Interval>& P);
 /// P = -sum_i u_i N_i, the quadratic form of that part for the sign pattern u.
 MatNT<Interval> quadratic_pattern_matrix(const std::vector<MatNT<Interval>>& N, const double* u);
 
